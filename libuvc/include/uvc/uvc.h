@@ -1,0 +1,158 @@
+/*
+ * uvc: lossy compression of 3D unit vectors (normals, surfel and point-cloud normals, ray directions)
+ * to a known angular error.
+ *
+ * This is the one public header of the library and its reference manual. The core is a C API:
+ * plain buffers owned by the caller, fixed-size structs that start with their own size, results as
+ * codes plus a message. uvc.hpp adds a thin C++17 layer on top.
+ *
+ * Method: Rousseau & Boubekeur, "Fast Lossy Compression of 3D Unit Vector Sets", SIGGRAPH Asia 2017
+ * Technical Briefs. Vectors are grouped into windows by the Morton code of their spherical
+ * coordinates, each window's cap is stretched onto the whole sphere (the paper's Eq. 19), then
+ * quantized (octahedral or spherical Fibonacci). The container is specified in format/SPEC.md.
+ *
+ * Thread safety: every function is reentrant; nothing is global but read-only tables.
+ * Output is deterministic: the same input and parameters give the same bytes for any thread count.
+ * Untrusted input: uvc_inspect and uvc_decode validate every count, size, offset and checksum before
+ * use and are safe on arbitrary bytes (they are fuzzed).
+ */
+#ifndef UVC_H
+#define UVC_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Library version (kept apart from the container version, see UVC_FORMAT_*). */
+#define UVC_VERSION_MAJOR 0
+#define UVC_VERSION_MINOR 1
+#define UVC_VERSION_PATCH 0
+
+/* Newest container version this library writes and reads (format/SPEC.md). */
+#define UVC_FORMAT_MAJOR 1
+#define UVC_FORMAT_MINOR 0
+
+/* ---- results ------------------------------------------------------------------------------- */
+
+typedef enum uvc_code {
+  UVC_OK = 0,
+  UVC_ERROR_ARGUMENT = 1,        /* a parameter is out of range (bits, window bits, null pointer...) */
+  UVC_ERROR_INPUT = 2,           /* input vectors: NaN, Inf or zero length */
+  UVC_ERROR_BUFFER_TOO_SMALL = 3,/* destination capacity too small: size it with the bound function */
+  UVC_ERROR_NOT_UVC = 4,         /* the bytes do not start with the uvc magic (or were damaged in text mode) */
+  UVC_ERROR_TRUNCATED = 5,       /* the file ends before the data it declares */
+  UVC_ERROR_CORRUPT = 6,         /* a checksum failed or a field is out of its valid range */
+  UVC_ERROR_VERSION = 7,         /* a container major version this reader does not know */
+  UVC_ERROR_UNSUPPORTED = 8,     /* a codec, quantizer or required chunk this reader does not know */
+  UVC_ERROR_BOUND = 9,           /* the requested error bound cannot be met */
+  UVC_ERROR_MEMORY = 10          /* an allocation failed */
+} uvc_code;
+
+/* Details of the last failure of a call: its code and a message naming the field, window or vector. */
+typedef struct uvc_status {
+  uvc_code code;
+  char message[256];
+} uvc_status;
+
+/* A static string naming the code ("truncated", "corrupt", ...). Never NULL. */
+const char* uvc_code_string(uvc_code code);
+
+/* ---- parameters ---------------------------------------------------------------------------- */
+
+typedef enum uvc_quantizer {
+  UVC_QUANTIZER_OCT = 0, /* octahedral map, grid cells centred (Meyer et al. 2010); fastest */
+  UVC_QUANTIZER_SF = 1   /* spherical Fibonacci points (Keinert et al. 2015); smallest error */
+} uvc_quantizer;
+
+typedef enum uvc_invalid_policy {
+  UVC_INVALID_REJECT = 0, /* NaN, Inf or zero-length input vectors fail with UVC_ERROR_INPUT */
+  UVC_INVALID_KEEP = 1    /* they are kept as "no vector": stored last in file order, decoded as (0,0,0) */
+} uvc_invalid_policy;
+
+typedef struct uvc_encode_params {
+  uint32_t struct_size;    /* sizeof(uvc_encode_params); set by uvc_encode_params_init */
+  uint32_t quantizer;      /* uvc_quantizer */
+  uint32_t bits;           /* bits per vector, 8..32 */
+  int32_t window_bits;     /* 0..20 window key bits; -1 (default) picks 13, fewer for small sets */
+  uint32_t mapping;        /* 1 (default): the uniform mapping of each window onto the sphere; 0: off */
+  uint32_t precise;        /* 1: try the neighbouring cells and keep the one nearest the input; 0 (default) */
+  double margin;           /* relative safety margin on each window's ratio k; < 0 (default) picks
+                              the measured best for the quantizer and depth (format/SPEC.md) */
+  uint32_t invalid_policy; /* uvc_invalid_policy */
+  uint32_t threads;        /* 0 (default): OpenMP's default; the output does not depend on it */
+  double max_error_deg;    /* > 0: error-bounded mode. The encoder picks the codec, quantizer and
+                              depth that give the smallest file in which every vector decodes
+                              within this angle (degrees), checked by decoding; quantizer, bits,
+                              window_bits and margin are then ignored. 0 (default): fixed rate. */
+} uvc_encode_params;
+
+/* Fills the defaults: oct, 16 bits, window_bits -1, mapping on, plain rounding, default margin. */
+void uvc_encode_params_init(uvc_encode_params* params);
+
+/* ---- encoding ------------------------------------------------------------------------------ */
+
+/* An upper bound on the encoded size of count vectors with these parameters, in bytes.
+ * Returns 0 when the parameters are invalid. */
+size_t uvc_encode_bound(size_t count, const uvc_encode_params* params);
+
+/* Encodes count vectors read as three floats (x, y, z) at xyz + i * stride bytes (stride >= 12;
+ * 12 for packed data) into dst, which holds capacity bytes. Vectors need not be unit length: they
+ * are normalized in double. The encoder reorders the vectors by window: when permutation is not
+ * NULL it must hold count entries and receives, for each vector in file order, its input index.
+ * On success *written holds the file size and the file's declared maximum error (degrees, measured
+ * during encoding on these very vectors) is readable with uvc_inspect.
+ * Errors: UVC_ERROR_ARGUMENT, UVC_ERROR_INPUT (message names how many vectors are invalid and the
+ * first index), UVC_ERROR_BUFFER_TOO_SMALL, UVC_ERROR_MEMORY. status may be NULL. */
+uvc_code uvc_encode(const float* xyz, size_t count, size_t stride, const uvc_encode_params* params,
+                    void* dst, size_t capacity, size_t* written, uint64_t* permutation,
+                    uvc_status* status);
+
+/* ---- decoding ------------------------------------------------------------------------------ */
+
+typedef struct uvc_info {
+  uint32_t struct_size;      /* sizeof(uvc_info): set it before calling uvc_inspect */
+  uint32_t format_major;     /* container version of the file */
+  uint32_t format_minor;
+  uint32_t layout;           /* 0: unordered set */
+  uint32_t codec;            /* 0: fixed rate */
+  uint32_t quantizer;        /* uvc_quantizer */
+  uint32_t bits;             /* bits per vector code */
+  uint32_t window_bits;      /* window key bits */
+  uint32_t mapping;          /* 1 if the uniform mapping is applied */
+  uint64_t count;            /* vectors in the file, invalid ones included */
+  uint64_t invalid_count;    /* vectors kept as "no vector" */
+  uint64_t windows;          /* windows in the window table (2^window_bits) */
+  uint64_t nonempty_windows; /* windows holding at least one vector */
+  uint64_t file_size;        /* bytes */
+  double bits_per_vector;    /* file_size * 8 / count, everything included */
+  double margin;             /* relative margin on the window ratio */
+  double max_error_deg;      /* the bound the encoder guarantees for every valid vector, degrees */
+} uvc_info;
+
+/* Reads and checks the header, the window table and every checksum of a file held in memory.
+ * Errors: UVC_ERROR_ARGUMENT, UVC_ERROR_NOT_UVC, UVC_ERROR_TRUNCATED, UVC_ERROR_CORRUPT,
+ * UVC_ERROR_VERSION, UVC_ERROR_UNSUPPORTED. Safe on untrusted bytes. */
+uvc_code uvc_inspect(const void* src, size_t size, uvc_info* info, uvc_status* status);
+
+/* Decodes the file's vectors (info.count of them, in file order) as unit float triplets at
+ * xyz + i * stride bytes (stride >= 12); capacity is the number of vectors xyz can hold.
+ * Checks everything uvc_inspect checks first; nothing is written to xyz when the file is damaged.
+ * Errors: those of uvc_inspect, UVC_ERROR_BUFFER_TOO_SMALL, UVC_ERROR_MEMORY. */
+uvc_code uvc_decode(const void* src, size_t size, float* xyz, size_t stride, size_t capacity,
+                    uvc_status* status);
+
+/* Recomputes the permutation uvc_encode returned for this file, from the very vectors it was
+ * encoded from (count must equal info.count): for each vector in file order, its index in xyz.
+ * Lets a caller that kept the originals but not the permutation compare or reorder.
+ * Errors: those of uvc_inspect, and UVC_ERROR_ARGUMENT when the vectors are not the file's source. */
+uvc_code uvc_file_order(const void* src, size_t size, const float* xyz, size_t count, size_t stride,
+                        uint64_t* permutation, uvc_status* status);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* UVC_H */

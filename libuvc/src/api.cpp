@@ -1,0 +1,190 @@
+// The C API: argument checks, status plumbing, thread-count policy; the work is in the codecs.
+#include "uvc/uvc.h"
+
+#include "internal/codec.hpp"
+#include "internal/container.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <new>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+using namespace uvc::detail;
+
+namespace {
+
+uvc_code report(const Status& s, uvc_status* status) {
+  if (status) {
+    status->code = s.code;
+    std::snprintf(status->message, sizeof status->message, "%s", s.message.c_str());
+  }
+  return s.code;
+}
+
+// Runs f with the caller's thread count for the duration of the call.
+template <class F>
+Status with_threads(uint32_t threads, F&& f) {
+#ifdef _OPENMP
+  const int saved = omp_get_max_threads();
+  if (threads > 0) omp_set_num_threads(int(threads));
+  Status s;
+  try {
+    s = f();
+  } catch (const std::bad_alloc&) {
+    s = fail(UVC_ERROR_MEMORY, "out of memory");
+  }
+  omp_set_num_threads(saved);
+  return s;
+#else
+  (void)threads;
+  try {
+    return f();
+  } catch (const std::bad_alloc&) {
+    return fail(UVC_ERROR_MEMORY, "out of memory");
+  }
+#endif
+}
+
+Status make_config(const uvc_encode_params* p, uint64_t count, FixedConfig& cfg) {
+  if (!p) return fail(UVC_ERROR_ARGUMENT, "params is NULL");
+  if (p->struct_size < sizeof(uvc_encode_params)) return fail(UVC_ERROR_ARGUMENT, "params->struct_size is too small: call uvc_encode_params_init");
+  if (!quantizer_known(int(p->quantizer))) return fail(UVC_ERROR_ARGUMENT, "unknown quantizer " + std::to_string(p->quantizer) + " (0: oct, 1: sf)");
+  const int q = int(p->quantizer);
+  if (p->bits < uint32_t(quantizer_min_bits(q)) || p->bits > uint32_t(quantizer_max_bits(q)))
+    return fail(UVC_ERROR_ARGUMENT, std::to_string(p->bits) + " bits is out of range for " + quantizer_name(q) + " (" + std::to_string(quantizer_min_bits(q)) + ".." +
+                                        std::to_string(quantizer_max_bits(q)) + ")");
+  if (p->window_bits < -1 || p->window_bits > 20) return fail(UVC_ERROR_ARGUMENT, "window bits " + std::to_string(p->window_bits) + " out of range (0..20, or -1 for automatic)");
+  if (p->invalid_policy > UVC_INVALID_KEEP) return fail(UVC_ERROR_ARGUMENT, "unknown invalid-vector policy");
+  if (!(p->margin < 0.0) && !(p->margin >= 0.0 && p->margin <= 1e6)) return fail(UVC_ERROR_ARGUMENT, "margin out of range (0..1e6, or negative for the default)");
+  if (p->max_error_deg != 0.0) return fail(UVC_ERROR_ARGUMENT, "error-bounded mode is not available in this build");
+  cfg.quantizer = q;
+  cfg.bits = int(p->bits);
+  cfg.window_bits = p->window_bits < 0 ? default_window_bits(count) : p->window_bits;
+  cfg.mapping = p->mapping != 0;
+  cfg.precise = p->precise != 0;
+  cfg.margin = p->margin < 0.0 ? default_margin(q, cfg.bits) : p->margin;
+  cfg.keep_invalid = p->invalid_policy == UVC_INVALID_KEEP;
+  return Status::success();
+}
+
+Status parse_and_check(const void* src, size_t size, ParsedFile& f) {
+  if (!src && size) return fail(UVC_ERROR_ARGUMENT, "src is NULL");
+  UVC_TRY(parse_file(static_cast<const uint8_t*>(src), size, f));
+  return check_fixed(f);
+}
+
+}  // namespace
+
+extern "C" {
+
+const char* uvc_code_string(uvc_code code) {
+  switch (code) {
+    case UVC_OK: return "ok";
+    case UVC_ERROR_ARGUMENT: return "invalid argument";
+    case UVC_ERROR_INPUT: return "invalid input vectors";
+    case UVC_ERROR_BUFFER_TOO_SMALL: return "buffer too small";
+    case UVC_ERROR_NOT_UVC: return "not a uvc file";
+    case UVC_ERROR_TRUNCATED: return "truncated";
+    case UVC_ERROR_CORRUPT: return "corrupt";
+    case UVC_ERROR_VERSION: return "unsupported container version";
+    case UVC_ERROR_UNSUPPORTED: return "unsupported feature";
+    case UVC_ERROR_BOUND: return "error bound cannot be met";
+    case UVC_ERROR_MEMORY: return "out of memory";
+  }
+  return "unknown error code";
+}
+
+void uvc_encode_params_init(uvc_encode_params* p) {
+  if (!p) return;
+  std::memset(p, 0, sizeof *p);
+  p->struct_size = sizeof *p;
+  p->quantizer = UVC_QUANTIZER_OCT;
+  p->bits = 16;
+  p->window_bits = -1;
+  p->mapping = 1;
+  p->precise = 0;
+  p->margin = -1.0;
+  p->invalid_policy = UVC_INVALID_REJECT;
+  p->threads = 0;
+  p->max_error_deg = 0.0;
+}
+
+size_t uvc_encode_bound(size_t count, const uvc_encode_params* params) {
+  FixedConfig cfg;
+  if (!make_config(params, count, cfg).ok()) return 0;
+  return fixed_encode_bound(count, cfg);
+}
+
+uvc_code uvc_encode(const float* xyz, size_t count, size_t stride, const uvc_encode_params* params, void* dst, size_t capacity,
+                    size_t* written, uint64_t* permutation, uvc_status* status) {
+  const Status s = with_threads(params ? params->threads : 0, [&]() -> Status {
+    if (!xyz && count) return fail(UVC_ERROR_ARGUMENT, "xyz is NULL");
+    if (!dst || !written) return fail(UVC_ERROR_ARGUMENT, "dst or written is NULL");
+    if (stride < 3 * sizeof(float)) return fail(UVC_ERROR_ARGUMENT, "stride " + std::to_string(stride) + " is below 12 bytes");
+    if (count > 0xFFFFFFFFull) return fail(UVC_ERROR_ARGUMENT, "at most 4294967295 vectors per file");
+    FixedConfig cfg;
+    UVC_TRY(make_config(params, count, cfg));
+    return encode_fixed(VectorsIn{xyz, count, stride}, cfg, static_cast<uint8_t*>(dst), capacity, written, permutation);
+  });
+  return report(s, status);
+}
+
+uvc_code uvc_inspect(const void* src, size_t size, uvc_info* info, uvc_status* status) {
+  const Status s = with_threads(0, [&]() -> Status {
+    if (!info || info->struct_size < sizeof(uvc_info)) return fail(UVC_ERROR_ARGUMENT, "info is NULL or info->struct_size is too small");
+    ParsedFile f;
+    UVC_TRY(parse_and_check(src, size, f));
+    const Header& h = f.header;
+    const uint32_t struct_size = info->struct_size;
+    std::memset(info, 0, sizeof *info);
+    info->struct_size = struct_size;
+    info->format_major = h.major;
+    info->format_minor = h.minor;
+    info->layout = h.layout;
+    info->codec = h.codec;
+    info->quantizer = h.quantizer;
+    info->bits = h.bits;
+    info->window_bits = h.window_bits;
+    info->mapping = (h.flags & kFlagMapping) ? 1 : 0;
+    info->count = h.count;
+    info->invalid_count = h.invalid_count;
+    UVC_TRY(fixed_window_stats(f, info->windows, info->nonempty_windows));
+    info->file_size = h.file_size;
+    info->bits_per_vector = h.count ? double(h.file_size) * 8.0 / double(h.count) : 0.0;
+    info->margin = h.margin;
+    info->max_error_deg = h.max_error_deg;
+    return Status::success();
+  });
+  return report(s, status);
+}
+
+uvc_code uvc_decode(const void* src, size_t size, float* xyz, size_t stride, size_t capacity, uvc_status* status) {
+  const Status s = with_threads(0, [&]() -> Status {
+    if (stride < 3 * sizeof(float)) return fail(UVC_ERROR_ARGUMENT, "stride " + std::to_string(stride) + " is below 12 bytes");
+    ParsedFile f;
+    UVC_TRY(parse_and_check(src, size, f));
+    if (f.header.count > capacity)
+      return fail(UVC_ERROR_BUFFER_TOO_SMALL, "the file holds " + std::to_string(f.header.count) + " vectors, the buffer " + std::to_string(capacity));
+    if (!xyz && f.header.count) return fail(UVC_ERROR_ARGUMENT, "xyz is NULL");
+    return decode_fixed(f, xyz, stride);
+  });
+  return report(s, status);
+}
+
+uvc_code uvc_file_order(const void* src, size_t size, const float* xyz, size_t count, size_t stride, uint64_t* permutation,
+                        uvc_status* status) {
+  const Status s = with_threads(0, [&]() -> Status {
+    if ((!xyz || !permutation) && count) return fail(UVC_ERROR_ARGUMENT, "xyz or permutation is NULL");
+    if (stride < 3 * sizeof(float)) return fail(UVC_ERROR_ARGUMENT, "stride " + std::to_string(stride) + " is below 12 bytes");
+    ParsedFile f;
+    UVC_TRY(parse_file(static_cast<const uint8_t*>(src), size, f));
+    return order_fixed(f, VectorsIn{xyz, count, stride}, permutation);
+  });
+  return report(s, status);
+}
+
+}  // extern "C"

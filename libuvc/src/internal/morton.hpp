@@ -1,0 +1,27 @@
+// 2D Morton codes (bit interleaving) of two 16-bit coordinates into 32 bits: x takes the even bits,
+// y the odd bits, as in libmorton's morton2D_32_encode used by the paper's reference code.
+// Two implementations give identical results: BMI2 pdep/pext where the CPU has it (chosen at run
+// time) and a portable bit-twiddling path. set_morton_path forces one, so tests can compare them.
+#pragma once
+
+#include <cstdint>
+
+namespace uvc::detail {
+
+uint32_t morton_encode_portable(uint32_t x, uint32_t y);
+void morton_decode_portable(uint32_t code, uint32_t& x, uint32_t& y);
+
+bool cpu_has_bmi2();
+uint32_t morton_encode_bmi2(uint32_t x, uint32_t y);     // only call when cpu_has_bmi2()
+void morton_decode_bmi2(uint32_t code, uint32_t& x, uint32_t& y);
+
+enum class MortonPath { automatic, portable, bmi2 };
+// Forces a path for this process (tests and benchmarks); returns false if bmi2 is asked for on a
+// CPU without it. The environment variable UVC_MORTON=portable does the same at start-up.
+bool set_morton_path(MortonPath path);
+bool morton_uses_bmi2();
+
+uint32_t morton_encode(uint32_t x, uint32_t y);
+void morton_decode(uint32_t code, uint32_t& x, uint32_t& y);
+
+}  // namespace uvc::detail

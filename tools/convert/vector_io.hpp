@@ -1,0 +1,46 @@
+// Reading and writing vector files for the tools: raw little-endian float32 xyz (.f32, .bin) and
+// NumPy .npy (float32 or float64, shape (N, 3), either memory order). Errors are io::Error with a
+// message that names the file and the problem. Outputs go through a temporary file that is renamed
+// into place on success, so a failure never leaves a partial file and an input is never clobbered.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace uvc::io {
+
+struct Error : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct Vectors {
+  std::vector<float> xyz;  // count * 3
+  size_t count() const { return xyz.size() / 3; }
+};
+
+// Reads .npy by its magic or extension, anything else as raw float32 xyz.
+Vectors read_vectors(const std::string& path);
+
+// Writes .npy when the path ends in .npy, raw float32 xyz otherwise.
+void write_vectors(const std::string& path, const float* xyz, size_t count);
+
+std::vector<uint8_t> read_file(const std::string& path);
+
+// Writes data to path through path.tmp-XXXX and rename(). Refuses to write onto any of the given
+// input paths (same file, by device and inode, not just by name).
+void write_file_atomic(const std::string& path, const void* data, size_t size, const std::vector<std::string>& inputs = {});
+
+// Throws if path names the same file as one of the inputs.
+void refuse_overwrite(const std::string& path, const std::vector<std::string>& inputs);
+
+// Integer arrays for permutations: raw little-endian uint32 or uint64 (by width), or .npy.
+void write_indices(const std::string& path, const uint64_t* idx, size_t count, int width_bits, const std::vector<std::string>& inputs = {});
+// Reads expected indices: .npy (uint32/uint64) or raw, whose width follows from the file size.
+std::vector<uint64_t> read_indices(const std::string& path, uint64_t expected);
+
+bool ends_with(const std::string& s, const std::string& suffix);
+
+}  // namespace uvc::io
