@@ -6,6 +6,7 @@ find_library(UVC_XXHASH_LIBRARY NAMES xxhash REQUIRED)
 add_library(uvc
   src/api.cpp
   src/codec_fixed.cpp
+  src/kernels.cpp
   src/container.cpp
   src/morton.cpp
   src/quant_oct.cpp
@@ -37,3 +38,6 @@ configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/uvcConfig.cmake.in
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/uvcConfigVersion.cmake COMPATIBILITY SameMajorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/uvcConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/uvcConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/uvc)
+# The batch kernels must vectorize: no errno from sqrt, no trapping-math barrier to if-conversion
+# (neither changes any rounding).
+set_source_files_properties(src/kernels.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")

@@ -1,4 +1,5 @@
 find_package(GTest REQUIRED)
+find_package(glm REQUIRED CONFIG)
 include(GoogleTest)
 
 # One executable per test_*.cpp file in this folder; each links the library's internals (tests

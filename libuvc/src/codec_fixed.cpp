@@ -1,7 +1,9 @@
 #include "internal/codec.hpp"
 
 #include "internal/bitpack.hpp"
+#include "internal/buffer.hpp"
 #include "internal/bytes.hpp"
+#include "internal/kernels.hpp"
 #include "internal/mapping.hpp"
 #include "internal/quantizer.hpp"
 #include "internal/windows.hpp"
@@ -50,42 +52,16 @@ inline int count_bits_for(uint64_t max_count) {
   return b;
 }
 
-// The window's mapping parameters, derived from its key alone (identical in encoder and decoder).
-struct WindowMap {
-  dvec3 centre{0.0, 0.0, 1.0};
-  double k = 1.0;
-  bool stretch = false;
-};
-
-inline WindowMap window_map(uint32_t key, int window_bits, bool mapping, double margin) {
-  WindowMap m;
+// The window's mapping, derived from its key alone (identical in encoder and decoder).
+inline WindowMapping window_mapping(uint32_t key, int window_bits, bool mapping, double margin) {
+  WindowMapping m{MapCentre(dvec3(0.0, 0.0, 1.0)), 1.0, 1.0, false};
   if (!mapping || window_bits == 0) return m;
   const WindowCap cap = window_cap(window_rect(key, window_bits));
-  m.centre = cap.centre;
+  m.centre = MapCentre(cap.centre);
   m.k = window_ratio(cap.k_geom, margin);
+  m.inv_k = 1.0 / m.k;
   m.stretch = m.k < 1.0;
   return m;
-}
-
-// The decoder's output for a code: the one function both the decoder and the encoder's error
-// check call, so the declared max error is measured on exactly the decoded floats.
-template <class Q>
-inline void decode_one(const Q& q, uint32_t code, const WindowMap& m, float out[3]) {
-  dvec3 y = q.decode(code);
-  if (m.stretch) y = stretch(y, m.centre, m.k);
-  out[0] = float(y.x);
-  out[1] = float(y.y);
-  out[2] = float(y.z);
-}
-
-inline double error_of(const dvec3& x, const float d[3]) { return angle_between(x, dvec3(d[0], d[1], d[2])); }
-
-inline bool read_unit(const float* p, dvec3& v) {
-  const dvec3 r(p[0], p[1], p[2]);
-  const double l2 = glm::dot(r, r);
-  if (!(l2 > 0.0) || !std::isfinite(l2)) return false;  // NaN, Inf (or overflow) and zero
-  v = r / std::sqrt(l2);
-  return true;
 }
 
 int thread_count() {
@@ -105,14 +81,17 @@ size_t fixed_encode_bound(uint64_t count, const FixedConfig& cfg) {
   return size_t(kHeaderSize + 2 * kChunkOverhead + table + 4 + 4 * block_count(payload, kBlockLog2) + payload);
 }
 
-Status group_by_window(const VectorsIn& in, int wb, Grouping& g) {
+namespace {
+// Keys are 16 bits up to 15 window bits (the invalid bucket is 2^N): half the memory traffic.
+template <class Key>
+Status group_impl(const VectorsIn& in, int wb, Grouping& g, float* sorted_xyz, bool want_order) {
   const size_t n = in.count;
   const uint32_t windows = uint32_t(1) << wb;
   const uint32_t invalid_bucket = windows;  // invalid vectors sort after every window
-  std::vector<uint32_t> keys;
+  Buffer<Key> keys;
   try {
-    keys.resize(n);
-    g.order.resize(n);
+    keys.allocate(n);
+    if (want_order) g.order.allocate(n);
   } catch (const std::bad_alloc&) {
     return fail(UVC_ERROR_MEMORY, "out of memory for " + std::to_string(n) + " vectors");
   }
@@ -124,21 +103,22 @@ Status group_by_window(const VectorsIn& in, int wb, Grouping& g) {
   std::vector<uint64_t> first_invalid(size_t(chunks), std::numeric_limits<uint64_t>::max());
   std::vector<uint64_t> invalid_in(size_t(chunks), 0);
 
+  const WindowKeyer keyer(wb);
 #pragma omp parallel for schedule(static, 1)
   for (int c = 0; c < chunks; ++c) {
     const size_t begin = n * size_t(c) / size_t(chunks), end = n * size_t(c + 1) / size_t(chunks);
     uint64_t* h = hist[size_t(c)].data();
-    for (size_t i = begin; i < end; ++i) {
-      dvec3 v;
-      uint32_t key;
-      if (read_unit(in.at(i), v)) {
-        key = window_key(v, wb);
-      } else {
-        key = invalid_bucket;
-        if (invalid_in[size_t(c)]++ == 0) first_invalid[size_t(c)] = i;
+    Normalized v;
+    uint32_t k[kBatch];
+    for (size_t i0 = begin; i0 < end; i0 += kBatch) {
+      const int len = int(std::min<size_t>(kBatch, end - i0));
+      load_normalized(in.at(i0), in.stride, len, v);
+      key_batch(keyer, v, len, invalid_bucket, k);
+      for (int i = 0; i < len; ++i) {
+        keys[i0 + size_t(i)] = Key(k[i]);
+        ++h[k[i]];
+        if (!v.valid[i] && invalid_in[size_t(c)]++ == 0) first_invalid[size_t(c)] = i0 + size_t(i);
       }
-      keys[i] = key;
-      ++h[key];
     }
   }
   g.invalid = 0;
@@ -166,9 +146,19 @@ Status group_by_window(const VectorsIn& in, int wb, Grouping& g) {
   for (int c = 0; c < chunks; ++c) {
     const size_t begin = n * size_t(c) / size_t(chunks), end = n * size_t(c + 1) / size_t(chunks);
     uint64_t* cur = hist[size_t(c)].data();
-    for (size_t i = begin; i < end; ++i) g.order[cur[keys[i]]++] = uint32_t(i);
+    for (size_t i = begin; i < end; ++i) {
+      const uint64_t j = cur[keys[i]]++;
+      if (want_order) g.order[j] = uint32_t(i);
+      // The vectors move into file order too, so the encoder then reads them sequentially.
+      if (sorted_xyz) std::memcpy(sorted_xyz + 3 * j, in.at(i), 12);
+    }
   }
   return Status::success();
+}
+}  // namespace
+
+Status group_by_window(const VectorsIn& in, int wb, Grouping& g, float* sorted_xyz, bool want_order) {
+  return wb <= 15 ? group_impl<uint16_t>(in, wb, g, sorted_xyz, want_order) : group_impl<uint32_t>(in, wb, g, sorted_xyz, want_order);
 }
 
 Status encode_fixed(const VectorsIn& in, const FixedConfig& cfg, uint8_t* dst, size_t capacity, size_t* written,
@@ -177,17 +167,21 @@ Status encode_fixed(const VectorsIn& in, const FixedConfig& cfg, uint8_t* dst, s
   const int wb = cfg.window_bits;
   const uint32_t windows = uint32_t(1) << wb;
   Grouping g;
-  UVC_TRY(group_by_window(in, wb, g));
+  Buffer<float> sorted;
+  try {
+    sorted.allocate(3 * n + 3);
+  } catch (const std::bad_alloc&) {
+    return fail(UVC_ERROR_MEMORY, "out of memory for " + std::to_string(n) + " vectors");
+  }
+  UVC_TRY(group_by_window(in, wb, g, sorted.data(), permutation != nullptr));
   const uint64_t invalid = g.invalid;
   if (invalid > 0 && !cfg.keep_invalid)
     return fail(UVC_ERROR_INPUT, std::to_string(invalid) + " of " + std::to_string(n) +
                                      " vectors are NaN, infinite or of zero length; the first is at index " + std::to_string(g.first_invalid) +
                                      " (keep them as \"no vector\" with the invalid policy 'keep')");
-  const std::vector<uint32_t>& order = g.order;
   const std::vector<uint64_t>& window_start = g.window_start;
   std::vector<uint64_t> window_count(windows);
   for (uint32_t w = 0; w < windows; ++w) window_count[w] = window_start[w + 1] - window_start[w];
-  std::vector<uint32_t> codes;
 
   const uint64_t valid = n - invalid;
   const int cbits = count_bits_for(*std::max_element(window_count.begin(), window_count.end()));
@@ -199,48 +193,81 @@ Status encode_fixed(const VectorsIn& in, const FixedConfig& cfg, uint8_t* dst, s
   if (total > capacity)
     return fail(UVC_ERROR_BUFFER_TOO_SMALL, "the output needs " + std::to_string(total) + " bytes, the buffer holds " + std::to_string(capacity));
 
-  try {
-    codes.resize(size_t(valid) + 64);
-  } catch (const std::bad_alloc&) {
-    return fail(UVC_ERROR_MEMORY, "out of memory for the codes");
-  }
+  std::memset(dst, 0, size_t(kHeaderSize + kChunkOverhead + table_bytes + kChunkOverhead + 4 + 4 * blocks));
+  uint8_t* const table_chunk = dst + kHeaderSize;
+  uint8_t* const data_chunk = table_chunk + kChunkOverhead + table_bytes;
+  uint8_t* const data_body = data_chunk + 12;
+  uint8_t* const pl = data_body + 4 + 4 * blocks;
 
-  // Pass 2: per window, map, quantize, and measure the decoded error.
+  // Pass 2: map, quantize, check and pack. The work is cut into runs of 64 file positions: a run
+  // fills exactly 8 * bits payload bytes, so threads own disjoint bytes and pack directly. A run
+  // may span windows; each piece takes its own window's mapping. The error of every vector is
+  // screened with a cheap proxy (sin^2 of the angle) and computed exactly, with atan2 as uvc stat
+  // does, only where it may beat the thread's running maximum.
   double max_err = 0.0;
+  const int64_t runs = int64_t((valid + 63) / 64);
   with_quantizer(cfg.quantizer, cfg.bits, [&](const auto q) {
-#pragma omp parallel for schedule(dynamic, 16) reduction(max : max_err)
-    for (int64_t w = 0; w < int64_t(windows); ++w) {
-      const uint64_t begin = window_start[size_t(w)], end = window_start[size_t(w) + 1];
-      if (begin == end) continue;
-      const WindowMap m = window_map(uint32_t(w), wb, cfg.mapping, cfg.margin);
-      const double inv_k = 1.0 / m.k;
+#pragma omp parallel
+    {
+      double local_max = 0.0, threshold = 0.0;  // threshold: proxy ratio of the running maximum
       uint32_t cand[kMaxNeighbours];
-      for (uint64_t j = begin; j < end; ++j) {
-        dvec3 x;
-        read_unit(in.at(order[j]), x);
-        const dvec3 y = m.stretch ? stretch(x, m.centre, inv_k) : x;
-        uint32_t code = q.encode(y);
-        float d[3];
-        decode_one(q, code, m, d);
-        double err = error_of(x, d);
-        if (cfg.precise) {
-          const int nc = q.neighbours(code, cand);
-          for (int c = 1; c < nc; ++c) {
-            float e[3];
-            decode_one(q, cand[c], m, e);
-            const double ce = error_of(x, e);
-            if (ce < err || (ce == err && cand[c] < code)) { err = ce; code = cand[c]; }
+      uint32_t run_codes[64];
+      Normalized v;
+      EncodedBatch e;
+      int64_t cached_window = -1;
+      WindowMapping m = window_mapping(0, 0, false, 0.0);
+#pragma omp for schedule(static)
+      for (int64_t r = 0; r < runs; ++r) {
+        const uint64_t first = uint64_t(r) * 64, last = std::min<uint64_t>(first + 64, valid);
+        // the window holding position first: the last window starting at or before it
+        int64_t w = int64_t(std::upper_bound(window_start.begin(), window_start.begin() + windows + 1, first) - window_start.begin()) - 1;
+        for (uint64_t j0 = first; j0 < last;) {
+          while (window_start[size_t(w) + 1] <= j0) ++w;  // skip windows that end here (or are empty)
+          const uint64_t j1 = std::min<uint64_t>(last, window_start[size_t(w) + 1]);
+          if (w != cached_window) {
+            m = window_mapping(uint32_t(w), wb, cfg.mapping, cfg.margin);
+            cached_window = w;
           }
+          const int len = int(j1 - j0);
+          load_normalized(sorted.data() + 3 * j0, 12, len, v);
+          encode_batch(q, v, len, m, e);
+          for (int i = 0; i < len; ++i) {
+            if (cfg.precise) {
+              // Keep whichever neighbouring cell decodes nearest the input (same proxy order).
+              const int nc = q.neighbours(e.code[i], cand);
+              for (int c = 1; c < nc; ++c) {
+                float d[3];
+                decode_one(q, cand[c], m, d);
+                double num, den;
+                error_proxy(v.x[i], v.y[i], v.z[i], d, num, den);
+                if (num * e.den[i] < e.num[i] * den || (num * e.den[i] == e.num[i] * den && cand[c] < e.code[i])) {
+                  e.code[i] = cand[c];
+                  e.num[i] = num;
+                  e.den[i] = den;
+                  std::memcpy(e.decoded + 3 * i, d, sizeof d);
+                }
+              }
+            }
+            run_codes[j0 - first + uint64_t(i)] = e.code[i];
+            if (e.num[i] >= threshold * e.den[i]) {
+              const double err = error_exact(v.x[i], v.y[i], v.z[i], e.decoded + 3 * i);
+              if (err > local_max) {
+                local_max = err;
+                threshold = (e.num[i] / e.den[i]) * (1.0 - 1e-9);
+              }
+            }
+          }
+          j0 = j1;
         }
-        codes[j] = code;
-        if (err > max_err) max_err = err;
+        pack_codes(run_codes, size_t(last - first), cfg.bits, pl + (first * uint64_t(cfg.bits)) / 8);
       }
+#pragma omp critical
+      max_err = std::max(max_err, local_max);
     }
     return 0;
   });
 
-  // Write: header, window table, data.
-  std::memset(dst, 0, size_t(total));
+  // Header, window table, block checksums.
   Header h;
   h.quantizer = uint8_t(cfg.quantizer);
   h.bits = uint8_t(cfg.bits);
@@ -254,7 +281,7 @@ Status encode_fixed(const VectorsIn& in, const FixedConfig& cfg, uint8_t* dst, s
   h.max_error_deg = max_err * kDegPerRad;
   write_header(h, dst);
 
-  uint8_t* t = dst + kHeaderSize;
+  uint8_t* t = table_chunk;
   uint8_t* tb = t + 12;
   tb[0] = 0;  // entry format 0: element counts only
   tb[1] = uint8_t(cbits);
@@ -265,24 +292,15 @@ Status encode_fixed(const VectorsIn& in, const FixedConfig& cfg, uint8_t* dst, s
         if ((c >> b) & 1) tb[4 + (pos >> 3)] |= uint8_t(1u << (pos & 7));
     }
   }
-  const size_t tlen = finish_chunk(t, kTagWindows, table_bytes);
-
-  uint8_t* dc = t + tlen;
-  uint8_t* db = dc + 12;
+  finish_chunk(t, kTagWindows, table_bytes);
+  uint8_t* dc = data_chunk;
+  uint8_t* db = data_body;
   db[0] = uint8_t(kBlockLog2);
-  uint8_t* pl = db + 4 + 4 * blocks;
-  const int64_t runs = int64_t((valid + 63) / 64);
-#pragma omp parallel for schedule(static)
-  for (int64_t r = 0; r < runs; ++r) {
-    const uint64_t first = uint64_t(r) * 64;
-    const size_t len = size_t(std::min<uint64_t>(64, valid - first));
-    pack_codes(codes.data() + first, len, cfg.bits, pl + (first * uint64_t(cfg.bits)) / 8);
-  }
   write_block_checksums(pl, payload, kBlockLog2, db + 4);
   finish_chunk(dc, kTagData, data_bytes);
 
   if (permutation)
-    for (size_t j = 0; j < n; ++j) permutation[j] = order[j];
+    for (size_t j = 0; j < n; ++j) permutation[j] = g.order[j];
   *written = size_t(total);
   return Status::success();
 }
@@ -383,7 +401,7 @@ Status order_fixed(const ParsedFile& f, const VectorsIn& in, uint64_t* permutati
   if (in.count != f.header.count)
     return fail(UVC_ERROR_ARGUMENT, "the reference holds " + std::to_string(in.count) + " vectors, the file " + std::to_string(f.header.count));
   Grouping g;
-  UVC_TRY(group_by_window(in, f.header.window_bits, g));
+  UVC_TRY(group_by_window(in, f.header.window_bits, g, nullptr, true));
   if (g.invalid != f.header.invalid_count)
     return fail(UVC_ERROR_ARGUMENT, "the reference has " + std::to_string(g.invalid) + " invalid vectors, the file " + std::to_string(f.header.invalid_count) + ": not the file's source");
   const uint64_t windows = uint64_t(1) << f.header.window_bits;
@@ -408,16 +426,16 @@ Status decode_fixed(const ParsedFile& f, float* xyz, size_t stride) {
   with_quantizer(h.quantizer, h.bits, [&](const auto q) {
 #pragma omp parallel
     {
-      std::vector<uint32_t> buf(4096);
+      uint32_t buf[kBatch];
 #pragma omp for schedule(dynamic, 16)
       for (int64_t w = 0; w < int64_t(windows); ++w) {
         const uint64_t begin = start[size_t(w)], end = start[size_t(w) + 1];
         if (begin == end) continue;
-        const WindowMap m = window_map(uint32_t(w), wb, mapping, h.margin);
-        for (uint64_t j0 = begin; j0 < end; j0 += buf.size()) {
-          const size_t len = size_t(std::min<uint64_t>(buf.size(), end - j0));
-          unpack_codes(v.payload, size_t(v.payload_size), j0, len, h.bits, buf.data());
-          for (size_t j = 0; j < len; ++j) decode_one(q, buf[j], m, reinterpret_cast<float*>(out + (j0 + j) * stride));
+        const WindowMapping m = window_mapping(uint32_t(w), wb, mapping, h.margin);
+        for (uint64_t j0 = begin; j0 < end; j0 += kBatch) {
+          const int len = int(std::min<uint64_t>(kBatch, end - j0));
+          unpack_codes(v.payload, size_t(v.payload_size), j0, size_t(len), h.bits, buf);
+          decode_batch(q, buf, len, m, reinterpret_cast<float*>(out + j0 * stride), stride);
         }
       }
     }

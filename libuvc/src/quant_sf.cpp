@@ -1,6 +1,32 @@
+// Spherical Fibonacci quantizer: decode (fixed by the file format), an exact nearest-point encoder,
+// the closed form of Keinert et al. 2015 for comparison, and the lattice neighbours.
+//
+// Why encode() is exact. Write the phase of point i as the integer u_i = i * K mod 2^64 (K =
+// 0x9E3779B97F4A7C15; phi_i = 2 pi u_i / 2^64, as decode() computes it). The pairs (i, u_i), with
+// u taken modulo 2^64, form the lattice L = {(i, y) : y = i K mod 2^64} of determinant 2^64, and
+// for every j >= 2 the vectors (F_j, e_j) and (F_{j+1}, e_{j+1}), F the Fibonacci numbers and
+// e_j = F_j K - F_{j-1} 2^64 (the signed residue of F_j K, checked at compile time below), are a
+// basis of L: their determinant is 2^64 (F_{j+1} F_{j-1} - F_j^2) = +-2^64 (Cassini).
+// encode(v) takes a first guess g and its computed distance d to v. Every point at least as near
+// as g lies in the cap of chord radius d around v, hence in the band of latitudes of that cap
+// (an interval [lo, hi] of indices, z_i being decreasing in i) and, when the cap holds no pole,
+// within the cap's half-width in azimuth, asin(sin(alpha) / sin(theta_v)), of v's azimuth (an
+// interval of width 2w of signed phases u_i - u_v). Those are the lattice points of L in a box;
+// with the basis above they are all enumerated (rows b, then columns a, from the box's corners),
+// and each one inside the box, a test in exact integer arithmetic, has its distance computed
+// exactly as the reference computes it; the least wins, the lower index on a tie. The box is
+// widened by a relative 1e-9 and an absolute 1e-11 (chord) over the rounding of every quantity
+// that enters it, so no rounding can drop a candidate; when the cap holds a pole, or nearly so,
+// every index of the band is tried (the band then holds few points). The basis is the one of the
+// local zone, reduced for the metric of the sphere at v, so the box holds a handful of lattice
+// points and the guess (the lattice point nearest v in that metric among the corners of its cell)
+// is already the answer almost always; neither choice affects exactness, only speed.
 #include "internal/quantizer.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
 
 namespace uvc::detail {
 
@@ -8,9 +34,71 @@ namespace {
 constexpr double kPhi = 1.61803398874989484820458683436563811772;
 constexpr uint64_t kGoldenFrac = 0x9E3779B97F4A7C15ull;  // round((Phi - 1) * 2^64)
 constexpr double kTwoPow64 = 18446744073709551616.0;
+constexpr double kTwoPow63 = 9223372036854775808.0;
+constexpr double kSqrt5 = 2.23606797749978969640917366873127624;
+constexpr double kInvLog2PhiSquared = 0.72021004520627830;  // 1 / log2(Phi^2)
+constexpr double kTurnsPerRadian64 = kTwoPow64 / kTwoPi;     // radians to units of 2^-64 turn
 
 // frac(i * (Phi - 1)) in [0, 1), exact modulo 2^64 fixed point.
 inline double golden_frac(uint64_t i) { return double(i * kGoldenFrac) / kTwoPow64; }
+
+// The two's-complement value of u, in [-2^63, 2^63).
+constexpr int64_t to_signed(uint64_t u) {
+  return u < (uint64_t(1) << 63) ? int64_t(u) : -int64_t(~u) - 1;
+}
+
+// Fibonacci numbers F_j and e_j, the signed residue of F_j K modulo 2^64: the index step F_j moves
+// the phase by e_j / 2^64 turn, about (-1)^(j+1) (Phi - 1)^j.
+constexpr int kFibCount = 64;
+constexpr int kMaxZone = 40;  // far above any zone up to 2^32 points (25 there)
+struct FibTable {
+  uint64_t f[kFibCount];
+  int64_t e[kFibCount];
+};
+constexpr FibTable make_fib_table() {
+  FibTable t{};
+  t.f[0] = 0;
+  t.f[1] = 1;
+  for (int j = 2; j < kFibCount; ++j) t.f[j] = t.f[j - 1] + t.f[j - 2];
+  for (int j = 0; j < kFibCount; ++j) t.e[j] = to_signed(t.f[j] * kGoldenFrac);
+  return t;
+}
+constexpr FibTable kFib = make_fib_table();
+
+// High 64 bits of a * b.
+constexpr uint64_t mul_hi(uint64_t a, uint64_t b) {
+  const uint64_t a0 = a & 0xffffffffu, a1 = a >> 32, b0 = b & 0xffffffffu, b1 = b >> 32;
+  const uint64_t p00 = a0 * b0, p01 = a0 * b1, p10 = a1 * b0, p11 = a1 * b1;
+  const uint64_t mid = (p00 >> 32) + (p01 & 0xffffffffu) + (p10 & 0xffffffffu);
+  return p11 + (p01 >> 32) + (p10 >> 32) + (mid >> 32);
+}
+// e_j == F_j K - F_{j-1} 2^64 exactly, for every basis in use: then (F_j, e_j), (F_{j+1}, e_{j+1})
+// have determinant +-2^64 and span the lattice.
+constexpr bool residues_are_cassini() {
+  for (int j = 2; j <= kMaxZone + 1; ++j) {
+    const uint64_t lo = kFib.f[j] * kGoldenFrac, hi = mul_hi(kFib.f[j], kGoldenFrac);
+    const bool ok = lo < (uint64_t(1) << 63) ? hi == kFib.f[j - 1] : hi + 1 == kFib.f[j - 1];
+    if (!ok) return false;
+  }
+  return true;
+}
+static_assert(residues_are_cassini(), "the Fibonacci steps must span the lattice of the points");
+
+// floor(log_{Phi^2}(x)) to within one (log2 read off the bits of x), clamped to [2, kMaxZone]:
+// the zone whose basis is reduced for the sphere's metric where x = N pi sqrt(5) sin^2(theta).
+inline int zone_of(double x) {
+  if (!(x >= 8.0)) return 2;  // also NaN
+  uint64_t b;
+  std::memcpy(&b, &x, sizeof b);
+  const double log2x = double(int(b >> 52) - 1023) + double(b & ((uint64_t(1) << 52) - 1)) * 0x1p-52;
+  return std::min(int(log2x * kInvLog2PhiSquared), kMaxZone);
+}
+
+// The azimuth phi in [-pi, pi] as a phase, in units of 2^-64 turn (-pi and pi are the same phase).
+inline uint64_t phase_of(double phi) {
+  const double w = std::min(std::max(phi * kTurnsPerRadian64, -kTwoPow63), kTwoPow63 - 2048.0);
+  return uint64_t(int64_t(w));
+}
 }  // namespace
 
 SfQuantizer::SfQuantizer(int bits) : n_(uint64_t(1) << bits), inv_n_(1.0 / double(uint64_t(1) << bits)), bits_(bits) {}
@@ -23,74 +111,176 @@ dvec3 SfQuantizer::decode(uint32_t code) const {
   return dvec3(s * std::cos(phi), s * std::sin(phi), z);
 }
 
+double SfQuantizer::distance2(uint64_t code, const dvec3& v) const {
+  return squared_length(decode(uint32_t(code)) - v);
+}
+
 uint32_t SfQuantizer::encode_closed_form(const dvec3& p) const {
-  // Keinert et al. 2015, Listing 1, in double precision.
+  // Keinert et al. 2015, Listing 1 (inverseSF), in double precision. The listing finds the corner's
+  // index as floor(n/2 - cos(theta) n/2) from the corner's cos(theta), first reflected into [-1, 1]
+  // (clamp(c, -1, 1) * 2 - c); here the same index is computed exactly from the lattice
+  // coordinates: i = F0 c0 + F1 c1, reflected to -1 - i below 0 and to 2N - 1 - i above N - 1.
+  // A corner still outside after the reflection gives NaN in the listing and is never chosen.
+  // Ties keep the first corner, as in the listing.
   const double n = double(n_);
   const double phi = std::min(std::atan2(p.y, p.x), kPi);
   const double cos_theta = p.z;
-  const double one_minus_z2 = std::max(0.0, (1.0 - cos_theta) * (1.0 + cos_theta));
-  const double k = std::max(2.0, std::floor(std::log(n * kPi * std::sqrt(5.0) * one_minus_z2) / std::log(kPhi * kPhi)));
+  const double k = std::max(2.0, std::floor(std::log(n * kPi * std::sqrt(5.0) * (1.0 - cos_theta * cos_theta)) /
+                                            std::log(kPhi * kPhi)));
   const double fk = std::pow(kPhi, k) / std::sqrt(5.0);
   const double f0 = std::round(fk), f1 = std::round(fk * kPhi);
-  const double ka0 = -2.0 * f0 / n, ka1 = -2.0 * f1 / n;
-  auto fr = [](double v) { return v - std::floor(v); };
-  const double kb0 = kTwoPi * fr((f0 + 1.0) * kPhi) - kTwoPi * (kPhi - 1.0) + 0.0;
-  const double kb1 = kTwoPi * fr((f1 + 1.0) * kPhi) - kTwoPi * (kPhi - 1.0) + 0.0;
-  // Solve [kb0 kb1; ka0 ka1] * c = (phi, z - (1 - 1/n)) for the lattice cell.
-  const double det = kb0 * ka1 - kb1 * ka0;
-  const double rz = cos_theta - (1.0 - 1.0 / n);
-  const double c0 = std::floor((ka1 * phi - kb1 * rz) / det);
-  const double c1 = std::floor((-ka0 * phi + kb0 * rz) / det);
-  double best = 8.0;
-  uint32_t best_i = 0;
+  auto madfrac = [](double a, double b) { return a * b - std::floor(a * b); };
+  // B = [b00 b01; b10 b11] maps lattice coordinates c to (phi, cos(theta) - (1 - 1/n)).
+  const double b00 = kTwoPi * madfrac(f0 + 1.0, kPhi - 1.0) - kTwoPi * (kPhi - 1.0);
+  const double b01 = kTwoPi * madfrac(f1 + 1.0, kPhi - 1.0) - kTwoPi * (kPhi - 1.0);
+  const double b10 = -2.0 * f0 / n, b11 = -2.0 * f1 / n;
+  const double det = b00 * b11 - b01 * b10;
+  const double y0 = phi, y1 = cos_theta - (1.0 - 1.0 / n);
+  const double c0 = std::floor((b11 * y0 - b01 * y1) / det);
+  const double c1 = std::floor((b00 * y1 - b10 * y0) / det);
+  double best = std::numeric_limits<double>::infinity();
+  uint32_t j = 0;
   for (int s = 0; s < 4; ++s) {
-    const double i = f0 * (c0 + double(s & 1)) + f1 * (c1 + double(s >> 1));
-    const double ic = std::min(std::max(i, 0.0), n - 1.0);
-    const dvec3 q = decode(uint32_t(ic));
-    const double d = squared_length(q - p);
-    if (d < best) { best = d; best_i = uint32_t(ic); }
+    double i = f0 * (c0 + double(s & 1)) + f1 * (c1 + double(s >> 1));
+    if (i < 0.0) i = -1.0 - i;
+    if (i > n - 1.0) i = 2.0 * n - 1.0 - i;
+    if (!(i >= 0.0 && i <= n - 1.0)) continue;
+    const double d = distance2(uint64_t(i), p);
+    if (d < best) {
+      best = d;
+      j = uint32_t(i);
+    }
   }
-  return best_i;
+  return j;
 }
 
-uint32_t SfQuantizer::encode(const dvec3& p) const {
-  // Closed form, then a descent over the lattice neighbours so a wrong guess is corrected.
-  uint32_t best = encode_closed_form(p);
-  double best_d = squared_length(decode(best) - p);
-  uint32_t cand[kMaxNeighbours];
-  for (int iter = 0; iter < 64; ++iter) {
-    const int m = neighbours(best, cand);
-    uint32_t next = best;
-    double next_d = best_d;
-    for (int j = 1; j < m; ++j) {
-      const double d = squared_length(decode(cand[j]) - p);
-      if (d < next_d || (d == next_d && cand[j] < next)) { next_d = d; next = cand[j]; }
+uint32_t SfQuantizer::encode(const dvec3& v) const {
+  const double r2 = squared_length(v);
+  if (std::abs(r2 - 1.0) <= 1e-12) return encode_unit(v);
+  // Not unit: the nearest point of v / |v| (the same point in exact arithmetic). Scaled by the
+  // largest component first so that tiny or huge vectors neither underflow nor overflow.
+  const double m = std::max(std::max(std::abs(v.x), std::abs(v.y)), std::abs(v.z));
+  if (!(m > 0.0) || !(m <= std::numeric_limits<double>::max())) return 0;  // zero, NaN or Inf
+  const dvec3 w = v / m;
+  return encode_unit(w / std::sqrt(squared_length(w)));
+}
+
+uint32_t SfQuantizer::encode_unit(const dvec3& p) const {
+  const double n = double(n_);
+  const int64_t last = int64_t(n_) - 1;
+  const double z = p.z;
+  const double s2 = p.x * p.x + p.y * p.y;
+  const double s = std::sqrt(s2);                      // sin(theta_v)
+  const double t = 0.5 * (n * (1.0 - z) - 1.0);        // v's latitude as a real index
+  const uint64_t u = phase_of(std::atan2(p.y, p.x));  // v's azimuth as a phase
+  auto rel_phase = [u](int64_t i) { return to_signed(uint64_t(i) * kGoldenFrac - u); };
+
+  // The local basis: index steps p1, p2 move the phase by q1, q2.
+  const int j = zone_of(n * (kPi * kSqrt5) * s2);
+  const int64_t p1 = int64_t(kFib.f[j]), p2 = int64_t(kFib.f[j + 1]);
+  const int64_t q1 = kFib.e[j], q2 = kFib.e[j + 1];
+  const double det = double(p1) * double(q2) - double(p2) * double(q1);  // +-2^64
+
+  // 1. The guess: of the four corners of the lattice cell around v, seen from the point ib of v's
+  //    latitude, the nearest in the sphere's metric at v (Delta theta = 2 Delta i / (N s),
+  //    Delta phi = 2 pi Delta u / 2^64).
+  const int64_t ib = std::min(std::max(int64_t(std::floor(t + 0.5)), int64_t(0)), last);
+  int64_t guess = ib;
+  if (s2 > 0.0) {
+    const double ti = t - double(ib), tu = -double(rel_phase(ib));  // v seen from ib
+    const double a0 = std::floor((double(q2) * ti - double(p2) * tu) / det);
+    const double b0 = std::floor((double(p1) * tu - double(q1) * ti) / det);
+    const double wi = 2.0 / (n * s), wu = kTwoPi / kTwoPow64 * s;
+    double best_m = std::numeric_limits<double>::infinity();
+    for (int c = 0; c < 4; ++c) {
+      const int64_t i = ib + (int64_t(a0) + (c & 1)) * p1 + (int64_t(b0) + (c >> 1)) * p2;
+      if (i < 0 || i > last) continue;
+      const double di = (double(i) - t) * wi, du = double(rel_phase(i)) * wu;
+      const double m = di * di + du * du;
+      if (m < best_m) {
+        best_m = m;
+        guess = i;
+      }
     }
-    if (next == best) break;
-    best = next;
-    best_d = next_d;
   }
-  return best;
+  int64_t best = guess;
+  double best_d = distance2(uint64_t(guess), p);
+  auto consider = [&](int64_t i) {
+    const double e = distance2(uint64_t(i), p);
+    if (e < best_d || (e == best_d && i < best)) {
+      best_d = e;
+      best = i;
+    }
+  };
+
+  // 2. The cap of chord radius d around v (angular radius alpha) holds every point at least as
+  //    near as the guess: its latitudes theta_v +- alpha give the index band [lo, hi].
+  const double d = std::sqrt(best_d) * (1.0 + 1e-9) + 1e-11;
+  const double ca = 1.0 - 0.5 * d * d;                                 // cos(alpha)
+  const double sa = d * std::sqrt(std::max(0.0, 1.0 - 0.25 * d * d));  // sin(alpha)
+  const bool north = z >= ca, south = -z >= ca;                        // the cap holds a pole
+  const double z_hi = north ? 1.0 : z * ca + s * sa;
+  const double z_lo = south ? -1.0 : z * ca - s * sa;
+  const int64_t lo = std::max(int64_t(std::floor(0.5 * (n * (1.0 - z_hi) - 1.0))) - 1, int64_t(0));
+  const int64_t hi = std::min(int64_t(std::ceil(0.5 * (n * (1.0 - z_lo) - 1.0))) + 1, last);
+
+  const double sin_half_width = (north || south) ? 1.0 : sa / s;  // sin of the cap's azimuth half-width
+  if (sin_half_width > 0.7) {
+    // At or near a pole: the band holds few points, try them all.
+    for (int64_t i = lo; i <= hi; ++i)
+      if (i != guess) consider(i);
+    return uint32_t(best);
+  }
+
+  // 3. The azimuths: |phi_i - phi_v| <= asin(sin_half_width) <= tan(asin(sin_half_width)), a
+  //    phase box [-w, w]. Enumerate the lattice points of [lo, hi] x [-w, w], relative to the guess.
+  const double tan_half_width = sin_half_width / std::sqrt(1.0 - sin_half_width * sin_half_width);
+  const int64_t w = int64_t(tan_half_width * kTurnsPerRadian64 * (1.0 + 1e-9)) + (int64_t(1) << 24);
+  const double ug = double(rel_phase(guess));
+  const double x0 = double(lo - guess), x1 = double(hi - guess);
+  const double y0 = -double(w) - ug, y1 = double(w) - ug;
+  // b = (p1 y - q1 x) / det over the corners of the box.
+  const double bc[4] = {(double(p1) * y0 - double(q1) * x0) / det, (double(p1) * y0 - double(q1) * x1) / det,
+                        (double(p1) * y1 - double(q1) * x0) / det, (double(p1) * y1 - double(q1) * x1) / det};
+  const int64_t b_min = int64_t(std::floor(std::min(std::min(bc[0], bc[1]), std::min(bc[2], bc[3]))));
+  const int64_t b_max = int64_t(std::ceil(std::max(std::max(bc[0], bc[1]), std::max(bc[2], bc[3]))));
+  for (int64_t b = b_min; b <= b_max; ++b) {
+    // a p1 + b p2 in [x0, x1] and a q1 + b q2 in [y0, y1].
+    const double xb = double(b) * double(p2), yb = double(b) * double(q2);
+    double a_lo = (x0 - xb) / double(p1), a_hi = (x1 - xb) / double(p1);
+    double c_lo = (y0 - yb) / double(q1), c_hi = (y1 - yb) / double(q1);
+    if (q1 < 0) std::swap(c_lo, c_hi);
+    a_lo = std::max(a_lo, c_lo);
+    a_hi = std::min(a_hi, c_hi);
+    const int64_t a_end = int64_t(std::ceil(a_hi));
+    for (int64_t a = int64_t(std::floor(a_lo)); a <= a_end; ++a) {
+      const int64_t i = guess + a * p1 + b * p2;
+      if (i < lo || i > hi || i == guess) continue;
+      const int64_t ui = rel_phase(i);
+      if (ui < -w || ui > w) continue;
+      consider(i);
+    }
+  }
+  return uint32_t(best);
 }
 
 int SfQuantizer::neighbours(uint32_t code, uint32_t* out) const {
   // Near point i the set is locally a lattice whose basis steps are Fibonacci numbers F_k, with k
-  // given by the local zone: the neighbours are i +- F_k for a few k around it.
-  const dvec3 p = decode(code);
-  const double one_minus_z2 = std::max(1e-300, (1.0 - p.z) * (1.0 + p.z));
+  // given by the local zone: the neighbours are i +- F_j for j in [k - 2, k + 3], each step once
+  // (F_1 = F_2), all inside [0, N).
+  const double a = (2.0 * double(code) + 1.0) * inv_n_;  // 1 - z
+  const double one_minus_z2 = std::max(1e-300, a * (2.0 - a));
   const double zone = std::floor(std::log(double(n_) * kPi * std::sqrt(5.0) * one_minus_z2) / std::log(kPhi * kPhi));
-  int k = std::max(2, int(zone));
-  int n = 0;
-  out[n++] = code;
-  for (int j = k - 2; j <= k + 3 && n + 2 <= kMaxNeighbours; ++j) {
-    const double f = std::round(std::pow(kPhi, j) / std::sqrt(5.0));
-    if (f < 1.0 || f >= double(n_)) continue;
-    const uint64_t step = uint64_t(f);
-    if (code >= step) out[n++] = uint32_t(code - step);
-    if (uint64_t(code) + step < n_) out[n++] = uint32_t(code + step);
+  const int k = std::min(std::max(2, int(zone)), kMaxZone);
+  int m = 0;
+  out[m++] = code;
+  for (int j = std::max(2, k - 2); j <= k + 3 && m + 2 <= kMaxNeighbours; ++j) {
+    const uint64_t step = kFib.f[j];
+    if (step >= n_) break;
+    if (code >= step) out[m++] = uint32_t(code - step);
+    if (uint64_t(code) + step < n_) out[m++] = uint32_t(code + step);
   }
-  (void)bits_;
-  return n;
+  return m;
 }
 
 }  // namespace uvc::detail

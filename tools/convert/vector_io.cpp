@@ -1,5 +1,7 @@
 #include "vector_io.hpp"
 
+#include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -198,6 +200,59 @@ Vectors read_vectors(const std::string& path) {
   v.xyz.resize(d.size() / 4);
   if (!d.empty()) std::memcpy(v.xyz.data(), d.data(), d.size());
   return v;
+}
+
+VectorSource::VectorSource(const std::string& path) {
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) throw Error(path + ": cannot open: " + std::strerror(errno));
+  bool mapped = false;
+  if (S_ISREG(st.st_mode) && st.st_size >= 64) {
+    const int fd = ::open(path.c_str(), O_RDONLY);
+    if (fd < 0) throw Error(path + ": cannot open: " + std::strerror(errno));
+    void* m = ::mmap(nullptr, size_t(st.st_size), PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+    ::close(fd);
+    if (m != MAP_FAILED) {
+      map_ = m;
+      map_size_ = size_t(st.st_size);
+      const uint8_t* b = static_cast<const uint8_t*>(m);
+      const bool npy = std::memcmp(b, kNpyMagic, 6) == 0 || ends_with(path, ".npy");
+      if (!npy) {
+        if (map_size_ % 12 != 0) {
+          ::munmap(map_, map_size_);
+          map_ = nullptr;
+          throw Error(path + ": " + std::to_string(map_size_) + " bytes is not a whole number of float32 xyz triplets (12 bytes each)");
+        }
+        data_ = reinterpret_cast<const float*>(b);
+        count_ = map_size_ / 12;
+        mapped = true;
+      } else {
+        std::vector<uint8_t> head(b, b + std::min<size_t>(map_size_, 65536));
+        NpyHeader h;
+        try {
+          h = parse_npy(head, path);
+        } catch (const Error&) {
+          h.descr.clear();  // let the full reader produce the message
+        }
+        if ((h.descr == "<f4" || h.descr == "=f4") && !h.fortran && h.shape.size() == 2 && h.shape[1] == 3 && h.data_offset % 4 == 0 &&
+            map_size_ - h.data_offset == h.shape[0] * 12) {
+          data_ = reinterpret_cast<const float*>(b + h.data_offset);
+          count_ = size_t(h.shape[0]);
+          mapped = true;
+        }
+      }
+    }
+  }
+  if (!mapped) {
+    if (map_) ::munmap(map_, map_size_);
+    map_ = nullptr;
+    owned_ = read_vectors(path);
+    data_ = owned_.xyz.data();
+    count_ = owned_.count();
+  }
+}
+
+VectorSource::~VectorSource() {
+  if (map_) ::munmap(map_, map_size_);
 }
 
 void write_vectors(const std::string& path, const float* xyz, size_t count) {

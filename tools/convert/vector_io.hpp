@@ -24,6 +24,25 @@ struct Vectors {
 // Reads .npy by its magic or extension, anything else as raw float32 xyz.
 Vectors read_vectors(const std::string& path);
 
+// The same vectors without a copy where the file already holds packed little-endian float32
+// (raw files, C-order '<f4' .npy): the file is memory-mapped. Other layouts are read and converted.
+class VectorSource {
+ public:
+  explicit VectorSource(const std::string& path);
+  ~VectorSource();
+  VectorSource(const VectorSource&) = delete;
+  VectorSource& operator=(const VectorSource&) = delete;
+  const float* data() const { return data_; }
+  size_t count() const { return count_; }
+
+ private:
+  void* map_ = nullptr;
+  size_t map_size_ = 0;
+  Vectors owned_;
+  const float* data_ = nullptr;
+  size_t count_ = 0;
+};
+
 // Writes .npy when the path ends in .npy, raw float32 xyz otherwise.
 void write_vectors(const std::string& path, const float* xyz, size_t count);
 

@@ -9,6 +9,7 @@
 
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <vector>
 
 namespace uvc::tools {
@@ -49,7 +50,7 @@ int run_encode(const EncodeArgs& a) {
   return guarded([&] {
     io::refuse_overwrite(a.output, {a.input});
     if (!a.permutation.empty()) io::refuse_overwrite(a.permutation, {a.input, a.output});
-    const io::Vectors v = io::read_vectors(a.input);
+    const io::VectorSource v(a.input);
     uvc_encode_params p;
     uvc_encode_params_init(&p);
     if (a.quantizer == "oct") p.quantizer = UVC_QUANTIZER_OCT;
@@ -68,7 +69,7 @@ int run_encode(const EncodeArgs& a) {
     std::vector<uint64_t> perm(a.permutation.empty() ? 0 : v.count());
     size_t written = 0;
     uvc_status st;
-    check(uvc_encode(v.xyz.data(), v.count(), 12, &p, out.data(), out.size(), &written, perm.empty() ? nullptr : perm.data(), &st), st,
+    check(uvc_encode(v.data(), v.count(), 12, &p, out.data(), out.size(), &written, perm.empty() ? nullptr : perm.data(), &st), st,
           a.input);
     if (!a.permutation.empty()) {
       const int width = a.permutation_width ? a.permutation_width : (v.count() <= 0xFFFFFFFFull ? 32 : 64);
@@ -91,10 +92,10 @@ int run_decode(const DecodeArgs& a) {
     io::refuse_overwrite(a.output, {a.input});
     const std::vector<uint8_t> bytes = io::read_file(a.input);
     const uvc_info info = inspect(bytes, a.input);
-    std::vector<float> xyz(size_t(info.count) * 3);
+    std::unique_ptr<float[]> xyz(new float[size_t(info.count) * 3 + 3]);  // uninitialized: the decoder writes it all
     uvc_status st;
-    check(uvc_decode(bytes.data(), bytes.size(), xyz.data(), 12, size_t(info.count), &st), st, a.input);
-    io::write_vectors(a.output, xyz.data(), size_t(info.count));
+    check(uvc_decode(bytes.data(), bytes.size(), xyz.get(), 12, size_t(info.count), &st), st, a.input);
+    io::write_vectors(a.output, xyz.get(), size_t(info.count));
     return 0;
   });
 }
@@ -123,7 +124,7 @@ int run_stat(const StatArgs& a) {
     j["declared_max_error_deg"] = info.max_error_deg;
     int rc = 0;
     if (!a.reference.empty()) {
-      const io::Vectors ref = io::read_vectors(a.reference);
+      const io::VectorSource ref(a.reference);
       if (ref.count() != info.count)
         throw Failure(a.reference + ": holds " + std::to_string(ref.count()) + " vectors, " + a.input + " holds " + std::to_string(info.count));
       std::vector<float> xyz(size_t(info.count) * 3);
@@ -139,10 +140,10 @@ int run_stat(const StatArgs& a) {
         }
       } else {
         perm.resize(size_t(info.count));
-        check(uvc_file_order(bytes.data(), bytes.size(), ref.xyz.data(), ref.count(), 12, perm.data(), &st), st, a.reference);
+        check(uvc_file_order(bytes.data(), bytes.size(), ref.data(), ref.count(), 12, perm.data(), &st), st, a.reference);
       }
       std::vector<double> errors;
-      const ErrorStats e = angular_errors(xyz.data(), ref.xyz.data(), size_t(info.count), perm.data(), a.check ? &errors : nullptr);
+      const ErrorStats e = angular_errors(xyz.data(), ref.data(), size_t(info.count), perm.data(), a.check ? &errors : nullptr);
       j["reference"] = a.reference;
       j["compared"] = e.count;
       j["mean_error_deg"] = e.mean_deg;

@@ -21,8 +21,8 @@ ErrorStats angular_errors(const float* decoded, const float* reference, size_t c
     const double raw[3] = {r[0], r[1], r[2]};
     const double l2 = raw[0] * raw[0] + raw[1] * raw[1] + raw[2] * raw[2];
     if (!(l2 > 0.0) || !std::isfinite(l2)) continue;
-    const double l = std::sqrt(l2);  // normalized exactly as the encoder does, so errors match its check bit for bit
-    const double a[3] = {raw[0] / l, raw[1] / l, raw[2] / l};
+    const double inv = 1.0 / std::sqrt(l2);  // normalized exactly as the encoder does, so errors match its check bit for bit
+    const double a[3] = {raw[0] * inv, raw[1] * inv, raw[2] * inv};
     const float* d = decoded + 3 * j;
     const double b[3] = {d[0], d[1], d[2]};
     err[size_t(j)] = angle_deg(a, b);

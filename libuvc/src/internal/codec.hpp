@@ -2,6 +2,7 @@
 // bit-packed codes. encode_fixed/decode_fixed implement uvc_encode/uvc_decode for codec 0.
 #pragma once
 
+#include "buffer.hpp"
 #include "container.hpp"
 #include "sphere.hpp"
 #include "status.hpp"
@@ -39,12 +40,14 @@ int default_window_bits(uint64_t count);
 
 // The encoder's order: vectors grouped by window key (stable), invalid ones last.
 struct Grouping {
-  std::vector<uint32_t> order;         // file position -> input index
+  Buffer<uint32_t> order;              // file position -> input index
   std::vector<uint64_t> window_start;  // windows + 2 entries: start of each window, the invalid run, end
   uint64_t invalid = 0;
   uint64_t first_invalid = 0;
 };
-Status group_by_window(const VectorsIn& in, int window_bits, Grouping& g);
+// sorted_xyz (optional, 3 * count floats) receives the vectors in file order; g.order is filled
+// only when want_order.
+Status group_by_window(const VectorsIn& in, int window_bits, Grouping& g, float* sorted_xyz, bool want_order);
 
 size_t fixed_encode_bound(uint64_t count, const FixedConfig& cfg);
 

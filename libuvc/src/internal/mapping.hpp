@@ -21,28 +21,49 @@
 
 namespace uvc::detail {
 
+// The centre of a mapping with what the element form needs precomputed.
+struct MapCentre {
+  double px, py, pz;  // p0, unit
+  double ox, oy, oz;  // any_orthogonal(p0): the direction used when x is p0 or -p0
+  explicit MapCentre(const dvec3& p0) : px(p0.x), py(p0.y), pz(p0.z) {
+    const dvec3 o = any_orthogonal(p0);
+    ox = o.x;
+    oy = o.y;
+    oz = o.z;
+  }
+};
+
 // Moves unit x along its great circle through p0 so that 1 - <x',p0> = scale * (1 - <x,p0>).
 // scale = 1/k maps a cap onto the sphere (encode); scale = k maps it back (decode).
+// Branch-free on plain doubles so batch loops vectorize; every path (vector or scalar) rounds
+// identically. format/SPEC.md gives the same steps as pseudo-code.
+inline void stretch_xyz(double x, double y, double z, const MapCentre& c, double scale, double& rx, double& ry, double& rz) {
+  const double ex = x - c.px, ey = y - c.py, ez = z - c.pz;
+  const double omd = 0.5 * (ex * ex + ey * ey + ez * ez);  // 1 - <x,p0>, in [0, 2]
+  const double fx = x + c.px, fy = y + c.py, fz = z + c.pz;
+  const double opd = 0.5 * (fx * fx + fy * fy + fz * fz);  // 1 + <x,p0>
+  const bool near = omd <= 1.0;
+  // x - <x,p0> p0, the part of x orthogonal to p0, from whichever side has no cancellation
+  const double tx = select(near, ex + omd * c.px, fx - opd * c.px);
+  const double ty = select(near, ey + omd * c.py, fy - opd * c.py);
+  const double tz = select(near, ez + omd * c.pz, fz - opd * c.pz);
+  const double tl2 = tx * tx + ty * ty + tz * tz;
+  const double q = omd * scale;                          // 1 - <x',p0>
+  const double s2 = std::max(q * (2.0 - q), 0.0);        // sin^2 of the new angle, 1 - (1-q)^2
+  const bool has_t = tl2 > 0.0;
+  const double f = select(has_t, std::sqrt(s2 / select(has_t, tl2, 1.0)), 0.0);  // sin / |t|
+  const double g = select(has_t, 0.0, std::sqrt(s2));    // x is +-p0: any direction is exact
+  const double cq = 1.0 - q;
+  const bool beyond = !(q < 2.0);                        // outside the cap: the image of its rim
+  rx = select(beyond, -c.px, cq * c.px + f * tx + g * c.ox);
+  ry = select(beyond, -c.py, cq * c.py + f * ty + g * c.oy);
+  rz = select(beyond, -c.pz, cq * c.pz + f * tz + g * c.oz);
+}
+
 inline dvec3 stretch(const dvec3& x, const dvec3& p0, double scale) {
-  const dvec3 e = x - p0;
-  const double omd = 0.5 * glm::dot(e, e);  // 1 - <x,p0>, in [0, 2]
-  const double q = omd * scale;             // 1 - <x',p0>
-  if (!(q < 2.0)) return -p0;
-  dvec3 t;  // x - <x,p0> p0, the part of x orthogonal to p0
-  if (omd <= 1.0) {
-    t = e + omd * p0;
-  } else {
-    const dvec3 f = x + p0;
-    t = f - (0.5 * glm::dot(f, f)) * p0;
-  }
-  const double tl = glm::length(t);
-  const double sin_l1 = std::sqrt(q * (2.0 - q));
-  if (!(tl > 0.0)) {
-    // x is p0 or -p0: at p0, sin_l1 = 0 and any direction is fine; at -p0 with scale < 1 the image
-    // is a whole circle, and any point of it is exact.
-    return (1.0 - q) * p0 + sin_l1 * any_orthogonal(p0);
-  }
-  return (1.0 - q) * p0 + (sin_l1 / tl) * t;
+  dvec3 r;
+  stretch_xyz(x.x, x.y, x.z, MapCentre(p0), scale, r.x, r.y, r.z);
+  return r;
 }
 
 }  // namespace uvc::detail

@@ -11,6 +11,7 @@
 
 #include "sphere.hpp"
 
+#include <algorithm>
 #include <cstdint>
 
 namespace uvc::detail {
@@ -26,21 +27,64 @@ class OctQuantizer {
  public:
   static constexpr int kMinBits = 2;
   static constexpr int kMaxBits = 32;
-  explicit OctQuantizer(int bits);
-  uint32_t encode(const dvec3& v) const;
-  dvec3 decode(uint32_t code) const;
+  explicit OctQuantizer(int bits)
+      : nx_(1u << ((bits + 1) / 2)), ny_(1u << (bits / 2)), x_bits_((bits + 1) / 2), sx_(0.5 * nx_), sy_(0.5 * ny_), rx_(2.0 / nx_), ry_(2.0 / ny_) {}
+  uint32_t encode(const dvec3& v) const { return encode_xyz(v.x, v.y, v.z); }
+  dvec3 decode(uint32_t code) const {
+    dvec3 v;
+    decode_xyz(code, v.x, v.y, v.z);
+    return v;
+  }
   int neighbours(uint32_t code, uint32_t* out) const;
 
+  // Branch-free element forms (the hemisphere is a select: on real sets it is unpredictable), so
+  // that batch loops over them vectorize.
+  uint32_t encode_xyz(double x, double y, double z) const {
+    const double r = 1.0 / (std::abs(x) + std::abs(y) + std::abs(z));
+    const double px = x * r, py = y * r;
+    const double fx = (1.0 - std::abs(py)) * sign_not_zero(px);
+    const double fy = (1.0 - std::abs(px)) * sign_not_zero(py);
+    const bool lower = z < 0.0;
+    return cell(select(lower, fy, py), sy_, ny_) * nx_ + cell(select(lower, fx, px), sx_, nx_);
+  }
+  void decode_xyz(uint32_t code, double& x, double& y, double& z) const {
+    const uint32_t ix = code & (nx_ - 1), iy = code >> x_bits_;
+    const double px = (double(ix) + 0.5) * rx_ - 1.0;  // rx = 1/sx is a power of two: exactly (ix + 0.5) / sx
+    const double py = (double(iy) + 0.5) * ry_ - 1.0;
+    const double pz = 1.0 - std::abs(px) - std::abs(py);
+    const double fx = (1.0 - std::abs(py)) * sign_not_zero(px);
+    const double fy = (1.0 - std::abs(px)) * sign_not_zero(py);
+    const bool lower = pz < 0.0;
+    const double ux = select(lower, fx, px), uy = select(lower, fy, py);
+    const double inv = 1.0 / std::sqrt(ux * ux + uy * uy + pz * pz);
+    x = ux * inv;
+    y = uy * inv;
+    z = pz * inv;
+  }
+
  private:
+  static double sign_not_zero(double v) { return select(v < 0.0, -1.0, 1.0); }
+  static uint32_t cell(double p, double half, uint32_t n) {  // p in [-1, 1] -> [0, n)
+    const double s = std::max((p + 1.0) * half, 0.0);
+    const int64_t i = static_cast<int64_t>(s);  // signed: x86 converts it in one instruction
+    return i < int64_t(n) ? uint32_t(i) : n - 1;
+  }
   uint32_t nx_, ny_;
+  int x_bits_;
   double sx_, sy_;  // nx/2, ny/2
+  double rx_, ry_;  // 2/nx, 2/ny
 };
 
 // Spherical Fibonacci point set with N = 2^bits points (Keinert et al. 2015):
 //     z_i = 1 - (2 i + 1) / N,   phi_i = 2 pi frac(i * (Phi - 1)),
 // with frac(i * (Phi - 1)) computed exactly in 64-bit fixed point as (i * 0x9E3779B97F4A7C15) mod 2^64
 // divided by 2^64, so the points stay exact up to 2^32 where a double product i * Phi does not.
-// encode() returns the index of the nearest point.
+//
+// encode() is exact: it returns the index i that minimizes squared_length(decode(i) - v) as
+// computed in double, the lower index on a tie, for every unit v and every depth (quant_sf.cpp
+// gives the argument). In the plane (index, phase) the points are a lattice, so the candidates
+// inside a box that provably holds the ball through a first guess are enumerated exactly, in
+// integer arithmetic, with a local Fibonacci basis.
 class SfQuantizer {
  public:
   static constexpr int kMinBits = 2;
@@ -50,11 +94,18 @@ class SfQuantizer {
   dvec3 decode(uint32_t code) const;
   int neighbours(uint32_t code, uint32_t* out) const;
 
-  // The closed-form inverse of Keinert et al. alone (no correction), for tests and the stability
-  // benchmark: it fails with many points, see encode().
+  // The closed-form inverse of Keinert et al. alone (Listing 1 of the paper, in double precision,
+  // no correction), for tests and the stability benchmark: it is not always the nearest point,
+  // see tests/test_sf.cpp.
   uint32_t encode_closed_form(const dvec3& v) const;
 
+  uint64_t size() const { return n_; }  // N = 2^bits
+  int bits() const { return bits_; }
+
  private:
+  double distance2(uint64_t code, const dvec3& v) const;  // squared_length(decode(code) - v)
+  uint32_t encode_unit(const dvec3& v) const;               // encode() for |v| = 1 within 1e-12
+
   uint64_t n_;
   double inv_n_;
   int bits_;

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 
 namespace uvc::detail {
 
@@ -34,6 +35,19 @@ inline double azimuth(const dvec3& v) { return std::atan2(v.y, v.x); }
 inline dvec3 from_spherical(double theta, double phi) {
   const double s = std::sin(theta);
   return dvec3(s * std::cos(phi), s * std::sin(phi), std::cos(theta));
+}
+
+// c ? a : b without a branch (the choice is data-dependent and unpredictable on real sets), and
+// exact: the bits of a or b, never a blend computed in floating point.
+inline double select(bool c, double a, double b) {
+  uint64_t ua, ub;
+  std::memcpy(&ua, &a, 8);
+  std::memcpy(&ub, &b, 8);
+  const uint64_t m = uint64_t(0) - uint64_t(c);
+  const uint64_t r = (ua & m) | (ub & ~m);
+  double d;
+  std::memcpy(&d, &r, 8);
+  return d;
 }
 
 // A unit vector orthogonal to unit n, chosen deterministically (Duff et al. 2017, branchless basis).
