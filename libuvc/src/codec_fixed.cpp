@@ -28,7 +28,11 @@ int quantizer_min_bits(int) { return 8; }
 int quantizer_max_bits(int) { return 32; }
 const char* quantizer_name(int q) { return q == UVC_QUANTIZER_OCT ? "oct" : q == UVC_QUANTIZER_SF ? "sf" : "unknown"; }
 
-double default_margin(int, int) { return 1.0; }
+// Measured on 10^7 uniform vectors at 13 window bits (README, "Choosing the margin"): the max error
+// is flat within 3% for margins 0.5..1 (the cap's rim maps to the antipode, where precision
+// collapses, below that; code space is wasted above), and the mean grows with the margin.
+// 0.75 keeps the max within 2% of its minimum for oct and sf at 16 and 22 bits.
+double default_margin(int, int) { return 0.75; }
 
 int default_window_bits(uint64_t count) {
   // About 64 vectors per window at least (paper Sec. 3.2: fewer window bits for smaller sets),
@@ -178,7 +182,7 @@ Status encode_fixed(const VectorsIn& in, const FixedConfig& cfg, uint8_t* dst, s
   if (invalid > 0 && !cfg.keep_invalid)
     return fail(UVC_ERROR_INPUT, std::to_string(invalid) + " of " + std::to_string(n) +
                                      " vectors are NaN, infinite or of zero length; the first is at index " + std::to_string(g.first_invalid) +
-                                     " (keep them as \"no vector\" with the invalid policy 'keep')");
+                                     " (to keep them as \"no vector\": UVC_INVALID_KEEP, or uvc encode --keep-invalid)");
   const std::vector<uint64_t>& window_start = g.window_start;
   std::vector<uint64_t> window_count(windows);
   for (uint32_t w = 0; w < windows; ++w) window_count[w] = window_start[w + 1] - window_start[w];

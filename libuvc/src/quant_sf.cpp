@@ -94,6 +94,16 @@ inline int zone_of(double x) {
   return std::min(int(log2x * kInvLog2PhiSquared), kMaxZone);
 }
 
+// floor(x) and ceil(x) for |x| < 2^62 (no call into libm on a baseline x86-64).
+inline int64_t floor_i(double x) {
+  const int64_t i = int64_t(x);
+  return i - int64_t(double(i) > x);
+}
+inline int64_t ceil_i(double x) {
+  const int64_t i = int64_t(x);
+  return i + int64_t(double(i) < x);
+}
+
 // The azimuth phi in [-pi, pi] as a phase, in units of 2^-64 turn (-pi and pi are the same phase).
 inline uint64_t phase_of(double phi) {
   const double w = std::min(std::max(phi * kTurnsPerRadian64, -kTwoPow63), kTwoPow63 - 2048.0);
@@ -175,36 +185,63 @@ uint32_t SfQuantizer::encode_unit(const dvec3& p) const {
   const uint64_t u = phase_of(std::atan2(p.y, p.x));  // v's azimuth as a phase
   auto rel_phase = [u](int64_t i) { return to_signed(uint64_t(i) * kGoldenFrac - u); };
 
-  // The local basis: index steps p1, p2 move the phase by q1, q2.
+  // Bounds on the squared distance of point i, without trigonometry:
+  //     |p_i - v|^2 = dz^2 + (s_i - s)^2 + 4 s_i s sin^2(dphi / 2),
+  // exact for any v with sin(theta_v) = s (|v| need not be 1), and x - x^3/6 <= sin(x) <=
+  // x - x^3/6 + x^5/120 for x in [0, pi/2]. The exact distance (through decode(), as the reference
+  // computes it) is then needed only for the few points whose lower bound could beat the least
+  // upper bound: decode() is most of the cost of a candidate.
+  struct Bounds {
+    double lo, hi;
+  };
+  auto bounds = [&](int64_t i) {
+    const double a = (2.0 * double(i) + 1.0) * inv_n_;  // 1 - z_i, exact
+    const double dz = (1.0 - a) - z;
+    const double si = std::sqrt(a * (2.0 - a));
+    const double ds = si - s;
+    const double x = std::abs(double(rel_phase(i))) * (kPi / kTwoPow64);  // |dphi| / 2
+    const double x2 = x * x;
+    const double sin_lo = x * (1.0 - x2 * (1.0 / 6.0));
+    const double sin_hi = sin_lo + x * x2 * x2 * (1.0 / 120.0);
+    const double base = dz * dz + ds * ds, k = 4.0 * si * s;
+    return Bounds{base + k * sin_lo * sin_lo, base + k * sin_hi * sin_hi};
+  };
+  // Slack over the rounding of the bounds and of the exact distances: for a squared distance d^2
+  // both are below 3e-14 d + 1e-30 (the phase of v is rounded to about 3e-15 rad).
+  auto slack = [](double d2) { return 1e-7 * d2 + 1e-18; };
+
+  // The local basis: index steps p1, p2 move the phase by q1, q2. A point (x, y) relative to a
+  // lattice point, x an index step and y a phase step, has lattice coordinates
+  // a = (q2 x - p2 y) / det, b = (p1 y - q1 x) / det, det = (-1)^j 2^64 (Cassini).
   const int j = zone_of(n * (kPi * kSqrt5) * s2);
   const int64_t p1 = int64_t(kFib.f[j]), p2 = int64_t(kFib.f[j + 1]);
   const int64_t q1 = kFib.e[j], q2 = kFib.e[j + 1];
-  const double det = double(p1) * double(q2) - double(p2) * double(q1);  // +-2^64
+  const double dp1 = double(p1), dp2 = double(p2), dq1 = double(q1), dq2 = double(q2);
+  const double inv_det = (j & 1) ? -0x1p-64 : 0x1p-64;
 
-  // 1. The guess: of the four corners of the lattice cell around v, seen from the point ib of v's
-  //    latitude, the nearest in the sphere's metric at v (Delta theta = 2 Delta i / (N s),
-  //    Delta phi = 2 pi Delta u / 2^64).
-  const int64_t ib = std::min(std::max(int64_t(std::floor(t + 0.5)), int64_t(0)), last);
-  int64_t guess = ib;
-  if (s2 > 0.0) {
-    const double ti = t - double(ib), tu = -double(rel_phase(ib));  // v seen from ib
-    const double a0 = std::floor((double(q2) * ti - double(p2) * tu) / det);
-    const double b0 = std::floor((double(p1) * tu - double(q1) * ti) / det);
-    const double wi = 2.0 / (n * s), wu = kTwoPi / kTwoPow64 * s;
-    double best_m = std::numeric_limits<double>::infinity();
-    for (int c = 0; c < 4; ++c) {
-      const int64_t i = ib + (int64_t(a0) + (c & 1)) * p1 + (int64_t(b0) + (c >> 1)) * p2;
-      if (i < 0 || i > last) continue;
-      const double di = (double(i) - t) * wi, du = double(rel_phase(i)) * wu;
-      const double m = di * di + du * du;
-      if (m < best_m) {
-        best_m = m;
-        guess = i;
-      }
-    }
+  // 1. The cell of the lattice around v, seen from the point ib of v's latitude: lattice
+  //    coordinates (a, b) of v in [0, 1)^2 from its corner c.
+  const int64_t ib = std::min(std::max(floor_i(t + 0.5), int64_t(0)), last);
+  const double ti = t - double(ib), tu = -double(rel_phase(ib));  // v relative to ib
+  const int64_t c = ib + floor_i((dq2 * ti - dp2 * tu) * inv_det) * p1 + floor_i((dp1 * tu - dq1 * ti) * inv_det) * p2;
+
+  // 2. Its four corners c + a (p1, q1) + b (p2, q2), a, b in {0, 1} (clamped into [0, N), which
+  //    only repeats a point), and the least upper bound among them.
+  int64_t four[4];
+  double four_lo[4];
+  double best_hi = std::numeric_limits<double>::infinity();
+  for (int m = 0; m < 4; ++m) {
+    four[m] = std::min(std::max(c + (m & 1) * p1 + (m >> 1) * p2, int64_t(0)), last);
+    const Bounds b = bounds(four[m]);
+    four_lo[m] = b.lo;
+    best_hi = std::min(best_hi, b.hi);
   }
-  int64_t best = guess;
-  double best_d = distance2(uint64_t(guess), p);
+
+  // The answer among candidates that hold every point whose lower bound is within slack of the
+  // least upper bound: when that is one point, its computed distance is the least of all (the
+  // slack exceeds the rounding of both bounds and distances), otherwise the exact distances decide.
+  int64_t best = -1;
+  double best_d = std::numeric_limits<double>::infinity();
   auto consider = [&](int64_t i) {
     const double e = distance2(uint64_t(i), p);
     if (e < best_d || (e == best_d && i < best)) {
@@ -212,55 +249,112 @@ uint32_t SfQuantizer::encode_unit(const dvec3& p) const {
       best = i;
     }
   };
+  auto choose = [&](const int64_t* cand, const double* cand_lo, int count) {
+    const double limit = best_hi + slack(best_hi);
+    int k = 0;
+    int64_t only = -1;
+    for (int m = 0; m < count; ++m)
+      if (cand_lo[m] <= limit && cand[m] != only) only = cand[m], ++k;
+    if (k == 1) return only;
+    for (int m = 0; m < count; ++m)
+      if (cand_lo[m] <= limit) consider(cand[m]);
+    return best;
+  };
 
-  // 2. The cap of chord radius d around v (angular radius alpha) holds every point at least as
-  //    near as the guess: its latitudes theta_v +- alpha give the index band [lo, hi].
-  const double d = std::sqrt(best_d) * (1.0 + 1e-9) + 1e-11;
-  const double ca = 1.0 - 0.5 * d * d;                                 // cos(alpha)
-  const double sa = d * std::sqrt(std::max(0.0, 1.0 - 0.25 * d * d));  // sin(alpha)
-  const bool north = z >= ca, south = -z >= ca;                        // the cap holds a pole
-  const double z_hi = north ? 1.0 : z * ca + s * sa;
-  const double z_lo = south ? -1.0 : z * ca - s * sa;
-  const int64_t lo = std::max(int64_t(std::floor(0.5 * (n * (1.0 - z_hi) - 1.0))) - 1, int64_t(0));
-  const int64_t hi = std::min(int64_t(std::ceil(0.5 * (n * (1.0 - z_lo) - 1.0))) + 1, last);
+  // 3. The cap of chord radius d around v (angular radius alpha) holds every point that can be
+  //    the nearest: its latitudes theta_v +- alpha give the index band [lo, hi].
+  const double d = std::sqrt(best_hi + slack(best_hi)) * (1.0 + 1e-9) + 1e-11;
+  const double cos_a = 1.0 - 0.5 * d * d;
+  const double sin_a = d * std::sqrt(std::max(0.0, 1.0 - 0.25 * d * d));
+  const bool north = z >= cos_a, south = -z >= cos_a;  // the cap holds a pole
+  const double z_hi = north ? 1.0 : z * cos_a + s * sin_a;
+  const double z_lo = south ? -1.0 : z * cos_a - s * sin_a;
+  const int64_t lo = std::max(floor_i(0.5 * (n * (1.0 - z_hi) - 1.0)) - 1, int64_t(0));
+  const int64_t hi = std::min(ceil_i(0.5 * (n * (1.0 - z_lo) - 1.0)) + 1, last);
+  const double sin_half_width = (north || south) ? 1.0 : sin_a / s;  // sin of the cap's azimuth half-width
 
-  const double sin_half_width = (north || south) ? 1.0 : sa / s;  // sin of the cap's azimuth half-width
-  if (sin_half_width > 0.7) {
-    // At or near a pole: the band holds few points, try them all.
-    for (int64_t i = lo; i <= hi; ++i)
-      if (i != guess) consider(i);
-    return uint32_t(best);
+  if (sin_half_width <= 0.7) {
+    // 4. The azimuths: |phi_i - phi_v| <= asin(sin_half_width) <= tan(asin(sin_half_width)), a
+    //    phase box [-w, w]. The points that can be the nearest are the lattice points of the box
+    //    [lo, hi] x [-w, w]. When the box lies within lattice coordinates (-1, 2)^2 from c, they
+    //    are among the four corners.
+    const double tan_half_width = sin_half_width / std::sqrt(1.0 - sin_half_width * sin_half_width);
+    const int64_t w = int64_t(tan_half_width * kTurnsPerRadian64 * (1.0 + 1e-9)) + (int64_t(1) << 24);
+    const double uc = double(rel_phase(c));
+    const double x0 = double(lo - c), x1 = double(hi - c);
+    const double y0 = -double(w) - uc, y1 = double(w) - uc;
+    const double ax0 = dq2 * x0 * inv_det, ax1 = dq2 * x1 * inv_det, ay0 = -dp2 * y0 * inv_det, ay1 = -dp2 * y1 * inv_det;
+    const double bx0 = -dq1 * x0 * inv_det, bx1 = -dq1 * x1 * inv_det, by0 = dp1 * y0 * inv_det, by1 = dp1 * y1 * inv_det;
+    const double a_min = std::min(ax0, ax1) + std::min(ay0, ay1), a_max = std::max(ax0, ax1) + std::max(ay0, ay1);
+    const double b_min = std::min(bx0, bx1) + std::min(by0, by1), b_max = std::max(bx0, bx1) + std::max(by0, by1);
+    constexpr double kIn = 0.999;  // lattice coordinates are computed to far better than 1e-3
+    if (a_min > -kIn && a_max < 1.0 + kIn && b_min > -kIn && b_max < 1.0 + kIn) return uint32_t(choose(four, four_lo, 4));
   }
 
-  // 3. The azimuths: |phi_i - phi_v| <= asin(sin_half_width) <= tan(asin(sin_half_width)), a
-  //    phase box [-w, w]. Enumerate the lattice points of [lo, hi] x [-w, w], relative to the guess.
-  const double tan_half_width = sin_half_width / std::sqrt(1.0 - sin_half_width * sin_half_width);
-  const int64_t w = int64_t(tan_half_width * kTurnsPerRadian64 * (1.0 + 1e-9)) + (int64_t(1) << 24);
-  const double ug = double(rel_phase(guess));
-  const double x0 = double(lo - guess), x1 = double(hi - guess);
-  const double y0 = -double(w) - ug, y1 = double(w) - ug;
-  // b = (p1 y - q1 x) / det over the corners of the box.
-  const double bc[4] = {(double(p1) * y0 - double(q1) * x0) / det, (double(p1) * y0 - double(q1) * x1) / det,
-                        (double(p1) * y1 - double(q1) * x0) / det, (double(p1) * y1 - double(q1) * x1) / det};
-  const int64_t b_min = int64_t(std::floor(std::min(std::min(bc[0], bc[1]), std::min(bc[2], bc[3]))));
-  const int64_t b_max = int64_t(std::ceil(std::max(std::max(bc[0], bc[1]), std::max(bc[2], bc[3]))));
-  for (int64_t b = b_min; b <= b_max; ++b) {
-    // a p1 + b p2 in [x0, x1] and a q1 + b q2 in [y0, y1].
-    const double xb = double(b) * double(p2), yb = double(b) * double(q2);
-    double a_lo = (x0 - xb) / double(p1), a_hi = (x1 - xb) / double(p1);
-    double c_lo = (y0 - yb) / double(q1), c_hi = (y1 - yb) / double(q1);
-    if (q1 < 0) std::swap(c_lo, c_hi);
-    a_lo = std::max(a_lo, c_lo);
-    a_hi = std::min(a_hi, c_hi);
-    const int64_t a_end = int64_t(std::ceil(a_hi));
-    for (int64_t a = int64_t(std::floor(a_lo)); a <= a_end; ++a) {
-      const int64_t i = guess + a * p1 + b * p2;
-      if (i < lo || i > hi || i == guess) continue;
-      const int64_t ui = rel_phase(i);
-      if (ui < -w || ui > w) continue;
-      consider(i);
+  // 5. Otherwise (few points, or near a pole): every lattice point of the box, or every index of
+  //    the band when the cap holds or nearly holds a pole (the band then holds few points). The
+  //    candidates kept are those whose lower bound is within slack of the least upper bound.
+  constexpr int kCap = 32;
+  int64_t cand[kCap];
+  double cand_lo[kCap];
+  int count = 0;
+  bool overflow = false;
+  auto offer = [&](int64_t i) {
+    const Bounds b = bounds(i);
+    if (b.hi < best_hi) best_hi = b.hi;
+    if (b.lo > best_hi + slack(best_hi)) return;
+    if (count == kCap) {  // drop those a better bound has ruled out since
+      int k = 0;
+      for (int m = 0; m < count; ++m)
+        if (cand_lo[m] <= best_hi + slack(best_hi)) cand[k] = cand[m], cand_lo[k++] = cand_lo[m];
+      count = k;
+      if (count == kCap) {
+        overflow = true;
+        return;
+      }
     }
-  }
+    cand[count] = i;
+    cand_lo[count++] = b.lo;
+  };
+  auto enumerate = [&](auto&& visit) {
+    if (sin_half_width > 0.7) {
+      for (int64_t i = lo; i <= hi; ++i) visit(i);
+      return;
+    }
+    const double tan_half_width = sin_half_width / std::sqrt(1.0 - sin_half_width * sin_half_width);
+    const int64_t w = int64_t(tan_half_width * kTurnsPerRadian64 * (1.0 + 1e-9)) + (int64_t(1) << 24);
+    const double uc = double(rel_phase(c));
+    const double x0 = double(lo - c), x1 = double(hi - c);
+    const double y0 = -double(w) - uc, y1 = double(w) - uc;
+    const double bc[4] = {(dp1 * y0 - dq1 * x0) * inv_det, (dp1 * y0 - dq1 * x1) * inv_det,
+                          (dp1 * y1 - dq1 * x0) * inv_det, (dp1 * y1 - dq1 * x1) * inv_det};
+    const int64_t b_first = floor_i(std::min(std::min(bc[0], bc[1]), std::min(bc[2], bc[3])));
+    const int64_t b_last = ceil_i(std::max(std::max(bc[0], bc[1]), std::max(bc[2], bc[3])));
+    for (int64_t b = b_first; b <= b_last; ++b) {
+      // a p1 + b p2 in [x0, x1] and a q1 + b q2 in [y0, y1].
+      const double xb = double(b) * dp2, yb = double(b) * dq2;
+      double a_lo = (x0 - xb) / dp1, a_hi = (x1 - xb) / dp1;
+      double c_lo = (y0 - yb) / dq1, c_hi = (y1 - yb) / dq1;
+      if (q1 < 0) std::swap(c_lo, c_hi);
+      a_lo = std::max(a_lo, c_lo);
+      a_hi = std::min(a_hi, c_hi);
+      if (!(a_lo <= a_hi + 1.0)) continue;
+      const int64_t a_last = ceil_i(a_hi);
+      for (int64_t a = floor_i(a_lo); a <= a_last; ++a) {
+        const int64_t i = c + a * p1 + b * p2;
+        if (i < lo || i > hi) continue;
+        const int64_t ui = rel_phase(i);
+        if (ui < -w || ui > w) continue;
+        visit(i);
+      }
+    }
+  };
+  enumerate(offer);
+  if (!overflow) return uint32_t(choose(cand, cand_lo, count));
+  const double limit = best_hi + slack(best_hi);
+  enumerate([&](int64_t i) {
+    if (bounds(i).lo <= limit) consider(i);
+  });
   return uint32_t(best);
 }
 

@@ -13,6 +13,9 @@
 #include <fstream>
 #include <random>
 
+// Raw .f32 files and .npy '<f4' are little-endian and are copied as they are.
+static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "vector_io assumes a little-endian host");
+
 namespace uvc::io {
 
 bool ends_with(const std::string& s, const std::string& suffix) {
@@ -58,7 +61,7 @@ void write_file_atomic(const std::string& path, const void* data, size_t size, c
   const std::string tmp = path + suffix;
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f) throw Error(path + ": cannot create: " + std::strerror(errno));
-  const bool ok = std::fwrite(data, 1, size, f) == size && std::fflush(f) == 0;
+  const bool ok = (size == 0 || std::fwrite(data, 1, size, f) == size) && std::fflush(f) == 0;
   const bool closed = std::fclose(f) == 0;
   if (!ok || !closed) {
     const std::string why = std::strerror(errno);

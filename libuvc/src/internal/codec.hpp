@@ -19,7 +19,7 @@ struct FixedConfig {
   int window_bits = 13;
   bool mapping = true;
   bool precise = false;
-  double margin = 1.0;
+  double margin = 0.75;
   bool keep_invalid = false;
 };
 

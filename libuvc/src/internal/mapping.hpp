@@ -7,7 +7,7 @@
 //
 // Written for double precision without cancellation:
 //  - 1 - <x,p0> is |x - p0|^2 / 2, so vectors near the centre keep their full relative precision;
-//  - 1 - c^2 is q (2 - q) with q = 1 - c;
+//  - 1 - c^2 is q (2 - q) with q = 1 - c, and 2 - q is computed from 1 + <x,p0> on the far side;
 //  - the orthogonal part x - <x,p0> p0 is (x - p0) + (1 - <x,p0>) p0 near the centre and
 //    (x + p0) - (1 + <x,p0>) p0 near the antipode, each free of cancellation on its side.
 // Edges (each has a test): x == p0 maps to p0 (the direction p1 is 0/0 but its weight is 0);
@@ -48,13 +48,15 @@ inline void stretch_xyz(double x, double y, double z, const MapCentre& c, double
   const double ty = select(near, ey + omd * c.py, fy - opd * c.py);
   const double tz = select(near, ez + omd * c.pz, fz - opd * c.pz);
   const double tl2 = tx * tx + ty * ty + tz * tz;
-  const double q = omd * scale;                          // 1 - <x',p0>
-  const double s2 = std::max(q * (2.0 - q), 0.0);        // sin^2 of the new angle, 1 - (1-q)^2
+  const double q = omd * scale;  // 1 - <x',p0>
+  // 2 - q = 1 + <x',p0>, on the far side as 2 (1 - scale) + scale (1 + <x,p0>): exact at -p0
+  const double two_minus_q = select(near, 2.0 - q, 2.0 * (1.0 - scale) + scale * opd);
+  const double s2 = std::max(q * two_minus_q, 0.0);    // sin^2 of the new angle
   const bool has_t = tl2 > 0.0;
   const double f = select(has_t, std::sqrt(s2 / select(has_t, tl2, 1.0)), 0.0);  // sin / |t|
   const double g = select(has_t, 0.0, std::sqrt(s2));    // x is +-p0: any direction is exact
   const double cq = 1.0 - q;
-  const bool beyond = !(q < 2.0);                        // outside the cap: the image of its rim
+  const bool beyond = !(two_minus_q > 0.0);              // at or past the antipode: the image of the rim
   rx = select(beyond, -c.px, cq * c.px + f * tx + g * c.ox);
   ry = select(beyond, -c.py, cq * c.py + f * ty + g * c.oy);
   rz = select(beyond, -c.pz, cq * c.pz + f * tz + g * c.oz);

@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# cmake --install exports uvc::uvc for find_package(uvc): the README's example builds against it.
+set -eu
+build=${UVC_BUILD_DIR:?set UVC_BUILD_DIR}
+src=${UVC_SOURCE_DIR:?set UVC_SOURCE_DIR}
+d=$(mktemp -d)
+trap 'rm -rf "$d"' EXIT
+cmake --install "$build" --prefix "$d/prefix" --component Unspecified >/dev/null
+cmake -S "$src/tests/install" -B "$d/build" -G Ninja -DCMAKE_PREFIX_PATH="$d/prefix" >"$d/cfg.log" 2>&1 || { cat "$d/cfg.log"; exit 1; }
+cmake --build "$d/build" >"$d/build.log" 2>&1 || { cat "$d/build.log"; exit 1; }
+out=$("$d/build/example")
+echo "$out"
+# the first vector, (0, 0, 1), comes back within the oct16 bound (0.96 degrees: z > 0.9998)
+echo "$out" | awk '/^3 vectors in [0-9]+ bytes; first decoded:/ { ok = ($NF > 0.9998) } END { exit ok ? 0 : 1 }' || { echo "unexpected output"; exit 1; }
