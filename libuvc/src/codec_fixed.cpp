@@ -56,18 +56,6 @@ inline int count_bits_for(uint64_t max_count) {
   return b;
 }
 
-// The window's mapping, derived from its key alone (identical in encoder and decoder).
-inline WindowMapping window_mapping(uint32_t key, int window_bits, bool mapping, double margin) {
-  WindowMapping m{MapCentre(dvec3(0.0, 0.0, 1.0)), 1.0, 1.0, false};
-  if (!mapping || window_bits == 0) return m;
-  const WindowCap cap = window_cap(window_rect(key, window_bits));
-  m.centre = MapCentre(cap.centre);
-  m.k = window_ratio(cap.k_geom, margin);
-  m.inv_k = 1.0 / m.k;
-  m.stretch = m.k < 1.0;
-  return m;
-}
-
 int thread_count() {
 #ifdef _OPENMP
   return omp_get_max_threads();
@@ -76,7 +64,49 @@ int thread_count() {
 #endif
 }
 
+// The precise encoder: keeps whichever neighbouring cell decodes nearest the input (by the proxy).
+template <class Q>
+void refine(const Q& q, const MappingTable& t, uint32_t w, const Normalized& v, int i, EncodedBatch& e) {
+  const WindowMapping m = t.at(w);
+  uint32_t cand[kMaxNeighbours];
+  const int nc = q.neighbours(e.code[i], cand);
+  for (int c = 1; c < nc; ++c) {
+    float d[3];
+    decode_one(q, cand[c], m, d);
+    double num, den;
+    error_proxy(v.x[i], v.y[i], v.z[i], d, num, den);
+    if (num * e.den[i] < e.num[i] * den || (num * e.den[i] == e.num[i] * den && cand[c] < e.code[i])) {
+      e.code[i] = cand[c];
+      e.num[i] = num;
+      e.den[i] = den;
+      std::memcpy(e.decoded + 3 * i, d, sizeof d);
+    }
+  }
+}
+
 }  // namespace
+
+// Runs f(chunk, first index, length, normalized vectors, keys) over the input in batches, each
+// chunk in input order on one thread.
+template <class F>
+void for_each_batch(const VectorsIn& in, const WindowCounts& wc, bool normalize_vectors, F&& f) {
+  const size_t n = in.count;
+  const WindowKeyer keyer(wc.window_bits);
+  const uint32_t invalid_bucket = uint32_t(1) << wc.window_bits;
+#pragma omp parallel for schedule(static, 1)
+  for (int c = 0; c < wc.chunks; ++c) {
+    const size_t begin = n * size_t(c) / size_t(wc.chunks), end = n * size_t(c + 1) / size_t(wc.chunks);
+    Normalized v;
+    uint32_t keys[kBatch];
+    for (size_t i0 = begin; i0 < end; i0 += kBatch) {
+      const int len = int(std::min<size_t>(kBatch, end - i0));
+      load_raw(in.at(i0), in.stride, len, v);
+      key_batch(keyer, v, len, invalid_bucket, keys);
+      if (normalize_vectors) normalize(v, len);
+      f(c, i0, len, v, keys);
+    }
+  }
+}
 
 size_t fixed_encode_bound(uint64_t count, const FixedConfig& cfg) {
   const uint64_t windows = uint64_t(1) << cfg.window_bits;
@@ -85,84 +115,48 @@ size_t fixed_encode_bound(uint64_t count, const FixedConfig& cfg) {
   return size_t(kHeaderSize + 2 * kChunkOverhead + table + 4 + 4 * block_count(payload, kBlockLog2) + payload);
 }
 
-namespace {
-// Keys are 16 bits up to 15 window bits (the invalid bucket is 2^N): half the memory traffic.
-template <class Key>
-Status group_impl(const VectorsIn& in, int wb, Grouping& g, float* sorted_xyz, bool want_order) {
+// ---- grouping --------------------------------------------------------------------------------
+//
+// The file order is a stable counting sort of the vectors by window key (invalid vectors last), so
+// it is the same for any thread count. Pass 1 counts the windows of contiguous input chunks; the
+// counts give every (chunk, window) its first file position; pass 2 walks each chunk in input
+// order again, recomputing the keys (cheaper than storing them), and places each vector's code at
+// its window's cursor. Nothing of the size of the input is allocated but the codes.
+
+Status count_windows(const VectorsIn& in, int wb, WindowCounts& wc) {
   const size_t n = in.count;
   const uint32_t windows = uint32_t(1) << wb;
-  const uint32_t invalid_bucket = windows;  // invalid vectors sort after every window
-  Buffer<Key> keys;
-  try {
-    keys.allocate(n);
-    if (want_order) g.order.allocate(n);
-  } catch (const std::bad_alloc&) {
-    return fail(UVC_ERROR_MEMORY, "out of memory for " + std::to_string(n) + " vectors");
+  wc.window_bits = wb;
+  wc.chunks = std::max(1, std::min<int>(thread_count(), int(std::max<size_t>(1, n / 65536))));
+  wc.cursor.assign(size_t(wc.chunks), std::vector<uint64_t>(size_t(windows) + 1, 0));
+  std::vector<uint64_t> first_invalid(size_t(wc.chunks), std::numeric_limits<uint64_t>::max());
+  std::vector<uint64_t> invalid_in(size_t(wc.chunks), 0);
+  for_each_batch(in, wc, false, [&](int c, size_t i0, int len, const Normalized& v, const uint32_t* keys) {
+    uint64_t* h = wc.cursor[size_t(c)].data();
+    for (int i = 0; i < len; ++i) {
+      ++h[keys[i]];
+      if (!v.valid[i] && invalid_in[size_t(c)]++ == 0) first_invalid[size_t(c)] = i0 + size_t(i);
+    }
+  });
+  wc.invalid = 0;
+  wc.first_invalid = std::numeric_limits<uint64_t>::max();
+  for (int c = 0; c < wc.chunks; ++c) {
+    wc.invalid += invalid_in[size_t(c)];
+    wc.first_invalid = std::min(wc.first_invalid, first_invalid[size_t(c)]);
   }
-
-  // Validate, normalize, key. Chunks are contiguous so the counting sort below is stable, which
-  // makes the order (and the bytes) independent of the thread count.
-  const int chunks = std::max(1, std::min<int>(thread_count(), int(std::max<size_t>(1, n / 65536))));
-  std::vector<std::vector<uint64_t>> hist(size_t(chunks), std::vector<uint64_t>(size_t(windows) + 1, 0));
-  std::vector<uint64_t> first_invalid(size_t(chunks), std::numeric_limits<uint64_t>::max());
-  std::vector<uint64_t> invalid_in(size_t(chunks), 0);
-
-  const WindowKeyer keyer(wb);
-#pragma omp parallel for schedule(static, 1)
-  for (int c = 0; c < chunks; ++c) {
-    const size_t begin = n * size_t(c) / size_t(chunks), end = n * size_t(c + 1) / size_t(chunks);
-    uint64_t* h = hist[size_t(c)].data();
-    Normalized v;
-    uint32_t k[kBatch];
-    for (size_t i0 = begin; i0 < end; i0 += kBatch) {
-      const int len = int(std::min<size_t>(kBatch, end - i0));
-      load_normalized(in.at(i0), in.stride, len, v);
-      key_batch(keyer, v, len, invalid_bucket, k);
-      for (int i = 0; i < len; ++i) {
-        keys[i0 + size_t(i)] = Key(k[i]);
-        ++h[k[i]];
-        if (!v.valid[i] && invalid_in[size_t(c)]++ == 0) first_invalid[size_t(c)] = i0 + size_t(i);
-      }
+  // Counts to cursors: per window, chunk by chunk.
+  wc.window_start.assign(size_t(windows) + 2, 0);
+  uint64_t run = 0;
+  for (uint32_t w = 0; w <= windows; ++w) {
+    wc.window_start[w] = run;
+    for (int c = 0; c < wc.chunks; ++c) {
+      const uint64_t h = wc.cursor[size_t(c)][w];
+      wc.cursor[size_t(c)][w] = run;
+      run += h;
     }
   }
-  g.invalid = 0;
-  g.first_invalid = std::numeric_limits<uint64_t>::max();
-  for (int c = 0; c < chunks; ++c) {
-    g.invalid += invalid_in[size_t(c)];
-    g.first_invalid = std::min(g.first_invalid, first_invalid[size_t(c)]);
-  }
-
-  // Stable counting sort: per window, chunk by chunk.
-  g.window_start.assign(size_t(windows) + 2, 0);
-  {
-    uint64_t run = 0;
-    for (uint32_t w = 0; w <= windows; ++w) {
-      g.window_start[w] = run;
-      for (int c = 0; c < chunks; ++c) {
-        const uint64_t h = hist[size_t(c)][w];
-        hist[size_t(c)][w] = run;  // becomes the chunk's write cursor for this window
-        run += h;
-      }
-    }
-    g.window_start[size_t(windows) + 1] = run;
-  }
-#pragma omp parallel for schedule(static, 1)
-  for (int c = 0; c < chunks; ++c) {
-    const size_t begin = n * size_t(c) / size_t(chunks), end = n * size_t(c + 1) / size_t(chunks);
-    uint64_t* cur = hist[size_t(c)].data();
-    for (size_t i = begin; i < end; ++i) {
-      const uint64_t j = cur[keys[i]]++;
-      if (want_order) g.order[j] = uint32_t(i);
-      // The vectors move into file order too, so the encoder then reads them sequentially.
-      if (sorted_xyz) std::memcpy(sorted_xyz + 3 * j, in.at(i), 12);
-    }
-  }
+  wc.window_start[size_t(windows) + 1] = run;
   return Status::success();
-}
-}  // namespace
-
-Status group_by_window(const VectorsIn& in, int wb, Grouping& g, float* sorted_xyz, bool want_order) {
-  return wb <= 15 ? group_impl<uint16_t>(in, wb, g, sorted_xyz, want_order) : group_impl<uint32_t>(in, wb, g, sorted_xyz, want_order);
 }
 
 Status encode_fixed(const VectorsIn& in, const FixedConfig& cfg, uint8_t* dst, size_t capacity, size_t* written,
@@ -170,20 +164,14 @@ Status encode_fixed(const VectorsIn& in, const FixedConfig& cfg, uint8_t* dst, s
   const size_t n = in.count;
   const int wb = cfg.window_bits;
   const uint32_t windows = uint32_t(1) << wb;
-  Grouping g;
-  Buffer<float> sorted;
-  try {
-    sorted.allocate(3 * n + 3);
-  } catch (const std::bad_alloc&) {
-    return fail(UVC_ERROR_MEMORY, "out of memory for " + std::to_string(n) + " vectors");
-  }
-  UVC_TRY(group_by_window(in, wb, g, sorted.data(), permutation != nullptr));
-  const uint64_t invalid = g.invalid;
+  WindowCounts wc;
+  UVC_TRY(count_windows(in, wb, wc));
+  const uint64_t invalid = wc.invalid;
   if (invalid > 0 && !cfg.keep_invalid)
     return fail(UVC_ERROR_INPUT, std::to_string(invalid) + " of " + std::to_string(n) +
-                                     " vectors are NaN, infinite or of zero length; the first is at index " + std::to_string(g.first_invalid) +
+                                     " vectors are NaN, infinite or of zero length; the first is at index " + std::to_string(wc.first_invalid) +
                                      " (to keep them as \"no vector\": UVC_INVALID_KEEP, or uvc encode --keep-invalid)");
-  const std::vector<uint64_t>& window_start = g.window_start;
+  const std::vector<uint64_t>& window_start = wc.window_start;
   std::vector<uint64_t> window_count(windows);
   for (uint32_t w = 0; w < windows; ++w) window_count[w] = window_start[w + 1] - window_start[w];
 
@@ -197,81 +185,49 @@ Status encode_fixed(const VectorsIn& in, const FixedConfig& cfg, uint8_t* dst, s
   if (total > capacity)
     return fail(UVC_ERROR_BUFFER_TOO_SMALL, "the output needs " + std::to_string(total) + " bytes, the buffer holds " + std::to_string(capacity));
 
-  std::memset(dst, 0, size_t(kHeaderSize + kChunkOverhead + table_bytes + kChunkOverhead + 4 + 4 * blocks));
-  uint8_t* const table_chunk = dst + kHeaderSize;
-  uint8_t* const data_chunk = table_chunk + kChunkOverhead + table_bytes;
-  uint8_t* const data_body = data_chunk + 12;
-  uint8_t* const pl = data_body + 4 + 4 * blocks;
+  Buffer<uint32_t> codes;
+  try {
+    codes.allocate(size_t(valid) + 64);
+  } catch (const std::bad_alloc&) {
+    return fail(UVC_ERROR_MEMORY, "out of memory for " + std::to_string(n) + " codes");
+  }
+  MappingTable table;
+  table.build(wb, cfg.mapping, cfg.margin);
 
-  // Pass 2: map, quantize, check and pack. The work is cut into runs of 64 file positions: a run
-  // fills exactly 8 * bits payload bytes, so threads own disjoint bytes and pack directly. A run
-  // may span windows; each piece takes its own window's mapping. The error of every vector is
-  // screened with a cheap proxy (sin^2 of the angle) and computed exactly, with atan2 as uvc stat
-  // does, only where it may beat the thread's running maximum.
-  double max_err = 0.0;
-  const int64_t runs = int64_t((valid + 63) / 64);
+  // Pass 2: map, quantize, decode again to measure the error, and place the code. The error of
+  // every vector is screened with a cheap proxy (sin^2 of the angle) and computed exactly, with
+  // atan2 as uvc stat does, only where it may beat the thread's running maximum.
+  std::vector<double> chunk_max(size_t(wc.chunks), 0.0);
   with_quantizer(cfg.quantizer, cfg.bits, [&](const auto q) {
-#pragma omp parallel
-    {
-      double local_max = 0.0, threshold = 0.0;  // threshold: proxy ratio of the running maximum
-      uint32_t cand[kMaxNeighbours];
-      uint32_t run_codes[64];
-      Normalized v;
+    std::vector<double> threshold(size_t(wc.chunks), 0.0);  // proxy ratio of each chunk's running maximum
+    for_each_batch(in, wc, true, [&](int c, size_t i0, int len, const Normalized& v, const uint32_t* keys) {
       EncodedBatch e;
-      int64_t cached_window = -1;
-      WindowMapping m = window_mapping(0, 0, false, 0.0);
-#pragma omp for schedule(static)
-      for (int64_t r = 0; r < runs; ++r) {
-        const uint64_t first = uint64_t(r) * 64, last = std::min<uint64_t>(first + 64, valid);
-        // the window holding position first: the last window starting at or before it
-        int64_t w = int64_t(std::upper_bound(window_start.begin(), window_start.begin() + windows + 1, first) - window_start.begin()) - 1;
-        for (uint64_t j0 = first; j0 < last;) {
-          while (window_start[size_t(w) + 1] <= j0) ++w;  // skip windows that end here (or are empty)
-          const uint64_t j1 = std::min<uint64_t>(last, window_start[size_t(w) + 1]);
-          if (w != cached_window) {
-            m = window_mapping(uint32_t(w), wb, cfg.mapping, cfg.margin);
-            cached_window = w;
+      encode_lanes(q, v, keys, len, table, e);
+      uint64_t* cur = wc.cursor[size_t(c)].data();
+      double& local_max = chunk_max[size_t(c)];
+      double& thr = threshold[size_t(c)];
+      for (int i = 0; i < len; ++i) {
+        const uint64_t j = cur[keys[i]]++;
+        if (permutation) permutation[j] = i0 + size_t(i);
+        if (!v.valid[i]) continue;
+        if (cfg.precise) refine(q, table, keys[i], v, i, e);
+        codes[j] = e.code[i];
+        if (e.num[i] >= thr * e.den[i]) {
+          const double err = error_exact(v.x[i], v.y[i], v.z[i], e.decoded + 3 * i);
+          if (err > local_max) {
+            local_max = err;
+            thr = (e.num[i] / e.den[i]) * (1.0 - 1e-9);
           }
-          const int len = int(j1 - j0);
-          load_normalized(sorted.data() + 3 * j0, 12, len, v);
-          encode_batch(q, v, len, m, e);
-          for (int i = 0; i < len; ++i) {
-            if (cfg.precise) {
-              // Keep whichever neighbouring cell decodes nearest the input (same proxy order).
-              const int nc = q.neighbours(e.code[i], cand);
-              for (int c = 1; c < nc; ++c) {
-                float d[3];
-                decode_one(q, cand[c], m, d);
-                double num, den;
-                error_proxy(v.x[i], v.y[i], v.z[i], d, num, den);
-                if (num * e.den[i] < e.num[i] * den || (num * e.den[i] == e.num[i] * den && cand[c] < e.code[i])) {
-                  e.code[i] = cand[c];
-                  e.num[i] = num;
-                  e.den[i] = den;
-                  std::memcpy(e.decoded + 3 * i, d, sizeof d);
-                }
-              }
-            }
-            run_codes[j0 - first + uint64_t(i)] = e.code[i];
-            if (e.num[i] >= threshold * e.den[i]) {
-              const double err = error_exact(v.x[i], v.y[i], v.z[i], e.decoded + 3 * i);
-              if (err > local_max) {
-                local_max = err;
-                threshold = (e.num[i] / e.den[i]) * (1.0 - 1e-9);
-              }
-            }
-          }
-          j0 = j1;
         }
-        pack_codes(run_codes, size_t(last - first), cfg.bits, pl + (first * uint64_t(cfg.bits)) / 8);
       }
-#pragma omp critical
-      max_err = std::max(max_err, local_max);
-    }
+    });
     return 0;
   });
+  const double max_err = *std::max_element(chunk_max.begin(), chunk_max.end());
 
-  // Header, window table, block checksums.
+  // Header, window table, payload (runs of 64 codes fill whole bytes: threads own disjoint bytes),
+  // block checksums.
+  std::memset(dst, 0, size_t(kHeaderSize + kChunkOverhead + table_bytes + kChunkOverhead + 4 + 4 * blocks));
   Header h;
   h.quantizer = uint8_t(cfg.quantizer);
   h.bits = uint8_t(cfg.bits);
@@ -285,26 +241,28 @@ Status encode_fixed(const VectorsIn& in, const FixedConfig& cfg, uint8_t* dst, s
   h.max_error_deg = max_err * kDegPerRad;
   write_header(h, dst);
 
-  uint8_t* t = table_chunk;
-  uint8_t* tb = t + 12;
+  uint8_t* const t = dst + kHeaderSize;
+  uint8_t* const tb = t + 12;
   tb[0] = 0;  // entry format 0: element counts only
   tb[1] = uint8_t(cbits);
-  {
-    uint64_t pos = 0;  // counts are packed LSB-first like the codes, cbits each
-    for (uint64_t c : window_count) {
-      for (int b = 0; b < cbits; ++b, ++pos)
-        if ((c >> b) & 1) tb[4 + (pos >> 3)] |= uint8_t(1u << (pos & 7));
-    }
-  }
+  uint64_t pos = 0;  // counts are packed LSB-first like the codes, cbits each
+  for (uint64_t c : window_count)
+    for (int b = 0; b < cbits; ++b, ++pos)
+      if ((c >> b) & 1) tb[4 + (pos >> 3)] |= uint8_t(1u << (pos & 7));
   finish_chunk(t, kTagWindows, table_bytes);
-  uint8_t* dc = data_chunk;
-  uint8_t* db = data_body;
+
+  uint8_t* const dc = t + kChunkOverhead + table_bytes;
+  uint8_t* const db = dc + 12;
   db[0] = uint8_t(kBlockLog2);
+  uint8_t* const pl = db + 4 + 4 * blocks;
+  const int64_t runs = int64_t((valid + 63) / 64);
+#pragma omp parallel for schedule(static)
+  for (int64_t r = 0; r < runs; ++r) {
+    const uint64_t first = uint64_t(r) * 64;
+    pack_codes(codes.data() + first, size_t(std::min<uint64_t>(64, valid - first)), cfg.bits, pl + (first * uint64_t(cfg.bits)) / 8);
+  }
   write_block_checksums(pl, payload, kBlockLog2, db + 4);
   finish_chunk(dc, kTagData, data_bytes);
-
-  if (permutation)
-    for (size_t j = 0; j < n; ++j) permutation[j] = g.order[j];
   *written = size_t(total);
   return Status::success();
 }
@@ -404,15 +362,18 @@ Status order_fixed(const ParsedFile& f, const VectorsIn& in, uint64_t* permutati
   UVC_TRY(view_fixed(f, v));
   if (in.count != f.header.count)
     return fail(UVC_ERROR_ARGUMENT, "the reference holds " + std::to_string(in.count) + " vectors, the file " + std::to_string(f.header.count));
-  Grouping g;
-  UVC_TRY(group_by_window(in, f.header.window_bits, g, nullptr, true));
-  if (g.invalid != f.header.invalid_count)
-    return fail(UVC_ERROR_ARGUMENT, "the reference has " + std::to_string(g.invalid) + " invalid vectors, the file " + std::to_string(f.header.invalid_count) + ": not the file's source");
+  WindowCounts wc;
+  UVC_TRY(count_windows(in, f.header.window_bits, wc));
+  if (wc.invalid != f.header.invalid_count)
+    return fail(UVC_ERROR_ARGUMENT, "the reference has " + std::to_string(wc.invalid) + " invalid vectors, the file " + std::to_string(f.header.invalid_count) + ": not the file's source");
   const uint64_t windows = uint64_t(1) << f.header.window_bits;
   for (uint64_t w = 0; w < windows; ++w)
-    if (g.window_start[size_t(w) + 1] - g.window_start[size_t(w)] != table_count(v, w))
+    if (wc.window_start[size_t(w) + 1] - wc.window_start[size_t(w)] != table_count(v, w))
       return fail(UVC_ERROR_ARGUMENT, "the reference's vectors fall into other windows than the file's (window " + std::to_string(w) + "): not the file's source");
-  for (size_t j = 0; j < in.count; ++j) permutation[j] = g.order[j];
+  for_each_batch(in, wc, false, [&](int c, size_t i0, int len, const Normalized&, const uint32_t* keys) {
+    uint64_t* cur = wc.cursor[size_t(c)].data();
+    for (int i = 0; i < len; ++i) permutation[cur[keys[i]]++] = i0 + size_t(i);
+  });
   return Status::success();
 }
 

@@ -1,4 +1,5 @@
 // uvc: the command line. Parsing only; every subcommand lives in commands.cpp.
+#include "bench.hpp"
 #include "commands.hpp"
 
 #include <CLI/CLI.hpp>
@@ -41,9 +42,20 @@ int main(int argc, char** argv) {
   st->add_flag("--check", s.check, "exit 3 if any vector exceeds the file's declared error bound");
   st->add_option("-j,--threads", s.threads, "threads")->check(CLI::Range(0, 1024));
 
+  PaperArgs pb;
+  bool paper = false;
+  auto* bench = app.add_subcommand("bench", "speed against accuracy");
+  bench->add_flag("--paper", paper, "reproduce Table 1 of the paper (10 million uniform vectors, oct/sf 16/22, 13 window bits)");
+  bench->add_option("--count", pb.count, "vectors in the generated set")->check(CLI::Range(uint64_t(1), uint64_t(1000000000)));
+  bench->add_option("--seed", pb.seed, "seed of the generated set (uvc-datagen uniform)");
+  bench->add_option("--runs", pb.runs, "timed runs per configuration; the median is reported")->check(CLI::Range(1, 1000));
+  bench->add_option("-j,--threads", pb.threads, "threads for the all-threads timings (default: all)")->check(CLI::Range(0, 1024));
+  bench->add_option("--out", pb.out, "folder for the tables (CSV and JSON)");
+
   CLI11_PARSE(app, argc, argv);
   if (*enc) return run_encode(e);
   if (*dec) return run_decode(d);
   if (*st) return run_stat(s);
+  if (*bench) return run_bench_paper(pb);
   return 1;
 }

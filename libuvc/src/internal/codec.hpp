@@ -2,7 +2,6 @@
 // bit-packed codes. encode_fixed/decode_fixed implement uvc_encode/uvc_decode for codec 0.
 #pragma once
 
-#include "buffer.hpp"
 #include "container.hpp"
 #include "sphere.hpp"
 #include "status.hpp"
@@ -38,16 +37,16 @@ const char* quantizer_name(int quantizer);
 double default_margin(int quantizer, int bits);
 int default_window_bits(uint64_t count);
 
-// The encoder's order: vectors grouped by window key (stable), invalid ones last.
-struct Grouping {
-  Buffer<uint32_t> order;              // file position -> input index
-  std::vector<uint64_t> window_start;  // windows + 2 entries: start of each window, the invalid run, end
-  uint64_t invalid = 0;
-  uint64_t first_invalid = 0;
+// Pass 1 of the encoder's stable counting sort (codec_fixed.cpp): per input chunk and window,
+// the first file position; invalid vectors form the last bucket.
+struct WindowCounts {
+  int window_bits = 0;
+  int chunks = 1;
+  std::vector<std::vector<uint64_t>> cursor;  // [chunk][bucket]
+  std::vector<uint64_t> window_start;         // windows + 2: each window's start, the invalid run's, the end
+  uint64_t invalid = 0, first_invalid = 0;
 };
-// sorted_xyz (optional, 3 * count floats) receives the vectors in file order; g.order is filled
-// only when want_order.
-Status group_by_window(const VectorsIn& in, int window_bits, Grouping& g, float* sorted_xyz, bool want_order);
+Status count_windows(const VectorsIn& in, int window_bits, WindowCounts& wc);
 
 size_t fixed_encode_bound(uint64_t count, const FixedConfig& cfg);
 

@@ -11,6 +11,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 namespace uvc::detail {
 
@@ -34,9 +35,13 @@ struct Normalized {
   uint8_t valid[kBatch];
 };
 
-// Loads n <= kBatch float triplets at xyz + i * stride bytes and normalizes them; invalid lanes
-// hold (0, 0, 1) so later arithmetic stays defined.
-void load_normalized(const float* xyz, size_t stride, int n, Normalized& out);
+// Loads n <= kBatch float triplets at xyz + i * stride bytes (as doubles; invalid lanes hold
+// (0, 0, 1) so later arithmetic stays defined), then normalizes them in place. Keys are computed
+// on the raw values (they are scale-invariant), so every pass that keys a vector sees the very
+// same doubles.
+void load_raw(const float* xyz, size_t stride, int n, Normalized& out);
+void normalize(Normalized& v, int n);
+void load_normalized(const float* xyz, size_t stride, int n, Normalized& out);  // both
 
 // The window key of each lane (invalid lanes get invalid_key).
 void key_batch(const WindowKeyer& keyer, const Normalized& v, int n, uint32_t invalid_key, uint32_t* keys);
@@ -48,6 +53,35 @@ struct WindowMapping {
   bool stretch;    // false: identity (no mapping, or k = 1)
 };
 
+// The window's mapping, derived from its key alone (identical in encoder and decoder).
+inline WindowMapping window_mapping(uint32_t key, int window_bits, bool mapping, double margin) {
+  WindowMapping m{MapCentre(dvec3(0.0, 0.0, 1.0)), 1.0, 1.0, false};
+  if (!mapping || window_bits == 0) return m;
+  const WindowCap cap = window_cap(window_rect(key, window_bits));
+  m.centre = MapCentre(cap.centre);
+  m.k = window_ratio(cap.k_geom, margin);
+  m.inv_k = 1.0 / m.k;
+  m.stretch = m.k < 1.0;
+  return m;
+}
+
+// Every window's mapping as flat arrays, so that vectors can be encoded in input order, each lane
+// with its own window. Entry 2^N (the invalid bucket) is the identity.
+struct MappingTable {
+  struct alignas(64) Entry {  // one cache line per window
+    double px, py, pz, ox, oy, oz, k, inv_k;  // k = 1: no stretching
+  };
+  std::vector<Entry> windows;
+  void build(int window_bits, bool mapping, double margin);
+  WindowMapping at(uint32_t w) const {
+    const Entry& e = windows[w];
+    WindowMapping m{MapCentre(dvec3(0.0, 0.0, 1.0)), e.k, e.inv_k, e.k < 1.0};
+    m.centre.px = e.px, m.centre.py = e.py, m.centre.pz = e.pz;
+    m.centre.ox = e.ox, m.centre.oy = e.oy, m.centre.oz = e.oz;
+    return m;
+  }
+};
+
 struct EncodedBatch {
   uint32_t code[kBatch];
   alignas(32) double num[kBatch], den[kBatch];  // error proxy: sin^2 = num / den (>= 4 past 90 degrees)
@@ -57,6 +91,10 @@ struct EncodedBatch {
 // Maps, quantizes and decodes again (for the error check) n valid, normalized vectors.
 void encode_batch(const OctQuantizer& q, const Normalized& v, int n, const WindowMapping& m, EncodedBatch& out);
 void encode_batch(const SfQuantizer& q, const Normalized& v, int n, const WindowMapping& m, EncodedBatch& out);
+
+// The same for vectors of any windows: lane i belongs to window keys[i].
+void encode_lanes(const OctQuantizer& q, const Normalized& v, const uint32_t* keys, int n, const MappingTable& t, EncodedBatch& out);
+void encode_lanes(const SfQuantizer& q, const Normalized& v, const uint32_t* keys, int n, const MappingTable& t, EncodedBatch& out);
 
 // The decoder's output for n codes, written as float triplets at xyz + i * stride bytes.
 void decode_batch(const OctQuantizer& q, const uint32_t* codes, int n, const WindowMapping& m, float* xyz, size_t stride);

@@ -37,16 +37,17 @@ struct MapCentre {
 // scale = 1/k maps a cap onto the sphere (encode); scale = k maps it back (decode).
 // Branch-free on plain doubles so batch loops vectorize; every path (vector or scalar) rounds
 // identically. format/SPEC.md gives the same steps as pseudo-code.
-inline void stretch_xyz(double x, double y, double z, const MapCentre& c, double scale, double& rx, double& ry, double& rz) {
-  const double ex = x - c.px, ey = y - c.py, ez = z - c.pz;
+inline void stretch_xyz(double x, double y, double z, double cpx, double cpy, double cpz, double cox, double coy, double coz, double scale,
+                        double& rx, double& ry, double& rz) {
+  const double ex = x - cpx, ey = y - cpy, ez = z - cpz;
   const double omd = 0.5 * (ex * ex + ey * ey + ez * ez);  // 1 - <x,p0>, in [0, 2]
-  const double fx = x + c.px, fy = y + c.py, fz = z + c.pz;
+  const double fx = x + cpx, fy = y + cpy, fz = z + cpz;
   const double opd = 0.5 * (fx * fx + fy * fy + fz * fz);  // 1 + <x,p0>
   const bool near = omd <= 1.0;
   // x - <x,p0> p0, the part of x orthogonal to p0, from whichever side has no cancellation
-  const double tx = select(near, ex + omd * c.px, fx - opd * c.px);
-  const double ty = select(near, ey + omd * c.py, fy - opd * c.py);
-  const double tz = select(near, ez + omd * c.pz, fz - opd * c.pz);
+  const double tx = select(near, ex + omd * cpx, fx - opd * cpx);
+  const double ty = select(near, ey + omd * cpy, fy - opd * cpy);
+  const double tz = select(near, ez + omd * cpz, fz - opd * cpz);
   const double tl2 = tx * tx + ty * ty + tz * tz;
   const double q = omd * scale;  // 1 - <x',p0>
   // 2 - q = 1 + <x',p0>, on the far side as 2 (1 - scale) + scale (1 + <x,p0>): exact at -p0
@@ -57,9 +58,13 @@ inline void stretch_xyz(double x, double y, double z, const MapCentre& c, double
   const double g = select(has_t, 0.0, std::sqrt(s2));    // x is +-p0: any direction is exact
   const double cq = 1.0 - q;
   const bool beyond = !(two_minus_q > 0.0);              // at or past the antipode: the image of the rim
-  rx = select(beyond, -c.px, cq * c.px + f * tx + g * c.ox);
-  ry = select(beyond, -c.py, cq * c.py + f * ty + g * c.oy);
-  rz = select(beyond, -c.pz, cq * c.pz + f * tz + g * c.oz);
+  rx = select(beyond, -cpx, cq * cpx + f * tx + g * cox);
+  ry = select(beyond, -cpy, cq * cpy + f * ty + g * coy);
+  rz = select(beyond, -cpz, cq * cpz + f * tz + g * coz);
+}
+
+inline void stretch_xyz(double x, double y, double z, const MapCentre& c, double scale, double& rx, double& ry, double& rz) {
+  stretch_xyz(x, y, z, c.px, c.py, c.pz, c.ox, c.oy, c.oz, scale, rx, ry, rz);
 }
 
 inline dvec3 stretch(const dvec3& x, const dvec3& p0, double scale) {

@@ -65,9 +65,10 @@ class OctQuantizer {
  private:
   static double sign_not_zero(double v) { return select(v < 0.0, -1.0, 1.0); }
   static uint32_t cell(double p, double half, uint32_t n) {  // p in [-1, 1] -> [0, n)
-    const double s = std::max((p + 1.0) * half, 0.0);
-    const int64_t i = static_cast<int64_t>(s);  // signed: x86 converts it in one instruction
-    return i < int64_t(n) ? uint32_t(i) : n - 1;
+    // p is within [-1, 1] up to rounding, so s is within [0, n] (n <= 2^16): int32 suffices, and
+    // it is the conversion SIMD units have
+    const double s = std::min(std::max((p + 1.0) * half, 0.0), double(n - 1));
+    return uint32_t(static_cast<int32_t>(s));
   }
   uint32_t nx_, ny_;
   int x_bits_;
