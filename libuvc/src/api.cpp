@@ -149,7 +149,7 @@ uvc_code uvc_inspect(const void* src, size_t size, uvc_info* info, uvc_status* s
     info->quantizer = h.quantizer;
     info->bits = h.bits;
     info->window_bits = h.window_bits;
-    info->mapping = (h.flags & kFlagMapping) ? 1 : 0;
+    info->mapping = (h.required_flags & kFlagMapping) ? 1 : 0;
     info->count = h.count;
     info->invalid_count = h.invalid_count;
     UVC_TRY(fixed_window_stats(f, info->windows, info->nonempty_windows));
@@ -179,6 +179,7 @@ uvc_code uvc_file_order(const void* src, size_t size, const float* xyz, size_t c
                         uvc_status* status) {
   const Status s = with_threads(0, [&]() -> Status {
     if ((!xyz || !permutation) && count) return fail(UVC_ERROR_ARGUMENT, "xyz or permutation is NULL");
+    if (!src && size) return fail(UVC_ERROR_ARGUMENT, "src is NULL");
     if (stride < 3 * sizeof(float)) return fail(UVC_ERROR_ARGUMENT, "stride " + std::to_string(stride) + " is below 12 bytes");
     ParsedFile f;
     UVC_TRY(parse_file(static_cast<const uint8_t*>(src), size, f));

@@ -180,7 +180,7 @@ Status encode_fixed(const VectorsIn& in, const FixedConfig& cfg, uint8_t* dst, s
   const uint64_t table_bytes = 4 + packed_bytes(windows, cbits);
   const uint64_t payload = packed_bytes(valid, cfg.bits);
   const uint64_t blocks = block_count(payload, kBlockLog2);
-  const uint64_t data_bytes = 4 + 4 * blocks + payload;
+  const uint64_t data_bytes = blocked_body_size(payload, kBlockLog2);
   const uint64_t total = kHeaderSize + 2 * kChunkOverhead + table_bytes + data_bytes;
   if (total > capacity)
     return fail(UVC_ERROR_BUFFER_TOO_SMALL, "the output needs " + std::to_string(total) + " bytes, the buffer holds " + std::to_string(capacity));
@@ -232,7 +232,7 @@ Status encode_fixed(const VectorsIn& in, const FixedConfig& cfg, uint8_t* dst, s
   h.quantizer = uint8_t(cfg.quantizer);
   h.bits = uint8_t(cfg.bits);
   h.window_bits = uint8_t(wb);
-  h.flags = cfg.mapping ? kFlagMapping : 0;
+  h.required_flags = cfg.mapping ? kFlagMapping : 0;
   h.chunk_count = 2;
   h.file_size = total;
   h.count = n;
@@ -253,16 +253,15 @@ Status encode_fixed(const VectorsIn& in, const FixedConfig& cfg, uint8_t* dst, s
 
   uint8_t* const dc = t + kChunkOverhead + table_bytes;
   uint8_t* const db = dc + 12;
-  db[0] = uint8_t(kBlockLog2);
-  uint8_t* const pl = db + 4 + 4 * blocks;
+  uint8_t* const pl = blocked_payload(db, payload, kBlockLog2);
   const int64_t runs = int64_t((valid + 63) / 64);
 #pragma omp parallel for schedule(static)
   for (int64_t r = 0; r < runs; ++r) {
     const uint64_t first = uint64_t(r) * 64;
     pack_codes(codes.data() + first, size_t(std::min<uint64_t>(64, valid - first)), cfg.bits, pl + (first * uint64_t(cfg.bits)) / 8);
   }
-  write_block_checksums(pl, payload, kBlockLog2, db + 4);
-  finish_chunk(dc, kTagData, data_bytes);
+  write_blocked_body(db, payload, kBlockLog2);
+  finish_chunk(dc, kTagData, data_bytes, 4 + 4 * blocks);
   *written = size_t(total);
   return Status::success();
 }
@@ -274,10 +273,9 @@ namespace {
 struct FixedView {
   const uint8_t* table = nullptr;  // packed counts
   int count_bits = 0;
-  const uint8_t* sums = nullptr;
+  const Chunk* data = nullptr;
   const uint8_t* payload = nullptr;
   uint64_t payload_size = 0;
-  int block_log2 = 0;
 };
 
 uint64_t table_count(const FixedView& v, uint64_t w) {
@@ -298,7 +296,6 @@ Status view_fixed(const ParsedFile& f, FixedView& v) {
   if (h.bits < quantizer_min_bits(h.quantizer) || h.bits > quantizer_max_bits(h.quantizer))
     return fail(UVC_ERROR_CORRUPT, "header: " + std::to_string(h.bits) + " bits is out of range for " + quantizer_name(h.quantizer));
   if (h.window_bits > kMaxWindowBits) return fail(UVC_ERROR_CORRUPT, "header: window bits " + std::to_string(h.window_bits) + " out of range (0..20)");
-  if (h.flags & ~kFlagMapping) return fail(UVC_ERROR_CORRUPT, "header: reserved flag bits are set");
   const Chunk* t = f.find(kTagWindows);
   const Chunk* d = f.find(kTagData);
   if (!t) return fail(UVC_ERROR_CORRUPT, "the window table chunk 'WTAB' is missing");
@@ -311,6 +308,8 @@ Status view_fixed(const ParsedFile& f, FixedView& v) {
   if (t->size != 4 + packed_bytes(windows, v.count_bits))
     return fail(UVC_ERROR_CORRUPT, "WTAB: " + std::to_string(t->size) + " bytes, expected " + std::to_string(4 + packed_bytes(windows, v.count_bits)));
   v.table = t->body + 4;
+  if (const uint64_t used = windows * uint64_t(v.count_bits); used % 8 && (v.table[used / 8] >> (used % 8)))
+    return fail(UVC_ERROR_CORRUPT, "WTAB: padding bits after the last count are not zero");
   uint64_t sum = 0;
   for (uint64_t w = 0; w < windows; ++w) {
     const uint64_t c = table_count(v, w);
@@ -319,18 +318,13 @@ Status view_fixed(const ParsedFile& f, FixedView& v) {
   }
   if (sum != h.count - h.invalid_count)
     return fail(UVC_ERROR_CORRUPT, "WTAB: the windows hold " + std::to_string(sum) + " vectors, the header declares " + std::to_string(h.count - h.invalid_count));
-  if (d->size < 4) return fail(UVC_ERROR_CORRUPT, "DATA: shorter than its 4-byte preamble");
-  v.block_log2 = d->body[0];
-  if (v.block_log2 < 10 || v.block_log2 > 30 || d->body[1] || d->body[2] || d->body[3])
-    return fail(UVC_ERROR_CORRUPT, "DATA: bad block size or reserved bytes");
   if (sum > (std::numeric_limits<uint64_t>::max() / 64)) return fail(UVC_ERROR_CORRUPT, "header: vector count out of range");
-  v.payload_size = packed_bytes(sum, h.bits);
-  const uint64_t blocks = block_count(v.payload_size, v.block_log2);
-  if (d->size != 4 + 4 * blocks + v.payload_size)
-    return fail(UVC_ERROR_CORRUPT, "DATA: " + std::to_string(d->size) + " bytes, expected " + std::to_string(4 + 4 * blocks + v.payload_size) + " for " +
-                                       std::to_string(sum) + " codes of " + std::to_string(h.bits) + " bits");
-  v.sums = d->body + 4;
-  v.payload = v.sums + 4 * blocks;
+  if (d->payload_size != packed_bytes(sum, h.bits))
+    return fail(UVC_ERROR_CORRUPT, "DATA: a payload of " + std::to_string(d->payload_size) + " bytes, expected " + std::to_string(packed_bytes(sum, h.bits)) +
+                                       " for " + std::to_string(sum) + " codes of " + std::to_string(unsigned(h.bits)) + " bits");
+  v.data = d;
+  v.payload = d->payload;
+  v.payload_size = d->payload_size;
   return Status::success();
 }
 
@@ -339,12 +333,13 @@ Status view_fixed(const ParsedFile& f, FixedView& v) {
 Status check_fixed(const ParsedFile& f) {
   FixedView v;
   UVC_TRY(view_fixed(f, v));
-  const int64_t bad = first_bad_block(v.payload, v.payload_size, v.block_log2, v.sums);
+  const int64_t bad = first_bad_block(*v.data);
   if (bad >= 0) {
-    const uint64_t bits = f.header.bits;
-    const uint64_t first = (uint64_t(bad) << v.block_log2) * 8 / bits;
-    return fail(UVC_ERROR_CORRUPT, "DATA: checksum mismatch in payload block " + std::to_string(bad) + " (codes from " + std::to_string(first) + ")");
+    const uint64_t first = (uint64_t(bad) << v.data->block_log2) * 8 / f.header.bits;  // the first code the block holds
+    return fail(UVC_ERROR_CORRUPT, "DATA: checksum mismatch in payload block " + std::to_string(bad) + " (vectors from file position " + std::to_string(first) + ")");
   }
+  if (const uint64_t used = (f.header.count - f.header.invalid_count) * f.header.bits; used % 8 && (v.payload[used / 8] >> (used % 8)))
+    return fail(UVC_ERROR_CORRUPT, "DATA: padding bits after the last code are not zero");
   return Status::success();
 }
 
@@ -385,7 +380,7 @@ Status decode_fixed(const ParsedFile& f, float* xyz, size_t stride) {
   const uint64_t windows = uint64_t(1) << wb;
   std::vector<uint64_t> start(size_t(windows) + 1, 0);
   for (uint64_t w = 0; w < windows; ++w) start[size_t(w) + 1] = start[size_t(w)] + table_count(v, w);
-  const bool mapping = (h.flags & kFlagMapping) != 0;
+  const bool mapping = (h.required_flags & kFlagMapping) != 0;
   char* out = reinterpret_cast<char*>(xyz);
 
   with_quantizer(h.quantizer, h.bits, [&](const auto q) {

@@ -166,11 +166,13 @@ uint32_t SfQuantizer::encode_closed_form(const dvec3& p) const {
 
 uint32_t SfQuantizer::encode(const dvec3& v) const {
   const double r2 = squared_length(v);
-  if (std::abs(r2 - 1.0) <= 1e-12) return encode_unit(v);
-  // Not unit: the nearest point of v / |v| (the same point in exact arithmetic). Scaled by the
-  // largest component first so that tiny or huge vectors neither underflow nor overflow.
+  if (std::abs(r2 - 1.0) <= 1e-12) return encode_unit(v);  // false for NaN
+  // Zero, NaN or Inf (the codec rejects or sets these aside before): code 0.
+  if (!(std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z))) return 0;
   const double m = std::max(std::max(std::abs(v.x), std::abs(v.y)), std::abs(v.z));
-  if (!(m > 0.0) || !(m <= std::numeric_limits<double>::max())) return 0;  // zero, NaN or Inf
+  if (!(m > 0.0)) return 0;
+  // Not unit: the nearest point of v / |v| (the same point in exact arithmetic), scaled by the
+  // largest component first so that tiny or huge vectors neither underflow nor overflow.
   const dvec3 w = v / m;
   return encode_unit(w / std::sqrt(squared_length(w)));
 }
@@ -230,11 +232,12 @@ uint32_t SfQuantizer::encode_unit(const dvec3& p) const {
   int64_t four[4];
   double four_lo[4];
   double best_hi = std::numeric_limits<double>::infinity();
+  int64_t best_hi_at = 0;  // the point whose upper bound is best_hi
   for (int m = 0; m < 4; ++m) {
     four[m] = std::min(std::max(c + (m & 1) * p1 + (m >> 1) * p2, int64_t(0)), last);
     const Bounds b = bounds(four[m]);
     four_lo[m] = b.lo;
-    best_hi = std::min(best_hi, b.hi);
+    if (b.hi < best_hi) best_hi = b.hi, best_hi_at = four[m];
   }
 
   // The answer among candidates that hold every point whose lower bound is within slack of the
@@ -258,7 +261,7 @@ uint32_t SfQuantizer::encode_unit(const dvec3& p) const {
     if (k == 1) return only;
     for (int m = 0; m < count; ++m)
       if (cand_lo[m] <= limit) consider(cand[m]);
-    return best;
+    return best >= 0 ? best : best_hi_at;  // never empty: best_hi_at is a candidate
   };
 
   // 3. The cap of chord radius d around v (angular radius alpha) holds every point that can be
@@ -301,7 +304,7 @@ uint32_t SfQuantizer::encode_unit(const dvec3& p) const {
   bool overflow = false;
   auto offer = [&](int64_t i) {
     const Bounds b = bounds(i);
-    if (b.hi < best_hi) best_hi = b.hi;
+    if (b.hi < best_hi) best_hi = b.hi, best_hi_at = i;
     if (b.lo > best_hi + slack(best_hi)) return;
     if (count == kCap) {  // drop those a better bound has ruled out since
       int k = 0;
@@ -355,7 +358,7 @@ uint32_t SfQuantizer::encode_unit(const dvec3& p) const {
   enumerate([&](int64_t i) {
     if (bounds(i).lo <= limit) consider(i);
   });
-  return uint32_t(best);
+  return uint32_t(best >= 0 ? best : best_hi_at);
 }
 
 int SfQuantizer::neighbours(uint32_t code, uint32_t* out) const {
