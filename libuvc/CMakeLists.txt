@@ -6,6 +6,9 @@ find_library(UVC_XXHASH_LIBRARY NAMES xxhash REQUIRED)
 add_library(uvc
   src/api.cpp
   src/codec_fixed.cpp
+  src/codec_multiset.cpp
+  src/entropy.cpp
+  src/rings.cpp
   src/kernels.cpp
   src/container.cpp
   src/morton.cpp
@@ -40,4 +43,4 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/uvcConfig.cmake ${CMAKE_CURRENT_BINARY
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/uvc)
 # The batch kernels must vectorize: no errno from sqrt, no trapping-math barrier to if-conversion
 # (neither changes any rounding).
-set_source_files_properties(src/kernels.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")
+set_source_files_properties(src/kernels.cpp src/rings.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")

@@ -2,6 +2,7 @@
 #include "uvc/uvc.h"
 
 #include "internal/codec.hpp"
+#include "internal/codec_multiset.hpp"
 #include "internal/container.hpp"
 
 #include <cmath>
@@ -60,7 +61,7 @@ Status make_config(const uvc_encode_params* p, uint64_t count, FixedConfig& cfg)
   if (p->window_bits < -1 || p->window_bits > 20) return fail(UVC_ERROR_ARGUMENT, "window bits " + std::to_string(p->window_bits) + " out of range (0..20, or -1 for automatic)");
   if (p->invalid_policy > UVC_INVALID_KEEP) return fail(UVC_ERROR_ARGUMENT, "unknown invalid-vector policy");
   if (!(p->margin < 0.0) && !(p->margin >= 0.0 && p->margin <= 1e6)) return fail(UVC_ERROR_ARGUMENT, "margin out of range (0..1e6, or negative for the default)");
-  if (p->max_error_deg != 0.0) return fail(UVC_ERROR_ARGUMENT, "error-bounded mode is not available in this build");
+  if (!(p->max_error_deg >= 0.0 && p->max_error_deg <= 180.0)) return fail(UVC_ERROR_ARGUMENT, "max_error_deg out of range (0 for fixed rate, or (0, 180] degrees)");
   cfg.quantizer = q;
   cfg.bits = int(p->bits);
   cfg.window_bits = p->window_bits < 0 ? default_window_bits(count) : p->window_bits;
@@ -71,10 +72,25 @@ Status make_config(const uvc_encode_params* p, uint64_t count, FixedConfig& cfg)
   return Status::success();
 }
 
+Status check_codec(const ParsedFile& f) {
+  switch (f.header.codec) {
+    case kCodecFixedRate: return check_fixed(f);
+    case kCodecMultiset: return check_multiset(f);
+  }
+  return fail(UVC_ERROR_UNSUPPORTED, "codec " + std::to_string(f.header.codec) + " is unknown to this reader (written by a newer uvc?)");
+}
+
 Status parse_and_check(const void* src, size_t size, ParsedFile& f) {
   if (!src && size) return fail(UVC_ERROR_ARGUMENT, "src is NULL");
   UVC_TRY(parse_file(static_cast<const uint8_t*>(src), size, f));
-  return check_fixed(f);
+  return check_codec(f);
+}
+
+MultisetConfig multiset_config(const uvc_encode_params* p) {
+  MultisetConfig m;
+  m.max_error_deg = p->max_error_deg;
+  m.keep_invalid = p->invalid_policy == UVC_INVALID_KEEP;
+  return m;
 }
 
 }  // namespace
@@ -116,6 +132,7 @@ void uvc_encode_params_init(uvc_encode_params* p) {
 size_t uvc_encode_bound(size_t count, const uvc_encode_params* params) {
   FixedConfig cfg;
   if (!make_config(params, count, cfg).ok()) return 0;
+  if (params->max_error_deg > 0) return multiset_encode_bound(count);
   return fixed_encode_bound(count, cfg);
 }
 
@@ -128,6 +145,8 @@ uvc_code uvc_encode(const float* xyz, size_t count, size_t stride, const uvc_enc
     if (count > 0xFFFFFFFFull) return fail(UVC_ERROR_ARGUMENT, "at most 4294967295 vectors per file");
     FixedConfig cfg;
     UVC_TRY(make_config(params, count, cfg));
+    if (params->max_error_deg > 0)
+      return encode_multiset(VectorsIn{xyz, count, stride}, multiset_config(params), static_cast<uint8_t*>(dst), capacity, written, permutation);
     return encode_fixed(VectorsIn{xyz, count, stride}, cfg, static_cast<uint8_t*>(dst), capacity, written, permutation);
   });
   return report(s, status);
@@ -152,7 +171,12 @@ uvc_code uvc_inspect(const void* src, size_t size, uvc_info* info, uvc_status* s
     info->mapping = (h.required_flags & kFlagMapping) ? 1 : 0;
     info->count = h.count;
     info->invalid_count = h.invalid_count;
-    UVC_TRY(fixed_window_stats(f, info->windows, info->nonempty_windows));
+    if (h.codec == kCodecMultiset) {
+      UVC_TRY(multiset_stats(f, info->windows));
+      info->nonempty_windows = info->windows;
+    } else {
+      UVC_TRY(fixed_window_stats(f, info->windows, info->nonempty_windows));
+    }
     info->file_size = h.file_size;
     info->bits_per_vector = h.count ? double(h.file_size) * 8.0 / double(h.count) : 0.0;
     info->margin = h.margin;
@@ -170,7 +194,7 @@ uvc_code uvc_decode(const void* src, size_t size, float* xyz, size_t stride, siz
     if (f.header.count > capacity)
       return fail(UVC_ERROR_BUFFER_TOO_SMALL, "the file holds " + std::to_string(f.header.count) + " vectors, the buffer " + std::to_string(capacity));
     if (!xyz && f.header.count) return fail(UVC_ERROR_ARGUMENT, "xyz is NULL");
-    return decode_fixed(f, xyz, stride);
+    return f.header.codec == kCodecMultiset ? decode_multiset(f, xyz, stride) : decode_fixed(f, xyz, stride);
   });
   return report(s, status);
 }
@@ -182,8 +206,9 @@ uvc_code uvc_file_order(const void* src, size_t size, const float* xyz, size_t c
     if (!src && size) return fail(UVC_ERROR_ARGUMENT, "src is NULL");
     if (stride < 3 * sizeof(float)) return fail(UVC_ERROR_ARGUMENT, "stride " + std::to_string(stride) + " is below 12 bytes");
     ParsedFile f;
-    UVC_TRY(parse_file(static_cast<const uint8_t*>(src), size, f));
-    return order_fixed(f, VectorsIn{xyz, count, stride}, permutation);
+    UVC_TRY(parse_and_check(src, size, f));
+    const VectorsIn in{xyz, count, stride};
+    return f.header.codec == kCodecMultiset ? order_multiset(f, in, permutation) : order_fixed(f, in, permutation);
   });
   return report(s, status);
 }

@@ -1,5 +1,7 @@
 #include "internal/kernels.hpp"
 
+#include "internal/simd.hpp"
+
 #include <cstring>
 #include <limits>
 
@@ -7,11 +9,6 @@ namespace uvc::detail {
 
 // The octahedral kernels get an AVX2 clone; the spherical Fibonacci ones call sin/cos and stay
 // scalar. target_clones needs GNU ifunc support (ELF with glibc); elsewhere one build is used.
-#if defined(__x86_64__) && defined(__ELF__) && !defined(__clang__) && !defined(UVC_NO_CLONES)
-#define UVC_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define UVC_CLONES
-#endif
 
 namespace {
 

@@ -1,26 +1,35 @@
 // Spherical Fibonacci quantizer: decode (fixed by the file format), an exact nearest-point encoder,
 // the closed form of Keinert et al. 2015 for comparison, and the lattice neighbours.
 //
-// Why encode() is exact. Write the phase of point i as the integer u_i = i * K mod 2^64 (K =
-// 0x9E3779B97F4A7C15; phi_i = 2 pi u_i / 2^64, as decode() computes it). The pairs (i, u_i), with
-// u taken modulo 2^64, form the lattice L = {(i, y) : y = i K mod 2^64} of determinant 2^64, and
-// for every j >= 2 the vectors (F_j, e_j) and (F_{j+1}, e_{j+1}), F the Fibonacci numbers and
-// e_j = F_j K - F_{j-1} 2^64 (the signed residue of F_j K, checked at compile time below), are a
-// basis of L: their determinant is 2^64 (F_{j+1} F_{j-1} - F_j^2) = +-2^64 (Cassini).
-// encode(v) takes a first guess g and its computed distance d to v. Every point at least as near
-// as g lies in the cap of chord radius d around v, hence in the band of latitudes of that cap
-// (an interval [lo, hi] of indices, z_i being decreasing in i) and, when the cap holds no pole,
-// within the cap's half-width in azimuth, asin(sin(alpha) / sin(theta_v)), of v's azimuth (an
-// interval of width 2w of signed phases u_i - u_v). Those are the lattice points of L in a box;
-// with the basis above they are all enumerated (rows b, then columns a, from the box's corners),
-// and each one inside the box, a test in exact integer arithmetic, has its distance computed
-// exactly as the reference computes it; the least wins, the lower index on a tie. The box is
-// widened by a relative 1e-9 and an absolute 1e-11 (chord) over the rounding of every quantity
-// that enters it, so no rounding can drop a candidate; when the cap holds a pole, or nearly so,
-// every index of the band is tried (the band then holds few points). The basis is the one of the
-// local zone, reduced for the metric of the sphere at v, so the box holds a handful of lattice
-// points and the guess (the lattice point nearest v in that metric among the corners of its cell)
-// is already the answer almost always; neither choice affects exactness, only speed.
+// Why encode() is exact ("nearest": least squared_length(decode(i) - v) as computed in double,
+// the lower index on a tie).
+//  - The lattice. Write the phase of point i as the integer u_i = i K mod 2^64 (K =
+//    0x9E3779B97F4A7C15; decode() takes phi_i = 2 pi u_i / 2^64). The pairs (i, y) with
+//    y = i K mod 2^64 form a lattice L of determinant 2^64, and for every j >= 2 the vectors
+//    (F_j, e_j), (F_{j+1}, e_{j+1}), F the Fibonacci numbers and e_j = F_j K - F_{j-1} 2^64 (the
+//    signed residue of F_j K, checked at compile time below), are a basis of L: their determinant
+//    is 2^64 (F_{j+1} F_{j-1} - F_j^2) = (-1)^j 2^64 (Cassini).
+//  - Bounds without trigonometry. With s = sin(theta_v), |p_i - v|^2 = dz^2 + (s_i - s)^2 +
+//    4 s_i s sin^2(dphi / 2), and dphi comes exactly from the integers u_i - u_v; Taylor's
+//    x - x^3/6 <= sin(x) <= x - x^3/6 + x^5/120 bound it from both sides.
+//  - The search. The least upper bound B over a few points (the corners of v's lattice cell)
+//    bounds the answer's distance: the answer lies in the cap of chord radius sqrt(B) around v
+//    (after a slack that exceeds every rounding of bounds and distances), hence in that cap's band
+//    of latitudes (an index interval, z_i decreasing in i) and, when the cap holds no pole, within
+//    its half-width in azimuth asin(sin(alpha) / s) of v's phase: a box of L, whose points are
+//    enumerated with the basis above (rows b, then columns a), each tested in exact integer
+//    arithmetic. When the cap holds or nearly holds a pole every index of the band is tried (few
+//    there). The box is widened by a relative 1e-9 and an absolute 1e-11 (chord) over the
+//    rounding of everything that enters it.
+//  - The answer. Every candidate whose lower bound is within the slack of B may be the nearest;
+//    when that is a single point it is the nearest (every other one is farther by more than the
+//    roundings), otherwise their exact distances, computed as the definition computes them,
+//    decide.
+//  - The shortcut. When the box lies within lattice coordinates (-1, 2)^2 of the cell's corner,
+//    its lattice points are among the four corners: no enumeration. The basis is the one of the
+//    local zone (reduced for the sphere's metric at v, as in Keinert et al.), so this holds for
+//    all but a few vectors near the poles or with very few points. The zone and the guess affect
+//    the speed only, never the result.
 #include "internal/quantizer.hpp"
 
 #include <algorithm>
@@ -155,7 +164,7 @@ uint32_t SfQuantizer::encode_closed_form(const dvec3& p) const {
     if (i < 0.0) i = -1.0 - i;
     if (i > n - 1.0) i = 2.0 * n - 1.0 - i;
     if (!(i >= 0.0 && i <= n - 1.0)) continue;
-    const double d = distance2(uint64_t(i), p);
+    const double d = squared_length(decode(uint32_t(i)) - p);
     if (d < best) {
       best = d;
       j = uint32_t(i);
@@ -164,9 +173,13 @@ uint32_t SfQuantizer::encode_closed_form(const dvec3& p) const {
   return j;
 }
 
-uint32_t SfQuantizer::encode(const dvec3& v) const {
+uint32_t SfQuantizer::encode(const dvec3& v) const { return search_any<true>(v); }
+uint32_t SfQuantizer::encode_full_search(const dvec3& v) const { return search_any<false>(v); }
+
+template <bool kShortcut>
+uint32_t SfQuantizer::search_any(const dvec3& v) const {
   const double r2 = squared_length(v);
-  if (std::abs(r2 - 1.0) <= 1e-12) return encode_unit(v);  // false for NaN
+  if (std::abs(r2 - 1.0) <= 1e-12) return search<kShortcut>(v);  // false for NaN
   // Zero, NaN or Inf (the codec rejects or sets these aside before): code 0.
   if (!(std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z))) return 0;
   const double m = std::max(std::max(std::abs(v.x), std::abs(v.y)), std::abs(v.z));
@@ -174,15 +187,17 @@ uint32_t SfQuantizer::encode(const dvec3& v) const {
   // Not unit: the nearest point of v / |v| (the same point in exact arithmetic), scaled by the
   // largest component first so that tiny or huge vectors neither underflow nor overflow.
   const dvec3 w = v / m;
-  return encode_unit(w / std::sqrt(squared_length(w)));
+  return search<kShortcut>(w / std::sqrt(squared_length(w)));
 }
 
-uint32_t SfQuantizer::encode_unit(const dvec3& p) const {
+template <bool kShortcut>
+uint32_t SfQuantizer::search(const dvec3& p) const {
   const double n = double(n_);
   const int64_t last = int64_t(n_) - 1;
   const double z = p.z;
   const double s2 = p.x * p.x + p.y * p.y;
   const double s = std::sqrt(s2);                      // sin(theta_v)
+  const double inv_s = 1.0 / s;                        // inf at a pole, where it is not used
   const double t = 0.5 * (n * (1.0 - z) - 1.0);        // v's latitude as a real index
   const uint64_t u = phase_of(std::atan2(p.y, p.x));  // v's azimuth as a phase
   auto rel_phase = [u](int64_t i) { return to_signed(uint64_t(i) * kGoldenFrac - u); };
@@ -230,15 +245,17 @@ uint32_t SfQuantizer::encode_unit(const dvec3& p) const {
   // 2. Its four corners c + a (p1, q1) + b (p2, q2), a, b in {0, 1} (clamped into [0, N), which
   //    only repeats a point), and the least upper bound among them.
   int64_t four[4];
-  double four_lo[4];
-  double best_hi = std::numeric_limits<double>::infinity();
-  int64_t best_hi_at = 0;  // the point whose upper bound is best_hi
+  double four_lo[4], four_hi[4];
   for (int m = 0; m < 4; ++m) {
     four[m] = std::min(std::max(c + (m & 1) * p1 + (m >> 1) * p2, int64_t(0)), last);
     const Bounds b = bounds(four[m]);
     four_lo[m] = b.lo;
-    if (b.hi < best_hi) best_hi = b.hi, best_hi_at = four[m];
+    four_hi[m] = b.hi;
   }
+  double best_hi = std::min(std::min(four_hi[0], four_hi[1]), std::min(four_hi[2], four_hi[3]));
+  int64_t best_hi_at = four[0];  // a point whose upper bound is best_hi
+  for (int m = 1; m < 4; ++m)
+    if (four_hi[m] == best_hi) best_hi_at = four[m];
 
   // The answer among candidates that hold every point whose lower bound is within slack of the
   // least upper bound: when that is one point, its computed distance is the least of all (the
@@ -266,23 +283,28 @@ uint32_t SfQuantizer::encode_unit(const dvec3& p) const {
 
   // 3. The cap of chord radius d around v (angular radius alpha) holds every point that can be
   //    the nearest: its latitudes theta_v +- alpha give the index band [lo, hi].
+  //    cos(alpha) = 1 - d^2 / 2 and sin(alpha) = d sqrt(1 - d^2 / 4) <= d, which only widens it.
   const double d = std::sqrt(best_hi + slack(best_hi)) * (1.0 + 1e-9) + 1e-11;
   const double cos_a = 1.0 - 0.5 * d * d;
-  const double sin_a = d * std::sqrt(std::max(0.0, 1.0 - 0.25 * d * d));
   const bool north = z >= cos_a, south = -z >= cos_a;  // the cap holds a pole
-  const double z_hi = north ? 1.0 : z * cos_a + s * sin_a;
-  const double z_lo = south ? -1.0 : z * cos_a - s * sin_a;
+  const double z_hi = north ? 1.0 : z * cos_a + s * d;
+  const double z_lo = south ? -1.0 : z * cos_a - s * d;
   const int64_t lo = std::max(floor_i(0.5 * (n * (1.0 - z_hi) - 1.0)) - 1, int64_t(0));
   const int64_t hi = std::min(ceil_i(0.5 * (n * (1.0 - z_lo) - 1.0)) + 1, last);
-  const double sin_half_width = (north || south) ? 1.0 : sin_a / s;  // sin of the cap's azimuth half-width
+  // The cap's half-width in azimuth is asin(sin(alpha) / s) <= asin(x), x = d / s, and asin(x) <=
+  // x (1 + 0.33 x^2) for x in [0, 0.7]; beyond, the band is scanned whole (step 5).
+  const double x_hw = (north || south) ? 1.0 : d * inv_s;
+  const bool narrow = x_hw <= 0.7;
+  // The half-width as a phase, in units of 2^-64 turn, widened over the rounding of v's azimuth.
+  auto phase_half_width = [&] {
+    return int64_t(x_hw * (1.0 + 0.33 * x_hw * x_hw) * kTurnsPerRadian64 * (1.0 + 1e-9)) + (int64_t(1) << 24);
+  };
 
-  if (sin_half_width <= 0.7) {
-    // 4. The azimuths: |phi_i - phi_v| <= asin(sin_half_width) <= tan(asin(sin_half_width)), a
-    //    phase box [-w, w]. The points that can be the nearest are the lattice points of the box
-    //    [lo, hi] x [-w, w]. When the box lies within lattice coordinates (-1, 2)^2 from c, they
-    //    are among the four corners.
-    const double tan_half_width = sin_half_width / std::sqrt(1.0 - sin_half_width * sin_half_width);
-    const int64_t w = int64_t(tan_half_width * kTurnsPerRadian64 * (1.0 + 1e-9)) + (int64_t(1) << 24);
+  if (kShortcut && narrow) {
+    // 4. The points that can be the nearest are the lattice points of the box [lo, hi] x [-w, w]
+    //    (index, phase relative to v). When the box lies within lattice coordinates (-1, 2)^2
+    //    from c, they are among the four corners.
+    const int64_t w = phase_half_width();
     const double uc = double(rel_phase(c));
     const double x0 = double(lo - c), x1 = double(hi - c);
     const double y0 = -double(w) - uc, y1 = double(w) - uc;
@@ -320,12 +342,11 @@ uint32_t SfQuantizer::encode_unit(const dvec3& p) const {
     cand_lo[count++] = b.lo;
   };
   auto enumerate = [&](auto&& visit) {
-    if (sin_half_width > 0.7) {
+    if (!narrow) {
       for (int64_t i = lo; i <= hi; ++i) visit(i);
       return;
     }
-    const double tan_half_width = sin_half_width / std::sqrt(1.0 - sin_half_width * sin_half_width);
-    const int64_t w = int64_t(tan_half_width * kTurnsPerRadian64 * (1.0 + 1e-9)) + (int64_t(1) << 24);
+    const int64_t w = phase_half_width();
     const double uc = double(rel_phase(c));
     const double x0 = double(lo - c), x1 = double(hi - c);
     const double y0 = -double(w) - uc, y1 = double(w) - uc;

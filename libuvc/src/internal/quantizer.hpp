@@ -82,10 +82,13 @@ class OctQuantizer {
 // divided by 2^64, so the points stay exact up to 2^32 where a double product i * Phi does not.
 //
 // encode() is exact: it returns the index i that minimizes squared_length(decode(i) - v) as
-// computed in double, the lower index on a tie, for every unit v and every depth (quant_sf.cpp
-// gives the argument). In the plane (index, phase) the points are a lattice, so the candidates
-// inside a box that provably holds the ball through a first guess are enumerated exactly, in
-// integer arithmetic, with a local Fibonacci basis.
+// computed in double, the lower index on a tie, for every v (normalized first when |v| is not 1;
+// 0 for a zero, NaN or Inf vector) and every depth; quant_sf.cpp gives the argument. In the
+// plane (index, phase) the points are a lattice: the search bounds the distances of the four
+// corners of v's lattice cell, and then either proves that the answer is among them or
+// enumerates, in exact integer arithmetic, every lattice point of a box that holds the cap the
+// bounds allow. About 115 ns a vector at every depth (one core of the development machine);
+// tests/test_sf.cpp checks it against an exhaustive search.
 class SfQuantizer {
  public:
   static constexpr int kMinBits = 2;
@@ -96,16 +99,24 @@ class SfQuantizer {
   int neighbours(uint32_t code, uint32_t* out) const;
 
   // The closed-form inverse of Keinert et al. alone (Listing 1 of the paper, in double precision,
-  // no correction), for tests and the stability benchmark: it is not always the nearest point,
-  // see tests/test_sf.cpp.
+  // no correction), for tests and the stability benchmark. Nothing proves it nearest; in double
+  // it was on every vector tried up to 2^32 points (ties aside), whereas the published float
+  // implementations fail from 2^23 points (tests/test_sf.cpp documents both).
   uint32_t encode_closed_form(const dvec3& v) const;
+
+  // encode() without its shortcut (the four corners of the lattice cell when they provably hold
+  // the answer): every candidate of the search box is enumerated. Same result, for tests.
+  uint32_t encode_full_search(const dvec3& v) const;
 
   uint64_t size() const { return n_; }  // N = 2^bits
   int bits() const { return bits_; }
 
  private:
   double distance2(uint64_t code, const dvec3& v) const;  // squared_length(decode(code) - v)
-  uint32_t encode_unit(const dvec3& v) const;               // encode() for |v| = 1 within 1e-12
+  template <bool kShortcut>
+  uint32_t search(const dvec3& v) const;  // encode() for |v| = 1 within 1e-12
+  template <bool kShortcut>
+  uint32_t search_any(const dvec3& v) const;  // encode() for any v
 
   uint64_t n_;
   double inv_n_;

@@ -1,0 +1,672 @@
+// Codec 1: order-free, error-bounded coding of sets (see internal/codec_multiset.hpp and
+// format/SPEC.md, "Codec 1").
+#include "internal/codec_multiset.hpp"
+
+#include "internal/buffer.hpp"
+#include "internal/bytes.hpp"
+#include "internal/entropy.hpp"
+#include "internal/kernels.hpp"
+#include "internal/rings.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <new>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace uvc::detail {
+
+namespace {
+
+constexpr uint64_t kBlockVectors = 65536;  // blocks are cut at ring boundaries past this many vectors
+constexpr int kEscape = kMaxSymbols - 1;   // the rANS symbol of quotients >= 63 (then Elias gamma)
+constexpr double kOutputSlackRad = 6e-8;   // rounding a unit vector to float32 moves it by < 5.2e-8 rad
+
+enum : uint8_t { kModeGapsRans = 0, kModeCountsRans = 1, kModeGapsRice = 2 };
+
+inline int bit_length(uint64_t v) { return v ? 64 - __builtin_clzll(v) : 0; }
+
+int threads() {
+#ifdef _OPENMP
+  return omp_get_max_threads();
+#else
+  return 1;
+#endif
+}
+
+// ---- cell assignment, checked by decoding ---------------------------------------------------
+
+// The cell of a vector whose representative decodes within the bound: the computed cell, or the
+// best of its neighbours where rounding at a boundary put it just outside. Returns the exact
+// error (radians) when it was computed, else -1 (the proxy showed it is below `screen`).
+struct Assignment {
+  uint32_t ring;
+  uint64_t j;
+  double error;
+};
+
+class Assigner {
+ public:
+  Assigner(const RingGrid& g, double bound) : g_(g), bound_(bound) {}
+
+  // Lane i of a batch that cells_batch has placed; screen: sin^2 of the chunk's running maximum
+  // (vectors below it need no exact error).
+  bool settle(double x, double y, double z, const float* rep, double num, double den, double screen, Assignment& a) const {
+    if (num < screen * den) {
+      a.error = -1.0;
+      return true;
+    }
+    a.error = error_exact(x, y, z, rep);
+    if (a.error <= bound_) return true;
+    // Rounding at a boundary put it just outside: take the best of the 3 x 3 neighbourhood
+    // (azimuth wraps around each ring).
+    const double t0 = WindowKeyer::atan2_positive(std::abs(y), std::abs(x));
+    const double t1 = select(x < 0.0, kPi - t0, t0);
+    const double phi = select(y < 0.0, -t1, t1);
+    bool found = false;
+    const uint32_t ring0 = a.ring;
+    for (int dr = -1; dr <= 1; ++dr) {
+      const int64_t r = int64_t(ring0) + dr;
+      if (r < 0 || r >= int64_t(g_.rings())) continue;
+      const uint64_t n = g_.ring_cells(uint32_t(r));
+      const int64_t j0 = int64_t(std::min(std::max(std::floor((phi + kPi) * (double(n) / kTwoPi)), 0.0), double(n - 1)));
+      for (int dj = -1; dj <= 1; ++dj) {
+        const uint64_t j = uint64_t((j0 + dj + int64_t(n)) % int64_t(n));
+        float d[3];
+        g_.representative(uint32_t(r), j, d);
+        const double e = error_exact(x, y, z, d);
+        if (e <= bound_ && (!found || e < a.error)) {
+          a = Assignment{uint32_t(r), j, e};
+          found = true;
+        }
+      }
+    }
+    return found;
+  }
+  const RingGrid& grid() const { return g_; }
+
+ private:
+  const RingGrid& g_;
+  double bound_;
+};
+
+// ---- block coding -----------------------------------------------------------------------------
+
+struct Plan {
+  uint8_t mode = kModeGapsRice;
+  int k = 0;
+  double bits = std::numeric_limits<double>::infinity();
+};
+
+inline uint64_t gamma_bits(uint64_t v) { return uint64_t(2 * bit_length(v + 1) - 1); }
+
+// The exact size in bits of coding values with rANS at split k (table included), or of Rice.
+double rans_cost(const std::vector<uint64_t>& values, int k, std::vector<uint64_t>* hist_out) {
+  std::vector<uint64_t> hist(kMaxSymbols, 0);
+  uint64_t raw = 0;
+  for (uint64_t v : values) {
+    const uint64_t q = v >> k;
+    if (q >= uint64_t(kEscape)) {
+      ++hist[kEscape];
+      raw += gamma_bits(q - kEscape);
+    } else {
+      ++hist[size_t(q)];
+    }
+  }
+  raw += uint64_t(k) * values.size();
+  const std::vector<uint32_t> f = normalize_frequencies(hist);
+  double bits = double(raw);
+  int nsym = 0;
+  for (int s = 0; s < kMaxSymbols; ++s)
+    if (hist[size_t(s)]) {
+      bits += double(hist[size_t(s)]) * (kRansProbBits - std::log2(double(f[size_t(s)])));
+      nsym = s + 1;
+    }
+  for (int s = 0; s < nsym; ++s) bits += 8.0 * double(varint_size(f[size_t(s)]));
+  bits += 8.0 * (3 + 5 + 4);  // mode, k, nsym, the rANS length, the final state
+  if (hist_out) *hist_out = hist;
+  return bits;
+}
+
+double rice_cost(const std::vector<uint64_t>& values, int k) {
+  double bits = 16;  // mode, k
+  for (uint64_t v : values) {
+    const uint64_t q = v >> k;
+    if (q > 4096) return std::numeric_limits<double>::infinity();
+    bits += double(q + 1 + uint64_t(k));
+  }
+  return bits;
+}
+
+Plan plan_values(const std::vector<uint64_t>& values, uint8_t rans_mode, bool rice_ok) {
+  Plan best;
+  if (values.empty()) {
+    best.mode = rans_mode;
+    return best;
+  }
+  long double sum = 0;
+  for (uint64_t v : values) sum += v;
+  const double mean = double(sum / values.size());
+  const int k0 = mean > 8 ? std::max(0, int(std::floor(std::log2(mean))) - 3) : 0;
+  for (int k = std::max(0, k0 - 1); k <= std::min(60, k0 + 2); ++k) {
+    const double b = rans_cost(values, k, nullptr);
+    if (b < best.bits) best = Plan{rans_mode, k, b};
+  }
+  if (rice_ok) {
+    const int r0 = mean > 1 ? std::max(0, int(std::floor(std::log2(mean * 0.69)))) : 0;
+    for (int k = std::max(0, r0 - 1); k <= std::min(60, r0 + 2); ++k) {
+      const double b = rice_cost(values, k);
+      if (b < best.bits) best = Plan{kModeGapsRice, k, b};
+    }
+  }
+  return best;
+}
+
+void emit_values(const std::vector<uint64_t>& values, const Plan& p, std::vector<uint8_t>& out) {
+  out.push_back(p.mode);
+  out.push_back(uint8_t(p.k));
+  BitWriter raw;
+  if (p.mode == kModeGapsRice) {
+    for (uint64_t v : values) {
+      const uint64_t q = v >> p.k;
+      for (uint64_t i = 0; i < q; ++i) raw.put(0, 1);
+      raw.put(1, 1);
+      raw.put(v, p.k);
+    }
+    const std::vector<uint8_t> r = raw.finish();
+    out.insert(out.end(), r.begin(), r.end());
+    return;
+  }
+  std::vector<uint64_t> hist;
+  rans_cost(values, p.k, &hist);
+  const std::vector<uint32_t> f = normalize_frequencies(hist);
+  int nsym = 0;
+  for (int s = 0; s < kMaxSymbols; ++s)
+    if (hist[size_t(s)]) nsym = s + 1;
+  std::vector<uint8_t> symbols;
+  symbols.reserve(values.size());
+  for (uint64_t v : values) {
+    const uint64_t q = v >> p.k;
+    if (q >= uint64_t(kEscape)) {
+      symbols.push_back(uint8_t(kEscape));
+      raw.put_gamma(q - kEscape);
+    } else {
+      symbols.push_back(uint8_t(q));
+    }
+    raw.put(v, p.k);
+  }
+  const std::vector<uint32_t> used(f.begin(), f.begin() + nsym);
+  const std::vector<uint8_t> stream = rans_encode(symbols, used);
+  out.push_back(uint8_t(nsym));
+  for (int s = 0; s < nsym; ++s) put_varint(out, f[size_t(s)]);
+  put_varint(out, stream.size());
+  out.insert(out.end(), stream.begin(), stream.end());
+  const std::vector<uint8_t> r = raw.finish();
+  out.insert(out.end(), r.begin(), r.end());
+}
+
+// Reads `count` values of a block (the caller bounds what they mean). False on any damage.
+bool read_values(ByteReader& in, uint64_t count, std::vector<uint64_t>& values, uint8_t& mode) {
+  mode = in.u8();
+  const int k = in.u8();
+  if (!in.ok() || k > 60) return false;
+  values.resize(size_t(count));
+  if (mode == kModeGapsRice) {
+    BitReader raw(in.pos(), in.left());
+    for (uint64_t i = 0; i < count; ++i) {
+      uint64_t q = 0;
+      while (raw.bit() == 0) {
+        if (!raw.ok() || ++q > (uint64_t(1) << 40)) return false;
+      }
+      values[size_t(i)] = (q << k) | raw.get(k);
+      if (!raw.ok()) return false;
+    }
+    return raw.at_end();
+  }
+  if (mode != kModeGapsRans && mode != kModeCountsRans) return false;
+  const int nsym = in.u8();
+  if (!in.ok() || nsym < 1 || nsym > kMaxSymbols) return false;
+  std::vector<uint32_t> f(static_cast<size_t>(nsym));
+  uint64_t total = 0;
+  for (int s = 0; s < nsym; ++s) {
+    const uint64_t v = in.varint();
+    if (!in.ok() || v > kRansTotal) return false;
+    f[size_t(s)] = uint32_t(v);
+    total += v;
+  }
+  if (total != kRansTotal) return false;
+  const uint64_t len = in.varint();
+  const uint8_t* stream = in.take(len);
+  if (!in.ok() || !stream) return false;
+  RansDecoder dec(f, stream, size_t(len));
+  if (!dec.ok()) return false;
+  BitReader raw(in.pos(), in.left());
+  for (uint64_t i = 0; i < count; ++i) {
+    uint64_t q = dec.next();
+    if (q == uint64_t(kEscape)) {
+      const uint64_t extra = raw.get_gamma();
+      if (extra > (uint64_t(1) << 62)) return false;
+      q += extra;
+    }
+    if (k && q >= (uint64_t(1) << (64 - k))) return false;
+    values[size_t(i)] = (q << k) | raw.get_fast(k);
+  }
+  return dec.finished() && raw.at_end();
+}
+
+// ---- the chunk payload ----------------------------------------------------------------------
+
+struct BlockInfo {
+  uint64_t rings = 0, vectors = 0, bytes = 0;
+  // derived
+  uint32_t first_ring = 0;
+  uint64_t first_cell = 0, cells = 0, first_vector = 0;
+  const uint8_t* data = nullptr;
+};
+
+struct MultisetView {
+  RingGrid grid;
+  std::vector<BlockInfo> blocks;
+};
+
+Status view_multiset(const ParsedFile& f, MultisetView& v) {
+  const Header& h = f.header;
+  if (h.layout != kLayoutSet) return fail(UVC_ERROR_UNSUPPORTED, "layout " + std::to_string(h.layout) + " is unknown to this reader");
+  if (h.quantizer != kQuantizerRings || h.bits != 0 || h.window_bits != 0 || h.required_flags != 0 || h.margin != 0.0)
+    return fail(UVC_ERROR_CORRUPT, "header: codec 1 needs quantizer 2, bits 0, window bits 0, no flags and margin 0");
+  const Chunk* d = f.find(kTagData);
+  if (!d) return fail(UVC_ERROR_CORRUPT, "the data chunk 'DATA' is missing");
+  for (const Chunk& c : f.chunks)
+    if (c.tag == kTagWindows) return fail(UVC_ERROR_CORRUPT, "codec 1 has no window table, but the file holds 'WTAB'");
+  ByteReader in(d->payload, size_t(d->payload_size));
+  const uint8_t* p = in.take(16);
+  if (!p) return fail(UVC_ERROR_CORRUPT, "DATA: shorter than the ring grid's 16 bytes");
+  const uint32_t rings = uint32_t(load_le(p, 4));
+  const double width = load_f64(p + 4);
+  const uint32_t nblocks = uint32_t(load_le(p + 12, 4));
+  UVC_TRY(v.grid.build(rings, width));
+  const uint64_t valid = h.count - h.invalid_count;
+  if (nblocks > rings) return fail(UVC_ERROR_CORRUPT, "DATA: more blocks than rings");
+  v.blocks.resize(nblocks);
+  uint64_t ring_sum = 0, vec_sum = 0, byte_sum = 0;
+  for (BlockInfo& b : v.blocks) {
+    b.rings = in.varint();
+    b.vectors = in.varint();
+    b.bytes = in.varint();
+    if (!in.ok()) return fail(UVC_ERROR_CORRUPT, "DATA: the block directory is cut short");
+    if (b.rings == 0 || b.rings > rings - ring_sum) return fail(UVC_ERROR_CORRUPT, "DATA: the blocks' rings exceed the grid");
+    if (b.vectors > valid - vec_sum) return fail(UVC_ERROR_CORRUPT, "DATA: the blocks hold more vectors than the header declares");
+    b.first_ring = uint32_t(ring_sum);
+    b.first_vector = vec_sum;
+    ring_sum += b.rings;
+    vec_sum += b.vectors;
+    if (b.bytes > d->payload_size) return fail(UVC_ERROR_CORRUPT, "DATA: a block is larger than the payload");
+    byte_sum += b.bytes;
+  }
+  if (ring_sum != rings && !(nblocks == 0 && valid == 0)) return fail(UVC_ERROR_CORRUPT, "DATA: the blocks do not cover every ring");
+  if (vec_sum != valid) return fail(UVC_ERROR_CORRUPT, "DATA: the blocks hold " + std::to_string(vec_sum) + " vectors, the header declares " + std::to_string(valid));
+  if (byte_sum != in.left()) return fail(UVC_ERROR_CORRUPT, "DATA: the blocks' sizes do not add up to the payload");
+  const uint8_t* at = in.pos();
+  for (BlockInfo& b : v.blocks) {
+    b.data = at;
+    at += b.bytes;
+    b.first_cell = v.grid.ring_offset(b.first_ring);
+    b.cells = v.grid.ring_offset(uint32_t(b.first_ring + b.rings)) - b.first_cell;
+  }
+  return Status::success();
+}
+
+// Decodes block b's sorted cells (global indices). False on damage.
+bool block_cells(const BlockInfo& b, std::vector<uint64_t>& cells, std::vector<uint64_t>& scratch) {
+  cells.clear();
+  if (b.bytes == 0) return b.vectors == 0;
+  ByteReader in(b.data, size_t(b.bytes));
+  // the mode byte decides how many values follow: n gaps, or one count per cell
+  const uint8_t mode = b.data[0];
+  const uint64_t count = mode == kModeCountsRans ? b.cells : b.vectors;
+  if (mode == kModeCountsRans && b.cells > 64 * b.vectors + (uint64_t(1) << 20)) return false;  // encoders never choose this
+  uint8_t m;
+  if (!read_values(in, count, scratch, m)) return false;
+  cells.reserve(size_t(b.vectors));
+  if (m == kModeCountsRans) {
+    uint64_t total = 0;
+    for (uint64_t c = 0; c < b.cells; ++c) {
+      const uint64_t k = scratch[size_t(c)];
+      if (k > b.vectors - total) return false;
+      total += k;
+      for (uint64_t i = 0; i < k; ++i) cells.push_back(b.first_cell + c);
+    }
+    return total == b.vectors;
+  }
+  uint64_t c = b.first_cell;
+  const uint64_t end = b.first_cell + b.cells;
+  for (uint64_t i = 0; i < b.vectors; ++i) {
+    const uint64_t g = scratch[size_t(i)];
+    if (g >= end - c) return false;
+    c += g;
+    cells.push_back(c);
+  }
+  return true;
+}
+
+// Pass 1/2 driver shared by the encoder and order_multiset: per contiguous input chunk, in input
+// order, each valid vector's checked cell.
+template <class F>
+void for_each_cell(const VectorsIn& in, int chunks, const Assigner& as, std::vector<double>& chunk_max, std::vector<uint8_t>& chunk_ok, F&& f) {
+  const size_t n = in.count;
+#pragma omp parallel for schedule(static, 1)
+  for (int c = 0; c < chunks; ++c) {
+    const size_t begin = n * size_t(c) / size_t(chunks), end = n * size_t(c + 1) / size_t(chunks);
+    Normalized v;
+    uint32_t ring[kBatch];
+    uint64_t jj[kBatch];
+    float rep[3 * kBatch];
+    alignas(32) double num[kBatch], den[kBatch];
+    double local_max = chunk_max[size_t(c)], screen = 0.0;
+    if (local_max > 0) screen = std::sin(local_max) * std::sin(local_max) * (1.0 - 1e-9);
+    for (size_t i0 = begin; i0 < end; i0 += kBatch) {
+      const int len = int(std::min<size_t>(kBatch, end - i0));
+      load_raw(in.at(i0), in.stride, len, v);
+      normalize(v, len);
+      as.grid().cells_batch(v.x, v.y, v.z, len, ring, jj, rep, num, den);
+      for (int i = 0; i < len; ++i) {
+        if (!v.valid[i]) {
+          f(c, i0 + size_t(i), false, Assignment{0, 0, 0});
+          continue;
+        }
+        Assignment a{ring[i], jj[i], 0};
+        if (!as.settle(v.x[i], v.y[i], v.z[i], rep + 3 * i, num[i], den[i], screen, a)) {
+          chunk_ok[size_t(c)] = 0;
+          continue;
+        }
+        if (a.error > local_max) {
+          local_max = a.error;
+          screen = std::sin(local_max) * std::sin(local_max) * (1.0 - 1e-9);
+        }
+        f(c, i0 + size_t(i), true, a);
+      }
+    }
+    chunk_max[size_t(c)] = local_max;
+  }
+}
+
+struct Sorted {
+  RingGrid grid;
+  Buffer<uint64_t> keys;              // per file position: j << 32 | input index
+  std::vector<uint64_t> ring_start;   // rings + 2: each ring's first file position, the invalid run's, the end
+  uint64_t invalid = 0, first_invalid = 0;
+  double max_error = 0;
+};
+
+// Assigns every vector its cell and sorts: rings by counting sort, cells within a ring by sort.
+Status sort_cells(const VectorsIn& in, double bound, Sorted& s) {
+  const size_t n = in.count;
+  const uint32_t rings = s.grid.rings();
+  const Assigner as(s.grid, bound);
+  const int chunks = std::max(1, std::min<int>(threads(), int(std::max<size_t>(1, n / 65536))));
+  std::vector<std::vector<uint32_t>> cursor(size_t(chunks), std::vector<uint32_t>(size_t(rings) + 1, 0));
+  std::vector<double> chunk_max(size_t(chunks), 0.0);
+  std::vector<uint8_t> chunk_ok(size_t(chunks), 1);
+  std::vector<uint64_t> first_invalid(size_t(chunks), std::numeric_limits<uint64_t>::max());
+  // pass 1: count per ring (the invalid bucket last)
+  for_each_cell(in, chunks, as, chunk_max, chunk_ok, [&](int c, size_t i, bool valid, const Assignment& a) {
+    ++cursor[size_t(c)][valid ? a.ring : rings];
+    if (!valid && first_invalid[size_t(c)] > i) first_invalid[size_t(c)] = i;
+  });
+  for (uint8_t ok : chunk_ok)
+    if (!ok) return fail(UVC_ERROR_BOUND, "internal: a vector found no cell within the bound");
+  s.max_error = *std::max_element(chunk_max.begin(), chunk_max.end());
+  s.first_invalid = *std::min_element(first_invalid.begin(), first_invalid.end());
+  // counts to cursors (file positions)
+  s.ring_start.assign(size_t(rings) + 2, 0);
+  std::vector<std::vector<uint64_t>> pos(size_t(chunks), std::vector<uint64_t>(size_t(rings) + 1, 0));
+  uint64_t run = 0;
+  for (uint32_t r = 0; r <= rings; ++r) {
+    s.ring_start[r] = run;
+    for (int c = 0; c < chunks; ++c) {
+      pos[size_t(c)][r] = run;
+      run += cursor[size_t(c)][r];
+    }
+  }
+  s.ring_start[size_t(rings) + 1] = run;
+  s.invalid = run - s.ring_start[rings];
+  cursor.clear();
+  try {
+    s.keys.allocate(n);
+  } catch (const std::bad_alloc&) {
+    return fail(UVC_ERROR_MEMORY, "out of memory for " + std::to_string(n) + " vectors");
+  }
+  // pass 2: the same decisions again, placed
+  for_each_cell(in, chunks, as, chunk_max, chunk_ok, [&](int c, size_t i, bool valid, const Assignment& a) {
+    const uint64_t p = pos[size_t(c)][valid ? a.ring : rings]++;
+    s.keys[p] = (valid ? a.j << 32 : 0) | uint64_t(i);
+  });
+  // Within each ring by cell: the pass above placed each ring's vectors in input order, so a
+  // stable LSD radix sort on the cell (8 bits a pass, as many passes as the ring's cells need)
+  // leaves equal cells in input order: the order of the full keys.
+#pragma omp parallel
+  {
+    std::vector<uint64_t> tmp;
+#pragma omp for schedule(dynamic, 16)
+    for (int64_t r = 0; r < int64_t(rings); ++r) {
+      uint64_t* a = s.keys.data() + s.ring_start[size_t(r)];
+      const size_t m = size_t(s.ring_start[size_t(r) + 1] - s.ring_start[size_t(r)]);
+      if (m < 2) continue;
+      if (m < 64) {
+        std::sort(a, a + m);
+        continue;
+      }
+      const int bits = bit_length(s.grid.ring_cells(uint32_t(r)) - 1);
+      tmp.resize(m);
+      uint64_t* src = a;
+      uint64_t* dst = tmp.data();
+      for (int shift = 32; shift < 32 + bits; shift += 8) {
+        size_t count[257] = {0};
+        for (size_t i = 0; i < m; ++i) ++count[((src[i] >> shift) & 0xff) + 1];
+        for (int b = 0; b < 256; ++b) count[b + 1] += count[b];
+        for (size_t i = 0; i < m; ++i) dst[count[(src[i] >> shift) & 0xff]++] = src[i];
+        std::swap(src, dst);
+      }
+      if (src != a) std::memcpy(a, src, m * sizeof(uint64_t));
+    }
+  }
+  return Status::success();
+}
+
+}  // namespace
+
+size_t multiset_encode_bound(uint64_t count) {
+  // A value costs at most a 12-bit symbol, an Elias gamma code of its quotient and k raw bits:
+  // under 16 bytes, whatever the data.
+  const uint64_t payload = 16 + (count / 1024 + 2) * 40 + count * 16 + 4096;
+  return size_t(kHeaderSize + kChunkOverhead + blocked_body_size(payload, kBlockLog2));
+}
+
+Status encode_multiset(const VectorsIn& in, const MultisetConfig& cfg, uint8_t* dst, size_t capacity, size_t* written, uint64_t* permutation) {
+  const size_t n = in.count;
+  const double bound = cfg.max_error_deg / kDegPerRad;
+  // cells must lie within the bound less what float32 output rounding can add
+  const double radius = bound - kOutputSlackRad - 1e-12 * bound;
+  if (!(cfg.max_error_deg >= kMinMaxErrorDeg))
+    return fail(UVC_ERROR_BOUND, "a bound of " + std::to_string(cfg.max_error_deg) + " degrees cannot be met: float32 output alone errs by up to 3e-6 degrees (the least bound is 2e-5)");
+  Sorted s;
+  uint32_t rings;
+  double width;
+  UVC_TRY(choose_ring_grid(std::min(radius, kPi), rings, width));
+  UVC_TRY(s.grid.build(rings, width));
+  s.grid.prepare_all();
+  UVC_TRY(sort_cells(in, bound, s));
+  if (s.invalid > 0 && !cfg.keep_invalid)
+    return fail(UVC_ERROR_INPUT, std::to_string(s.invalid) + " of " + std::to_string(n) + " vectors are NaN, infinite or of zero length; the first is at index " +
+                                     std::to_string(s.first_invalid) + " (to keep them as \"no vector\": UVC_INVALID_KEEP, or uvc encode --keep-invalid)");
+  const uint64_t valid = n - s.invalid;
+
+  // Blocks: whole rings, cut once a block holds kBlockVectors vectors.
+  std::vector<BlockInfo> blocks;
+  {
+    BlockInfo b;
+    for (uint32_t r = 0; r < rings; ++r) {
+      if (b.rings == 0) {
+        b.first_ring = r;
+        b.first_vector = s.ring_start[r];
+      }
+      ++b.rings;
+      b.vectors += s.ring_start[r + 1] - s.ring_start[r];
+      if (b.vectors >= kBlockVectors || r + 1 == rings) {
+        blocks.push_back(b);
+        b = BlockInfo{};
+      }
+    }
+  }
+  std::vector<std::vector<uint8_t>> coded(blocks.size());
+#pragma omp parallel for schedule(dynamic, 1)
+  for (int64_t bi = 0; bi < int64_t(blocks.size()); ++bi) {
+    BlockInfo& b = blocks[size_t(bi)];
+    b.first_cell = s.grid.ring_offset(b.first_ring);
+    b.cells = s.grid.ring_offset(b.first_ring + uint32_t(b.rings)) - b.first_cell;
+    if (b.vectors == 0) continue;  // an empty block has no bytes
+    std::vector<uint64_t> gaps(size_t(b.vectors));
+    uint64_t prev = b.first_cell;
+    uint32_t ring = b.first_ring;
+    for (uint64_t k = 0; k < b.vectors; ++k) {
+      const uint64_t key = s.keys[b.first_vector + k];
+      // the key holds j; its ring follows from the file position
+      while (s.ring_start[ring + 1] <= b.first_vector + k) ++ring;
+      const uint64_t cell = s.grid.ring_offset(ring) + (key >> 32);
+      gaps[size_t(k)] = cell - prev;
+      prev = cell;
+    }
+    Plan best = plan_values(gaps, kModeGapsRans, true);
+    std::vector<uint64_t> counts;
+    if (b.cells <= 8 * b.vectors + 4096) {
+      counts.assign(size_t(b.cells), 0);
+      uint64_t cell = b.first_cell;
+      for (uint64_t k = 0; k < b.vectors; ++k) {
+        cell += gaps[size_t(k)];
+        ++counts[size_t(cell - b.first_cell)];
+      }
+      const Plan pc = plan_values(counts, kModeCountsRans, false);
+      if (pc.bits < best.bits) best = pc;
+    }
+    emit_values(best.mode == kModeCountsRans ? counts : gaps, best, coded[size_t(bi)]);
+    b.bytes = coded[size_t(bi)].size();
+  }
+
+  // Assemble: header, DATA (ring grid, block directory, blocks).
+  std::vector<uint8_t> dir;
+  for (const BlockInfo& b : blocks) {
+    put_varint(dir, b.rings);
+    put_varint(dir, b.vectors);
+    put_varint(dir, b.bytes);
+  }
+  uint64_t payload = 16 + dir.size();
+  for (const auto& c : coded) payload += c.size();
+  const uint64_t body = blocked_body_size(payload, kBlockLog2);
+  const uint64_t total = kHeaderSize + kChunkOverhead + body;
+  if (total > capacity)
+    return fail(UVC_ERROR_BUFFER_TOO_SMALL, "the output needs " + std::to_string(total) + " bytes, the buffer holds " + std::to_string(capacity));
+  Header h;
+  h.codec = kCodecMultiset;
+  h.quantizer = kQuantizerRings;
+  h.bits = 0;
+  h.window_bits = 0;
+  h.chunk_count = 1;
+  h.file_size = total;
+  h.count = n;
+  h.invalid_count = s.invalid;
+  h.margin = 0.0;
+  h.max_error_deg = s.max_error * kDegPerRad;
+  write_header(h, dst);
+  uint8_t* const chunk = dst + kHeaderSize;
+  uint8_t* const pl = blocked_payload(chunk + 12, payload, kBlockLog2);
+  store_le(pl, rings, 4);
+  store_f64(pl + 4, width);
+  store_le(pl + 12, blocks.size(), 4);
+  uint8_t* o = pl + 16;
+  std::memcpy(o, dir.data(), dir.size());
+  o += dir.size();
+  for (const auto& c : coded) {
+    if (!c.empty()) std::memcpy(o, c.data(), c.size());
+    o += c.size();
+  }
+  write_blocked_body(chunk + 12, payload, kBlockLog2);
+  finish_chunk(chunk, kTagData, body, body - payload);
+  if (permutation)
+    for (uint64_t p = 0; p < n; ++p) permutation[p] = s.keys[p] & 0xFFFFFFFFull;
+  (void)valid;
+  *written = size_t(total);
+  return Status::success();
+}
+
+Status check_multiset(const ParsedFile& f) {
+  MultisetView v;
+  UVC_TRY(view_multiset(f, v));
+  const Chunk* d = f.find(kTagData);
+  const int64_t bad = first_bad_block(*d);
+  if (bad >= 0) return fail(UVC_ERROR_CORRUPT, "DATA: checksum mismatch in payload block " + std::to_string(bad));
+  return Status::success();
+}
+
+Status multiset_stats(const ParsedFile& f, uint64_t& blocks) {
+  MultisetView v;
+  UVC_TRY(view_multiset(f, v));
+  blocks = v.blocks.size();
+  return Status::success();
+}
+
+Status decode_multiset(const ParsedFile& f, float* xyz, size_t stride) {
+  MultisetView v;
+  UVC_TRY(view_multiset(f, v));
+  v.grid.prepare_all();
+  char* out = reinterpret_cast<char*>(xyz);
+  int64_t bad = -1;
+#pragma omp parallel
+  {
+    std::vector<uint64_t> cells, scratch;
+#pragma omp for schedule(dynamic, 1)
+    for (int64_t bi = 0; bi < int64_t(v.blocks.size()); ++bi) {
+      const BlockInfo& b = v.blocks[size_t(bi)];
+      if (!block_cells(b, cells, scratch)) {
+#pragma omp critical
+        bad = bad < 0 ? bi : std::min(bad, bi);
+        continue;
+      }
+      uint32_t ring = b.first_ring;
+      for (uint64_t k = 0; k < b.vectors; ++k) {
+        const uint64_t c = cells[size_t(k)];
+        while (v.grid.ring_offset(ring + 1) <= c) ++ring;
+        v.grid.representative(ring, c - v.grid.ring_offset(ring), reinterpret_cast<float*>(out + (b.first_vector + k) * stride));
+      }
+    }
+  }
+  if (bad >= 0) return fail(UVC_ERROR_CORRUPT, "DATA: block " + std::to_string(bad) + " does not decode (its streams are inconsistent)");
+  const uint64_t valid = f.header.count - f.header.invalid_count;
+  for (uint64_t j = valid; j < f.header.count; ++j) {
+    float* o = reinterpret_cast<float*>(out + j * stride);
+    o[0] = o[1] = o[2] = 0.0f;
+  }
+  return Status::success();
+}
+
+Status order_multiset(const ParsedFile& f, const VectorsIn& in, uint64_t* permutation) {
+  MultisetView v;
+  UVC_TRY(view_multiset(f, v));
+  if (in.count != f.header.count)
+    return fail(UVC_ERROR_ARGUMENT, "the reference holds " + std::to_string(in.count) + " vectors, the file " + std::to_string(f.header.count));
+  Sorted s;
+  UVC_TRY(s.grid.build(v.grid.rings(), v.grid.width()));
+  s.grid.prepare_all();
+  // the encoder's bound is not stored; the file's declared error is at most it, and the cells the
+  // encoder chose are the first within it, so the declared error (rounded up) finds the same ones
+  const double bound = f.header.max_error_deg / kDegPerRad * (1.0 + 1e-12);
+  UVC_TRY(sort_cells(in, bound, s));
+  if (s.invalid != f.header.invalid_count) return fail(UVC_ERROR_ARGUMENT, "the reference's invalid vectors differ from the file's: not the file's source");
+  for (uint64_t p = 0; p < in.count; ++p) permutation[p] = s.keys[p] & 0xFFFFFFFFull;
+  return Status::success();
+}
+
+}  // namespace uvc::detail

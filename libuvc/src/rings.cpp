@@ -1,0 +1,210 @@
+#include "internal/rings.hpp"
+
+#include "internal/simd.hpp"
+#include "internal/windows.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace uvc::detail {
+
+double sinpi_half(double x) {
+  // sin(pi x) = sin(y) for x <= 1/4, cos(pi (1/2 - x)) above: both arguments within pi/4
+  return x <= 0.25 ? sin_taylor(kPi * x) : cos_taylor(kPi * (0.5 - x));
+}
+
+namespace {
+// e_i in units of pi: the boundary of ring i nearest the equator (mirrored into [0, 1/2], where
+// sin(pi e) = sin(pi (1 - e))), or 1/2 for the ring that holds the equator. Decided in integers.
+double ring_edge(uint32_t rings, uint32_t i) {
+  if (2ull * (i + 1) <= rings) return double(i + 1) / double(rings);
+  if (2ull * i >= rings) return double(rings - i) / double(rings);
+  return 0.5;
+}
+}  // namespace
+
+uint64_t ring_cell_count(uint32_t rings, double width, uint32_t i) {
+  const double v = std::ceil(width * sinpi_half(ring_edge(rings, i)));
+  if (!(v >= 1.0)) return 1;
+  if (v >= 1e15) return uint64_t(1e15);
+  return uint64_t(v);
+}
+
+Status RingGrid::build(uint32_t rings, double width) {
+  if (rings < 1 || rings > kMaxRings) return fail(UVC_ERROR_CORRUPT, "ring grid: " + std::to_string(rings) + " rings is out of range (1..2^23)");
+  if (!(width >= 0.0) || !(width <= 1e15)) return fail(UVC_ERROR_CORRUPT, "ring grid: width out of range");
+  rings_ = rings;
+  width_ = width;
+  offset_.assign(size_t(rings) + 1, 0);
+  for (uint32_t i = 0; i < rings; ++i) {
+    offset_[i + 1] = offset_[i] + ring_cell_count(rings, width, i);
+    if (offset_[i + 1] > (uint64_t(1) << 62)) return fail(UVC_ERROR_CORRUPT, "ring grid: more than 2^62 cells");
+  }
+  rep_.assign(rings, RingRep{});
+  return Status::success();
+}
+
+uint32_t RingGrid::ring_of(uint64_t cell) const {
+  return uint32_t(std::upper_bound(offset_.begin(), offset_.end(), cell) - offset_.begin() - 1);
+}
+
+double RingGrid::cell_radius(double t0, double t1, double half, double* theta) {
+  // Candidates on the middle meridian: the point equidistant from the top and bottom corners,
+  // and the points nearest each pair of corners (when one pair alone decides). The corners are
+  // the farthest points of the cell from any point of that meridian.
+  auto corner_dist = [&](double t, double tc) {  // distance from (t, 0) to (tc, half)
+    const dvec3 a = from_spherical(t, 0.0), b = from_spherical(tc, half);
+    return 2.0 * std::asin(std::min(1.0, 0.5 * glm::length(a - b)));
+  };
+  auto worst = [&](double t) { return std::max(corner_dist(t, t0), corner_dist(t, t1)); };
+  const double mid = 0.5 * (t0 + t1);
+  const double candidates[3] = {
+      std::atan2(std::sin(mid), std::cos(mid) * std::cos(half)),
+      std::atan2(std::sin(t0) * std::cos(half), std::cos(t0)),
+      std::atan2(std::sin(t1) * std::cos(half), std::cos(t1)),
+  };
+  double best = std::numeric_limits<double>::infinity(), best_t = mid;
+  for (double t : candidates) {
+    if (!(t >= 0.0 && t <= kPi)) continue;
+    const double w = worst(t);
+    if (w < best) {
+      best = w;
+      best_t = t;
+    }
+  }
+  if (half >= 0.5 * kPi) {  // a cell of half a ring or more: only a pole can serve
+    const bool north = t0 == 0.0;
+    best_t = north ? 0.0 : kPi;
+    best = north ? t1 : kPi - t0;
+    if (t0 != 0.0 && t1 != kPi) best = kPi;  // a band that touches no pole: no useful bound
+  }
+  if (theta) *theta = best_t;
+  return best;
+}
+
+void RingGrid::prepare_all() {
+  const double h = kPi / rings_;
+#pragma omp parallel for schedule(static)
+  for (int64_t i = 0; i < int64_t(rings_); ++i) {
+    const uint64_t n = ring_cells(uint32_t(i));
+    double theta = 0;
+    const double t0 = double(i) * h, t1 = (i + 1 == int64_t(rings_)) ? kPi : double(i + 1) * h;
+    RingRep& r = rep_[size_t(i)];
+    r.error = cell_radius(t0, t1, kPi / double(n), &theta);
+    r.sin_t = std::sin(theta);
+    r.cos_t = std::cos(theta);
+    r.inv_n = 1.0 / double(n);
+    r.n = double(n);
+  }
+}
+
+UVC_CLONES void RingGrid::cells_batch(const double* x, const double* y, const double* z, int n, uint32_t* ring, uint64_t* jout, float* rep,
+                                      double* num, double* den) const {
+  alignas(32) double phi[64], fr[64];
+  const double rings = double(rings_);
+  for (int i = 0; i < n; ++i) {  // polar angle -> ring, azimuth
+    const double t0 = WindowKeyer::atan2_positive(std::sqrt(x[i] * x[i] + y[i] * y[i]), std::abs(z[i]));
+    const double theta = select(z[i] < 0.0, kPi - t0, t0);
+    const double p0 = WindowKeyer::atan2_positive(std::abs(y[i]), std::abs(x[i]));
+    const double p1 = select(x[i] < 0.0, kPi - p0, p0);
+    phi[i] = select(y[i] < 0.0, -p1, p1);
+    fr[i] = std::min(std::max(std::floor(theta * (rings / kPi)), 0.0), rings - 1.0);
+  }
+  alignas(32) double sn[64], cs[64], inv[64], cnt[64], fj[64];
+  for (int i = 0; i < n; ++i) {  // gather each lane's ring
+    ring[i] = uint32_t(fr[i]);
+    const RingRep& r = rep_[ring[i]];
+    sn[i] = r.sin_t, cs[i] = r.cos_t, inv[i] = r.inv_n, cnt[i] = r.n;
+  }
+  for (int i = 0; i < n; ++i) {
+    fj[i] = std::min(std::max(std::floor((phi[i] + kPi) * (cnt[i] / kTwoPi)), 0.0), cnt[i] - 1.0);
+    represent(sn[i], cs[i], inv[i], fj[i], rep + 3 * i);
+  }
+  for (int i = 0; i < n; ++i) {
+    jout[i] = uint64_t(fj[i]);
+    // the proxy of kernels.hpp, inlined here so this loop vectorizes with the rest
+    const double bx = rep[3 * i], by = rep[3 * i + 1], bz = rep[3 * i + 2];
+    const double cx = y[i] * bz - z[i] * by, cy = z[i] * bx - x[i] * bz, cz = x[i] * by - y[i] * bx;
+    const double bb = bx * bx + by * by + bz * bz, cc = cx * cx + cy * cy + cz * cz;
+    num[i] = select(x[i] * bx + y[i] * by + z[i] * bz > 0.0, cc, 4.0 * bb);
+    den[i] = bb;
+  }
+}
+
+void RingGrid::cell_of(double x, double y, double z, uint32_t& ring, uint64_t& j) const {
+  // atan2 to 2e-14 rad by the keyer's polynomial; a vector this close to a boundary may land in
+  // the neighbouring cell, which the encoder's check then corrects.
+  const double t0 = WindowKeyer::atan2_positive(std::sqrt(x * x + y * y), std::abs(z));
+  const double theta = select(z < 0.0, kPi - t0, t0);
+  const double p0 = WindowKeyer::atan2_positive(std::abs(y), std::abs(x));
+  const double p1 = select(x < 0.0, kPi - p0, p0);
+  const double phi = select(y < 0.0, -p1, p1);
+  const double fi = std::floor(theta * (double(rings_) / kPi));
+  ring = uint32_t(std::min(std::max(fi, 0.0), double(rings_ - 1)));
+  const uint64_t n = ring_cells(ring);
+  const double fj = std::floor((phi + kPi) * (double(n) / kTwoPi));
+  j = uint64_t(std::min(std::max(fj, 0.0), double(n - 1)));
+}
+
+Status choose_ring_grid(double radius, uint32_t& best_rings, double& best_width) {
+  // Square cells are the best rectangles: height pi/R near sqrt(2) radius. Try ring counts around
+  // that and keep the grid with the fewest cells.
+  if (!(radius > 0.0)) return fail(UVC_ERROR_BOUND, "the error bound leaves no room for quantization");
+  const double r0 = kPi / (std::sqrt(2.0) * radius);
+  if (r0 > 0.9 * kMaxRings) return fail(UVC_ERROR_BOUND, "the bound needs more than 2^23 rings");
+  uint64_t best_cells = std::numeric_limits<uint64_t>::max();
+  best_rings = 0;
+  const std::vector<double> factors = r0 < 20000 ? std::vector<double>{1.00, 1.03, 1.06, 1.10, 1.15, 1.22, 1.3} : std::vector<double>{1.0, 1.06};
+  for (double f : factors) {
+    const uint32_t rings = uint32_t(std::max(1.0, std::ceil(r0 * f)));
+    if (rings > kMaxRings) continue;
+    const double h = kPi / rings;
+    if (h / 2 >= radius) continue;
+    // The least width for which every ring's cells are within the radius: ring i needs n cells,
+    // and n_i = ceil(W s_i) >= n  <=>  W > (n - 1) / s_i. The grid is symmetric.
+    double width = 0.0;
+    bool ok = true;
+#pragma omp parallel for schedule(dynamic, 256) reduction(max : width) reduction(&& : ok)
+    for (int64_t ii = 0; ii < int64_t((rings + 1) / 2); ++ii) {
+      const uint32_t i = uint32_t(ii);
+      const double t0 = i * h, t1 = std::min((i + 1) * h, kPi);
+      auto fits = [&](double n) { return RingGrid::cell_radius(t0, t1, kPi / n, nullptr) <= radius; };
+      // The least n, searched from the flat estimate: usually one or two evaluations.
+      const double half_w = std::sqrt(std::max(radius * radius - 0.25 * h * h, 1e-300));
+      double hi = std::max(1.0, std::ceil(kPi * std::sin(std::min(t1, 0.5 * kPi)) / half_w));
+      if (fits(hi)) {
+        while (hi > 1 && fits(hi - 1)) hi -= 1;
+      } else {
+        double step = 1;
+        while (!fits(hi + step)) {
+          step *= 2;
+          if (hi + step > 1e15) { ok = false; break; }
+        }
+        if (!ok) continue;
+        double lo = hi + step / 2;  // does not fit (or is hi)
+        hi += step;
+        while (hi - lo > 1) {
+          const double m = std::floor(0.5 * (lo + hi));
+          if (fits(m)) hi = m;
+          else lo = m;
+        }
+      }
+      width = std::max(width, (hi - 1.0) / sinpi_half(ring_edge(rings, i)));
+    }
+    if (!ok) continue;
+    // Nudge the width up so that the integer formula gives every ring its cells.
+    width = std::nextafter(width * (1.0 + 1e-15), std::numeric_limits<double>::infinity());
+    uint64_t cells = 0;
+    for (uint32_t i = 0; i < rings; ++i) cells += ring_cell_count(rings, width, i);
+    if (cells < best_cells) {
+      best_cells = cells;
+      best_rings = rings;
+      best_width = width;
+    }
+  }
+  if (best_rings == 0) return fail(UVC_ERROR_BOUND, "no ring grid meets the bound");
+  return Status::success();
+}
+
+}  // namespace uvc::detail
