@@ -51,18 +51,21 @@ uint32_t RingGrid::ring_of(uint64_t cell) const {
 
 double RingGrid::cell_radius(double t0, double t1, double half, double* theta) {
   // Candidates on the middle meridian: the point equidistant from the top and bottom corners,
-  // and the points nearest each pair of corners (when one pair alone decides). The corners are
-  // the farthest points of the cell from any point of that meridian.
+  // the points nearest each pair of corners (when one pair alone decides), and the poles (for
+  // wide polar cells). From any point of that meridian the corners are the farthest points of
+  // the cell, as long as the cell does not hold the point's antipode (cells under 30 degrees).
   auto corner_dist = [&](double t, double tc) {  // distance from (t, 0) to (tc, half)
     const dvec3 a = from_spherical(t, 0.0), b = from_spherical(tc, half);
     return 2.0 * std::asin(std::min(1.0, 0.5 * glm::length(a - b)));
   };
   auto worst = [&](double t) { return std::max(corner_dist(t, t0), corner_dist(t, t1)); };
   const double mid = 0.5 * (t0 + t1);
-  const double candidates[3] = {
+  const double candidates[5] = {
       std::atan2(std::sin(mid), std::cos(mid) * std::cos(half)),
       std::atan2(std::sin(t0) * std::cos(half), std::cos(t0)),
       std::atan2(std::sin(t1) * std::cos(half), std::cos(t1)),
+      0.0,
+      kPi,
   };
   double best = std::numeric_limits<double>::infinity(), best_t = mid;
   for (double t : candidates) {
@@ -72,12 +75,6 @@ double RingGrid::cell_radius(double t0, double t1, double half, double* theta) {
       best = w;
       best_t = t;
     }
-  }
-  if (half >= 0.5 * kPi) {  // a cell of half a ring or more: only a pole can serve
-    const bool north = t0 == 0.0;
-    best_t = north ? 0.0 : kPi;
-    best = north ? t1 : kPi - t0;
-    if (t0 != 0.0 && t1 != kPi) best = kPi;  // a band that touches no pole: no useful bound
   }
   if (theta) *theta = best_t;
   return best;
@@ -151,6 +148,7 @@ Status choose_ring_grid(double radius, uint32_t& best_rings, double& best_width)
   // Square cells are the best rectangles: height pi/R near sqrt(2) radius. Try ring counts around
   // that and keep the grid with the fewest cells.
   if (!(radius > 0.0)) return fail(UVC_ERROR_BOUND, "the error bound leaves no room for quantization");
+  radius = std::min(radius, kMaxCellRadius);
   const double r0 = kPi / (std::sqrt(2.0) * radius);
   if (r0 > 0.9 * kMaxRings) return fail(UVC_ERROR_BOUND, "the bound needs more than 2^23 rings");
   uint64_t best_cells = std::numeric_limits<uint64_t>::max();

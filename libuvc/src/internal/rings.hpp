@@ -18,6 +18,8 @@
 namespace uvc::detail {
 
 constexpr uint32_t kMaxRings = 1u << 23;
+// Larger cells could hold their representative's antipode, where the corner bound fails.
+constexpr double kMaxCellRadius = 30.0 * kPi / 180.0;
 
 // sin(pi x) for x in [0, 1/2], and sin, cos of y for |y| <= pi/4: Taylor polynomials (to x^17 and
 // x^18), exact rational coefficients, evaluated with + and * only: deterministic and ~1 ulp.
