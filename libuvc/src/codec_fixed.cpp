@@ -261,7 +261,7 @@ Status encode_fixed(const VectorsIn& in, const FixedConfig& cfg, uint8_t* dst, s
     pack_codes(codes.data() + first, size_t(std::min<uint64_t>(64, valid - first)), cfg.bits, pl + (first * uint64_t(cfg.bits)) / 8);
   }
   write_blocked_body(db, payload, kBlockLog2);
-  finish_chunk(dc, kTagData, data_bytes, 4 + 4 * blocks);
+  finish_blocked_chunk(dc, kTagData, data_bytes);
   *written = size_t(total);
   return Status::success();
 }

@@ -594,7 +594,7 @@ Status encode_multiset(const VectorsIn& in, const MultisetConfig& cfg, uint8_t* 
     o += c.size();
   }
   write_blocked_body(chunk + 12, payload, kBlockLog2);
-  finish_chunk(chunk, kTagData, body, body - payload);
+  finish_blocked_chunk(chunk, kTagData, body);
   if (permutation)
     for (uint64_t p = 0; p < n; ++p) permutation[p] = s.keys[p] & 0xFFFFFFFFull;
   (void)valid;

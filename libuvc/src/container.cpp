@@ -4,6 +4,7 @@
 
 #include <xxhash.h>
 
+#include <cstdio>
 #include <cstring>
 
 static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "uvc's fast paths assume a little-endian host");
@@ -52,22 +53,22 @@ void write_header(const Header& h, uint8_t* o) {
 
 namespace {
 
-// The blocked chunks of this version. A blocked chunk's check covers its frame and block table;
-// each payload block has its own check.
-bool is_blocked(uint32_t tag) { return tag == kTagData; }
+// The number of blocks of a blocked body of `size` bytes: the least b with 4 + 4b + payload = size
+// and payload in ((b-1) 2^log2, b 2^log2] (a size that fits none is caught by the caller).
+uint64_t blocks_of_body(uint64_t size, int block_log2) {
+  const uint64_t bs = uint64_t(1) << block_log2;
+  return (size - 4 + bs + 3) / (bs + 4);
+}
 
-// How many body bytes the chunk's own check covers (after the 12-byte frame), and the block
-// layout of a blocked chunk.
+// The block layout of a blocked chunk (bit 63 of its size field): its check covers its frame and
+// block table, each payload block has its own check.
 Status layout_chunk(Chunk& c) {
-  if (!is_blocked(c.tag)) return Status::success();
   const std::string where = "chunk '" + tag_name(c.tag) + "' at byte " + std::to_string(c.offset);
   if (c.size < 4) return fail(UVC_ERROR_CORRUPT, where + ": shorter than its 4-byte block preamble");
   c.block_log2 = c.body[0];
   if (c.block_log2 < 10 || c.block_log2 > 30 || c.body[1] || c.body[2] || c.body[3])
     return fail(UVC_ERROR_CORRUPT, where + ": bad block size or reserved bytes in its preamble");
-  // blocks: the least b with 4 + 4b + payload = size and payload in ((b-1) B, b B]
-  const uint64_t bs = uint64_t(1) << c.block_log2;
-  const uint64_t blocks = (c.size - 4 + bs + 3) / (bs + 4);
+  const uint64_t blocks = blocks_of_body(c.size, c.block_log2);
   if (4 + 4 * blocks > c.size) return fail(UVC_ERROR_CORRUPT, where + ": its block table does not fit");
   c.payload_size = c.size - 4 - 4 * blocks;
   if (block_count(c.payload_size, c.block_log2) != blocks) return fail(UVC_ERROR_CORRUPT, where + ": its size fits no block table");
@@ -78,11 +79,19 @@ Status layout_chunk(Chunk& c) {
 
 }  // namespace
 
-size_t finish_chunk(uint8_t* out, uint32_t tag, uint64_t size, uint64_t checked) {
+namespace {
+size_t frame_chunk(uint8_t* out, uint32_t tag, uint64_t size, uint64_t checked, bool blocked) {
   store_le(out, tag, 4);
-  store_le(out + 4, size, 8);
+  store_le(out + 4, size | (blocked ? kChunkBlocked : 0), 8);
   store_le(out + 12 + size, check32(out, size_t(12 + checked)), 4);
   return size_t(kChunkOverhead + size);
+}
+}  // namespace
+
+size_t finish_chunk(uint8_t* out, uint32_t tag, uint64_t size) { return frame_chunk(out, tag, size, size, false); }
+
+size_t finish_blocked_chunk(uint8_t* out, uint32_t tag, uint64_t size) {
+  return frame_chunk(out, tag, size, 4 + 4 * blocks_of_body(size, out[12]), true);
 }
 
 void write_blocked_body(uint8_t* body, uint64_t payload, int block_log2) {
@@ -140,8 +149,11 @@ Status parse_file(const uint8_t* d, size_t size, ParsedFile& out) {
   h.required_flags = d[17];
   h.optional_flags = d[18];  // a reader ignores the optional flags it does not know
   if (d[19] != 0) return fail(UVC_ERROR_CORRUPT, "reserved header byte 19 is not zero");
-  if (h.required_flags & ~kFlagMapping)
-    return fail(UVC_ERROR_UNSUPPORTED, "required header flags 0x" + std::to_string(h.required_flags) + " include bits this reader does not know");
+  if (h.required_flags & ~kFlagMapping) {
+    char hex[8];
+    std::snprintf(hex, sizeof hex, "0x%02x", unsigned(h.required_flags));
+    return fail(UVC_ERROR_UNSUPPORTED, std::string("required header flags ") + hex + " include bits this reader does not know");
+  }
   h.chunk_count = uint32_t(load_le(d + 20, 4));
   h.file_size = load_le(d + 24, 8);
   h.count = load_le(d + 32, 8);
@@ -165,14 +177,18 @@ Status parse_file(const uint8_t* d, size_t size, ParsedFile& out) {
     Chunk c;
     c.offset = pos;
     c.tag = uint32_t(load_le(d + pos, 4));
-    c.size = load_le(d + pos + 4, 8);
+    const uint64_t size_field = load_le(d + pos + 4, 8);
+    const bool blocked = (size_field & kChunkBlocked) != 0;
+    c.size = size_field & ~kChunkBlocked;
     const std::string where = "chunk '" + tag_name(c.tag) + "' at byte " + std::to_string(pos);
     if (c.size > size - pos - kChunkOverhead) return fail(UVC_ERROR_CORRUPT, where + " declares " + std::to_string(c.size) + " bytes, more than the file holds");
     c.body = d + pos + 12;
     const char first = char(c.tag & 0xff);
     const bool critical = first >= 'A' && first <= 'Z', ancillary = first >= 'a' && first <= 'z';
     if (!critical && !ancillary) return fail(UVC_ERROR_CORRUPT, where + ": a tag must start with an ASCII letter");
-    UVC_TRY(layout_chunk(c));
+    if (blocked) UVC_TRY(layout_chunk(c));
+    if ((c.tag == kTagData && !blocked) || (c.tag == kTagWindows && blocked))
+      return fail(UVC_ERROR_CORRUPT, where + (blocked ? " must not be blocked" : " must be blocked"));
     const uint64_t checked = c.block_checks ? uint64_t(c.payload - c.body) : c.size;
     if (uint32_t(load_le(c.body + c.size, 4)) != check32(d + pos, size_t(12 + checked))) return fail(UVC_ERROR_CORRUPT, "checksum mismatch in " + where);
     const bool known = c.tag == kTagWindows || c.tag == kTagData;

@@ -4,8 +4,9 @@
 //           declared max error, [fields of later minor versions], check
 //   chunk:  tag (4 ASCII bytes), body size (u64), body, check
 // Every check is the low 32 bits of XXH64 (seed 0). A chunk's check covers its tag, its size and
-// its body, except that a blocked chunk (DATA) leaves its payload blocks to their own checks, so
-// no byte is hashed twice. This layer frames and checks bytes only; what a chunk body means
+// its body, except that a blocked chunk (bit 63 of its size field; DATA is one) leaves its payload
+// blocks to their own checks, so no byte is hashed twice. The flag is in the frame so that any
+// reader can verify any chunk, unknown ones included. This layer frames and checks bytes only; what a chunk body means
 // belongs to the codec.
 #pragma once
 
@@ -21,6 +22,7 @@ constexpr uint8_t kMagic[8] = {0x89, 'U', 'V', 'C', 0x0D, 0x0A, 0x1A, 0x0A};
 constexpr size_t kHeaderSize = 68;      // what this version writes
 constexpr size_t kMaxHeaderSize = 4096; // what a reader accepts (later minors may add fields)
 constexpr size_t kChunkOverhead = 16;   // tag + size + check
+constexpr uint64_t kChunkBlocked = uint64_t(1) << 63;  // in the size field: the body is blocked
 
 enum : uint8_t { kLayoutSet = 0 };
 enum : uint8_t { kCodecFixedRate = 0 };
@@ -74,10 +76,10 @@ int64_t first_bad_block(const Chunk& c);
 void write_header(const Header& h, uint8_t* out);
 
 // Frames a chunk whose body the caller has already written at out + 12 (size bytes); returns
-// the chunk's total size. The check covers the frame and the first `checked` body bytes: all of
-// them, or for a blocked chunk (write_blocked_body first) its preamble and block table.
-size_t finish_chunk(uint8_t* out, uint32_t tag, uint64_t size, uint64_t checked);
-inline size_t finish_chunk(uint8_t* out, uint32_t tag, uint64_t size) { return finish_chunk(out, tag, size, size); }
+// the chunk's total size. The check covers the frame and the body, or for a blocked chunk (its
+// body made by write_blocked_body) the frame, the preamble and the block table.
+size_t finish_chunk(uint8_t* out, uint32_t tag, uint64_t size);
+size_t finish_blocked_chunk(uint8_t* out, uint32_t tag, uint64_t size);
 
 // A blocked body: block_log2 (1 byte), 3 zero bytes, one check per 2^block_log2 payload bytes,
 // the payload. blocked_body_size gives the body size for a payload size.
