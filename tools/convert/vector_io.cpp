@@ -1,5 +1,7 @@
 #include "vector_io.hpp"
 
+#include "sources.hpp"
+
 #include <fcntl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
@@ -195,6 +197,12 @@ std::vector<uint8_t> npy_header(const std::string& descr, const std::string& sha
 }  // namespace
 
 Vectors read_vectors(const std::string& path) {
+  if (file_kind(path) != FileKind::vectors) {  // normal maps and point clouds, with the default options
+    const Source s = read_source(path);
+    Vectors v;
+    v.xyz.assign(s.vectors(), s.vectors() + 3 * s.count());
+    return v;
+  }
   const std::vector<uint8_t> d = read_file(path);
   if ((d.size() >= 6 && std::memcmp(d.data(), kNpyMagic, 6) == 0) || ends_with(path, ".npy")) return read_npy(d, path);
   if (d.size() % 12 != 0)
@@ -209,7 +217,7 @@ VectorSource::VectorSource(const std::string& path) {
   struct stat st;
   if (::stat(path.c_str(), &st) != 0) throw Error(path + ": cannot open: " + std::strerror(errno));
   bool mapped = false;
-  if (S_ISREG(st.st_mode) && st.st_size >= 64) {
+  if (S_ISREG(st.st_mode) && st.st_size >= 64 && file_kind(path) == FileKind::vectors) {
     const int fd = ::open(path.c_str(), O_RDONLY);
     if (fd < 0) throw Error(path + ": cannot open: " + std::strerror(errno));
     void* m = ::mmap(nullptr, size_t(st.st_size), PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);

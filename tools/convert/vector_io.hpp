@@ -2,6 +2,7 @@
 // NumPy .npy (float32 or float64, shape (N, 3), either memory order). Errors are io::Error with a
 // message that names the file and the problem. Outputs go through a temporary file that is renamed
 // into place on success, so a failure never leaves a partial file and an input is never clobbered.
+// Normal maps and point clouds: image_io.hpp, pointcloud_io.hpp, and sources.hpp for all inputs.
 #pragma once
 
 #include <cstddef>
@@ -21,7 +22,9 @@ struct Vectors {
   size_t count() const { return xyz.size() / 3; }
 };
 
-// Reads .npy by its magic or extension, anything else as raw float32 xyz.
+// Reads .npy by its magic or extension, normal maps (.exr, .png, .tif) and point clouds (.ply,
+// .pcd) by their extension with the default options of sources.hpp (an image's masked pixels left
+// out), anything else as raw float32 xyz.
 Vectors read_vectors(const std::string& path);
 
 // The same vectors without a copy where the file already holds packed little-endian float32

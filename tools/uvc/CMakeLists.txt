@@ -1,11 +1,90 @@
 find_package(CLI11 REQUIRED CONFIG)
 find_package(nlohmann_json REQUIRED CONFIG)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(glm REQUIRED CONFIG)
 
 # The subcommands as a library, so tests can drive them without a process.
-add_library(uvc_cli STATIC bench.cpp commands.cpp error_stats.cpp)
+add_library(uvc_cli STATIC
+  bench.cpp           # measurement of one configuration, tables, charts, uvc bench --paper
+  bench_sweep.cpp     # uvc bench [input]: the sweep and the peers on the same vectors
+  bench_peers.cpp     # the peers: meshoptimizer, Draco, zfp, LZ4, zstd
+  bench_stability.cpp # uvc bench --stability: where each method breaks
+  commands.cpp
+  error_stats.cpp)
 target_include_directories(uvc_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(uvc_cli PUBLIC uvc::uvc uvc_convert PRIVATE uvc_datagen_lib nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX uvc_warnings)
+
+# The stability sweep measures the library's internals (the closed-form spherical Fibonacci
+# inverse, the windows and the mapping) against exact references: private include path only.
+get_target_property(UVC_CLI_GLM_INCLUDE glm::glm INTERFACE_INCLUDE_DIRECTORIES)
+set_source_files_properties(bench_stability.cpp bench_peers.cpp PROPERTIES INCLUDE_DIRECTORIES "${PROJECT_SOURCE_DIR}/libuvc/src")
+target_include_directories(uvc_cli SYSTEM PRIVATE ${UVC_CLI_GLM_INCLUDE})
+
+# ---- the benchmark's peers: each is optional; a missing one is reported by uvc bench ----------
+find_package(PkgConfig QUIET)
+set(UVC_BENCH_PEERS "")
+
+find_package(meshoptimizer CONFIG QUIET)
+if(TARGET meshoptimizer::meshoptimizer)
+  target_link_libraries(uvc_cli PRIVATE meshoptimizer::meshoptimizer)
+  target_compile_definitions(uvc_cli PRIVATE UVC_BENCH_MESHOPT=1)
+  list(APPEND UVC_BENCH_PEERS meshoptimizer)
+endif()
+
+find_package(draco CONFIG QUIET)
+if(TARGET draco::draco)
+  target_link_libraries(uvc_cli PRIVATE draco::draco)
+  target_compile_definitions(uvc_cli PRIVATE UVC_BENCH_DRACO=1)
+  list(APPEND UVC_BENCH_PEERS draco)
+endif()
+
+find_package(zfp CONFIG QUIET)  # its config needs the C language (enabled by the root project)
+if(TARGET zfp::zfp)
+  target_link_libraries(uvc_cli PRIVATE zfp::zfp)
+  target_compile_definitions(uvc_cli PRIVATE UVC_BENCH_ZFP=1)
+  list(APPEND UVC_BENCH_PEERS zfp)
+endif()
+
+if(PKG_CONFIG_FOUND)
+  pkg_check_modules(UVC_LZ4 QUIET IMPORTED_TARGET liblz4)
+  pkg_check_modules(UVC_ZSTD QUIET IMPORTED_TARGET libzstd)
+endif()
+if(TARGET PkgConfig::UVC_LZ4)
+  target_link_libraries(uvc_cli PRIVATE PkgConfig::UVC_LZ4)
+  target_compile_definitions(uvc_cli PRIVATE UVC_BENCH_LZ4=1)
+  list(APPEND UVC_BENCH_PEERS lz4)
+else()
+  find_path(UVC_LZ4_INCLUDE lz4.h)
+  find_library(UVC_LZ4_LIBRARY lz4)
+  if(UVC_LZ4_INCLUDE AND UVC_LZ4_LIBRARY)
+    target_include_directories(uvc_cli SYSTEM PRIVATE ${UVC_LZ4_INCLUDE})
+    target_link_libraries(uvc_cli PRIVATE ${UVC_LZ4_LIBRARY})
+    target_compile_definitions(uvc_cli PRIVATE UVC_BENCH_LZ4=1)
+    list(APPEND UVC_BENCH_PEERS lz4)
+  endif()
+endif()
+if(TARGET PkgConfig::UVC_ZSTD)
+  target_link_libraries(uvc_cli PRIVATE PkgConfig::UVC_ZSTD)
+  target_compile_definitions(uvc_cli PRIVATE UVC_BENCH_ZSTD=1)
+  list(APPEND UVC_BENCH_PEERS zstd)
+else()
+  find_path(UVC_ZSTD_INCLUDE zstd.h)
+  find_library(UVC_ZSTD_LIBRARY zstd)
+  if(UVC_ZSTD_INCLUDE AND UVC_ZSTD_LIBRARY)
+    target_include_directories(uvc_cli SYSTEM PRIVATE ${UVC_ZSTD_INCLUDE})
+    target_link_libraries(uvc_cli PRIVATE ${UVC_ZSTD_LIBRARY})
+    target_compile_definitions(uvc_cli PRIVATE UVC_BENCH_ZSTD=1)
+    list(APPEND UVC_BENCH_PEERS zstd)
+  endif()
+endif()
+message(STATUS "uvc bench peers found: ${UVC_BENCH_PEERS}")
+
+# The chart script: found next to the sources in a build tree, in share/uvc once installed.
+include(GNUInstallDirs)
+target_compile_definitions(uvc_cli PRIVATE
+  UVC_BENCH_CHARTS_SOURCE="${CMAKE_CURRENT_SOURCE_DIR}/bench_charts.py"
+  UVC_BENCH_CHARTS_INSTALLED="${CMAKE_INSTALL_FULL_DATADIR}/uvc/bench_charts.py")
+install(FILES bench_charts.py DESTINATION ${CMAKE_INSTALL_DATADIR}/uvc)
 
 add_executable(uvc_tool main.cpp)
 set_target_properties(uvc_tool PROPERTIES OUTPUT_NAME uvc)

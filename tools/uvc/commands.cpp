@@ -1,6 +1,7 @@
 #include "commands.hpp"
 
 #include "error_stats.hpp"
+#include "sources.hpp"
 #include "vector_io.hpp"
 
 #include <uvc/uvc.h>
@@ -50,7 +51,9 @@ int run_encode(const EncodeArgs& a) {
   return guarded([&] {
     io::refuse_overwrite(a.output, {a.input});
     if (!a.permutation.empty()) io::refuse_overwrite(a.permutation, {a.input, a.output});
-    const io::VectorSource v(a.input);
+    // Any input: vector files (memory-mapped), normal maps (pixels without a normal left out), point clouds.
+    const io::Source v = io::read_source(a.input, a.image);
+    if (v.kind == io::FileKind::image && v.count() == 0 && v.positions_count() > 0) throw Failure(a.input + ": no pixel holds a normal");
     uvc_encode_params p;
     uvc_encode_params_init(&p);
     if (a.quantizer == "oct") p.quantizer = UVC_QUANTIZER_OCT;
@@ -69,19 +72,23 @@ int run_encode(const EncodeArgs& a) {
     std::vector<uint64_t> perm(a.permutation.empty() ? 0 : v.count());
     size_t written = 0;
     uvc_status st;
-    check(uvc_encode(v.data(), v.count(), 12, &p, out.data(), out.size(), &written, perm.empty() ? nullptr : perm.data(), &st), st,
+    check(uvc_encode(v.vectors(), v.count(), 12, &p, out.data(), out.size(), &written, perm.empty() ? nullptr : perm.data(), &st), st,
           a.input);
     if (!a.permutation.empty()) {
-      const int width = a.permutation_width ? a.permutation_width : (v.count() <= 0xFFFFFFFFull ? 32 : 64);
+      for (uint64_t& i : perm) i = v.position_of(size_t(i));  // input positions: an image's pixel index y * width + x
+      const int width = a.permutation_width ? a.permutation_width : (v.positions_count() <= 0xFFFFFFFFull ? 32 : 64);
       io::write_indices(a.permutation, perm.data(), perm.size(), width, {a.input});
     }
     io::write_file_atomic(a.output, out.data(), written, {a.input});
     if (!a.quiet) {
       out.resize(written);
       const uvc_info info = inspect(out, a.output);
-      std::printf("%s: %llu vectors, %s%u, %u window bits%s, %.4f bits/vector, max error %.6g deg\n", a.output.c_str(),
-                  (unsigned long long)info.count, quantizer_name(info.quantizer), info.bits, info.window_bits, info.mapping ? "" : " (no mapping)",
-                  info.bits_per_vector, info.max_error_deg);
+      std::string from;
+      if (v.kind == io::FileKind::image)
+        from = " (" + v.describe() + ", " + std::to_string(v.positions_count() - v.count()) + " pixels without a normal)";
+      std::printf("%s: %llu vectors%s, %s%u, %u window bits%s, %.4f bits/vector, max error %.6g deg\n", a.output.c_str(),
+                  (unsigned long long)info.count, from.c_str(), quantizer_name(info.quantizer), info.bits, info.window_bits,
+                  info.mapping ? "" : " (no mapping)", info.bits_per_vector, info.max_error_deg);
     }
     return 0;
   });
@@ -89,13 +96,53 @@ int run_encode(const EncodeArgs& a) {
 
 int run_decode(const DecodeArgs& a) {
   return guarded([&] {
-    io::refuse_overwrite(a.output, {a.input});
+    std::vector<std::string> inputs = {a.input};
+    if (!a.like.empty()) inputs.push_back(a.like);
+    if (!a.permutation.empty()) inputs.push_back(a.permutation);
+    io::refuse_overwrite(a.output, inputs);
+    io::OutputOptions oo;
+    oo.flip_y = a.image.flip_y;
+    if (!a.pixel_type.empty()) oo.pixel_type = io::parse_pixel_type(a.pixel_type);
+    const io::FileKind out_kind = io::file_kind(a.output);
+    if (out_kind == io::FileKind::image && a.like.empty())
+      throw Failure(a.output + ": writing an image needs --like <the source image> (for its size and its pixels without a normal)");
+    if (out_kind == io::FileKind::image) (void)io::output_pixel_type(a.output, oo.pixel_type, io::PixelType::unknown);
+    if (out_kind == io::FileKind::pointcloud && !io::ends_with(a.output, ".ply")) throw Failure(a.output + ": point clouds are written as .ply only");
     const std::vector<uint8_t> bytes = io::read_file(a.input);
     const uvc_info info = inspect(bytes, a.input);
-    std::unique_ptr<float[]> xyz(new float[size_t(info.count) * 3 + 3]);  // uninitialized: the decoder writes it all
+    const size_t n = size_t(info.count);
+    std::unique_ptr<float[]> xyz(new float[n * 3 + 3]);  // uninitialized: the decoder writes it all
     uvc_status st;
-    check(uvc_decode(bytes.data(), bytes.size(), xyz.get(), 12, size_t(info.count), &st), st, a.input);
-    io::write_vectors(a.output, xyz.get(), size_t(info.count));
+    check(uvc_decode(bytes.data(), bytes.size(), xyz.get(), 12, n, &st), st, a.input);
+    if (a.like.empty() && a.permutation.empty()) {  // file order
+      io::write_output(a.output, xyz.get(), nullptr, n, nullptr, oo, inputs);
+      return 0;
+    }
+    // Back to the input positions.
+    std::unique_ptr<io::Source> like;
+    if (!a.like.empty()) {
+      like = std::make_unique<io::Source>(io::read_source(a.like, a.image));
+      if (like->count() != info.count) {
+        const std::string held = like->kind == io::FileKind::image
+                                     ? "a " + like->describe() + " with " + std::to_string(like->count()) + " pixels holding a normal"
+                                     : like->describe();
+        throw Failure(a.like + ": " + held + ", but " + a.input + " holds " + std::to_string(info.count) +
+                      " vectors: --like must be the file that was encoded");
+      }
+    }
+    std::vector<uint64_t> pos;
+    if (!a.permutation.empty()) {
+      pos = io::read_indices(a.permutation, info.count);
+      io::check_positions(pos, like.get(), a.permutation);
+    } else {
+      pos.resize(n);
+      check(uvc_file_order(bytes.data(), bytes.size(), like->vectors(), like->count(), 12, pos.data(), &st), st, a.like);
+      for (uint64_t& i : pos) i = like->position_of(size_t(i));
+    }
+    std::vector<float> out;
+    std::vector<uint8_t> state;
+    io::place(xyz.get(), n, pos.data(), like.get(), out, state);
+    io::write_output(a.output, out.data(), state.data(), state.size(), like.get(), oo, inputs);
     return 0;
   });
 }
@@ -123,28 +170,39 @@ int run_stat(const StatArgs& a) {
     j["compression_ratio"] = info.bits_per_vector > 0 ? 96.0 / info.bits_per_vector : 0.0;
     j["declared_max_error_deg"] = info.max_error_deg;
     int rc = 0;
+    if (!a.error_image.empty()) {  // --error-image: checked before any work
+      if (a.reference.empty()) throw Failure("--error-image needs --reference <the source image>");
+      if (!io::is_error_image_path(a.error_image)) throw Failure(a.error_image + ": the error image must be .exr (degrees) or .png (heat map)");
+      io::refuse_overwrite(a.error_image, {a.input, a.reference, a.permutation});
+    }
     if (!a.reference.empty()) {
-      const io::VectorSource ref(a.reference);
+      const io::Source ref = io::read_source(a.reference, a.image);  // vector file, normal map or point cloud
+      if (!a.error_image.empty() && ref.kind != io::FileKind::image)
+        throw Failure("--error-image needs an image --reference (" + a.reference + " is " + ref.describe() + ")");
       if (ref.count() != info.count)
-        throw Failure(a.reference + ": holds " + std::to_string(ref.count()) + " vectors, " + a.input + " holds " + std::to_string(info.count));
+        throw Failure(a.reference + ": holds " + std::to_string(ref.count()) + " vectors" +
+                      (ref.kind == io::FileKind::image ? " (the pixels of its " + ref.describe() + " that have a normal)" : std::string()) + ", " +
+                      a.input + " holds " + std::to_string(info.count));
       std::vector<float> xyz(size_t(info.count) * 3);
       uvc_status st;
       check(uvc_decode(bytes.data(), bytes.size(), xyz.data(), 12, size_t(info.count), &st), st, a.input);
       std::vector<uint64_t> perm;
       if (!a.permutation.empty()) {
         perm = io::read_indices(a.permutation, info.count);
-        std::vector<uint8_t> seen(perm.size(), 0);
-        for (uint64_t p : perm) {
-          if (p >= perm.size() || seen[size_t(p)]) throw Failure(a.permutation + ": not a permutation of 0.." + std::to_string(perm.size() - 1));
-          seen[size_t(p)] = 1;
-        }
+        io::check_positions(perm, &ref, a.permutation);  // input positions: distinct, in range, on pixels with a normal
       } else {
         perm.resize(size_t(info.count));
-        check(uvc_file_order(bytes.data(), bytes.size(), ref.data(), ref.count(), 12, perm.data(), &st), st, a.reference);
+        check(uvc_file_order(bytes.data(), bytes.size(), ref.vectors(), ref.count(), 12, perm.data(), &st), st, a.reference);
+        for (uint64_t& i : perm) i = ref.position_of(size_t(i));
       }
       std::vector<double> errors;
-      const ErrorStats e = angular_errors(xyz.data(), ref.data(), size_t(info.count), perm.data(), a.check ? &errors : nullptr);
+      const bool per_vector = a.check || !a.error_image.empty();
+      const ErrorStats e = angular_errors(xyz.data(), ref.position_vectors(), size_t(info.count), perm.data(), per_vector ? &errors : nullptr);
       j["reference"] = a.reference;
+      if (ref.kind == io::FileKind::image) {
+        j["reference_image"] = ref.image.size_text();
+        j["reference_pixels_without_normal"] = ref.positions_count() - ref.count();
+      }
       j["compared"] = e.count;
       j["mean_error_deg"] = e.mean_deg;
       j["rms_error_deg"] = e.rms_deg;
@@ -164,6 +222,15 @@ int run_stat(const StatArgs& a) {
           rc = 3;
           std::fprintf(stderr, "uvc: check failed: %llu vectors exceed the declared bound of %.9g deg\n", (unsigned long long)over, info.max_error_deg);
         }
+      }
+      if (!a.error_image.empty()) {
+        std::vector<double> per_pixel(ref.positions_count(), -1.0);  // -1: no normal there
+        for (size_t k = 0; k < errors.size(); ++k) per_pixel[size_t(perm[k])] = errors[k];
+        double scale = a.error_scale > 0 ? a.error_scale : info.max_error_deg;
+        if (!(scale > 0)) scale = e.max_deg > 0 ? e.max_deg : 1.0;
+        io::write_error_image(a.error_image, ref.image, per_pixel.data(), scale, {a.input, a.reference, a.permutation});
+        j["error_image"] = a.error_image;
+        if (io::ends_with(a.error_image, ".png")) j["error_image_scale_deg"] = scale;
       }
     } else if (a.check) {
       throw Failure("--check needs --reference");

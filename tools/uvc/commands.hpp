@@ -2,6 +2,8 @@
 // the work happens in libuvc and the converters.
 #pragma once
 
+#include "image_io.hpp"
+
 #include <cstdint>
 #include <string>
 
@@ -17,12 +19,18 @@ struct EncodeArgs {
   double max_error_deg = 0.0;
   int permutation_width = 0;  // 0: 32 bits when the count allows, else 64
   int threads = 0;
+  io::ImageOptions image;     // normal-map inputs: channels, --reconstruct-z, --flip-y
 };
 int run_encode(const EncodeArgs& a);
 
 struct DecodeArgs {
   std::string input, output;
   int threads = 0;
+  // Back to the input positions: --permutation from encode, else the order recomputed from --like;
+  // --like is the encoded file (image size and masked pixels, cloud positions).
+  std::string permutation, like;
+  io::ImageOptions image;     // how --like is read (as encode read it); flip_y also applies to images written
+  std::string pixel_type;     // images written: uint8, uint16, half, float ("": like --like, else uint8/float)
 };
 int run_decode(const DecodeArgs& a);
 
@@ -30,6 +38,9 @@ struct StatArgs {
   std::string input, reference, permutation;
   bool json = false, check = false;
   int threads = 0;
+  io::ImageOptions image;     // an image reference is read as encode read it
+  std::string error_image;    // per-pixel error: .exr (degrees) or .png (heat map); needs an image reference
+  double error_scale = 0.0;   // the heat map's full scale in degrees; 0: the file's declared bound
 };
 int run_stat(const StatArgs& a);
 

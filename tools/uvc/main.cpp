@@ -4,6 +4,16 @@
 
 #include <CLI/CLI.hpp>
 
+namespace {
+// --- converters: the normal-map options, the same wherever an image is read --------------------
+void add_image_options(CLI::App* cmd, uvc::io::ImageOptions& o, const char* which) {
+  const std::string w = which;
+  cmd->add_option("--channels", o.channels, "channels of " + w + " holding x,y,z (or x,y with --reconstruct-z), e.g. N.x,N.y,N.z (default: found by name)");
+  cmd->add_flag("--reconstruct-z", o.reconstruct_z, "two-channel tangent-space map: read x,y only, z = sqrt(1 - x^2 - y^2)");
+  cmd->add_flag("--flip-y", o.flip_y, "green points down (DirectX convention): y = -(2g - 1)");
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace uvc::tools;
   CLI::App app{"uvc: compress 3D unit vectors to a known angular error"};
@@ -11,8 +21,9 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "uvc 0.1.0 (container 1.0)");
 
   EncodeArgs e;
-  auto* enc = app.add_subcommand("encode", "compress a vector file (.f32 xyz or .npy) into a .uvc file");
-  enc->add_option("input", e.input, "vectors: raw float32 xyz (.f32) or NumPy (N, 3) float32/float64 (.npy)")->required();
+  auto* enc = app.add_subcommand("encode", "compress a vector file, normal map or point cloud into a .uvc file");
+  enc->add_option("input", e.input, "vectors: raw float32 xyz (.f32) or NumPy (N, 3) float32/float64 (.npy); a normal map (.exr, .png, .tif: "
+                  "pixels without a normal are left out); a point cloud's normals (.ply, .pcd)")->required();
   enc->add_option("-o,--output", e.output, "the .uvc file to write")->required();
   enc->add_option("-q,--quantizer", e.quantizer, "oct (fastest) or sf (smallest error)")->check(CLI::IsMember({"oct", "sf"}));
   enc->add_option("-b,--bits", e.bits, "bits per vector, 8..32")->check(CLI::Range(8, 32));
@@ -21,41 +32,78 @@ int main(int argc, char** argv) {
   enc->add_flag("--precise", e.precise, "try neighbouring cells, keep the one nearest the input (slower)");
   enc->add_option("--margin", e.margin, "relative safety margin on the window ratio (default: measured best)")->check(CLI::Range(0.0, 1e6));
   enc->add_option("--max-error", e.max_error_deg, "error-bounded mode: the largest error accepted, degrees")->check(CLI::Range(0.0, 180.0));
-  enc->add_option("-p,--permutation", e.permutation, "write each file position's input index (uint32, or uint64 when needed; .npy by extension)");
+  enc->add_option("-p,--permutation", e.permutation, "write each file position's input index (an image's pixel index y*width+x; uint32, or uint64 when needed; .npy by extension)");
   enc->add_option("--permutation-width", e.permutation_width, "32 or 64 bits per index")->check(CLI::IsMember({32, 64}));
   enc->add_flag("--keep-invalid", e.keep_invalid, "keep NaN/Inf/zero vectors as \"no vector\" instead of failing");
   enc->add_option("-j,--threads", e.threads, "threads (default: all; the output does not depend on it)")->check(CLI::Range(0, 1024));
   enc->add_flag("--quiet", e.quiet, "print nothing on success");
+  add_image_options(enc, e.image, "a normal-map input");
 
   DecodeArgs d;
-  auto* dec = app.add_subcommand("decode", "restore the vectors of a .uvc file (in file order)");
+  auto* dec = app.add_subcommand("decode", "restore the vectors of a .uvc file (in file order, or at their input positions)");
   dec->add_option("input", d.input, "the .uvc file")->required();
-  dec->add_option("-o,--output", d.output, "vectors to write: .npy, or raw float32 xyz otherwise")->required();
+  dec->add_option("-o,--output", d.output, "vectors to write: .npy, raw float32 xyz, a normal map (.exr, .png, .tif; needs --like) or .ply")->required();
   dec->add_option("-j,--threads", d.threads, "threads")->check(CLI::Range(0, 1024));
+  dec->add_option("-p,--permutation", d.permutation, "the permutation written by encode: put each vector back at its input position");
+  dec->add_option("--like", d.like, "the file that was encoded: image size and pixels without a normal, cloud positions; "
+                  "without --permutation the input order is recomputed from it");
+  dec->add_option("--pixel-type", d.pixel_type, "images written: uint8 or uint16 (PNG, TIFF), half or float (EXR, TIFF float); default: as --like")
+      ->check(CLI::IsMember({"uint8", "uint16", "half", "float"}));
+  add_image_options(dec, d.image, "--like");
 
   StatArgs s;
   auto* st = app.add_subcommand("stat", "what a .uvc file holds; with --reference, its angular error");
   st->add_option("input", s.input, "the .uvc file")->required();
-  st->add_option("-r,--reference", s.reference, "the original vectors, to measure the error against");
+  st->add_option("-r,--reference", s.reference, "the original vectors (any file encode takes: vectors, normal map, point cloud), to measure the error against");
   st->add_option("-p,--permutation", s.permutation, "the permutation written by encode (else it is recomputed from the reference)");
   st->add_flag("--json", s.json, "print one JSON object");
   st->add_flag("--check", s.check, "exit 3 if any vector exceeds the file's declared error bound");
   st->add_option("-j,--threads", s.threads, "threads")->check(CLI::Range(0, 1024));
+  st->add_option("--error-image", s.error_image, "per-pixel angular error of an image reference: .exr (float degrees, NaN without a normal) "
+                 "or .png (8-bit heat map: black 0, red 1/3, yellow 2/3, white >= the scale)");
+  st->add_option("--error-scale", s.error_scale, "the heat map's full scale in degrees (default: the file's declared bound)")->check(CLI::PositiveNumber);
+  add_image_options(st, s.image, "an image reference");
 
+  // ---- uvc bench (bench*.cpp) ----
   PaperArgs pb;
+  BenchArgs ba;
   bool paper = false;
-  auto* bench = app.add_subcommand("bench", "speed against accuracy");
+  auto* bench = app.add_subcommand("bench", "speed against accuracy: uvc's configurations and its peers on the same vectors, tables and charts");
+  bench->add_option("input", ba.input, "vectors to measure (any file uvc encode reads); default: generated uniform random unit vectors");
+  bench->add_option("--out", ba.out, "folder for the tables (CSV, JSON) and charts (PNG); default uvc-bench");
+  bench->add_flag("--quick", ba.quick, "a smaller sweep: 10^6 vectors, depths 8,16,22,32, default windows only");
+  bench->add_flag("--stability", ba.stability, "the stability sweep instead: where each method breaks (adversarial sets, exact references)");
+  bench->add_flag("--all", ba.all, "the sweep and the stability sweep, into the same folder");
   bench->add_flag("--paper", paper, "reproduce Table 1 of the paper (10 million uniform vectors, oct/sf 16/22, 13 window bits)");
-  bench->add_option("--count", pb.count, "vectors in the generated set")->check(CLI::Range(uint64_t(1), uint64_t(1000000000)));
-  bench->add_option("--seed", pb.seed, "seed of the generated set (uvc-datagen uniform)");
-  bench->add_option("--runs", pb.runs, "timed runs per configuration; the median is reported")->check(CLI::Range(1, 1000));
-  bench->add_option("-j,--threads", pb.threads, "threads for the all-threads timings (default: all)")->check(CLI::Range(0, 1024));
-  bench->add_option("--out", pb.out, "folder for the tables (CSV and JSON)");
+  bench->add_option("--count", ba.count, "vectors in the generated set (default 10^7, 10^6 with --quick)")->check(CLI::Range(uint64_t(1), uint64_t(1000000000)));
+  bench->add_option("--seed", ba.seed, "seed of the generated sets (uvc-datagen)");
+  bench->add_option("--depths", ba.depths, "bit depths to sweep, e.g. 8,16,22 or 8-32 or 8-32:2 (default 8,12,16,20,22,24,28,32)");
+  bench->add_option("--window-bits", ba.window_bits, "window bits for every depth, e.g. 0,5,9,13,15 (0: no windows; default: 0 and the library's default, plus 5,9,15 at 16 and 22 bits)");
+  bench->add_option("--quantizers", ba.quantizers, "oct, sf or oct,sf");
+  bench->add_option("--mapping", ba.mapping, "with window bits > 0: on, off or both")->check(CLI::IsMember({"on", "off", "both"}));
+  bench->add_flag("--no-peers", ba.no_peers, "uvc only");
+  bench->add_option("--runs", ba.runs, "timed runs per configuration; the median is reported (default 5)")->check(CLI::Range(1, 1000));
+  bench->add_option("--time-count", ba.time_count, "time on the first N vectors (default 2000000; 0: all of them)");
+  bench->add_option("-j,--threads", ba.threads, "threads for the all-threads timings (default: all)")->check(CLI::Range(0, 1024));
+  bench->add_option("--stability-count", ba.stability_count, "vectors per stability set (default 10^5, 10^4 with --quick)")->check(CLI::Range(uint64_t(1), uint64_t(100000000)));
+  bench->add_flag("--no-charts", ba.no_charts, "tables only");
+  bench->add_flag("--no-progress", ba.no_progress, "no progress bar on stderr");
+  bench->add_option("--python", ba.python, "the Python with matplotlib that draws the charts (default /usr/bin/python3)");
 
   CLI11_PARSE(app, argc, argv);
   if (*enc) return run_encode(e);
   if (*dec) return run_decode(d);
   if (*st) return run_stat(s);
-  if (*bench) return run_bench_paper(pb);
+  if (*bench) {
+    if (paper) {
+      pb.count = ba.count ? ba.count : pb.count;
+      pb.seed = ba.seed;
+      pb.runs = ba.runs;
+      pb.threads = ba.threads;
+      if (bench->count("--out")) pb.out = ba.out;
+      return run_bench_paper(pb);
+    }
+    return run_bench(ba);
+  }
   return 1;
 }

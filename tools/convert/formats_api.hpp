@@ -1,0 +1,84 @@
+// The boundary between the converters and the packages that read images and point clouds.
+// Behind it are two loadable modules: uvc_images.so (formats_images.cpp, on OpenImageIO) and
+// uvc_clouds.so (formats_clouds.cpp, on Open3D). OpenImageIO pulls in some 260 shared libraries,
+// all bound at load time (Debian links them with BIND_NOW), which costs about 0.3 s at every
+// process start; Open3D about 0.04 s. So the tools load each module only when a file needs it
+// (formats_loader.cpp), and vector files never pay for either. With -DUVC_CONVERT_MODULE=OFF the
+// same code is linked in instead.
+//
+// Internal to uvc_convert: the modules are built with the same compiler and standard library as
+// the tools (a version tag and the struct sizes are checked on load), so C++ types cross freely;
+// nothing throws across (errors come back as text).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace uvc::io {
+
+// Pixel types of image files as the converters see them.
+enum class PixelType : uint8_t { unknown = 0, uint8, uint16, half, float32, other_unsigned, other_signed };
+const char* pixel_type_name(PixelType t);
+
+// An image as its file holds it: every channel of the first subimage, as float.
+struct RawImage {
+  int width = 0, height = 0;                               // the data window
+  int x = 0, y = 0, full_x = 0, full_y = 0, full_width = 0, full_height = 0;  // its origin; the display window
+  std::vector<std::string> channels;                       // names, in file order
+  std::vector<float> pixels;                               // width * height * channels.size(), rows from the top;
+                                                           // unsigned integers scaled to [0, 1] (v / (2^bits - 1))
+  PixelType type = PixelType::unknown;                     // the widest channel type
+  int alpha_channel = -1;                                  // the reader's alpha channel, or -1
+  std::string format;                                      // "openexr", "png", "tiff", ...
+};
+
+// A request to write an image into memory.
+struct ImageWrite {
+  std::string format;                    // a format or extension OpenImageIO knows: "exr", "png", "tif"
+  int width = 0, height = 0;
+  int x = 0, y = 0, full_x = 0, full_y = 0, full_width = 0, full_height = 0;
+  std::vector<std::string> channels;
+  PixelType file_type = PixelType::float32;  // the pixel type stored in the file
+  const float* pixels = nullptr;             // width * height * channels.size(); integer types are given as
+                                             // exact values v / (2^bits - 1)
+};
+
+struct RawCloud {
+  std::vector<double> positions;  // 3 per point
+  std::vector<double> normals;    // 3 per point, or empty when the file has none
+};
+
+struct ImageFormatsApi {
+  uint32_t struct_size;
+  uint32_t version;
+  const char* tag;        // UVC_FORMATS_TAG of the build: loader and module must agree
+  const char* package;    // "OpenImageIO x.y.z"
+  uint32_t sizes[3];      // sizeof RawImage, ImageWrite, std::string
+  bool (*read_image)(const std::string& path, RawImage& out, std::string& error);
+  bool (*write_image)(const ImageWrite& request, std::vector<uint8_t>& bytes, std::string& error);
+};
+
+struct CloudFormatsApi {
+  uint32_t struct_size;
+  uint32_t version;
+  const char* tag;
+  const char* package;    // "Open3D x.y.z"
+  uint32_t sizes[3];      // sizeof RawCloud, std::string, std::vector<double>
+  bool (*read_cloud)(const std::string& path, const std::string& format, RawCloud& out, std::string& error);
+};
+
+constexpr uint32_t kFormatsApiVersion = 1;
+
+}  // namespace uvc::io
+
+// The modules' entry points.
+extern "C" const uvc::io::ImageFormatsApi* uvc_image_formats_api();
+extern "C" const uvc::io::CloudFormatsApi* uvc_cloud_formats_api();
+
+namespace uvc::io {
+// The loaded modules' functions; throw io::Error (naming `for_file`) when they cannot be loaded.
+const ImageFormatsApi& image_formats(const std::string& for_file);
+const CloudFormatsApi& cloud_formats(const std::string& for_file);
+}  // namespace uvc::io

@@ -1,0 +1,142 @@
+// The point-cloud reader, on Open3D: the module uvc_clouds.so (see formats_api.hpp). Nothing here
+// knows about normals beyond fetching them; pointcloud_io.cpp does the rest.
+#include "formats_api.hpp"
+
+#include <open3d/Open3DConfig.h>
+#include <open3d/geometry/PointCloud.h>
+#include <open3d/io/PointCloudIO.h>
+#include <open3d/utility/Logging.h>
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <exception>
+#include <mutex>
+
+#ifndef UVC_FORMATS_TAG
+#error "UVC_FORMATS_TAG must be defined by the build"
+#endif
+
+namespace uvc::io {
+namespace {
+
+std::string trimmed(std::string s) {
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ' || s.back() == '\r')) s.pop_back();
+  return s;
+}
+
+// Open3D reports through its logger (to stdout by default): route it into the message.
+std::mutex g_cloud_mutex;
+std::string g_cloud_log;
+
+std::string without_escapes(const std::string& s) {
+  std::string r;
+  for (size_t i = 0; i < s.size(); ++i) {
+    if (s[i] == '\x1b') {
+      while (i < s.size() && s[i] != 'm') ++i;
+      continue;
+    }
+    r += s[i];
+  }
+  for (const char* prefix : {"[Open3D WARNING] ", "[Open3D ERROR] ", "[Open3D INFO] "}) {
+    size_t p;
+    while ((p = r.find(prefix)) != std::string::npos) r.erase(p, std::char_traits<char>::length(prefix));
+  }
+  return trimmed(r);
+}
+
+// Open3D's PLY reader (RPly) reports the detail of a failure with fprintf(stderr): catch it for
+// the message. Only while a read runs (under g_cloud_mutex); uvc writes nothing else meanwhile.
+class StderrCapture {
+ public:
+  StderrCapture() {
+    std::fflush(stderr);
+    file_ = std::tmpfile();
+    saved_ = file_ ? ::dup(2) : -1;
+    if (saved_ >= 0 && ::dup2(::fileno(file_), 2) < 0) {
+      ::close(saved_);
+      saved_ = -1;
+    }
+  }
+  // Restores stderr; returns what was written meanwhile.
+  std::string finish() {
+    std::string text;
+    if (saved_ >= 0) {
+      std::fflush(stderr);
+      ::dup2(saved_, 2);
+      ::close(saved_);
+      saved_ = -1;
+      std::rewind(file_);
+      char buf[512];
+      size_t got;
+      while ((got = std::fread(buf, 1, sizeof buf, file_)) > 0 && text.size() < 4096) text.append(buf, got);
+    }
+    if (file_) std::fclose(file_);
+    file_ = nullptr;
+    return trimmed(text);
+  }
+  ~StderrCapture() { finish(); }
+
+ private:
+  std::FILE* file_ = nullptr;
+  int saved_ = -1;
+};
+
+bool read_cloud(const std::string& path, const std::string& format, RawCloud& out, std::string& error) {
+  const std::lock_guard<std::mutex> lock(g_cloud_mutex);
+  try {
+    static const bool logger_set = [] {
+      open3d::utility::Logger::GetInstance().SetPrintFunction([](const std::string& m) {
+        if (!g_cloud_log.empty()) g_cloud_log += "; ";
+        g_cloud_log += m;
+      });
+      open3d::utility::SetVerbosityLevel(open3d::utility::VerbosityLevel::Warning);
+      return true;
+    }();
+    (void)logger_set;
+    g_cloud_log.clear();
+    open3d::geometry::PointCloud pc;
+    const open3d::io::ReadPointCloudOption option(format, false, false, false);
+    StderrCapture capture;
+    const bool ok = open3d::io::ReadPointCloud(path, pc, option);
+    std::string printed = capture.finish();
+    for (char& c : printed)
+      if (c == '\n') c = ' ';
+    const std::string log = without_escapes(g_cloud_log);
+    g_cloud_log.clear();
+    if (!ok) {
+      error = log.empty() ? "cannot read the point cloud" : log;
+      if (!printed.empty()) error += " (" + printed + ")";
+      return false;
+    }
+    out = RawCloud{};
+    out.positions.resize(pc.points_.size() * 3);
+    for (size_t i = 0; i < pc.points_.size(); ++i)
+      for (int c = 0; c < 3; ++c) out.positions[3 * i + size_t(c)] = pc.points_[i][c];
+    if (pc.HasNormals()) {
+      out.normals.resize(pc.normals_.size() * 3);
+      for (size_t i = 0; i < pc.normals_.size(); ++i)
+        for (int c = 0; c < 3; ++c) out.normals[3 * i + size_t(c)] = pc.normals_[i][c];
+    }
+    return true;
+  } catch (const std::exception& e) {
+    error = without_escapes(e.what());
+    return false;
+  }
+}
+
+}  // namespace
+}  // namespace uvc::io
+
+extern "C" __attribute__((visibility("default"))) const uvc::io::CloudFormatsApi* uvc_cloud_formats_api() {
+  using namespace uvc::io;
+  static const CloudFormatsApi api = {
+      sizeof(CloudFormatsApi),
+      kFormatsApiVersion,
+      UVC_FORMATS_TAG,
+      "Open3D " OPEN3D_VERSION,
+      {uint32_t(sizeof(RawCloud)), uint32_t(sizeof(std::string)), uint32_t(sizeof(std::vector<double>))},
+      &read_cloud,
+  };
+  return &api;
+}

@@ -1,0 +1,183 @@
+// The image reader and writer, on OpenImageIO: the module uvc_images.so (see formats_api.hpp).
+// Nothing here knows about normals: it moves channels in and out of files; image_io.cpp does the rest.
+#include "formats_api.hpp"
+
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
+#include <OpenImageIO/oiioversion.h>
+
+#include <exception>
+
+#ifndef UVC_FORMATS_TAG
+#error "UVC_FORMATS_TAG must be defined by the build"
+#endif
+
+namespace uvc::io {
+namespace {
+
+std::string trimmed(std::string s) {
+  while (!s.empty() && (s.back() == '\n' || s.back() == ' ' || s.back() == '\r')) s.pop_back();
+  return s;
+}
+
+PixelType pixel_type(OIIO::TypeDesc t) {
+  switch (t.basetype) {
+    case OIIO::TypeDesc::UINT8: return PixelType::uint8;
+    case OIIO::TypeDesc::UINT16: return PixelType::uint16;
+    case OIIO::TypeDesc::HALF: return PixelType::half;
+    case OIIO::TypeDesc::FLOAT:
+    case OIIO::TypeDesc::DOUBLE: return PixelType::float32;
+    case OIIO::TypeDesc::UINT32:
+    case OIIO::TypeDesc::UINT64: return PixelType::other_unsigned;
+    case OIIO::TypeDesc::INT8:
+    case OIIO::TypeDesc::INT16:
+    case OIIO::TypeDesc::INT32:
+    case OIIO::TypeDesc::INT64: return PixelType::other_signed;
+    default: return PixelType::unknown;
+  }
+}
+
+// Ordering for "the widest channel type": any float beats any integer.
+int rank(PixelType t) {
+  switch (t) {
+    case PixelType::uint8: return 1;
+    case PixelType::uint16: return 2;
+    case PixelType::other_unsigned: return 3;
+    case PixelType::other_signed: return 4;
+    case PixelType::half: return 5;
+    case PixelType::float32: return 6;
+    default: return 0;
+  }
+}
+
+OIIO::TypeDesc type_desc(PixelType t) {
+  switch (t) {
+    case PixelType::uint8: return OIIO::TypeDesc::UINT8;
+    case PixelType::uint16: return OIIO::TypeDesc::UINT16;
+    case PixelType::half: return OIIO::TypeDesc::HALF;
+    default: return OIIO::TypeDesc::FLOAT;
+  }
+}
+
+bool read_image(const std::string& path, RawImage& out, std::string& error) {
+  try {
+    OIIO::ImageSpec config;
+    // PNG and TIFF readers premultiply colour by an unassociated alpha unless told not to; a
+    // normal map's colour must come back as stored.
+    config.attribute("oiio:UnassociatedAlpha", 1);
+    auto in = OIIO::ImageInput::open(path, &config);
+    if (!in) {
+      error = trimmed(OIIO::geterror());
+      if (error.empty()) error = "not an image file OpenImageIO can read";
+      return false;
+    }
+    const OIIO::ImageSpec& s = in->spec();
+    if (s.deep) {
+      error = "deep images are not supported";
+      return false;
+    }
+    if (s.depth > 1) {
+      error = "volume images are not supported";
+      return false;
+    }
+    if (s.width <= 0 || s.height <= 0 || s.nchannels <= 0) {
+      error = "the image is empty";
+      return false;
+    }
+    const uint64_t values = uint64_t(s.width) * uint64_t(s.height) * uint64_t(s.nchannels);
+    if (values > (uint64_t(1) << 34)) {
+      error = "the image is too large (" + std::to_string(s.width) + "x" + std::to_string(s.height) + ", " + std::to_string(s.nchannels) + " channels)";
+      return false;
+    }
+    out = RawImage{};
+    out.width = s.width;
+    out.height = s.height;
+    out.x = s.x;
+    out.y = s.y;
+    out.full_x = s.full_x;
+    out.full_y = s.full_y;
+    out.full_width = s.full_width;
+    out.full_height = s.full_height;
+    out.alpha_channel = s.alpha_channel;
+    out.format = in->format_name();
+    for (int c = 0; c < s.nchannels; ++c) {
+      out.channels.push_back(s.channel_name(c));
+      const PixelType t = pixel_type(s.channelformat(c));
+      if (rank(t) > rank(out.type)) out.type = t;
+    }
+    out.pixels.resize(size_t(values));
+    if (!in->read_image(0, 0, 0, s.nchannels, OIIO::TypeDesc::FLOAT, out.pixels.data())) {
+      error = trimmed(in->geterror());
+      if (error.empty()) error = "read error";
+      out = RawImage{};
+      return false;
+    }
+    in->close();
+    (void)in->geterror();  // nothing left pending
+    return true;
+  } catch (const std::exception& e) {
+    error = e.what();
+    return false;
+  }
+}
+
+bool write_image(const ImageWrite& r, std::vector<uint8_t>& bytes, std::string& error) {
+  try {
+    OIIO::Filesystem::IOVecOutput proxy;
+    auto out = OIIO::ImageOutput::create(r.format, &proxy);
+    if (!out) {
+      error = trimmed(OIIO::geterror());
+      if (error.empty()) error = "no writer for the format '" + r.format + "'";
+      return false;
+    }
+    if (!out->supports("ioproxy")) {
+      error = std::string("the ") + out->format_name() + " writer cannot write to memory";
+      return false;
+    }
+    OIIO::ImageSpec spec(r.width, r.height, int(r.channels.size()), type_desc(r.file_type));
+    spec.x = r.x;
+    spec.y = r.y;
+    spec.full_x = r.full_x;
+    spec.full_y = r.full_y;
+    spec.full_width = r.full_width > 0 ? r.full_width : r.width;
+    spec.full_height = r.full_height > 0 ? r.full_height : r.height;
+    spec.channelnames = r.channels;
+    spec.alpha_channel = -1;
+    for (size_t c = 0; c < r.channels.size(); ++c)
+      if (r.channels[c] == "A") spec.alpha_channel = int(c);
+    if (spec.alpha_channel >= 0) spec.attribute("oiio:UnassociatedAlpha", 1);  // colour as given, not divided by alpha
+    spec.attribute("Software", "uvc");
+    const std::string name = "uvc-output." + r.format;
+    // Success is what the calls return, not a pending message: OpenImageIO 2.4's TIFF writer records
+    // "failed TIFFWriteCustomDirectory() of the Exif data" on close() for files without EXIF
+    // metadata, and the file is complete all the same.
+    const bool ok = out->open(name, spec) && out->write_image(OIIO::TypeDesc::FLOAT, r.pixels) && out->close();
+    const std::string why = trimmed(out->geterror());  // retrieved either way, so nothing stays pending
+    if (!ok) {
+      error = why.empty() ? "write failed" : why;
+      return false;
+    }
+    bytes = proxy.buffer();
+    return true;
+  } catch (const std::exception& e) {
+    error = e.what();
+    return false;
+  }
+}
+
+}  // namespace
+}  // namespace uvc::io
+
+extern "C" __attribute__((visibility("default"))) const uvc::io::ImageFormatsApi* uvc_image_formats_api() {
+  using namespace uvc::io;
+  static const ImageFormatsApi api = {
+      sizeof(ImageFormatsApi),
+      kFormatsApiVersion,
+      UVC_FORMATS_TAG,
+      "OpenImageIO " OIIO_VERSION_STRING,
+      {uint32_t(sizeof(RawImage)), uint32_t(sizeof(ImageWrite)), uint32_t(sizeof(std::string))},
+      &read_image,
+      &write_image,
+  };
+  return &api;
+}
