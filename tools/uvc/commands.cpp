@@ -33,7 +33,15 @@ uvc_info inspect(const std::vector<uint8_t>& bytes, const std::string& file) {
   return info;
 }
 
-const char* quantizer_name(uint32_t q) { return q == UVC_QUANTIZER_OCT ? "oct" : q == UVC_QUANTIZER_SF ? "sf" : "?"; }
+const char* quantizer_name(uint32_t q) { return q == UVC_QUANTIZER_OCT ? "oct" : q == UVC_QUANTIZER_SF ? "sf" : q == UVC_QUANTIZER_RINGS ? "rings" : "?"; }
+const char* codec_name(uint32_t c) { return c == UVC_CODEC_FIXED_RATE ? "fixed-rate" : c == UVC_CODEC_ORDER_FREE ? "order-free" : "unknown"; }
+
+// "oct16, 13 window bits" or "order-free rings (42 blocks)": what a file is, in a few words.
+std::string describe_codec(const uvc_info& info) {
+  if (info.codec == UVC_CODEC_ORDER_FREE) return "order-free, ring grid, " + std::to_string(info.windows) + " blocks";
+  return std::string(quantizer_name(info.quantizer)) + std::to_string(info.bits) + ", " + std::to_string(info.window_bits) + " window bits" +
+         (info.mapping ? "" : " (no mapping)");
+}
 
 template <class F>
 int guarded(F&& f) {
@@ -68,27 +76,25 @@ int run_encode(const EncodeArgs& a) {
     p.threads = uint32_t(a.threads);
     p.max_error_deg = a.max_error_deg;
     const size_t bound = uvc_encode_bound(v.count(), &p);
-    std::vector<uint8_t> out(bound ? bound : 1);
+    // Uninitialized: the bound of the order-free codec is generous, and untouched pages cost nothing.
+    std::unique_ptr<uint8_t[]> out(new uint8_t[bound ? bound : 1]);
     std::vector<uint64_t> perm(a.permutation.empty() ? 0 : v.count());
     size_t written = 0;
     uvc_status st;
-    check(uvc_encode(v.vectors(), v.count(), 12, &p, out.data(), out.size(), &written, perm.empty() ? nullptr : perm.data(), &st), st,
-          a.input);
+    check(uvc_encode(v.vectors(), v.count(), 12, &p, out.get(), bound, &written, perm.empty() ? nullptr : perm.data(), &st), st, a.input);
     if (!a.permutation.empty()) {
       for (uint64_t& i : perm) i = v.position_of(size_t(i));  // input positions: an image's pixel index y * width + x
       const int width = a.permutation_width ? a.permutation_width : (v.positions_count() <= 0xFFFFFFFFull ? 32 : 64);
       io::write_indices(a.permutation, perm.data(), perm.size(), width, {a.input});
     }
-    io::write_file_atomic(a.output, out.data(), written, {a.input});
+    io::write_file_atomic(a.output, out.get(), written, {a.input});
     if (!a.quiet) {
-      out.resize(written);
-      const uvc_info info = inspect(out, a.output);
+      const uvc_info info = inspect(std::vector<uint8_t>(out.get(), out.get() + written), a.output);
       std::string from;
       if (v.kind == io::FileKind::image)
         from = " (" + v.describe() + ", " + std::to_string(v.positions_count() - v.count()) + " pixels without a normal)";
-      std::printf("%s: %llu vectors%s, %s%u, %u window bits%s, %.4f bits/vector, max error %.6g deg\n", a.output.c_str(),
-                  (unsigned long long)info.count, from.c_str(), quantizer_name(info.quantizer), info.bits, info.window_bits,
-                  info.mapping ? "" : " (no mapping)", info.bits_per_vector, info.max_error_deg);
+      std::printf("%s: %llu vectors%s, %s, %.4f bits/vector, max error %.6g deg\n", a.output.c_str(), (unsigned long long)info.count, from.c_str(),
+                  describe_codec(info).c_str(), info.bits_per_vector, info.max_error_deg);
     }
     return 0;
   });
@@ -155,7 +161,7 @@ int run_stat(const StatArgs& a) {
     j["file"] = a.input;
     j["format_version"] = std::to_string(info.format_major) + "." + std::to_string(info.format_minor);
     j["layout"] = info.layout == 0 ? "set" : "unknown";
-    j["codec"] = info.codec == 0 ? "fixed-rate" : "unknown";
+    j["codec"] = codec_name(info.codec);
     j["count"] = info.count;
     j["invalid_count"] = info.invalid_count;
     j["quantizer"] = quantizer_name(info.quantizer);

@@ -42,7 +42,7 @@ typedef enum uvc_code {
   UVC_ERROR_ARGUMENT = 1,        /* a parameter is out of range (bits, window bits, null pointer...) */
   UVC_ERROR_INPUT = 2,           /* input vectors: NaN, Inf or zero length */
   UVC_ERROR_BUFFER_TOO_SMALL = 3,/* destination capacity too small: size it with the bound function */
-  UVC_ERROR_NOT_UVC = 4,         /* the bytes do not start with the uvc magic (or were damaged in text mode) */
+  UVC_ERROR_NOT_UVC = 4,         /* the bytes do not start with the uvc magic (a damaged magic is CORRUPT) */
   UVC_ERROR_TRUNCATED = 5,       /* the file ends before the data it declares */
   UVC_ERROR_CORRUPT = 6,         /* a checksum failed or a field is out of its valid range */
   UVC_ERROR_VERSION = 7,         /* a container major version this reader does not know */
@@ -63,9 +63,15 @@ const char* uvc_code_string(uvc_code code);
 /* ---- parameters ---------------------------------------------------------------------------- */
 
 typedef enum uvc_quantizer {
-  UVC_QUANTIZER_OCT = 0, /* octahedral map, grid cells centred (Meyer et al. 2010); fastest */
-  UVC_QUANTIZER_SF = 1   /* spherical Fibonacci points (Keinert et al. 2015); smallest error */
+  UVC_QUANTIZER_OCT = 0,  /* octahedral map, grid cells centred (Meyer et al. 2010); fastest */
+  UVC_QUANTIZER_SF = 1,   /* spherical Fibonacci points (Keinert et al. 2015); smallest error */
+  UVC_QUANTIZER_RINGS = 2 /* the order-free codec's ring grid (chosen by the encoder, not a parameter) */
 } uvc_quantizer;
+
+typedef enum uvc_codec {
+  UVC_CODEC_FIXED_RATE = 0, /* the paper's codec: windows, uniform mapping, fixed-width codes */
+  UVC_CODEC_ORDER_FREE = 1  /* error-bounded: sorted cells of the coarsest grid within the bound */
+} uvc_codec;
 
 typedef enum uvc_invalid_policy {
   UVC_INVALID_REJECT = 0, /* NaN, Inf or zero-length input vectors fail with UVC_ERROR_INPUT */
@@ -79,8 +85,8 @@ typedef struct uvc_encode_params {
   int32_t window_bits;     /* 0..20 window key bits; -1 (default) picks 13, fewer for small sets */
   uint32_t mapping;        /* 1 (default): the uniform mapping of each window onto the sphere; 0: off */
   uint32_t precise;        /* 1: try the neighbouring cells and keep the one nearest the input; 0 (default) */
-  double margin;           /* relative safety margin on each window's ratio k; < 0 (default) picks
-                              the measured best for the quantizer and depth (format/SPEC.md) */
+  double margin;           /* relative safety margin on each window's ratio k; < 0 (default): 0.75,
+                              measured best for oct and sf at 16 and 22 bits (README) */
   uint32_t invalid_policy; /* uvc_invalid_policy */
   uint32_t threads;        /* 0 (default): OpenMP's default; the output does not depend on it */
   double max_error_deg;    /* > 0: error-bounded mode. The encoder picks the codec, quantizer and
@@ -117,15 +123,16 @@ typedef struct uvc_info {
   uint32_t format_major;     /* container version of the file */
   uint32_t format_minor;
   uint32_t layout;           /* 0: unordered set */
-  uint32_t codec;            /* 0: fixed rate */
+  uint32_t codec;            /* uvc_codec */
   uint32_t quantizer;        /* uvc_quantizer */
   uint32_t bits;             /* bits per vector code */
   uint32_t window_bits;      /* window key bits */
   uint32_t mapping;          /* 1 if the uniform mapping is applied */
   uint64_t count;            /* vectors in the file, invalid ones included */
   uint64_t invalid_count;    /* vectors kept as "no vector" */
-  uint64_t windows;          /* windows in the window table (2^window_bits) */
-  uint64_t nonempty_windows; /* windows holding at least one vector */
+  uint64_t windows;          /* fixed rate: windows in the window table (2^window_bits);
+                                order-free: blocks of the payload */
+  uint64_t nonempty_windows; /* windows (blocks) holding at least one vector */
   uint64_t file_size;        /* bytes */
   double bits_per_vector;    /* file_size * 8 / count, everything included */
   double margin;             /* relative margin on the window ratio */
