@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <omp.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -64,6 +65,10 @@ TEST(BenchStabilitySets, HaveEveryKind) {
 // The guarantee: oct and sf, 8..32 bits, mapping on, default window bits (and the paper's
 // 13): the file's declared max_error_deg (uvc_inspect) holds for every decoded vector of every set.
 TEST(BenchStability, EveryShippedConfigurationStaysWithinItsDeclaredBound) {
+  // Sets of at most 2000 vectors: one thread (the files do not depend on it), so that a busy
+  // machine does not charge a scheduler slice for each of the thousands of parallel regions.
+  const int saved_threads = omp_get_max_threads();
+  omp_set_num_threads(1);
   for (uint32_t q : {uint32_t(UVC_QUANTIZER_OCT), uint32_t(UVC_QUANTIZER_SF)})
     for (uint32_t bits = 8; bits <= 32; ++bits)
       for (int32_t wb : {-1, 13}) {
@@ -91,6 +96,7 @@ TEST(BenchStability, EveryShippedConfigurationStaysWithinItsDeclaredBound) {
           EXPECT_EQ(b.bad_outputs, 0u) << what;
         }
       }
+  omp_set_num_threads(saved_threads);
 }
 
 TEST(BenchMeasure, UvcRowMatchesTheFile) {

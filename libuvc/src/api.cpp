@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
 #include <cstring>
 #include <new>
 
@@ -26,12 +27,16 @@ uvc_code report(const Status& s, uvc_status* status) {
   return s.code;
 }
 
-// Runs f with the caller's thread count for the duration of the call.
+// Runs f with the caller's thread count for the duration of the call; small jobs run on one
+// thread (starting a team costs more than they take, and far more on a busy machine).
+constexpr uint64_t kSmallJob = 32768;
+
 template <class F>
-Status with_threads(uint32_t threads, F&& f) {
+Status with_threads(uint32_t threads, uint64_t work, F&& f) {
 #ifdef _OPENMP
   const int saved = omp_get_max_threads();
-  if (threads > 0) omp_set_num_threads(int(threads));
+  if (work < kSmallJob) omp_set_num_threads(1);
+  else if (threads > 0) omp_set_num_threads(int(threads));
   Status s;
   try {
     s = f();
@@ -42,6 +47,7 @@ Status with_threads(uint32_t threads, F&& f) {
   return s;
 #else
   (void)threads;
+  (void)work;
   try {
     return f();
   } catch (const std::bad_alloc&) {
@@ -138,7 +144,7 @@ size_t uvc_encode_bound(size_t count, const uvc_encode_params* params) {
 
 uvc_code uvc_encode(const float* xyz, size_t count, size_t stride, const uvc_encode_params* params, void* dst, size_t capacity,
                     size_t* written, uint64_t* permutation, uvc_status* status) {
-  const Status s = with_threads(params ? params->threads : 0, [&]() -> Status {
+  const Status s = with_threads(params ? params->threads : 0, count, [&]() -> Status {
     if (!xyz && count) return fail(UVC_ERROR_ARGUMENT, "xyz is NULL");
     if (!dst || !written) return fail(UVC_ERROR_ARGUMENT, "dst or written is NULL");
     if (stride < 3 * sizeof(float)) return fail(UVC_ERROR_ARGUMENT, "stride " + std::to_string(stride) + " is below 12 bytes");
@@ -153,7 +159,7 @@ uvc_code uvc_encode(const float* xyz, size_t count, size_t stride, const uvc_enc
 }
 
 uvc_code uvc_inspect(const void* src, size_t size, uvc_info* info, uvc_status* status) {
-  const Status s = with_threads(0, [&]() -> Status {
+  const Status s = with_threads(0, size / 2, [&]() -> Status {
     if (!info || info->struct_size < sizeof(uvc_info)) return fail(UVC_ERROR_ARGUMENT, "info is NULL or info->struct_size is too small");
     ParsedFile f;
     UVC_TRY(parse_and_check(src, size, f));
@@ -187,7 +193,7 @@ uvc_code uvc_inspect(const void* src, size_t size, uvc_info* info, uvc_status* s
 }
 
 uvc_code uvc_decode(const void* src, size_t size, float* xyz, size_t stride, size_t capacity, uvc_status* status) {
-  const Status s = with_threads(0, [&]() -> Status {
+  const Status s = with_threads(0, std::max<size_t>(size / 2, capacity), [&]() -> Status {
     if (stride < 3 * sizeof(float)) return fail(UVC_ERROR_ARGUMENT, "stride " + std::to_string(stride) + " is below 12 bytes");
     ParsedFile f;
     UVC_TRY(parse_and_check(src, size, f));
@@ -201,7 +207,7 @@ uvc_code uvc_decode(const void* src, size_t size, float* xyz, size_t stride, siz
 
 uvc_code uvc_file_order(const void* src, size_t size, const float* xyz, size_t count, size_t stride, uint64_t* permutation,
                         uvc_status* status) {
-  const Status s = with_threads(0, [&]() -> Status {
+  const Status s = with_threads(0, count, [&]() -> Status {
     if ((!xyz || !permutation) && count) return fail(UVC_ERROR_ARGUMENT, "xyz or permutation is NULL");
     if (!src && size) return fail(UVC_ERROR_ARGUMENT, "src is NULL");
     if (stride < 3 * sizeof(float)) return fail(UVC_ERROR_ARGUMENT, "stride " + std::to_string(stride) + " is below 12 bytes");

@@ -59,6 +59,10 @@ if [ $has_mpl = 1 ]; then
   done
 fi
 
+# with an input file, the stability sweep measures it as one more set
+"$UVC" bench "$d/in.f32" --stability --quick --stability-count 200 --depths 16 --no-peers --no-charts --no-progress --out "$d/stab2" >"$d/out.txt" 2>&1 || fail "bench file --stability: $(cat "$d/out.txt")"
+grep -q ",input," "$d/stab2/stability.csv" || fail "bench file --stability: no input rows"
+
 # --- --paper ------------------------------------------------------------------------------------------
 "$UVC" bench --paper --count 2000 --runs 1 --out "$d/paper" >"$d/out.txt" 2>&1 || fail "bench --paper: $(cat "$d/out.txt")"
 grep -q "Table 1" "$d/out.txt" || fail "bench --paper: no table"

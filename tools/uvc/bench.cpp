@@ -54,7 +54,8 @@ void measure_errors(const float* decoded, const float* reference, size_t count, 
   std::vector<double> err;
   angular_errors(decoded, reference, count, perm, &err);
   uint64_t bad = 0;
-#pragma omp parallel for reduction(+ : bad) schedule(static)
+  // (small sets run on one thread: a parallel region costs a scheduler slice when cores are busy)
+#pragma omp parallel for reduction(+ : bad) schedule(static) if (count >= 16384)
   for (int64_t j = 0; j < int64_t(count); ++j) {
     const float* d = decoded + 3 * j;
     const double l2 = double(d[0]) * d[0] + double(d[1]) * d[1] + double(d[2]) * d[2];
@@ -68,7 +69,7 @@ void measure_errors(const float* decoded, const float* reference, size_t count, 
   }
   double sum = 0, sum2 = 0, mx = 0;
   uint64_t n = 0;
-#pragma omp parallel for reduction(+ : sum, sum2, n) reduction(max : mx) schedule(static)
+#pragma omp parallel for reduction(+ : sum, sum2, n) reduction(max : mx) schedule(static) if (count >= 16384)
   for (int64_t j = 0; j < int64_t(count); ++j) {
     const double e = err[size_t(j)];
     if (!(e >= 0)) continue;

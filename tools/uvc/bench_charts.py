@@ -256,7 +256,8 @@ def stability_max_chart(j, out):
         for i, (b0, e0) in enumerate(u):
             nxt = [e for b, e in u[i + 1:] if b - b0 >= 2 and (b - b0) % 2 == 0][:1]
             if nxt and 0 < e0 < 90 and nxt[0] / e0 > 2 ** (-0.5) and u[-1][1] > 0.5 * e0:
-                sub += "; uniform error floors at %.2g deg from %d bits" % (e0, b0)
+                floor_text = "error floors at %.2g deg from %d bits" % (e0, b0)
+                sub = floor_text if not fails else sub + "\n" + floor_text
                 break
         ax.set_title(title + "\n" + sub, fontsize=9)
         ax.set_yscale("log")

@@ -527,7 +527,7 @@ PeerRoundTrip peer_round_trip(const PeerConfig& c, const float* xyz, size_t coun
   PeerRoundTrip rt;
   Runner r(c);
   std::vector<uint8_t> file;
-  const int threads = bench_threads(0);
+  const int threads = count > kPeerChunk ? bench_threads(0) : 1;  // one chunk: no parallel region
   r.encode(xyz, count, threads, file, c.sorted ? &rt.perm : nullptr);
   rt.bytes = file.size();
   rt.decoded.resize(3 * count);

@@ -114,13 +114,26 @@ std::vector<StabilitySet> stability_sets(uint64_t seed, uint64_t count) {
 
 BoundCheck check_uvc(const StabilitySet& set, const uvc_encode_params& p) {
   BoundCheck b;
+  // Small parts on one thread (encoder, decoder and error pass alike: the output does not depend
+  // on it): on a busy machine each parallel region can cost a scheduler slice.
+  struct OneThread {
+    int saved = omp_get_max_threads();
+    bool on = false;
+    void set(bool one) {
+      if (one != on) omp_set_num_threads(one ? 1 : saved);
+      on = one;
+    }
+    ~OneThread() { set(false); }
+  } one_thread;
   uint64_t n_all = 0, bytes = 0;
   double sum = 0;
   for (const std::vector<float>& part : set.parts) {
     const size_t n = part.size() / 3;
     if (n == 0) continue;
+    one_thread.set(n < 16384);
     BenchOptions o;
     o.timing = false;
+    o.threads = n < 16384 ? 1 : 0;
     Measurement m;
     try {
       m = measure_uvc(part, p, o, set.name);
@@ -239,7 +252,7 @@ std::vector<float> emulate(const Q& q, int window_bits, double margin, const std
     if (!maps.count(keys[i])) maps.emplace(keys[i], window_map(keys[i], window_bits, margin));
   }
   std::vector<float> out(3 * n);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= 16384)
   for (int64_t i = 0; i < int64_t(n); ++i) {
     const float* f = &xyz[3 * size_t(i)];
     const double l = std::sqrt(double(f[0]) * f[0] + double(f[1]) * f[1] + double(f[2]) * f[2]);
@@ -421,7 +434,7 @@ SfRow sf_closed_form_row(int bits, const std::vector<dvec3>& samples, size_t bru
 std::vector<float> sf_closed_form_float_trip(int bits, const std::vector<float>& xyz) {
   const detail::SfQuantizer q(bits);
   std::vector<float> out(xyz.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (xyz.size() >= 3 * 16384)
   for (int64_t i = 0; i < int64_t(xyz.size() / 3); ++i) {
     const float* f = &xyz[3 * size_t(i)];
     const double l = std::sqrt(double(f[0]) * f[0] + double(f[1]) * f[1] + double(f[2]) * f[2]);
@@ -528,7 +541,7 @@ MethodRow emulated_on_set(const std::string& method, const std::string& family, 
 std::vector<float> sf_closed_form_trip(int bits, const std::vector<float>& xyz) {
   const detail::SfQuantizer q(bits);
   std::vector<float> out(xyz.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (xyz.size() >= 3 * 16384)
   for (int64_t i = 0; i < int64_t(xyz.size() / 3); ++i) {
     const float* f = &xyz[3 * size_t(i)];
     const double l = std::sqrt(double(f[0]) * f[0] + double(f[1]) * f[1] + double(f[2]) * f[2]);

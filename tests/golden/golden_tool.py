@@ -1,0 +1,896 @@
+#!/usr/bin/env python3
+"""Helper of make_golden.sh: writes the source vectors, derives the hand-made valid files and the
+files that must be rejected. Byte layouts follow format/SPEC.md; the checksum (the low 32 bits of
+XXH64, seed 0) comes from the reference decoder (format/reference_decoder.py), whose pure-Python
+XXH64 is checked against the published test values.
+
+    golden_tool.py sources DIR          write DIR/<source>.f32 for every source set
+    golden_tool.py derive V1DIR         write the derived valid goldens (from the CLI-made ones)
+    golden_tool.py reject V1DIR REJDIR  write REJDIR/*.uvc and REJDIR/MANIFEST.tsv
+"""
+
+import os
+import struct
+import sys
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "..", "format"))
+import reference_decoder as ref  # noqa: E402
+
+def check32(data):
+    return ref.xxh64_pure(data) & 0xFFFFFFFF
+
+
+# ---- sources -----------------------------------------------------------------------------------
+
+
+def unit_rows(a):
+    return a / np.linalg.norm(a, axis=1, keepdims=True)
+
+
+def sources():
+    """Deterministic source sets (numpy's PCG64 with fixed seeds)."""
+    out = {}
+    rng = np.random.default_rng(20261214)
+    # 300 directions uniform on the sphere, with random lengths 0.5..2 (the encoder normalizes).
+    v = unit_rows(rng.normal(size=(300, 3))) * rng.uniform(0.5, 2.0, size=(300, 1))
+    out["uniform300"] = v
+    # 400 clustered normals (three tight clusters, like the faces of a scanned object), then the
+    # special directions: the axes, the poles, the azimuth seam with +0 and -0 in y.
+    rng = np.random.default_rng(7)
+    c = []
+    for centre, spread, n in (((0.3, 0.2, 0.93), 0.03, 150), ((-0.7, 0.7, -0.1), 0.05, 120), ((0.0, -0.2, -0.98), 0.02, 114)):
+        c.append(unit_rows(np.array(centre) + spread * rng.normal(size=(n, 3))))
+    special = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1], [-1, -0.0, 0], [-1, 0.0, 0],
+                        [-1, -1e-30, 0], [-1, 1e-30, 0], [1e-30, 0, 1], [0, 0, 3], [0.6, 0.8, 0], [-0.6, -0.8, 0],
+                        [0.57735027, 0.57735027, 0.57735027], [-0.48, 0.6, -0.64]], dtype=np.float64)
+    out["clustered400"] = np.concatenate(c + [special])
+    # 256 vectors of which 9 are invalid (NaN, infinite or zero length), spread through the set.
+    rng = np.random.default_rng(99)
+    v = unit_rows(rng.normal(size=(256, 3)))
+    bad = {3: [np.nan, 0, 0], 17: [0, 0, 0], 40: [np.inf, 1, 0], 41: [-0.0, 0.0, -0.0], 99: [1, 2, np.nan],
+           128: [0, -np.inf, 0], 200: [np.nan, np.nan, np.nan], 254: [0, 0, 0], 255: [np.inf, np.inf, np.inf]}
+    for i, b in bad.items():
+        v[i] = b
+    v[60] = [1e-40, 0, 0]  # a float32 subnormal: valid (non-zero length in double)
+    v[61] = [3e38, -3e38, 1e38]  # near FLT_MAX: valid (finite squared length in double)
+    out["invalid256"] = v
+    # Only invalid vectors: the window table is all zero and the payload empty.
+    out["allinvalid5"] = np.array([[0, 0, 0], [np.nan, 0, 0], [0, np.inf, 0], [0, 0, 0], [-np.inf, 0, np.nan]])
+    out["empty0"] = np.zeros((0, 3))
+    # The worked examples of SPEC.md section 21.
+    out["example5"] = np.array([[0, 0, 1], [0.36, 0.48, 0.8], [0.48, 0.6, 0.64], [-1.6, 0, -1.2], [0.6, 0.48, 0.64]])
+    # For codec 1: 1000 uniform directions, and 2000 vectors that are 100 directions 20 times each
+    # (in a shuffled order), whose cells repeat.
+    rng = np.random.default_rng(20261216)
+    out["uniform1000"] = unit_rows(rng.normal(size=(1000, 3)))
+    d = np.repeat(unit_rows(rng.normal(size=(100, 3))), 20, axis=0)
+    out["dups2000"] = d[rng.permutation(len(d))]
+    return {k: np.asarray(v, dtype="<f4") for k, v in out.items()}
+
+
+def write_sources(d):
+    os.makedirs(d, exist_ok=True)
+    with np.errstate(invalid="ignore"):
+        for name, v in sources().items():
+            v.tofile(os.path.join(d, name + ".f32"))
+
+
+# ---- byte surgery ------------------------------------------------------------------------------
+
+
+class File:
+    """A .uvc file as header bytes plus a list of [tag, body, blocked] chunks, re-serialized on
+    demand.
+
+    The header keeps its size (bytes 10..11); its checksum is its last 4 bytes. Serializing writes
+    each chunk's size field (its body size, bit 63 set when the chunk is blocked) and its checksum
+    over its tag, size field and body, except for a blocked chunk, whose checksum covers its frame,
+    preamble and block table: its block checksums are kept as they are (fix_blocks recomputes
+    them)."""
+
+    def __init__(self, data):
+        data = bytes(data)
+        hs = struct.unpack_from("<H", data, 10)[0]
+        self.header = bytearray(data[:hs])
+        self.chunks = []
+        pos = hs
+        for _ in range(struct.unpack_from("<I", data, 20)[0]):
+            tag = data[pos:pos + 4]
+            field = struct.unpack_from("<Q", data, pos + 4)[0]
+            size = field & ref.BLOCKED_SIZE_MASK
+            self.chunks.append([bytes(tag), bytearray(data[pos + 12:pos + 12 + size]), bool(field >> 63)])
+            pos += 16 + size
+        assert pos == len(data)
+
+    def chunk(self, tag):
+        for c in self.chunks:
+            if c[0] == tag:
+                return c[1]
+        raise KeyError(tag)
+
+    def set(self, off, fmt, value):
+        struct.pack_into("<" + fmt, self.header, off, value)
+
+    def grow_header(self, size, fill):
+        """Grows the header to `size` bytes: fields of a later minor version (`fill`, repeated) go
+        between the 1.0 fields and the checksum, which moves to the new end."""
+        extra = size - 68
+        self.header = self.header[:64] + bytearray((fill * extra)[:extra]) + bytearray(4)
+        self.set(10, "H", size)
+
+    def fix_blocks(self, tag=b"DATA"):
+        """Recomputes a blocked chunk's block checksums from its payload."""
+        fix_block_sums(self.chunk(tag))
+
+    def set_payload(self, payload, block_log2=16, tag=b"DATA"):
+        """Replaces a blocked chunk's payload (new block table and checksums)."""
+        for c in self.chunks:
+            if c[0] == tag:
+                c[1][:] = blocked_body(payload, block_log2)
+                return
+        raise KeyError(tag)
+
+    def payload(self, tag=b"DATA"):
+        d = self.chunk(tag)
+        blocks, _ = ref.block_layout(len(d), d[0])
+        return bytes(d[4 + 4 * blocks:])
+
+    @staticmethod
+    def frame(tag, body, blocked=False):
+        frame = tag + struct.pack("<Q", len(body) | (ref.BLOCKED_FLAG if blocked else 0)) + bytes(body)
+        checked = len(body)
+        if blocked and len(body) >= 4:
+            lay = ref.block_layout(len(body), body[0])
+            if lay is not None:
+                checked = 4 + 4 * lay[0]
+        return frame + struct.pack("<I", check32(frame[:12 + checked]))
+
+    def bytes(self, fix_counts=True, fix_header_sum=True):
+        body = b"".join(File.frame(*c) for c in self.chunks)
+        h = bytearray(self.header)
+        if fix_counts:
+            struct.pack_into("<I", h, 20, len(self.chunks))
+            struct.pack_into("<Q", h, 24, len(h) + len(body))
+        if fix_header_sum:
+            struct.pack_into("<I", h, len(h) - 4, check32(h[:-4]))
+        return bytes(h) + body
+
+
+def fix_block_sums(d):
+    """Recomputes the block checksums of a blocked body (bytearray) from its payload."""
+    blocks, payload_size = ref.block_layout(len(d), d[0])
+    bs = 1 << d[0]
+    payload = bytes(d[4 + 4 * blocks:])
+    for b in range(blocks):
+        struct.pack_into("<I", d, 4 + 4 * b, check32(payload[b * bs:(b + 1) * bs]))
+
+
+def blocked_body(payload, block_log2):
+    """A blocked body: L, 3 zero bytes, the block checksums, the payload."""
+    bs = 1 << block_log2
+    sums = b"".join(struct.pack("<I", check32(payload[i:i + bs])) for i in range(0, len(payload), bs))
+    return bytearray(bytes([block_log2, 0, 0, 0]) + sums + bytes(payload))
+
+
+def fix_header(data):
+    """Recomputes the header checksum of raw bytes (and nothing else), at the end of the header
+    that bytes 10..11 declare."""
+    d = bytearray(data)
+    hs = struct.unpack_from("<H", d, 10)[0]
+    struct.pack_into("<I", d, hs - 4, check32(d[:hs - 4]))
+    return bytes(d)
+
+
+def reblock(f, block_log2):
+    """Rewrites the DATA chunk with another block size (its block checksums recomputed)."""
+    f.set_payload(f.payload(), block_log2)
+
+
+def read(p):
+    with open(p, "rb") as fh:
+        return fh.read()
+
+
+def write(p, data):
+    with open(p, "wb") as fh:
+        fh.write(data)
+
+
+# ---- codec 1 byte surgery ------------------------------------------------------------------------
+# Writers for the streams of SPEC.md section 16, to make valid files the encoder does not write
+# (several blocks, every mode) and files with one precise defect.
+
+
+def varint(v):
+    out = bytearray()
+    while v >= 0x80:
+        out.append((v & 0x7F) | 0x80)
+        v >>= 7
+    out.append(v)
+    return bytes(out)
+
+
+class Bits:
+    """An LSB-first raw bit stream writer."""
+
+    def __init__(self):
+        self.v = 0
+        self.n = 0
+
+    def put(self, v, k):
+        self.v |= (v & ((1 << k) - 1)) << self.n
+        self.n += k
+
+    def gamma(self, v):
+        w = v + 1
+        n = w.bit_length()
+        self.put(0, n - 1)
+        for b in range(n - 1, -1, -1):
+            self.put((w >> b) & 1, 1)
+
+    def bytes(self):
+        return self.v.to_bytes((self.n + 7) // 8, "little")
+
+
+def rice_block(values, k):
+    b = Bits()
+    for v in values:
+        b.put(0, v >> k)
+        b.put(1, 1)
+        b.put(v, k)
+    return bytes([ref.MODE_GAPS_RICE, k]) + b.bytes()
+
+
+def rans_encode(symbols, freqs, x0=ref.RANS_LOW):
+    """Static rANS, encoded backwards so that the decoder reads forwards; x0 is the state the
+    decoder must end in (2^23 in a valid stream)."""
+    cum = [0]
+    for f in freqs:
+        cum.append(cum[-1] + f)
+    out = bytearray()
+    x = x0
+    for s in reversed(symbols):
+        f = freqs[s]
+        x_max = ((ref.RANS_LOW >> ref.RANS_BITS) << 8) * f
+        while x >= x_max:
+            out.append(x & 0xFF)
+            x >>= 8
+        x = ((x // f) << ref.RANS_BITS) + (x % f) + cum[s]
+    for b in range(4):
+        out.append((x >> (8 * b)) & 0xFF)
+    return bytes(reversed(out))
+
+
+def frequencies(hist):
+    """Counts scaled to frequencies summing to 4096, every used symbol at least 1."""
+    total = sum(hist)
+    f = [max(1, (c * ref.RANS_TOTAL) // total) if c else 0 for c in hist]
+    big = max(range(len(f)), key=lambda s: f[s])
+    f[big] += ref.RANS_TOTAL - sum(f)
+    assert f[big] >= 1 and sum(f) == ref.RANS_TOTAL
+    return f
+
+
+def rans_block(mode, values, k, x0=ref.RANS_LOW, edit_freqs=None):
+    raw = Bits()
+    symbols = []
+    for v in values:
+        q = v >> k
+        if q >= ref.ESCAPE:
+            symbols.append(ref.ESCAPE)
+            raw.gamma(q - ref.ESCAPE)
+        else:
+            symbols.append(q)
+        raw.put(v, k)
+    nsym = max(symbols) + 1 if symbols else 1
+    hist = [symbols.count(s) for s in range(nsym)] if symbols else [1]
+    freqs = frequencies(hist)
+    stream = rans_encode(symbols, freqs, x0)
+    if edit_freqs:
+        freqs = edit_freqs(list(freqs))
+    return (bytes([mode, k, nsym]) + b"".join(varint(f) for f in freqs) + varint(len(stream)) + stream + raw.bytes())
+
+
+def gaps_of(cells, first_cell):
+    out, prev = [], first_cell
+    for c in cells:
+        out.append(c - prev)
+        prev = c
+    return out
+
+
+def counts_of(cells, first_cell, ncells):
+    out = [0] * ncells
+    for c in cells:
+        out[c - first_cell] += 1
+    return out
+
+
+class SetPayload:
+    """The DATA payload of a codec-1 file: ring count, width, block directory, block bytes."""
+
+    def __init__(self, payload):
+        self.rings, self.width, nb = struct.unpack_from("<IdI", payload, 0)
+        r = ref._Bytes(payload[16:], "directory")
+        self.dir = [[r.varint(), r.varint(), r.varint()] for _ in range(nb)]
+        at = 16 + r.p
+        self.blocks = []
+        for e in self.dir:
+            self.blocks.append(bytes(payload[at:at + e[2]]))
+            at += e[2]
+        assert at == len(payload)
+
+    def set_block(self, i, data):
+        self.blocks[i] = bytes(data)
+        self.dir[i][2] = len(data)
+
+    def bytes(self, nblocks=None, directory=None):
+        d = directory if directory is not None else b"".join(varint(x) for e in self.dir for x in e)
+        nb = len(self.dir) if nblocks is None else nblocks
+        return struct.pack("<IdI", self.rings, self.width, nb) + d + b"".join(self.blocks)
+
+
+def set_view(data):
+    """The reference decoder's view of a valid codec-1 file, with each block's sorted cells."""
+    h, chunks = ref.parse(data)
+    view = ref.check_multiset(h, chunks)
+    for i, b in enumerate(view["blocks"]):
+        b["cell_list"] = ref.block_cells(b, i)
+    return h, view
+
+
+def set_blocks_mixed(v1):
+    """set_u1000_1deg.uvc re-coded in 6 blocks that use every mode: an empty block (the rings
+    around the north pole that hold no vector), then gaps with Rice, gaps with rANS at k = 0 (many
+    escapes), per-cell counts, gaps with rANS at k = 3, and gaps with Rice again."""
+    src = read(os.path.join(v1, "set_u1000_1deg.uvc"))
+    h, view = set_view(src)
+    cells = [c for b in view["blocks"] for c in b["cell_list"]]
+    offsets, rings = view["offsets"], view["rings"]
+    ring = np.searchsorted(offsets, cells, side="right") - 1
+    first_used = int(ring.min())
+    assert first_used >= 1, "ring 0 holds a vector: no empty block at the pole"
+    cuts = [0, first_used, 40, 64, 80, 100, rings]
+    f = File(src)
+    p = SetPayload(f.payload())
+    p.dir, p.blocks = [], []
+    modes = [None, "rice", "rans0", "counts", "rans3", "rice"]
+    for i in range(len(cuts) - 1):
+        r0, r1 = cuts[i], cuts[i + 1]
+        first, end = int(offsets[r0]), int(offsets[r1])
+        mine = [c for c in cells if first <= c < end]
+        if not mine:
+            data = b""
+        elif modes[i] == "rice":
+            data = rice_block(gaps_of(mine, first), 4)
+        elif modes[i] == "rans0":
+            data = rans_block(ref.MODE_GAPS_RANS, gaps_of(mine, first), 0)
+        elif modes[i] == "rans3":
+            data = rans_block(ref.MODE_GAPS_RANS, gaps_of(mine, first), 3)
+        else:
+            data = rans_block(ref.MODE_COUNTS_RANS, counts_of(mine, first, end - first), 0)
+        p.dir.append([r1 - r0, len(mine), len(data)])
+        p.blocks.append(data)
+    f.set_payload(p.bytes())
+    return f.bytes()
+
+
+def blocked_ancillary(v1):
+    """oct8_w3.uvc with two blocked ancillary chunks a 1.0 reader does not know: 'blob' (1 KiB blocks,
+    a 1500-byte payload: two blocks, the last partial) before DATA, and an empty blocked 'bnil' (a
+    4-byte body: no block, no payload) at the end. A 1.0 reader checks and skips them."""
+    f = File(read(os.path.join(v1, "oct8_w3.uvc")))
+    blob = bytes((i * 37 + 11) & 0xFF for i in range(1500))
+    f.chunks.insert(1, [b"blob", blocked_body(blob, 10), True])
+    f.chunks.append([b"bnil", blocked_body(b"", 12), True])
+    return f.bytes()
+
+
+# ---- derived valid goldens ---------------------------------------------------------------------
+
+
+def minor1_ancillary(v1):
+    """oct8_w3.uvc as a later minor version (1.1) could write it: an 80-byte header (12 bytes of
+    fields a 1.0 reader does not know, before the header checksum), an unknown optional flag, and
+    unknown ancillary chunks, `note` twice (before WTAB and between WTAB and DATA) and an empty
+    `zz\0\1` at the end. A 1.0 reader must decode it exactly as the original."""
+    f = File(read(os.path.join(v1, "oct8_w3.uvc")))
+    f.header[9] = 1
+    f.header[18] = 0x80  # an optional flag this reader does not know: ignored
+    f.grow_header(80, b"\xa5later minor fields")
+    f.chunks.insert(0, [b"note", bytearray(b"ancillary chunk: readers that do not know it skip it\n")])
+    f.chunks.insert(2, [b"note", bytearray(b"a second note: ancillary chunks may repeat\n")])
+    f.chunks.append([b"zz\x00\x01", bytearray(b"")])  # empty body; bytes 1..3 of a tag are not checked
+    return f
+
+
+def derive(v1):
+    write(os.path.join(v1, "oct8_w3_minor1_ancillary.uvc"), minor1_ancillary(v1).bytes())
+    # The same codes with 1 KiB payload blocks instead of the encoder's 64 KiB: 2 blocks.
+    f = File(read(os.path.join(v1, "sf32_w3.uvc")))
+    reblock(f, 10)
+    write(os.path.join(v1, "sf32_w3_blocks1k.uvc"), f.bytes())
+    write(os.path.join(v1, "oct8_w3_blocked_ancillary.uvc"), blocked_ancillary(v1))
+    write(os.path.join(v1, "set_blocks_mixed.uvc"), set_blocks_mixed(v1))
+
+
+# ---- files that must be rejected ---------------------------------------------------------------
+
+
+def reject(v1, rej):
+    os.makedirs(rej, exist_ok=True)
+    base = read(os.path.join(v1, "oct8_w3.uvc"))
+    small = read(os.path.join(v1, "allinvalid5.uvc"))
+    rows = []
+
+    def add(name, data, code, why):
+        try:  # the reference decoder (the specification) must agree with the expected code
+            ref.decode(data)
+            got = "UVC_OK"
+        except ref.UvcError as e:
+            got = e.name
+        assert got == code, "%s: the reference decoder says %s, expected %s" % (name, got, code)
+        assert name + ".uvc" not in [r[0] for r in rows], name
+        if name.startswith("set_") and not why.startswith("from v1/"):
+            why = "from v1/set_example5_1deg.uvc: " + why
+        write(os.path.join(rej, name + ".uvc"), data)
+        rows.append((name + ".uvc", code, why))
+
+    def header_field(off, fmt, value, src=base):
+        d = bytearray(src)
+        struct.pack_into("<" + fmt, d, off, value)
+        return fix_header(d)
+
+    def chunk_edit(edit, src=base):
+        f = File(src)
+        edit(f)
+        return f.bytes()
+
+    def raw_field(off, fmt, value, src=base):  # no checksum recomputed
+        d = bytearray(src)
+        struct.pack_into("<" + fmt, d, off, value)
+        return bytes(d)
+
+    def flip(src, off, mask):
+        d = bytearray(src)
+        d[off] ^= mask
+        return bytes(d)
+
+    n = len(base)
+    wtab_at = 68  # the offset of base's WTAB chunk (its tag)
+    # -- framing and transport damage
+    add("empty", b"", "UVC_ERROR_NOT_UVC", "0 bytes")
+    add("not_uvc_png", b"\x89PNG\r\n\x1a\n" + base[8:], "UVC_ERROR_NOT_UVC", "PNG's magic in place of uvc's")
+    add("not_uvc_text", b"x y z\n0 0 1\n", "UVC_ERROR_NOT_UVC", "a text file")
+    add("truncated_magic", base[:5], "UVC_ERROR_TRUNCATED", "the first 5 bytes (a prefix of the magic)")
+    add("truncated_header", base[:40], "UVC_ERROR_TRUNCATED", "the first 40 bytes")
+    add("truncated_header_only", base[:68], "UVC_ERROR_TRUNCATED", "the header alone")
+    add("truncated_last_byte", base[:-1], "UVC_ERROR_TRUNCATED", "the last byte missing")
+    add("trailing_byte", base + b"\0", "UVC_ERROR_CORRUPT", "one zero byte appended")
+    add("trailing_file", base + base, "UVC_ERROR_CORRUPT", "two files concatenated")
+    add("text_crlf_to_lf", base.replace(b"\r\n", b"\n"), "UVC_ERROR_CORRUPT", "text-mode damage: every CR LF turned into LF")
+    add("text_lf_to_crlf", base.replace(b"\n", b"\r\n"), "UVC_ERROR_CORRUPT", "text-mode damage: every LF turned into CR LF")
+    add("high_bit_stripped", bytes([base[0] & 0x7F]) + base[1:], "UVC_ERROR_CORRUPT", "7-bit transfer: byte 0 0x89 became 0x09")
+    add("ctrl_z_dropped", base[:6] + base[7:], "UVC_ERROR_CORRUPT", "the ^Z (byte 6) removed")
+    # -- header fields (header checksum recomputed, so only the field is wrong)
+    add("version_2", header_field(8, "B", 2), "UVC_ERROR_VERSION", "major version 2")
+    add("version_0", header_field(8, "B", 0), "UVC_ERROR_VERSION", "major version 0")
+    add("version_2_bad_sum", bytes(base[:8]) + b"\x02" + base[9:], "UVC_ERROR_VERSION",
+        "major version 2, header checksum not recomputed (the version is checked first)")
+    add("header_size_69", header_field(10, "H", 69), "UVC_ERROR_CORRUPT", "header size field 69 at minor version 0")
+    grown0 = File(base)
+    grown0.grow_header(72, b"\0")
+    add("header_size_72_minor0", grown0.bytes(), "UVC_ERROR_CORRUPT",
+        "a well-formed 72-byte header (checksum at 68..71, chunks after it) at minor version 0, whose header must have 68 bytes")
+    add("header_size_67_minor1", raw_field(10, "H", 67, header_field(9, "B", 1)), "UVC_ERROR_CORRUPT",
+        "minor version 1, header size field 67 (less than 68)")
+    add("header_size_4097_minor1", raw_field(10, "H", 4097, header_field(9, "B", 1)), "UVC_ERROR_CORRUPT",
+        "minor version 1, header size field 4097 (more than 4096)")
+    grown1 = File(base)
+    grown1.set(9, "B", 1)
+    grown1.grow_header(76, b"\x11")
+    g = bytearray(grown1.bytes())
+    struct.pack_into("<I", g, 64, check32(g[:64]))  # the checksum where a 68-byte header has it, not at the end
+    g[72:76] = b"\0\0\0\0"
+    add("header_grown_checksum_at_64", bytes(g), "UVC_ERROR_CORRUPT",
+        "minor version 1, a 76-byte header whose checksum is at bytes 64..67 instead of its last 4 bytes 72..75")
+    add("header_grown_truncated", raw_field(10, "H", 2048, header_field(9, "B", 1)), "UVC_ERROR_TRUNCATED",
+        "minor version 1, header size field 2048: the 418-byte file ends inside its header")
+    add("header_checksum", flip(base, 64, 1), "UVC_ERROR_CORRUPT", "header checksum bit 0 flipped")
+    add("header_count_flip", flip(base, 32, 4), "UVC_ERROR_CORRUPT", "a bit of the vector count flipped (header checksum not recomputed)")
+    add("reserved_header_byte_19", header_field(19, "B", 0x80), "UVC_ERROR_CORRUPT", "reserved byte 19 set to 0x80")
+    add("reserved_header_byte_19_bit0", header_field(19, "B", 0x01), "UVC_ERROR_CORRUPT", "reserved byte 19 set to 1")
+    add("required_flag_1", header_field(17, "B", 0x03), "UVC_ERROR_UNSUPPORTED", "required flag bit 1 set (a required flag this reader does not know)")
+    add("required_flag_7", header_field(17, "B", 0x81), "UVC_ERROR_UNSUPPORTED", "required flag bit 7 set (a required flag this reader does not know)")
+    add("required_flag_before_file_size", header_field(24, "Q", n + 1, header_field(17, "B", 0x02)), "UVC_ERROR_UNSUPPORTED",
+        "an unknown required flag and a wrong file size (the flags are checked first)")
+    add("file_size_larger", header_field(24, "Q", n + 1), "UVC_ERROR_TRUNCATED", "file size field one more than the file")
+    add("file_size_smaller", header_field(24, "Q", n - 1), "UVC_ERROR_CORRUPT", "file size field one less than the file")
+    add("invalid_exceeds_count", header_field(40, "Q", 301), "UVC_ERROR_CORRUPT", "invalid count 301 > count 300")
+    add("margin_negative", header_field(48, "d", -0.5), "UVC_ERROR_CORRUPT", "margin -0.5")
+    add("margin_nan", header_field(48, "d", float("nan")), "UVC_ERROR_CORRUPT", "margin NaN")
+    add("margin_huge", header_field(48, "d", 2e6), "UVC_ERROR_CORRUPT", "margin 2e6 > 1e6")
+    add("max_error_181", header_field(56, "d", 181.0), "UVC_ERROR_CORRUPT", "declared max error 181 degrees")
+    add("max_error_inf", header_field(56, "d", float("inf")), "UVC_ERROR_CORRUPT", "declared max error +inf")
+    add("chunk_count_huge", header_field(20, "I", 0xFFFFFFFF), "UVC_ERROR_CORRUPT", "chunk count 2^32-1")
+    add("chunk_count_0", header_field(20, "I", 0), "UVC_ERROR_CORRUPT", "chunk count 0 (the chunks do not fill the file)")
+    add("chunk_count_3", header_field(20, "I", 3), "UVC_ERROR_CORRUPT", "chunk count 3 (no room for a third chunk's frame)")
+    # Unknown ids: 255, not the next free id, which a later minor version is likelier to define.
+    add("layout_255", header_field(12, "B", 255), "UVC_ERROR_UNSUPPORTED", "layout 255 (unknown)")
+    add("codec_255", header_field(13, "B", 255), "UVC_ERROR_UNSUPPORTED", "codec 255 (unknown)")
+    add("quantizer_255", header_field(14, "B", 255), "UVC_ERROR_UNSUPPORTED", "quantizer 255 (unknown)")
+    add("bits_7", header_field(15, "B", 7), "UVC_ERROR_CORRUPT", "7 bits per vector")
+    add("bits_33", header_field(15, "B", 33), "UVC_ERROR_CORRUPT", "33 bits per vector")
+    add("window_bits_21", header_field(16, "B", 21), "UVC_ERROR_CORRUPT", "21 window bits")
+    add("window_bits_4", header_field(16, "B", 4), "UVC_ERROR_CORRUPT", "4 window bits (the window table has 8 entries)")
+    # -- chunk framing
+    add("unknown_critical_chunk", chunk_edit(lambda f: f.chunks.insert(1, [b"ZZZZ", bytearray(b"x")])),
+        "UVC_ERROR_UNSUPPORTED", "an unknown critical chunk 'ZZZZ' (frame, counts and checksums all valid)")
+    add("tag_digit", chunk_edit(lambda f: f.chunks.insert(1, [b"1abc", bytearray(b"x")])),
+        "UVC_ERROR_CORRUPT", "a chunk tagged '1abc' (first byte not a letter; frame, counts and checksums all valid)")
+    add("tag_at_sign", chunk_edit(lambda f: f.chunks.append([b"@ABC", bytearray(b"")])),
+        "UVC_ERROR_CORRUPT", "a chunk tagged '@ABC' at the end (0x40, just below 'A'; checksums valid)")
+    add("duplicate_chunk", chunk_edit(lambda f: f.chunks.append([b"WTAB", bytearray(f.chunk(b"WTAB"))])),
+        "UVC_ERROR_CORRUPT", "the WTAB chunk twice (a critical chunk may appear once)")
+    add("duplicate_data", chunk_edit(lambda f: f.chunks.append([b"DATA", bytearray(f.chunk(b"DATA")), True])),
+        "UVC_ERROR_CORRUPT", "the DATA chunk twice")
+    add("missing_wtab", chunk_edit(lambda f: f.chunks.__setitem__(0, [b"wtab", f.chunks[0][1]])),
+        "UVC_ERROR_CORRUPT", "WTAB renamed to the ancillary 'wtab' (checksum recomputed): no window table")
+    add("missing_data", chunk_edit(lambda f: f.chunks.pop()), "UVC_ERROR_CORRUPT", "no DATA chunk")
+    add("tag_flip_critical", flip(base, wtab_at + 3, 0x01), "UVC_ERROR_CORRUPT",
+        "WTAB's tag byte 3 flipped to 'WTAC' (the chunk checksum covers the tag: not an unknown critical chunk)")
+    anc = minor1_ancillary(v1).bytes()
+    add("tag_flip_ancillary", flip(anc, 80 + 1, 0x01), "UVC_ERROR_CORRUPT",
+        "from v1/oct8_w3_minor1_ancillary.uvc: the first 'note' tag flipped to 'nnte' (its chunk checksum catches it)")
+    add("chunk_size_flip", flip(base, wtab_at + 4, 0x02), "UVC_ERROR_CORRUPT",
+        "bit 1 of WTAB's size flipped, 10 -> 8 (the chunk checksum covers the size)")
+    add("chunk_size_larger", bytes(base[:72]) + struct.pack("<Q", struct.unpack_from("<Q", base, 72)[0] + 1) + base[80:],
+        "UVC_ERROR_CORRUPT", "WTAB's size field one more")
+    add("chunk_size_huge", bytes(base[:72]) + struct.pack("<Q", 1 << 40) + base[80:],
+        "UVC_ERROR_CORRUPT", "WTAB's size field 2^40 (more than the file holds)")
+    add("chunk_checksum", flip(base, n - 1, 0x80), "UVC_ERROR_CORRUPT", "DATA's chunk checksum bit 31 flipped")
+
+    # -- WTAB
+    def wtab(i, v):
+        return lambda f: f.chunk(b"WTAB").__setitem__(i, v)
+
+    add("wtab_entry_format_255", chunk_edit(wtab(0, 255)), "UVC_ERROR_UNSUPPORTED", "window table entry format 255 (unknown)")
+    add("wtab_count_bits_65", chunk_edit(wtab(1, 65)), "UVC_ERROR_CORRUPT", "window count width 65")
+    add("wtab_count_bits_wrong", chunk_edit(lambda f: f.chunk(b"WTAB").__setitem__(1, f.chunk(b"WTAB")[1] + 1)),
+        "UVC_ERROR_CORRUPT", "window count width one more (the table size no longer matches)")
+    add("wtab_reserved", chunk_edit(wtab(3, 1)), "UVC_ERROR_CORRUPT", "window table reserved byte 3 set")
+    add("wtab_sum", chunk_edit(lambda f: f.chunk(b"WTAB").__setitem__(4, f.chunk(b"WTAB")[4] ^ 1)),
+        "UVC_ERROR_CORRUPT", "window 0's count changed by one (the counts no longer add up)")
+    w0 = read(os.path.join(v1, "oct16_w0.uvc"))
+    add("wtab_padding", chunk_edit(lambda f: f.chunk(b"WTAB").__setitem__(5, f.chunk(b"WTAB")[5] | 0x80), w0), "UVC_ERROR_CORRUPT",
+        "from v1/oct16_w0.uvc (one 9-bit count, 300): the last padding bit of the counts set, chunk checksum recomputed")
+
+    # -- DATA
+    add("data_block_log2_9", chunk_edit(lambda f: f.chunk(b"DATA").__setitem__(0, 9)), "UVC_ERROR_CORRUPT", "payload block size 2^9")
+    add("data_block_log2_31", chunk_edit(lambda f: f.chunk(b"DATA").__setitem__(0, 31)), "UVC_ERROR_CORRUPT", "payload block size 2^31")
+    add("data_reserved", chunk_edit(lambda f: f.chunk(b"DATA").__setitem__(2, 1)), "UVC_ERROR_CORRUPT", "DATA reserved byte 2 set")
+    add("data_short", chunk_edit(lambda f: f.chunk(b"DATA").pop()), "UVC_ERROR_CORRUPT", "DATA one byte short (checksums valid)")
+    add("data_long", chunk_edit(lambda f: f.chunk(b"DATA").append(0)), "UVC_ERROR_CORRUPT", "DATA one byte long (checksums valid)")
+    add("data_no_block_table", chunk_edit(lambda f: f.chunk(b"DATA").__delitem__(slice(7, None))), "UVC_ERROR_CORRUPT",
+        "DATA's body cut to 7 bytes: its preamble and 3 bytes, too short for a block checksum (checksums valid)")
+    b1k = read(os.path.join(v1, "sf32_w3_blocks1k.uvc"))
+    add("data_size_fits_no_blocks", chunk_edit(lambda f: f.chunk(b"DATA").__delitem__(slice(1034, None)), b1k), "UVC_ERROR_CORRUPT",
+        "from v1/sf32_w3_blocks1k.uvc: DATA cut to 1034 bytes, which no block table of 1 KiB blocks fits "
+        "(one block would hold 1026 bytes, two would leave the second empty); checksums valid")
+    data_at = wtab_at + 16 + len(File(base).chunk(b"WTAB"))  # base's DATA chunk (its tag)
+    assert base[data_at:data_at + 4] == b"DATA"
+    add("payload_bit_flip", flip(base, n - 4 - 100, 0x10), "UVC_ERROR_CORRUPT",
+        "one payload bit flipped: its block checksum catches it (the DATA chunk checksum does not cover the payload)")
+    add("block_checksum_flip", flip(base, data_at + 16, 0x01), "UVC_ERROR_CORRUPT",
+        "bit 0 of payload block 0's checksum flipped (the DATA chunk checksum covers the block table)")
+
+    def payload_flip_blocks_fixed(f):
+        d = f.chunk(b"DATA")
+        d[len(d) - 100] ^= 0x10
+        f.fix_blocks()
+
+    g = bytearray(chunk_edit(payload_flip_blocks_fixed))
+    g[n - 4:] = base[n - 4:]  # the DATA chunk checksum as it was
+    add("payload_flip_block_recomputed", bytes(g), "UVC_ERROR_CORRUPT",
+        "one payload bit flipped and its block checksum recomputed, the DATA chunk checksum not (it covers the block table)")
+    d = bytearray(b1k)
+    d[len(d) - 4 - 300] ^= 0x04  # in payload block 1 (of 2; the payload ends before the 4-byte chunk checksum)
+    add("payload_block1_damaged", bytes(d), "UVC_ERROR_CORRUPT",
+        "from v1/sf32_w3_blocks1k.uvc: a bit of payload block 1 (the second, partial block) flipped; block 0 is intact")
+    add("data_padding", chunk_edit(lambda f: (f.chunk(b"DATA").__setitem__(-1, f.chunk(b"DATA")[-1] | 0x80), f.fix_blocks()),
+                                   read(os.path.join(v1, "oct11_w13.uvc"))), "UVC_ERROR_CORRUPT",
+        "from v1/oct11_w13.uvc (300 codes of 11 bits: 4 padding bits): the last padding bit set, block and chunk checksums recomputed")
+    # The smallest valid file minus its DATA block structure: count 5, all invalid, empty payload.
+    add("allinvalid_count_6", fix_header(small[:32] + struct.pack("<Q", 6) + small[40:]), "UVC_ERROR_CORRUPT",
+        "from v1/allinvalid5.uvc: count 6 with 5 invalid and no window entry (the counts no longer add up)")
+
+    # -- the blocked flag (bit 63 of a chunk's size field)
+    def set_flag(tag, blocked):
+        def edit(f):
+            for c in f.chunks:
+                if c[0] == tag:
+                    c[2] = blocked
+        return edit
+
+    add("data_not_blocked", chunk_edit(set_flag(b"DATA", False)), "UVC_ERROR_CORRUPT",
+        "DATA without the blocked flag, its chunk checksum recomputed over its whole body (DATA must be blocked)")
+    add("data_flag_cleared", flip(base, data_at + 11, 0x80), "UVC_ERROR_CORRUPT",
+        "bit 63 of DATA's size field cleared, nothing recomputed")
+
+    def wtab_blocked(f):
+        f.chunks[0][1] = blocked_body(bytes(f.chunks[0][1]), 10)
+        f.chunks[0][2] = True
+
+    add("wtab_blocked", chunk_edit(wtab_blocked), "UVC_ERROR_CORRUPT",
+        "WTAB as a well-formed blocked chunk (1 KiB blocks, its body as the payload, every checksum valid): WTAB must not be blocked")
+    add("unknown_critical_blocked", chunk_edit(lambda f: f.chunks.insert(1, [b"ZZZZ", blocked_body(b"xyz" * 500, 10), True])),
+        "UVC_ERROR_UNSUPPORTED", "an unknown critical blocked chunk 'ZZZZ' (two 1 KiB blocks, every checksum valid)")
+    add("ancillary_blocked_block_log2_9", chunk_edit(lambda f: f.chunks.insert(1, [b"blob", bytearray(b"\x09\0\0\0" + b"x" * 40), True])),
+        "UVC_ERROR_CORRUPT", "an ancillary chunk 'blob' flagged blocked with block size 2^9 in its preamble (chunk checksum valid)")
+    add("ancillary_blocked_no_table", chunk_edit(lambda f: f.chunks.insert(1, [b"blob", bytearray(b"\x0a\0\0\0abc"), True])),
+        "UVC_ERROR_CORRUPT", "an ancillary chunk 'blob' flagged blocked whose 7-byte body fits no block table")
+    ba = read(os.path.join(v1, "oct8_w3_blocked_ancillary.uvc"))
+    blob_at = 68 + 16 + len(File(ba).chunks[0][1])  # after WTAB
+    assert ba[blob_at:blob_at + 4] == b"blob"
+    add("ancillary_blocked_table_flip", flip(ba, blob_at + 16 + 4, 0x01), "UVC_ERROR_CORRUPT",
+        "from v1/oct8_w3_blocked_ancillary.uvc: a bit of the 'blob' chunk's second block checksum flipped "
+        "(its chunk checksum covers the block table)")
+
+    # -- codec 1 (from v1/set_example5_1deg.uvc unless said otherwise)
+    s5 = read(os.path.join(v1, "set_example5_1deg.uvc"))
+    mixed = read(os.path.join(v1, "set_blocks_mixed.uvc"))
+    c400 = read(os.path.join(v1, "set_c400_1deg.uvc"))
+    dups = read(os.path.join(v1, "set_dups2000_3deg.uvc"))
+    fine = read(os.path.join(v1, "set_u1000_0p01deg.uvc"))
+
+    def set_edit(src, edit):
+        """Applies edit(SetPayload) and rewrites DATA with every checksum recomputed; edit may
+        return the payload bytes itself."""
+        f = File(src)
+        p = SetPayload(f.payload())
+        out = edit(p)
+        f.set_payload(out if isinstance(out, (bytes, bytearray)) else p.bytes())
+        return f.bytes()
+
+    def grid(rings=None, width=None):
+        def edit(p):
+            if rings is not None:
+                p.rings = rings
+            if width is not None:
+                p.width = width
+        return edit
+
+    for name, field, value, code, why in (
+            ("set_layout_1", (12, "B"), 1, "UVC_ERROR_UNSUPPORTED", "layout 1 (unknown)"),
+            ("set_quantizer_0", (14, "B"), 0, "UVC_ERROR_CORRUPT", "quantizer 0 with codec 1 (codec 1 uses quantizer 2 only)"),
+            ("set_bits_16", (15, "B"), 16, "UVC_ERROR_CORRUPT", "bits 16 with codec 1 (must be 0)"),
+            ("set_window_bits_3", (16, "B"), 3, "UVC_ERROR_CORRUPT", "window bits 3 with codec 1 (must be 0)"),
+            ("set_mapping_flag", (17, "B"), 1, "UVC_ERROR_CORRUPT", "the mapping flag with codec 1 (no required flag is defined for it)"),
+            ("set_margin_0p75", (48, "d"), 0.75, "UVC_ERROR_CORRUPT", "margin 0.75 with codec 1 (must be 0)")):
+        add(name, header_field(field[0], field[1], value, s5), code, why)
+    add("codec1_on_fixed_rate_file", header_field(13, "B", 1), "UVC_ERROR_CORRUPT",
+        "v1/oct8_w3.uvc with codec 1 in its header (quantizer 0, 8 bits, a WTAB: not a codec-1 file)")
+    add("set_wtab_present", chunk_edit(lambda f: f.chunks.insert(0, [b"WTAB", bytearray(b"\0\0\0\0"), False]), s5), "UVC_ERROR_CORRUPT",
+        "a WTAB chunk (a well-formed empty window table, checksums valid) in a codec-1 file")
+    add("set_data_missing", chunk_edit(lambda f: f.chunks.__setitem__(0, [b"data", f.chunks[0][1], True]), s5), "UVC_ERROR_CORRUPT",
+        "DATA renamed to the ancillary 'data' (a valid blocked chunk): no DATA chunk")
+    add("set_data_not_blocked", chunk_edit(set_flag(b"DATA", False), s5), "UVC_ERROR_CORRUPT",
+        "DATA without the blocked flag, its chunk checksum recomputed over its whole body")
+    add("set_payload_short", chunk_edit(lambda f: f.set_payload(f.payload()[:15]), s5), "UVC_ERROR_CORRUPT",
+        "DATA's payload cut to 15 bytes (the ring count, width and block count need 16)")
+    add("set_rings_0", set_edit(s5, grid(rings=0)), "UVC_ERROR_CORRUPT", "0 rings")
+    add("set_rings_2pow23_plus_1", set_edit(s5, grid(rings=(1 << 23) + 1)), "UVC_ERROR_CORRUPT", "2^23 + 1 rings (at most 2^23)")
+    add("set_width_negative", set_edit(s5, grid(width=-1.0)), "UVC_ERROR_CORRUPT", "width -1")
+    add("set_width_nan", set_edit(s5, grid(width=float("nan"))), "UVC_ERROR_CORRUPT", "width NaN")
+    add("set_width_2e15", set_edit(s5, grid(width=2e15)), "UVC_ERROR_CORRUPT", "width 2e15 (at most 1e15)")
+    add("set_cells_over_2pow62", set_edit(s5, grid(rings=1 << 23, width=1e15)), "UVC_ERROR_CORRUPT",
+        "2^23 rings of width 1e15: both in range, but the grid has more than 2^62 cells")
+    add("set_blocks_exceed_rings", set_edit(s5, lambda p: p.bytes(nblocks=p.rings + 1)), "UVC_ERROR_CORRUPT",
+        "a block count of rings + 1 (129)")
+    add("set_directory_cut", set_edit(s5, lambda p: struct.pack("<IdI", p.rings, p.width, 1)), "UVC_ERROR_CORRUPT",
+        "one block announced, the payload ends after the 16-byte grid (the directory is cut short)")
+    add("set_directory_varint_overlong", set_edit(s5, lambda p: p.bytes(directory=b"\x80\x81\x00" + varint(5) + varint(p.dir[0][2]))),
+        "UVC_ERROR_CORRUPT", "the block's ring count 128 written as 80 81 00, a varint with a redundant final zero group")
+    add("set_directory_varint_65_bits", set_edit(s5, lambda p: p.bytes(directory=b"\xff" * 9 + b"\x02" + varint(5) + varint(p.dir[0][2]))),
+        "UVC_ERROR_CORRUPT", "the block's ring count a 10-byte varint whose last byte is 2 (more than 64 bits)")
+
+    def dir_entry(i, j, value):
+        def edit(p):
+            p.dir[i][j] = value
+        return edit
+
+    add("set_directory_rings_0", set_edit(mixed, dir_entry(0, 0, 0)), "UVC_ERROR_CORRUPT",
+        "from v1/set_blocks_mixed.uvc: block 0 with 0 rings")
+    add("set_directory_rings_short", set_edit(mixed, lambda p: p.dir[5].__setitem__(0, p.dir[5][0] - 1)), "UVC_ERROR_CORRUPT",
+        "from v1/set_blocks_mixed.uvc: the last block one ring shorter (the blocks do not cover every ring)")
+    add("set_directory_rings_over", set_edit(mixed, lambda p: p.dir[5].__setitem__(0, p.dir[5][0] + 1)), "UVC_ERROR_CORRUPT",
+        "from v1/set_blocks_mixed.uvc: the last block one ring longer (the blocks exceed the grid)")
+    add("set_directory_vectors_over", set_edit(s5, dir_entry(0, 1, 6)), "UVC_ERROR_CORRUPT",
+        "the block holds 6 vectors, the header declares 5")
+    add("set_directory_vectors_short", header_field(32, "Q", 6, s5), "UVC_ERROR_CORRUPT",
+        "header count 6, the block holds 5 (the directory's vectors do not add up to the header's valid count)")
+    add("set_directory_bytes_over", set_edit(s5, lambda p: p.dir[0].__setitem__(2, p.dir[0][2] + 1)), "UVC_ERROR_CORRUPT",
+        "the block's size one more than its bytes (the block sizes do not add up to the payload)")
+    add("set_directory_bytes_huge", set_edit(s5, dir_entry(0, 2, 1 << 40)), "UVC_ERROR_CORRUPT",
+        "the block's size 2^40 (larger than the payload)")
+    add("set_directory_no_bytes", set_edit(s5, lambda p: p.set_block(0, b"")), "UVC_ERROR_CORRUPT",
+        "the block holds 5 vectors in 0 bytes (its bytes removed, the sizes consistent)")
+    d = bytearray(s5)
+    d[-5] ^= 0x04
+    add("set_payload_bit_flip", bytes(d), "UVC_ERROR_CORRUPT", "a bit of the block's raw stream flipped: the payload block checksum catches it")
+
+    def block_edit(i, fn):
+        def edit(p):
+            p.set_block(i, fn(bytearray(p.blocks[i])))
+        return edit
+
+    def set_byte(off, value, xor=False):
+        def fn(b):
+            b[off] = b[off] ^ value if xor else value
+            return b
+        return fn
+
+    h5, view5 = set_view(s5)
+    b5 = view5["blocks"][0]
+    gaps5 = gaps_of(b5["cell_list"], b5["first_cell"])
+    k5 = b5["data"][1]
+    def first_refused_flip(src, i, start):
+        """The first bit flip of block i's bytes from byte `start` on that the decoder refuses
+        (a flip may also give another valid stream)."""
+        size = len(SetPayload(File(src).payload()).blocks[i])
+        for bit in range(8 * start, 8 * size):
+            g = set_edit(src, block_edit(i, set_byte(bit // 8, 1 << (bit % 8), xor=True)))
+            try:
+                ref.decode(g)
+            except ref.UvcError:
+                return bit, g
+        raise AssertionError("no flip refused")
+
+    bit, g = first_refused_flip(s5, 0, 2)
+    add("set_stream_inconsistent", g, "UVC_ERROR_CORRUPT",
+        "bit %d of the (Rice) block's raw stream flipped (the first flip that leaves no valid stream), every checksum "
+        "recomputed: only the codec catches it" % (bit - 16))
+    add("set_mode_3", set_edit(s5, block_edit(0, set_byte(0, 3))), "UVC_ERROR_CORRUPT", "block mode 3 (unknown)")
+    add("set_k_61", set_edit(s5, block_edit(0, set_byte(1, 61))), "UVC_ERROR_CORRUPT", "k = 61 (at most 60)")
+    rice5 = rice_block(gaps5, k5)
+    assert rice5 == bytes(b5["data"]), "the Rice writer does not reproduce libuvc's block"
+    nbits = sum((g >> k5) + 1 + k5 for g in gaps5)
+    assert nbits % 8, "no padding bit in set_example5_1deg's block"
+    add("set_padding_nonzero", set_edit(s5, block_edit(0, set_byte(-1, 0x80, xor=True))), "UVC_ERROR_CORRUPT",
+        "the last padding bit of the (Rice) block's raw stream set (%d bits in %d bytes)" % (nbits, (nbits + 7) // 8))
+    add("set_raw_extra_byte", set_edit(s5, lambda p: p.set_block(0, p.blocks[0] + b"\0")), "UVC_ERROR_CORRUPT",
+        "a zero byte appended to the block (the raw stream must end in its last byte)")
+    add("set_raw_short", set_edit(s5, lambda p: p.set_block(0, p.blocks[0][:-1])), "UVC_ERROR_CORRUPT",
+        "the block's last byte removed (the raw stream ends early)")
+    last_fix = list(gaps5)
+    last_fix[-1] += b5["cells"] - (b5["cell_list"][-1] - b5["first_cell"])
+    add("set_gap_beyond_grid", set_edit(s5, lambda p: p.set_block(0, rice_block(last_fix, k5))), "UVC_ERROR_CORRUPT",
+        "the last gap made to reach the first cell after the grid (Rice, re-coded)")
+
+    hm, viewm = set_view(mixed)
+    bm = viewm["blocks"]
+    assert [b["mode"] for b in bm] == ["empty", "gaps-rice", "gaps-rans", "counts-rans", "gaps-rans", "gaps-rice"], [b["mode"] for b in bm]
+
+    def regap(i, change, mode="rice", k=4, **kw):
+        def edit(p):
+            b = bm[i]
+            g = gaps_of(b["cell_list"], b["first_cell"])
+            change(g, b)
+            p.set_block(i, rice_block(g, k) if mode == "rice" else rans_block(ref.MODE_GAPS_RANS, g, k, **kw))
+        return edit
+
+    def into_next_block(g, b):
+        g[-1] += b["cells"] - (b["cell_list"][-1] - b["first_cell"])
+
+    add("set_gap_leaves_block", set_edit(mixed, regap(1, into_next_block)), "UVC_ERROR_CORRUPT",
+        "from v1/set_blocks_mixed.uvc: block 1's last gap made to reach block 2's first cell (inside the grid, outside the "
+        "block; Rice, re-coded)")
+    add("set_gap_leaves_block_rans", set_edit(mixed, regap(4, into_next_block, mode="rans", k=3)), "UVC_ERROR_CORRUPT",
+        "from v1/set_blocks_mixed.uvc: block 4's last gap made to reach block 5's first cell (gaps with rANS, re-coded)")
+    add("set_rans_final_state", set_edit(mixed, regap(2, lambda g, b: None, mode="rans", k=0, x0=ref.RANS_LOW + 1)), "UVC_ERROR_CORRUPT",
+        "from v1/set_blocks_mixed.uvc: block 2 re-coded from the rANS state 2^23 + 1: its symbols decode, but the final state is "
+        "not 2^23")
+    b2 = bytes(bm[2]["data"])
+    nsym2 = b2[2]
+    r2 = ref._Bytes(b2[3:], "x")
+    for _ in range(nsym2):
+        r2.varint()
+    len_at = 3 + r2.p
+    slen = r2.varint()
+    stream_at = 3 + r2.p
+    add("set_rans_initial_state_low", set_edit(mixed, block_edit(2, set_byte(stream_at, 0x00))), "UVC_ERROR_CORRUPT",
+        "from v1/set_blocks_mixed.uvc: block 2's rANS stream starts with 00 (initial state below 2^23)")
+    add("set_rans_initial_state_high", set_edit(mixed, block_edit(2, set_byte(stream_at, 0x80))), "UVC_ERROR_CORRUPT",
+        "from v1/set_blocks_mixed.uvc: block 2's rANS stream starts with 80 (initial state 2^31 or more)")
+
+    def stream_len(delta, insert=b""):
+        def fn(b):
+            return bytearray(b[:len_at] + varint(slen + delta) + b[stream_at:stream_at + slen] + insert + b[stream_at + slen:])
+        return fn
+
+    add("set_rans_byte_left_over", set_edit(mixed, block_edit(2, stream_len(1, b"\x5a"))), "UVC_ERROR_CORRUPT",
+        "from v1/set_blocks_mixed.uvc: a byte added at the end of block 2's rANS stream (its length one more): not every "
+        "stream byte is consumed")
+    add("set_rans_stream_3_bytes", set_edit(mixed, block_edit(2, lambda b: bytearray(b[:len_at] + varint(3) + b[stream_at:]))),
+        "UVC_ERROR_CORRUPT", "from v1/set_blocks_mixed.uvc: block 2's rANS stream length 3 (at least 4)")
+    add("set_rans_nsym_0", set_edit(mixed, block_edit(2, set_byte(2, 0))), "UVC_ERROR_CORRUPT",
+        "from v1/set_blocks_mixed.uvc: block 2 with 0 rANS symbols")
+    add("set_rans_nsym_65", set_edit(mixed, block_edit(2, set_byte(2, 65))), "UVC_ERROR_CORRUPT",
+        "from v1/set_blocks_mixed.uvc: block 2 with 65 rANS symbols (at most 64)")
+
+    def freq_minus_one(fr):
+        i = max(range(len(fr)), key=lambda s: fr[s])
+        fr[i] -= 1
+        return fr
+
+    add("set_rans_frequencies_4095", set_edit(mixed, regap(2, lambda g, b: None, mode="rans", k=0, edit_freqs=freq_minus_one)),
+        "UVC_ERROR_CORRUPT", "from v1/set_blocks_mixed.uvc: block 2's largest frequency one less (they sum to 4095)")
+    add("set_rans_frequency_4097", set_edit(mixed, regap(2, lambda g, b: None, mode="rans", k=0,
+                                                         edit_freqs=lambda fr: [4097] + [0] * (len(fr) - 1))),
+        "UVC_ERROR_CORRUPT", "from v1/set_blocks_mixed.uvc: block 2's first frequency 4097, the others 0")
+    raw2 = sum(2 * ((g - ref.ESCAPE) + 1).bit_length() - 1 for g in gaps_of(bm[2]["cell_list"], bm[2]["first_cell"]) if g >= ref.ESCAPE)
+    assert bm[2]["data"][1] == 0 and raw2 % 8 != 0, "block 2's raw stream (gamma codes only, k = 0) has no padding bit"
+    add("set_rans_raw_padding", set_edit(mixed, block_edit(2, set_byte(-1, 0x80, xor=True))), "UVC_ERROR_CORRUPT",
+        "from v1/set_blocks_mixed.uvc: the last padding bit of block 2's raw stream (after its rANS stream) set")
+
+    def recount(change):
+        def edit(p):
+            b = bm[3]
+            c = counts_of(b["cell_list"], b["first_cell"], b["cells"])
+            change(c)
+            p.set_block(3, rans_block(ref.MODE_COUNTS_RANS, c, 0))
+        return edit
+
+    def first_nonzero(c):
+        return next(i for i, x in enumerate(c) if x)
+
+    add("set_counts_exceed", set_edit(mixed, recount(lambda c: c.__setitem__(0, c[0] + 1))), "UVC_ERROR_CORRUPT",
+        "from v1/set_blocks_mixed.uvc: block 3 (counts) with its first cell's count one more: the counts exceed the block's vectors")
+    add("set_counts_short", set_edit(mixed, recount(lambda c: c.__setitem__(first_nonzero(c), c[first_nonzero(c)] - 1))),
+        "UVC_ERROR_CORRUPT", "from v1/set_blocks_mixed.uvc: block 3 (counts) with one count one less: the counts sum to one less "
+        "than the block's vectors")
+    hf, viewf = set_view(fine)
+    assert viewf["blocks"][0]["cells"] > 64 * viewf["blocks"][0]["vectors"] + (1 << 20)
+    add("set_counts_too_many_cells", set_edit(fine, block_edit(0, set_byte(0, ref.MODE_COUNTS_RANS))), "UVC_ERROR_CORRUPT",
+        "from v1/set_u1000_0p01deg.uvc: the block's mode set to counts over its %d cells for %d vectors (more than 64 per vector "
+        "+ 2^20)" % (viewf["blocks"][0]["cells"], viewf["blocks"][0]["vectors"]))
+    hc, viewc = set_view(c400)
+    bc = viewc["blocks"][0]
+    assert bc["mode"] == "gaps-rans"
+    gc = gaps_of(bc["cell_list"], bc["first_cell"])
+    kc = bc["data"][1]
+    assert any((g >> kc) >= ref.ESCAPE for g in gc), "no escape in set_c400_1deg"
+    add("set_escape_gamma_cut", set_edit(c400, lambda p: p.set_block(0, p.blocks[0][:-((kc * len(gc)) // 8 + 2)])),
+        "UVC_ERROR_CORRUPT", "from v1/set_c400_1deg.uvc: the block's raw stream (Elias gamma codes of escapes, and k bits per value) "
+        "cut short")
+    hd, viewd = set_view(dups)
+    assert viewd["blocks"][0]["mode"] == "counts-rans"
+    bit, g = first_refused_flip(dups, 0, len(viewd["blocks"][0]["data"]) // 2)
+    add("set_counts_stream_flip", g, "UVC_ERROR_CORRUPT",
+        "from v1/set_dups2000_3deg.uvc (counts with rANS): bit %d of the block flipped (the first from its middle on that "
+        "leaves no valid stream), every checksum recomputed" % bit)
+
+    with open(os.path.join(rej, "MANIFEST.tsv"), "w") as fh:
+        fh.write("# file\texpected code\twhat is wrong (derived from v1/oct8_w3.uvc unless it says otherwise)\n")
+        for r in rows:
+            fh.write("%s\t%s\t%s\n" % r)
+
+
+def main():
+    if len(sys.argv) >= 3 and sys.argv[1] == "sources":
+        write_sources(sys.argv[2])
+    elif len(sys.argv) >= 3 and sys.argv[1] == "derive":
+        derive(sys.argv[2])
+    elif len(sys.argv) >= 4 and sys.argv[1] == "reject":
+        reject(sys.argv[2], sys.argv[3])
+    else:
+        print(__doc__, file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
