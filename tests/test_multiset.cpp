@@ -107,6 +107,8 @@ TEST(Multiset, RefusesBoundsItCannotMeet) {
   const Encoded e = encode(uniform_vectors(10, 1), bounded(1e-6));
   EXPECT_EQ(e.code, UVC_ERROR_BOUND);
   EXPECT_NE(e.message.find("cannot be met"), std::string::npos) << e.message;
+  // the least bound it names is met
+  round_trip(uniform_vectors(10, 1), 2.5e-5, "least bound");
   uvc_encode_params p = bounded(-1);
   size_t written;
   std::vector<uint8_t> out(1000);
@@ -162,6 +164,25 @@ TEST(Multiset, EveryDamageIsRefused) {
   }
 }
 
+TEST(Multiset, SmallSparseSetsUseGolombGaps) {
+  // 1000 vectors in ~2e6 cells: geometric gaps, where Golomb coding is within 0.03 bits of their
+  // entropy (block mode 2, read from the block's first byte after the directory).
+  const Encoded e = round_trip(uniform_vectors(1000, 4), 0.1, "golomb");
+  ASSERT_EQ(e.info.windows, 1u);
+  EXPECT_LT(e.info.bits_per_vector, 13.45);
+  // the block's mode byte: after the header, the chunk frame, the block preamble and its one
+  // check, the grid (varint rings, f64 width, varint blocks) and the directory (3 varints)
+  size_t at = 68 + 12 + 4 + 4;
+  auto skip_varint = [&] {
+    while (e.bytes[at++] & 0x80) {
+    }
+  };
+  skip_varint();
+  at += 8;
+  for (int v = 0; v < 4; ++v) skip_varint();
+  EXPECT_EQ(e.bytes[at], 2) << "block mode";
+}
+
 TEST(Multiset, EmptySet) {
   const Encoded e = encode({}, bounded(0.1));
   ASSERT_EQ(e.code, UVC_OK) << e.message;
@@ -179,7 +200,6 @@ TEST(RingGrid, EveryCellLiesWithinItsRadius) {
     ASSERT_TRUE(choose_ring_grid(radius, rings, width).ok());
     RingGrid g;
     ASSERT_TRUE(g.build(rings, width).ok());
-    g.prepare_all();
     Rng r(uint64_t(deg * 1000));
     for (int k = 0; k < 20000; ++k) {
       const uint32_t i = uint32_t(r.next() % rings);
@@ -228,7 +248,6 @@ TEST(RingGrid, BatchMatchesScalar) {
   ASSERT_TRUE(choose_ring_grid(0.01 / kDegPerRad, rings, width).ok());
   RingGrid g;
   ASSERT_TRUE(g.build(rings, width).ok());
-  g.prepare_all();
   const std::vector<float> src = uniform_vectors(kBatch, 10);
   Normalized v;
   load_normalized(src.data(), 12, kBatch, v);

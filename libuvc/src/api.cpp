@@ -59,22 +59,23 @@ Status with_threads(uint32_t threads, uint64_t work, F&& f) {
 Status make_config(const uvc_encode_params* p, uint64_t count, FixedConfig& cfg) {
   if (!p) return fail(UVC_ERROR_ARGUMENT, "params is NULL");
   if (p->struct_size < sizeof(uvc_encode_params)) return fail(UVC_ERROR_ARGUMENT, "params->struct_size is too small: call uvc_encode_params_init");
+  if (p->invalid_policy > UVC_INVALID_KEEP) return fail(UVC_ERROR_ARGUMENT, "unknown invalid-vector policy");
+  if (!(p->max_error_deg >= 0.0 && p->max_error_deg <= 180.0)) return fail(UVC_ERROR_ARGUMENT, "max_error_deg out of range (0 for fixed rate, or (0, 180] degrees)");
+  cfg.keep_invalid = p->invalid_policy == UVC_INVALID_KEEP;
+  if (p->max_error_deg > 0) return Status::success();  // error-bounded: the encoder chooses the rest
   if (!quantizer_known(int(p->quantizer))) return fail(UVC_ERROR_ARGUMENT, "unknown quantizer " + std::to_string(p->quantizer) + " (0: oct, 1: sf)");
   const int q = int(p->quantizer);
   if (p->bits < uint32_t(quantizer_min_bits(q)) || p->bits > uint32_t(quantizer_max_bits(q)))
     return fail(UVC_ERROR_ARGUMENT, std::to_string(p->bits) + " bits is out of range for " + quantizer_name(q) + " (" + std::to_string(quantizer_min_bits(q)) + ".." +
                                         std::to_string(quantizer_max_bits(q)) + ")");
   if (p->window_bits < -1 || p->window_bits > 20) return fail(UVC_ERROR_ARGUMENT, "window bits " + std::to_string(p->window_bits) + " out of range (0..20, or -1 for automatic)");
-  if (p->invalid_policy > UVC_INVALID_KEEP) return fail(UVC_ERROR_ARGUMENT, "unknown invalid-vector policy");
   if (!(p->margin < 0.0) && !(p->margin >= 0.0 && p->margin <= 1e6)) return fail(UVC_ERROR_ARGUMENT, "margin out of range (0..1e6, or negative for the default)");
-  if (!(p->max_error_deg >= 0.0 && p->max_error_deg <= 180.0)) return fail(UVC_ERROR_ARGUMENT, "max_error_deg out of range (0 for fixed rate, or (0, 180] degrees)");
   cfg.quantizer = q;
   cfg.bits = int(p->bits);
   cfg.window_bits = p->window_bits < 0 ? default_window_bits(count) : p->window_bits;
   cfg.mapping = p->mapping != 0;
   cfg.precise = p->precise != 0;
   cfg.margin = p->margin < 0.0 ? default_margin(q, cfg.bits) : p->margin;
-  cfg.keep_invalid = p->invalid_policy == UVC_INVALID_KEEP;
   return Status::success();
 }
 
@@ -89,7 +90,14 @@ Status check_codec(const ParsedFile& f) {
 Status parse_and_check(const void* src, size_t size, ParsedFile& f) {
   if (!src && size) return fail(UVC_ERROR_ARGUMENT, "src is NULL");
   UVC_TRY(parse_file(static_cast<const uint8_t*>(src), size, f));
-  return check_codec(f);
+  UVC_TRY(check_codec(f));
+  // Blocked chunks the codec does not read (ancillary ones) are verified too: damage anywhere fails.
+  for (const Chunk& c : f.chunks)
+    if (c.block_checks && c.tag != kTagData) {
+      const int64_t bad = first_bad_block(c);
+      if (bad >= 0) return fail(UVC_ERROR_CORRUPT, "checksum mismatch in payload block " + std::to_string(bad) + " of chunk '" + tag_name(c.tag) + "'");
+    }
+  return Status::success();
 }
 
 MultisetConfig multiset_config(const uvc_encode_params* p) {

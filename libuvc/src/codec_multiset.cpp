@@ -26,7 +26,8 @@ constexpr uint64_t kBlockVectors = 65536;  // blocks are cut at ring boundaries 
 constexpr int kEscape = kMaxSymbols - 1;   // the rANS symbol of quotients >= 63 (then Elias gamma)
 constexpr double kOutputSlackRad = 6e-8;   // rounding a unit vector to float32 moves it by < 5.2e-8 rad
 
-enum : uint8_t { kModeGapsRans = 0, kModeCountsRans = 1, kModeGapsRice = 2 };
+enum : uint8_t { kModeGapsRans = 0, kModeCountsRans = 1, kModeGapsGolomb = 2 };
+constexpr int kMaxSplit = 56;  // k: raw remainders of at most 56 bits (one 8-byte read)
 
 inline int bit_length(uint64_t v) { return v ? 64 - __builtin_clzll(v) : 0; }
 
@@ -97,14 +98,15 @@ class Assigner {
 // ---- block coding -----------------------------------------------------------------------------
 
 struct Plan {
-  uint8_t mode = kModeGapsRice;
-  int k = 0;
+  uint8_t mode = kModeGapsGolomb;
+  int k = 0;       // rANS modes: the raw remainder's bits
+  uint64_t m = 1;  // Golomb mode: the parameter
   double bits = std::numeric_limits<double>::infinity();
 };
 
 inline uint64_t gamma_bits(uint64_t v) { return uint64_t(2 * bit_length(v + 1) - 1); }
 
-// The exact size in bits of coding values with rANS at split k (table included), or of Rice.
+// The exact size in bits of coding values with rANS at split k, its table included.
 double rans_cost(const std::vector<uint64_t>& values, int k, std::vector<uint64_t>* hist_out) {
   std::vector<uint64_t> hist(kMaxSymbols, 0);
   uint64_t raw = 0;
@@ -132,17 +134,31 @@ double rans_cost(const std::vector<uint64_t>& values, int k, std::vector<uint64_
   return bits;
 }
 
-double rice_cost(const std::vector<uint64_t>& values, int k) {
-  double bits = 16;  // mode, k
+// Golomb coding with parameter m: q = v / m in unary (q zeros, a one), then r = v % m in
+// truncated binary, most significant bit first: with b = bits of m - 1 and u = 2^b - m, r < u
+// takes b - 1 bits, others r + u in b bits. Rice coding is the case m = 2^k.
+struct Golomb {
+  uint64_t m;
+  int b;
+  uint64_t u;
+  explicit Golomb(uint64_t m_) : m(m_), b(bit_length(m_ - 1)), u((uint64_t(1) << b) - m_) {}
+  uint64_t bits(uint64_t v) const {
+    const uint64_t r = v % m;
+    return v / m + 1 + uint64_t(b == 0 ? 0 : (r < u ? b - 1 : b));
+  }
+};
+
+double golomb_cost(const std::vector<uint64_t>& values, uint64_t m) {
+  const Golomb g(m);
+  double bits = 8.0 * double(1 + varint_size(m));  // mode, m
   for (uint64_t v : values) {
-    const uint64_t q = v >> k;
-    if (q > 4096) return std::numeric_limits<double>::infinity();
-    bits += double(q + 1 + uint64_t(k));
+    if (v / m > 4096) return std::numeric_limits<double>::infinity();
+    bits += double(g.bits(v));
   }
   return bits;
 }
 
-Plan plan_values(const std::vector<uint64_t>& values, uint8_t rans_mode, bool rice_ok) {
+Plan plan_values(const std::vector<uint64_t>& values, uint8_t rans_mode, bool golomb_ok) {
   Plan best;
   if (values.empty()) {
     best.mode = rans_mode;
@@ -152,15 +168,17 @@ Plan plan_values(const std::vector<uint64_t>& values, uint8_t rans_mode, bool ri
   for (uint64_t v : values) sum += v;
   const double mean = double(sum / values.size());
   const int k0 = mean > 8 ? std::max(0, int(std::floor(std::log2(mean))) - 3) : 0;
-  for (int k = std::max(0, k0 - 1); k <= std::min(60, k0 + 2); ++k) {
+  for (int k = std::max(0, k0 - 1); k <= std::min(kMaxSplit, k0 + 2); ++k) {
     const double b = rans_cost(values, k, nullptr);
-    if (b < best.bits) best = Plan{rans_mode, k, b};
+    if (b < best.bits) best = Plan{rans_mode, k, 1, b};
   }
-  if (rice_ok) {
-    const int r0 = mean > 1 ? std::max(0, int(std::floor(std::log2(mean * 0.69)))) : 0;
-    for (int k = std::max(0, r0 - 1); k <= std::min(60, r0 + 2); ++k) {
-      const double b = rice_cost(values, k);
-      if (b < best.bits) best = Plan{kModeGapsRice, k, b};
+  if (golomb_ok) {
+    // the best m for geometric gaps is near ln 2 times the mean
+    const double m0 = std::max(1.0, std::round(0.6931 * mean));
+    for (double f : {0.8, 0.9, 1.0, 1.1, 1.25}) {
+      const uint64_t m = uint64_t(std::max(1.0, std::round(m0 * f)));
+      const double b = golomb_cost(values, m);
+      if (b < best.bits) best = Plan{kModeGapsGolomb, 0, m, b};
     }
   }
   return best;
@@ -168,19 +186,23 @@ Plan plan_values(const std::vector<uint64_t>& values, uint8_t rans_mode, bool ri
 
 void emit_values(const std::vector<uint64_t>& values, const Plan& p, std::vector<uint8_t>& out) {
   out.push_back(p.mode);
-  out.push_back(uint8_t(p.k));
   BitWriter raw;
-  if (p.mode == kModeGapsRice) {
+  if (p.mode == kModeGapsGolomb) {
+    put_varint(out, p.m);
+    const Golomb g(p.m);
     for (uint64_t v : values) {
-      const uint64_t q = v >> p.k;
+      const uint64_t q = v / g.m, r = v % g.m;
       for (uint64_t i = 0; i < q; ++i) raw.put(0, 1);
       raw.put(1, 1);
-      raw.put(v, p.k);
+      const uint64_t code = r < g.u ? r : r + g.u;
+      const int len = g.b == 0 ? 0 : (r < g.u ? g.b - 1 : g.b);
+      for (int bit = len - 1; bit >= 0; --bit) raw.put((code >> bit) & 1, 1);
     }
     const std::vector<uint8_t> r = raw.finish();
     out.insert(out.end(), r.begin(), r.end());
     return;
   }
+  out.push_back(uint8_t(p.k));
   std::vector<uint64_t> hist;
   rans_cost(values, p.k, &hist);
   const std::vector<uint32_t> f = normalize_frequencies(hist);
@@ -212,22 +234,31 @@ void emit_values(const std::vector<uint64_t>& values, const Plan& p, std::vector
 // Reads `count` values of a block (the caller bounds what they mean). False on any damage.
 bool read_values(ByteReader& in, uint64_t count, std::vector<uint64_t>& values, uint8_t& mode) {
   mode = in.u8();
-  const int k = in.u8();
-  if (!in.ok() || k > 60) return false;
+  if (!in.ok()) return false;
   values.resize(size_t(count));
-  if (mode == kModeGapsRice) {
+  if (mode == kModeGapsGolomb) {
+    const uint64_t m = in.varint();
+    if (!in.ok() || m < 1 || m > (uint64_t(1) << 62)) return false;
+    const Golomb g(m);
     BitReader raw(in.pos(), in.left());
     for (uint64_t i = 0; i < count; ++i) {
       uint64_t q = 0;
       while (raw.bit() == 0) {
         if (!raw.ok() || ++q > (uint64_t(1) << 40)) return false;
       }
-      values[size_t(i)] = (q << k) | raw.get(k);
-      if (!raw.ok()) return false;
+      uint64_t r = 0;
+      if (g.b > 0) {
+        for (int bit = 0; bit < g.b - 1; ++bit) r = (r << 1) | raw.bit();
+        if (r >= g.u) r = ((r << 1) | raw.bit()) - g.u;
+      }
+      if (!raw.ok() || q > ((uint64_t(1) << 62) - r) / m) return false;  // the value stays below 2^62
+      values[size_t(i)] = q * m + r;
     }
     return raw.at_end();
   }
   if (mode != kModeGapsRans && mode != kModeCountsRans) return false;
+  const int k = in.u8();
+  if (!in.ok() || k > kMaxSplit) return false;
   const int nsym = in.u8();
   if (!in.ok() || nsym < 1 || nsym > kMaxSymbols) return false;
   std::vector<uint32_t> f(static_cast<size_t>(nsym));
@@ -252,7 +283,7 @@ bool read_values(ByteReader& in, uint64_t count, std::vector<uint64_t>& values, 
       if (extra > (uint64_t(1) << 62)) return false;
       q += extra;
     }
-    if (k && q >= (uint64_t(1) << (64 - k))) return false;
+    if (q >= (uint64_t(1) << (62 - k))) return false;  // the value stays below 2^62
     values[size_t(i)] = (q << k) | raw.get_fast(k);
   }
   return dec.finished() && raw.at_end();
@@ -269,29 +300,36 @@ struct BlockInfo {
 };
 
 struct MultisetView {
-  RingGrid grid;
+  uint32_t rings = 0;
+  double width = 0;
   std::vector<BlockInfo> blocks;
 };
 
+// The codec's part of the header and the DATA payload's grid and block directory. Nothing here
+// allocates per ring: a file's cost follows its size and its vectors, not its ring count.
 Status view_multiset(const ParsedFile& f, MultisetView& v) {
   const Header& h = f.header;
   if (h.layout != kLayoutSet) return fail(UVC_ERROR_UNSUPPORTED, "layout " + std::to_string(h.layout) + " is unknown to this reader");
-  if (h.quantizer != kQuantizerRings || h.bits != 0 || h.window_bits != 0 || h.required_flags != 0 || h.margin != 0.0)
-    return fail(UVC_ERROR_CORRUPT, "header: codec 1 needs quantizer 2, bits 0, window bits 0, no flags and margin 0");
+  if (h.quantizer != kQuantizerRings)
+    return fail(UVC_ERROR_UNSUPPORTED, "quantizer " + std::to_string(h.quantizer) + " is unknown to this reader for codec 1 (written by a newer uvc?)");
+  if (h.bits != 0 || h.window_bits != 0 || h.required_flags != 0 || h.margin != 0.0)
+    return fail(UVC_ERROR_CORRUPT, "header: codec 1 needs bits 0, window bits 0, no required flags and margin 0");
   const Chunk* d = f.find(kTagData);
   if (!d) return fail(UVC_ERROR_CORRUPT, "the data chunk 'DATA' is missing");
   for (const Chunk& c : f.chunks)
     if (c.tag == kTagWindows) return fail(UVC_ERROR_CORRUPT, "codec 1 has no window table, but the file holds 'WTAB'");
   ByteReader in(d->payload, size_t(d->payload_size));
-  const uint8_t* p = in.take(16);
-  if (!p) return fail(UVC_ERROR_CORRUPT, "DATA: shorter than the ring grid's 16 bytes");
-  const uint32_t rings = uint32_t(load_le(p, 4));
-  const double width = load_f64(p + 4);
-  const uint32_t nblocks = uint32_t(load_le(p + 12, 4));
-  UVC_TRY(v.grid.build(rings, width));
+  const uint64_t rings = in.varint();
+  const uint8_t* w = in.take(8);
+  const uint64_t nblocks = in.varint();
+  if (!in.ok() || !w) return fail(UVC_ERROR_CORRUPT, "DATA: the ring grid's parameters are cut short");
+  if (rings < 1 || rings > kMaxRings) return fail(UVC_ERROR_CORRUPT, "DATA: " + std::to_string(rings) + " rings is out of range (1..2^23)");
+  v.rings = uint32_t(rings);
+  v.width = load_f64(w);
+  if (!(v.width >= 0.0) || !(v.width <= 1e15)) return fail(UVC_ERROR_CORRUPT, "DATA: ring grid width out of range (0..1e15)");
   const uint64_t valid = h.count - h.invalid_count;
   if (nblocks > rings) return fail(UVC_ERROR_CORRUPT, "DATA: more blocks than rings");
-  v.blocks.resize(nblocks);
+  v.blocks.resize(size_t(nblocks));
   uint64_t ring_sum = 0, vec_sum = 0, byte_sum = 0;
   for (BlockInfo& b : v.blocks) {
     b.rings = in.varint();
@@ -300,22 +338,27 @@ Status view_multiset(const ParsedFile& f, MultisetView& v) {
     if (!in.ok()) return fail(UVC_ERROR_CORRUPT, "DATA: the block directory is cut short");
     if (b.rings == 0 || b.rings > rings - ring_sum) return fail(UVC_ERROR_CORRUPT, "DATA: the blocks' rings exceed the grid");
     if (b.vectors > valid - vec_sum) return fail(UVC_ERROR_CORRUPT, "DATA: the blocks hold more vectors than the header declares");
+    if ((b.bytes == 0) != (b.vectors == 0)) return fail(UVC_ERROR_CORRUPT, "DATA: a block has bytes without vectors, or vectors without bytes");
+    if (b.bytes > d->payload_size) return fail(UVC_ERROR_CORRUPT, "DATA: a block is larger than the payload");
     b.first_ring = uint32_t(ring_sum);
     b.first_vector = vec_sum;
     ring_sum += b.rings;
     vec_sum += b.vectors;
-    if (b.bytes > d->payload_size) return fail(UVC_ERROR_CORRUPT, "DATA: a block is larger than the payload");
     byte_sum += b.bytes;
   }
-  if (ring_sum != rings && !(nblocks == 0 && valid == 0)) return fail(UVC_ERROR_CORRUPT, "DATA: the blocks do not cover every ring");
+  if (ring_sum != rings) return fail(UVC_ERROR_CORRUPT, "DATA: the blocks do not cover every ring");
   if (vec_sum != valid) return fail(UVC_ERROR_CORRUPT, "DATA: the blocks hold " + std::to_string(vec_sum) + " vectors, the header declares " + std::to_string(valid));
   if (byte_sum != in.left()) return fail(UVC_ERROR_CORRUPT, "DATA: the blocks' sizes do not add up to the payload");
+  // each block's first cell and cell count, ring by ring (the integer structure of the grid)
   const uint8_t* at = in.pos();
+  uint64_t cell = 0;
   for (BlockInfo& b : v.blocks) {
     b.data = at;
     at += b.bytes;
-    b.first_cell = v.grid.ring_offset(b.first_ring);
-    b.cells = v.grid.ring_offset(uint32_t(b.first_ring + b.rings)) - b.first_cell;
+    b.first_cell = cell;
+    for (uint64_t r = b.first_ring; r < b.first_ring + b.rings; ++r) cell += ring_cell_count(v.rings, v.width, uint32_t(r));
+    if (cell > (uint64_t(1) << 62)) return fail(UVC_ERROR_CORRUPT, "DATA: the ring grid has more than 2^62 cells");
+    b.cells = cell - b.first_cell;
   }
   return Status::success();
 }
@@ -492,13 +535,12 @@ Status encode_multiset(const VectorsIn& in, const MultisetConfig& cfg, uint8_t* 
   // cells must lie within the bound less what float32 output rounding can add
   const double radius = bound - kOutputSlackRad - 1e-12 * bound;
   if (!(cfg.max_error_deg >= kMinMaxErrorDeg))
-    return fail(UVC_ERROR_BOUND, "a bound of " + std::to_string(cfg.max_error_deg) + " degrees cannot be met: float32 output alone errs by up to 3e-6 degrees (the least bound is 2e-5)");
+    return fail(UVC_ERROR_BOUND, "a bound of " + std::to_string(cfg.max_error_deg) + " degrees cannot be met: the finest ring grid has cells of 1.7e-5 degrees and float32 output errs by up to 3e-6 (the least bound is 2.5e-5)");
   Sorted s;
   uint32_t rings;
   double width;
   UVC_TRY(choose_ring_grid(std::min(radius, kPi), rings, width));
   UVC_TRY(s.grid.build(rings, width));
-  s.grid.prepare_all();
   UVC_TRY(sort_cells(in, bound, s));
   if (s.invalid > 0 && !cfg.keep_invalid)
     return fail(UVC_ERROR_INPUT, std::to_string(s.invalid) + " of " + std::to_string(n) + " vectors are NaN, infinite or of zero length; the first is at index " +
@@ -557,13 +599,17 @@ Status encode_multiset(const VectorsIn& in, const MultisetConfig& cfg, uint8_t* 
   }
 
   // Assemble: header, DATA (ring grid, block directory, blocks).
-  std::vector<uint8_t> dir;
+  std::vector<uint8_t> dir;  // the grid, then the block directory
+  put_varint(dir, rings);
+  for (int b = 0; b < 8; ++b) dir.push_back(0);
+  store_f64(dir.data() + dir.size() - 8, width);
+  put_varint(dir, blocks.size());
   for (const BlockInfo& b : blocks) {
     put_varint(dir, b.rings);
     put_varint(dir, b.vectors);
     put_varint(dir, b.bytes);
   }
-  uint64_t payload = 16 + dir.size();
+  uint64_t payload = dir.size();
   for (const auto& c : coded) payload += c.size();
   const uint64_t body = blocked_body_size(payload, kBlockLog2);
   const uint64_t total = kHeaderSize + kChunkOverhead + body;
@@ -583,10 +629,7 @@ Status encode_multiset(const VectorsIn& in, const MultisetConfig& cfg, uint8_t* 
   write_header(h, dst);
   uint8_t* const chunk = dst + kHeaderSize;
   uint8_t* const pl = blocked_payload(chunk + 12, payload, kBlockLog2);
-  store_le(pl, rings, 4);
-  store_f64(pl + 4, width);
-  store_le(pl + 12, blocks.size(), 4);
-  uint8_t* o = pl + 16;
+  uint8_t* o = pl;
   std::memcpy(o, dir.data(), dir.size());
   o += dir.size();
   for (const auto& c : coded) {
@@ -605,9 +648,21 @@ Status encode_multiset(const VectorsIn& in, const MultisetConfig& cfg, uint8_t* 
 Status check_multiset(const ParsedFile& f) {
   MultisetView v;
   UVC_TRY(view_multiset(f, v));
-  const Chunk* d = f.find(kTagData);
-  const int64_t bad = first_bad_block(*d);
+  const int64_t bad = first_bad_block(*f.find(kTagData));
   if (bad >= 0) return fail(UVC_ERROR_CORRUPT, "DATA: checksum mismatch in payload block " + std::to_string(bad));
+  // Every block's streams, so that a file is refused before anything is decoded from it.
+  int64_t broken = -1;
+#pragma omp parallel
+  {
+    std::vector<uint64_t> cells, scratch;
+#pragma omp for schedule(dynamic, 1)
+    for (int64_t bi = 0; bi < int64_t(v.blocks.size()); ++bi)
+      if (!block_cells(v.blocks[size_t(bi)], cells, scratch)) {
+#pragma omp critical
+        broken = broken < 0 ? bi : std::min(broken, bi);
+      }
+  }
+  if (broken >= 0) return fail(UVC_ERROR_CORRUPT, "DATA: block " + std::to_string(broken) + " does not decode (its streams are inconsistent)");
   return Status::success();
 }
 
@@ -618,10 +673,10 @@ Status multiset_stats(const ParsedFile& f, uint64_t& blocks) {
   return Status::success();
 }
 
+// Called after check_multiset: the streams are known to decode.
 Status decode_multiset(const ParsedFile& f, float* xyz, size_t stride) {
   MultisetView v;
   UVC_TRY(view_multiset(f, v));
-  v.grid.prepare_all();
   char* out = reinterpret_cast<char*>(xyz);
   int64_t bad = -1;
 #pragma omp parallel
@@ -635,11 +690,23 @@ Status decode_multiset(const ParsedFile& f, float* xyz, size_t stride) {
         bad = bad < 0 ? bi : std::min(bad, bi);
         continue;
       }
+      // walk the block's rings; a ring's representative is computed when a vector first needs it
       uint32_t ring = b.first_ring;
+      uint64_t ring_first = b.first_cell, ring_n = ring_cell_count(v.rings, v.width, ring);
+      RingRep rep;
+      bool have = false;
       for (uint64_t k = 0; k < b.vectors; ++k) {
         const uint64_t c = cells[size_t(k)];
-        while (v.grid.ring_offset(ring + 1) <= c) ++ring;
-        v.grid.representative(ring, c - v.grid.ring_offset(ring), reinterpret_cast<float*>(out + (b.first_vector + k) * stride));
+        while (c >= ring_first + ring_n) {
+          ring_first += ring_n;
+          ring_n = ring_cell_count(v.rings, v.width, ++ring);
+          have = false;
+        }
+        if (!have) {
+          rep = ring_rep(v.rings, ring, ring_n);
+          have = true;
+        }
+        represent(rep, double(c - ring_first), reinterpret_cast<float*>(out + (b.first_vector + k) * stride));
       }
     }
   }
@@ -658,8 +725,7 @@ Status order_multiset(const ParsedFile& f, const VectorsIn& in, uint64_t* permut
   if (in.count != f.header.count)
     return fail(UVC_ERROR_ARGUMENT, "the reference holds " + std::to_string(in.count) + " vectors, the file " + std::to_string(f.header.count));
   Sorted s;
-  UVC_TRY(s.grid.build(v.grid.rings(), v.grid.width()));
-  s.grid.prepare_all();
+  UVC_TRY(s.grid.build(v.rings, v.width));
   // the encoder's bound is not stored; the file's declared error is at most it, and the cells the
   // encoder chose are the first within it, so the declared error (rounded up) finds the same ones
   const double bound = f.header.max_error_deg / kDegPerRad * (1.0 + 1e-12);

@@ -31,69 +31,72 @@ uint64_t ring_cell_count(uint32_t rings, double width, uint32_t i) {
   return uint64_t(v);
 }
 
-Status RingGrid::build(uint32_t rings, double width) {
+Status ring_grid_cells(uint32_t rings, double width, uint64_t& cells) {
   if (rings < 1 || rings > kMaxRings) return fail(UVC_ERROR_CORRUPT, "ring grid: " + std::to_string(rings) + " rings is out of range (1..2^23)");
-  if (!(width >= 0.0) || !(width <= 1e15)) return fail(UVC_ERROR_CORRUPT, "ring grid: width out of range");
-  rings_ = rings;
-  width_ = width;
-  offset_.assign(size_t(rings) + 1, 0);
+  if (!(width >= 0.0) || !(width <= 1e15)) return fail(UVC_ERROR_CORRUPT, "ring grid: width out of range (0..1e15)");
+  cells = 0;
   for (uint32_t i = 0; i < rings; ++i) {
-    offset_[i + 1] = offset_[i] + ring_cell_count(rings, width, i);
-    if (offset_[i + 1] > (uint64_t(1) << 62)) return fail(UVC_ERROR_CORRUPT, "ring grid: more than 2^62 cells");
+    cells += ring_cell_count(rings, width, i);
+    if (cells > (uint64_t(1) << 62)) return fail(UVC_ERROR_CORRUPT, "ring grid: more than 2^62 cells");
   }
-  rep_.assign(rings, RingRep{});
   return Status::success();
 }
 
-uint32_t RingGrid::ring_of(uint64_t cell) const {
-  return uint32_t(std::upper_bound(offset_.begin(), offset_.end(), cell) - offset_.begin() - 1);
-}
-
-double RingGrid::cell_radius(double t0, double t1, double half, double* theta) {
-  // Candidates on the middle meridian: the point equidistant from the top and bottom corners,
-  // the points nearest each pair of corners (when one pair alone decides), and the poles (for
-  // wide polar cells). From any point of that meridian the corners are the farthest points of
-  // the cell, as long as the cell does not hold the point's antipode (cells under 30 degrees).
-  auto corner_dist = [&](double t, double tc) {  // distance from (t, 0) to (tc, half)
-    const dvec3 a = from_spherical(t, 0.0), b = from_spherical(tc, half);
-    return 2.0 * std::asin(std::min(1.0, 0.5 * glm::length(a - b)));
+namespace {
+// The best of the representative candidates of a cell: (sin, cos) of its polar angle and the
+// squared chord to its farthest corner. Candidates come as atan2 arguments (a, b), whose sine and
+// cosine are a/r and b/r, so none needs an arc function; chords have no cancellation.
+struct Best {
+  double sin_t, cos_t, chord2;
+};
+Best best_candidate(double t0, double t1, double half) {
+  const double s0 = std::sin(t0), c0 = std::cos(t0), s1 = std::sin(t1), c1 = std::cos(t1);
+  const double ch = std::cos(half), sh = std::sin(half);
+  const double mid = 0.5 * (t0 + t1), sm = std::sin(mid), cm = std::cos(mid);
+  const double cand[5][2] = {{sm, cm * ch}, {s0 * ch, c0}, {s1 * ch, c1}, {0.0, 1.0}, {0.0, -1.0}};
+  // the corners seen from azimuth 0: (s ch, s sh, c) for s, c of t0 and t1
+  auto chord2 = [&](double st, double ct, double s, double c) {
+    const double dx = st - s * ch, dy = s * sh, dz = ct - c;
+    return dx * dx + dy * dy + dz * dz;
   };
-  auto worst = [&](double t) { return std::max(corner_dist(t, t0), corner_dist(t, t1)); };
-  const double mid = 0.5 * (t0 + t1);
-  const double candidates[5] = {
-      std::atan2(std::sin(mid), std::cos(mid) * std::cos(half)),
-      std::atan2(std::sin(t0) * std::cos(half), std::cos(t0)),
-      std::atan2(std::sin(t1) * std::cos(half), std::cos(t1)),
-      0.0,
-      kPi,
-  };
-  double best = std::numeric_limits<double>::infinity(), best_t = mid;
-  for (double t : candidates) {
-    if (!(t >= 0.0 && t <= kPi)) continue;
-    const double w = worst(t);
-    if (w < best) {
-      best = w;
-      best_t = t;
-    }
+  Best best{0.0, 1.0, 1e300};
+  for (const auto& c : cand) {
+    const double r = std::sqrt(c[0] * c[0] + c[1] * c[1]);
+    if (!(r > 0.0) || c[0] < 0.0) continue;  // no direction, or outside [0, pi]
+    const double st = c[0] / r, ct = c[1] / r;
+    const double worst = std::max(chord2(st, ct, s0, c0), chord2(st, ct, s1, c1));
+    if (worst < best.chord2) best = Best{st, ct, worst};
   }
-  if (theta) *theta = best_t;
   return best;
 }
+double ring_t1(uint32_t rings, uint32_t i) { return i + 1 == rings ? kPi : double(i + 1) * (kPi / rings); }
+double arc_of_chord2(double c2) { return 2.0 * std::asin(std::min(1.0, 0.5 * std::sqrt(c2))); }
+}  // namespace
 
-void RingGrid::prepare_all() {
-  const double h = kPi / rings_;
+double cell_radius(double t0, double t1, double half) { return arc_of_chord2(best_candidate(t0, t1, half).chord2); }
+
+RingRep ring_rep(uint32_t rings, uint32_t i, uint64_t n) {
+  const Best b = best_candidate(double(i) * (kPi / rings), ring_t1(rings, i), kPi / double(n));
+  RingRep r;
+  r.sin_t = b.sin_t;
+  r.cos_t = b.cos_t;
+  r.inv_n = 1.0 / double(n);
+  r.n = double(n);
+  r.error = arc_of_chord2(b.chord2);
+  return r;
+}
+
+Status RingGrid::build(uint32_t rings, double width) {
+  uint64_t cells;
+  UVC_TRY(ring_grid_cells(rings, width, cells));
+  rings_ = rings;
+  width_ = width;
+  offset_.assign(size_t(rings) + 1, 0);
+  for (uint32_t i = 0; i < rings; ++i) offset_[i + 1] = offset_[i] + ring_cell_count(rings, width, i);
+  rep_.assign(rings, RingRep{});
 #pragma omp parallel for schedule(static)
-  for (int64_t i = 0; i < int64_t(rings_); ++i) {
-    const uint64_t n = ring_cells(uint32_t(i));
-    double theta = 0;
-    const double t0 = double(i) * h, t1 = (i + 1 == int64_t(rings_)) ? kPi : double(i + 1) * h;
-    RingRep& r = rep_[size_t(i)];
-    r.error = cell_radius(t0, t1, kPi / double(n), &theta);
-    r.sin_t = std::sin(theta);
-    r.cos_t = std::cos(theta);
-    r.inv_n = 1.0 / double(n);
-    r.n = double(n);
-  }
+  for (int64_t i = 0; i < int64_t(rings); ++i) rep_[size_t(i)] = ring_rep(rings, uint32_t(i), ring_cells(uint32_t(i)));
+  return Status::success();
 }
 
 UVC_CLONES void RingGrid::cells_batch(const double* x, const double* y, const double* z, int n, uint32_t* ring, uint64_t* jout, float* rep,
@@ -116,7 +119,9 @@ UVC_CLONES void RingGrid::cells_batch(const double* x, const double* y, const do
   }
   for (int i = 0; i < n; ++i) {
     fj[i] = std::min(std::max(std::floor((phi[i] + kPi) * (cnt[i] / kTwoPi)), 0.0), cnt[i] - 1.0);
-    represent(sn[i], cs[i], inv[i], fj[i], rep + 3 * i);
+    RingRep r;
+    r.sin_t = sn[i], r.cos_t = cs[i], r.inv_n = inv[i];
+    represent(r, fj[i], rep + 3 * i);
   }
   for (int i = 0; i < n; ++i) {
     jout[i] = uint64_t(fj[i]);
@@ -167,7 +172,7 @@ Status choose_ring_grid(double radius, uint32_t& best_rings, double& best_width)
     for (int64_t ii = 0; ii < int64_t((rings + 1) / 2); ++ii) {
       const uint32_t i = uint32_t(ii);
       const double t0 = i * h, t1 = std::min((i + 1) * h, kPi);
-      auto fits = [&](double n) { return RingGrid::cell_radius(t0, t1, kPi / n, nullptr) <= radius; };
+      auto fits = [&](double n) { return cell_radius(t0, t1, kPi / n) <= radius; };
       // The least n, searched from the flat estimate: usually one or two evaluations.
       const double half_w = std::sqrt(std::max(radius * radius - 0.25 * h * h, 1e-300));
       double hi = std::max(1.0, std::ceil(kPi * std::sin(std::min(t1, 0.5 * kPi)) / half_w));

@@ -136,8 +136,8 @@ Measurement measure_uvc(const std::vector<float>& xyz, const uvc_encode_params& 
   const size_t n = xyz.size() / 3;
   Measurement m;
   m.method = method;
-  m.family = p0.mapping && p0.window_bits != 0 ? "uvc" : "uvc-nomap";
-  m.quantizer = p0.quantizer == UVC_QUANTIZER_SF ? "sf" : "oct";
+  m.family = p0.max_error_deg > 0 ? "uvc-orderfree" : p0.mapping && p0.window_bits != 0 ? "uvc" : "uvc-nomap";
+  m.quantizer = p0.max_error_deg > 0 ? "rings" : p0.quantizer == UVC_QUANTIZER_SF ? "sf" : "oct";
   m.bits = p0.bits;
   m.mapping = p0.mapping != 0;
   m.count = n;

@@ -144,6 +144,7 @@ struct BenchArgs {
   std::string quantizers = "oct,sf";
   std::string mapping = "on"; // with window bits > 0: "on", "off" or "both"
   bool no_peers = false;
+  bool no_orderfree = false;  // skip the order-free codec's rows
   bool no_charts = false;
   bool no_progress = false;
   std::string python = "/usr/bin/python3";

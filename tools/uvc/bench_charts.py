@@ -41,6 +41,7 @@ STYLE = {
     "uvc-sf-w": dict(color="#fc9272", marker="s", label="uvc sf, other window bits"),
     "uvc-nomap-oct": dict(color="#1f77b4", marker="o", fill="none", label="oct per vector (no windows)"),
     "uvc-nomap-sf": dict(color="#d62728", marker="s", fill="none", label="sf per vector (no windows)"),
+    "uvc-orderfree": dict(color="#ff7f0e", marker="h", label="uvc order-free, error-bounded (--max-error)"),
     "meshopt": dict(color="#2ca02c", marker="^", label="meshoptimizer oct filter"),
     "draco": dict(color="#9467bd", marker="D", label="Draco normals (octahedral)"),
     "zfp": dict(color="#8c564b", marker="v", label="zfp fixed-rate"),
@@ -170,7 +171,7 @@ def rate_chart(j, out):
             continue
         g = sorted(groups[key], key=lambda r: r["bits_per_vector"])
         scatter_family(ax, g, key, lambda r: r["bits_per_vector"], ey)
-        if key in ("uvc-oct", "uvc-sf", "uvc-nomap-oct", "uvc-nomap-sf", "draco", "zfp", "meshopt"):
+        if key in ("uvc-oct", "uvc-sf", "uvc-nomap-oct", "uvc-nomap-sf", "uvc-orderfree", "draco", "zfp", "meshopt"):
             ax.plot([r["bits_per_vector"] for r in g], [ey(r) for r in g], color=STYLE[key]["color"], lw=0.8,
                     ls=":" if "nomap" in key else "-", alpha=0.6)
     pp = j.get("paper", [])

@@ -30,6 +30,7 @@ struct UvcConfig {
   bool mapping;
   std::string method;
   double cost;
+  double max_error_deg = 0;  // > 0: the order-free, error-bounded codec at this bound
 };
 
 std::vector<UvcConfig> uvc_configs(const BenchArgs& a, const std::vector<int>& depths) {
@@ -61,6 +62,15 @@ std::vector<UvcConfig> uvc_configs(const BenchArgs& a, const std::vector<int>& d
         if (map_off) out.push_back({q, uint32_t(d), w, false, base + (w < 0 ? "-wdefault" : wname) + "-nomap", cost});
       }
     }
+  // The order-free codec at the max errors of the paper's rows and around them; its bits follow.
+  if (!a.no_orderfree) {
+    const std::vector<double> bounds = a.quick ? std::vector<double>{1.0, 0.1066, 0.0074} : std::vector<double>{1.0, 0.3, 0.1066, 0.03, 0.0112, 0.0074, 0.003, 0.001};
+    for (double b : bounds) {
+      char name[32];
+      std::snprintf(name, sizeof name, "free-%g", b);
+      out.push_back({0, 0, 0, false, name, 2.0, b});
+    }
+  }
   return out;
 }
 
@@ -120,6 +130,7 @@ int run_bench_sweep(const BenchArgs& a) {
       p.bits = c.bits;
       p.window_bits = c.window_bits;
       p.mapping = c.mapping ? 1 : 0;
+      p.max_error_deg = c.max_error_deg;
       try {
         rows.push_back(measure_uvc(xyz, p, o, c.method));
       } catch (const std::exception& e) {

@@ -82,6 +82,7 @@ int main(int argc, char** argv) {
   bench->add_option("--quantizers", ba.quantizers, "oct, sf or oct,sf");
   bench->add_option("--mapping", ba.mapping, "with window bits > 0: on, off or both")->check(CLI::IsMember({"on", "off", "both"}));
   bench->add_flag("--no-peers", ba.no_peers, "uvc only");
+  bench->add_flag("--no-orderfree", ba.no_orderfree, "skip the order-free, error-bounded codec");
   bench->add_option("--runs", ba.runs, "timed runs per configuration; the median is reported (default 5)")->check(CLI::Range(1, 1000));
   bench->add_option("--time-count", ba.time_count, "time on the first N vectors (default 2000000; 0: all of them)");
   bench->add_option("-j,--threads", ba.threads, "threads for the all-threads timings (default: all)")->check(CLI::Range(0, 1024));

@@ -19,8 +19,9 @@ struct MultisetConfig {
 };
 
 size_t multiset_encode_bound(uint64_t count);
-// The smallest bound the codec accepts (float32 output alone errs by up to ~3e-6 degrees).
-constexpr double kMinMaxErrorDeg = 2e-5;
+// The smallest bound the codec accepts: its finest grid (2^23 rings) has cells of about
+// 1.7e-5 degrees, and float32 output alone errs by up to 3e-6 degrees.
+constexpr double kMinMaxErrorDeg = 2.5e-5;
 
 Status encode_multiset(const VectorsIn& in, const MultisetConfig& cfg, uint8_t* dst, size_t capacity, size_t* written, uint64_t* permutation);
 Status check_multiset(const ParsedFile& f);

@@ -44,55 +44,60 @@ inline void sincos_turns(double t, double& s, double& c) {
   c = select(m == 0, cy, select(m == 1, -sy, select(m == 2, -cy, sy)));
 }
 
+// A ring's representative: the sine and cosine of its polar angle, the azimuth step, and the
+// largest distance of its cells from their representatives (the ring's error bound).
+struct RingRep {
+  double sin_t = 0, cos_t = 1, inv_n = 1, n = 1, error = 0;
+};
+
+// The representative of ring i of `rings` with n cells. The middle meridian's candidates: the
+// point equidistant from the cell's top and bottom corners, the points nearest each pair of
+// corners, and the poles; the winner has the least largest corner distance (format/SPEC.md).
+RingRep ring_rep(uint32_t rings, uint32_t i, uint64_t n);
+
+// The representative of cell j from its ring's parameters: the one formula the decoder and the
+// encoder's check use.
+inline void represent(const RingRep& r, double j, float out[3]) {
+  double s, c;
+  sincos_turns((j + 0.5) * r.inv_n - 0.5, s, c);
+  out[0] = float(r.sin_t * c);
+  out[1] = float(r.sin_t * s);
+  out[2] = float(r.cos_t);
+}
+
+// The encoder's view of a grid: every ring's cell offset and representative in tables.
 class RingGrid {
  public:
-  // Validates and builds the integer structure (cell counts, offsets). Errors: UVC_ERROR_CORRUPT.
+  // Validates (rings, width) and builds the tables. Errors: UVC_ERROR_CORRUPT.
   Status build(uint32_t rings, double width);
   uint32_t rings() const { return rings_; }
   double width() const { return width_; }
   uint64_t cells() const { return offset_.back(); }
   uint64_t ring_cells(uint32_t i) const { return offset_[i + 1] - offset_[i]; }
   uint64_t ring_offset(uint32_t i) const { return offset_[i]; }
-  // The ring holding cell c (binary search).
-  uint32_t ring_of(uint64_t cell) const;
-
-  // Computes every ring's representative polar angle and error bound (before any use of them).
-  void prepare_all();
-  // The representative of cell j of ring i, as the decoder outputs it (float triplet).
-  void representative(uint32_t ring, uint64_t j, float out[3]) const {
-    const RingRep& r = rep_[ring];
-    represent(r.sin_t, r.cos_t, r.inv_n, double(j), out);
-  }
-  // The same from a ring's parameters: the one formula the decoder and the encoder's check use.
-  static void represent(double sin_t, double cos_t, double inv_n, double j, float out[3]) {
-    double s, c;
-    sincos_turns((j + 0.5) * inv_n - 0.5, s, c);
-    out[0] = float(sin_t * c);
-    out[1] = float(sin_t * s);
-    out[2] = float(cos_t);
-  }
+  const RingRep& rep(uint32_t i) const { return rep_[i]; }
+  double ring_error(uint32_t i) const { return rep_[i].error; }
+  void representative(uint32_t ring, uint64_t j, float out[3]) const { represent(rep_[ring], double(j), out); }
+  // The cell of a unit vector: ring by polar angle, cell by azimuth (exact up to rounding).
+  void cell_of(double x, double y, double z, uint32_t& ring, uint64_t& j) const;
   // cell_of and representative for a batch of unit vectors, with the error proxy of each
   // (num / den = sin^2 of the error; see kernels.hpp): the encoder's hot loop, vectorized.
   void cells_batch(const double* x, const double* y, const double* z, int n, uint32_t* ring, uint64_t* j, float* rep, double* num,
                    double* den) const;
-  // The cell of a unit vector: ring by polar angle, cell by azimuth (exact up to rounding).
-  void cell_of(double x, double y, double z, uint32_t& ring, uint64_t& j) const;
-  // The largest distance (radians) of ring i's cells from their representative.
-  double ring_error(uint32_t i) const { return rep_[i].error; }
-
-  // The largest corner distance of a cell theta in [t0, t1] x half-width h, from the point on its
-  // middle meridian that minimizes it; writes that polar angle. Used to build and to choose grids.
-  static double cell_radius(double t0, double t1, double half, double* theta);
 
  private:
-  struct RingRep {
-    double sin_t = 0, cos_t = 1, inv_n = 1, n = 1, error = 0;
-  };
   uint32_t rings_ = 0;
   double width_ = 0;
   std::vector<uint64_t> offset_;  // rings + 1
   std::vector<RingRep> rep_;
 };
+
+// Checks (rings, width) and returns the total cell count, without tables. Errors: CORRUPT.
+Status ring_grid_cells(uint32_t rings, double width, uint64_t& cells);
+
+// The largest corner distance of a cell theta in [t0, t1] x azimuth half-width `half` from its
+// representative (the grid chooser's cost; ring_rep uses the same rule).
+double cell_radius(double t0, double t1, double half);
 
 // The cells per ring for (rings, width): n_i = max(1, ceil(width * sinpi(e_i))).
 uint64_t ring_cell_count(uint32_t rings, double width, uint32_t i);
