@@ -6,7 +6,11 @@ src=${UVC_SOURCE_DIR:?set UVC_SOURCE_DIR}
 d=$(mktemp -d)
 trap 'rm -rf "$d"' EXIT
 cmake --install "$build" --prefix "$d/prefix" --component Unspecified >/dev/null
-cmake -S "$src/tests/install" -B "$d/build" -G Ninja -DCMAKE_PREFIX_PATH="$d/prefix" >"$d/cfg.log" 2>&1 || { cat "$d/cfg.log"; exit 1; }
+# a sanitized libuvc needs its consumer built with the same runtime
+flags=""
+grep -q "^UVC_SANITIZE:BOOL=ON" "$build/CMakeCache.txt" && flags="-fsanitize=address,undefined"
+cmake -S "$src/tests/install" -B "$d/build" -G Ninja -DCMAKE_PREFIX_PATH="$d/prefix" -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" \
+  >"$d/cfg.log" 2>&1 || { cat "$d/cfg.log"; exit 1; }
 cmake --build "$d/build" >"$d/build.log" 2>&1 || { cat "$d/build.log"; exit 1; }
 out=$("$d/build/example")
 echo "$out"
