@@ -651,55 +651,40 @@ TEST(containerGolden, TheSpecWorkedExamplesAreTheGoldens) {
 
 // ---- rejected files -------------------------------------------------------------------------
 
-// libuvc 0.1 finds the defects of a codec-1 block's streams (SPEC.md section 16.7, M15) only when
-// it decodes: uvc_inspect accepts such files, and uvc_decode has already written the vectors of
-// the intact blocks when it refuses one. SPEC.md section 18 asks for every check before any output.
-// These tests accept that behaviour (counted and printed) for codec-1 files whose inspection
-// passes, and the DISABLED_ tests below state the specified behaviour. Returns the decode code.
-uvc_code check_refused_allowing_late_codec1(const std::vector<uint8_t>& f, const std::string& what, bool* late) {
-  *late = false;
-  if (f.size() >= 68 && f[13] == 1 && inspect(f) == UVC_OK) {
-    *late = true;
-    std::vector<float> out;
-    uvc_status st;
-    std::memset(&st, 0, sizeof st);
-    const uvc_code cd = decode_into(f, out, 1 << 16, &st);
-    EXPECT_NE(cd, UVC_OK) << what << ": accepted";
-    if (cd != UVC_OK) {
-      EXPECT_EQ(st.code, cd) << what;
-    }
-    return cd;
-  }
-  return check_refused(f, what);
-}
-
 TEST(containerReject, EachFileFailsWithItsManifestCode) {
   const std::vector<Rejected> rows = read_manifest();
   ASSERT_GE(rows.size(), 20u);
   size_t on_disk = 0;
   for (const auto& e : fs::directory_iterator(kRejectDir)) on_disk += e.path().extension() == ".uvc";
   EXPECT_EQ(on_disk, rows.size()) << "every file in " << kRejectDir << " needs a manifest line";
-  size_t late = 0, codec1 = 0;
+  size_t codec1 = 0;
   for (const Rejected& r : rows) {
     SCOPED_TRACE(r.file + " (" + r.why + ")");
     const std::vector<uint8_t> f = read_bytes(kRejectDir / r.file);
-    bool l = false;
-    const uvc_code c = check_refused_allowing_late_codec1(f, r.file, &l);
-    late += l;
+    // uvc_inspect and uvc_decode agree, and decoding leaves the output untouched (check_refused)
+    const uvc_code c = check_refused(f, r.file);
     codec1 += f.size() >= 68 && f[13] == 1;
     EXPECT_EQ(c, r.code) << "got " << uvc_code_string(c) << ", expected " << uvc_code_string(r.code);
   }
-  std::cout << "[ reject   ] " << rows.size() << " files (" << codec1 << " of codec 1); " << late
-            << " codec-1 files refused by uvc_decode only (uvc_inspect accepts them: see DISABLED_InspectReadsTheBlockStreams)\n";
+  std::cout << "[ reject   ] " << rows.size() << " files (" << codec1 << " with codec 1 in the header)\n";
 }
 
-// The specified behaviour that libuvc 0.1 lacks (see check_refused_allowing_late_codec1): every
-// file of the manifest refused by uvc_inspect as by uvc_decode, without output.
-TEST(containerReject, DISABLED_InspectReadsTheBlockStreams) {
+// SPEC.md section 16.7 (M16) and 18: a reader checks every block's streams before any output, and
+// uvc_inspect reads them too: every codec-1 file of the manifest whose defect is in a block's
+// streams is refused by uvc_inspect with the manifest's code.
+TEST(containerReject, InspectReadsTheBlockStreams) {
+  size_t streams = 0;
   for (const Rejected& r : read_manifest()) {
     const std::vector<uint8_t> f = read_bytes(kRejectDir / r.file);
-    EXPECT_EQ(check_refused(f, r.file), r.code) << r.file;
+    if (f.size() < 68 || f[13] != 1) continue;
+    uvc_status st;
+    uvc_info info;
+    std::memset(&info, 0, sizeof info);
+    info.struct_size = sizeof info;
+    EXPECT_EQ(uvc_inspect(f.data(), f.size(), &info, &st), r.code) << r.file;
+    streams += std::string(st.message).find("does not decode") != std::string::npos;
   }
+  EXPECT_GE(streams, 25u) << "files whose defect only decoding a block finds";
 }
 
 // ---- hardening on a file made here ----------------------------------------------------------
@@ -760,7 +745,7 @@ TEST(containerHardening, EverySingleBitFlipFails) {
   // chunk's tag, size and body under its chunk checksum, but for DATA's payload, whose bytes are
   // under their block's checksum; and the checksums compare against themselves. So no flip is
   // accepted, in the small file, in a file with a grown header, an optional flag and ancillary
-  // chunks, in a file with several payload blocks, and in a codec-1 file of six blocks.
+  // chunks, in a file with several payload blocks, and in a codec-1 file of seven blocks.
   std::vector<std::pair<std::string, std::vector<uint8_t>>> files = {
       {"small file", small_file()},
       {"oct8_w3_minor1_ancillary.uvc", read_bytes(kGoldenDir / "oct8_w3_minor1_ancillary.uvc")},
@@ -1269,17 +1254,46 @@ TEST(containerBlocked, UnknownBlockedChunksAreCheckedBeforeTheyAreSkipped) {
   EXPECT_EQ(check_refused(with_chunk(f, c, 1), "blocked 'blob' of 7 bytes"), UVC_ERROR_CORRUPT);
 }
 
-// SPEC.md section 18 (C23): the payload blocks of a blocked chunk a reader skips are verified too,
-// so that every byte of a file is checked. libuvc 0.1 checks DATA's blocks only: a damaged payload
-// block of an unknown ancillary blocked chunk is accepted.
-TEST(containerBlocked, DISABLED_SkippedBlockedChunksHaveTheirPayloadBlocksVerified) {
+// SPEC.md section 18 (C42): the payload blocks of a blocked chunk a reader skips are verified too,
+// so that every byte of a file is checked; the message names the chunk. It is the last check: a
+// defect the codec finds is reported first.
+TEST(containerBlocked, SkippedBlockedChunksHaveTheirPayloadBlocksVerified) {
   const std::vector<uint8_t> f = read_bytes(kGoldenDir / "oct8_w3_blocked_ancillary.uvc");
   const ChunkAt b = find_chunk(f, "blob");
   const Blocks bl = blocks_of(f, b);
+  ASSERT_EQ(bl.count, 2u);
   for (size_t k = 0; k < bl.count; ++k) {
     std::vector<uint8_t> g = f;
     g[bl.data(b) + k * bl.block + 3] ^= 0x20;
     EXPECT_EQ(check_refused(g, "blob payload block " + std::to_string(k)), UVC_ERROR_CORRUPT) << k;
+    uvc_status st;
+    std::vector<float> out(300 * 3);
+    ASSERT_EQ(uvc_decode(g.data(), g.size(), out.data(), 12, 300, &st), UVC_ERROR_CORRUPT);
+    EXPECT_NE(std::string(st.message).find("'blob'"), std::string::npos) << st.message;
+    EXPECT_NE(std::string(st.message).find("block " + std::to_string(k)), std::string::npos) << st.message;
+    // with an unknown window table format as well: the codec's UNSUPPORTED comes first
+    std::vector<uint8_t> h = g;
+    const ChunkAt w = find_chunk(h, "WTAB");
+    h[w.body()] = 255;
+    fix_chunk_sum(h, w);
+    EXPECT_EQ(check_refused(h, "blob payload block and WTAB format 255"), UVC_ERROR_UNSUPPORTED) << k;
+  }
+  // the same in a codec-1 file, the blocked chunk after DATA
+  const std::vector<uint8_t> s = read_bytes(kGoldenDir / "set_example5_1deg.uvc");
+  std::vector<uint8_t> payload(3000);
+  for (size_t i = 0; i < payload.size(); ++i) payload[i] = uint8_t(i * 7 + 1);
+  const std::vector<uint8_t> sb = with_chunk(s, make_blocked_chunk("blob", payload, 10), 1);
+  std::vector<float> a, c;
+  ASSERT_EQ(decode_into(s, a, 5), UVC_OK);
+  ASSERT_EQ(decode_into(sb, c, 5), UVC_OK);
+  EXPECT_EQ(a, c);
+  const ChunkAt sbb = find_chunk(sb, "blob");
+  const Blocks sbl = blocks_of(sb, sbb);
+  ASSERT_EQ(sbl.count, 3u);
+  for (size_t k = 0; k < sbl.count; ++k) {
+    std::vector<uint8_t> g = sb;
+    g[sbl.data(sbb) + k * sbl.block + 5] ^= 0x01;
+    EXPECT_EQ(check_refused(g, "codec 1, blob payload block " + std::to_string(k)), UVC_ERROR_CORRUPT) << k;
   }
 }
 
@@ -1310,9 +1324,11 @@ uint64_t read_varint(const std::vector<uint8_t>& f, size_t& at) {
   }
 }
 
-// The DATA payload of a codec-1 file, parsed (no check: the files are valid).
+// The DATA payload of a codec-1 file, parsed (no check: the files are valid): a varint ring
+// count, the f64 width, a varint block count, the directory, the blocks (SPEC.md section 16.4).
 struct SetFile {
-  std::vector<uint8_t> head;  // the 16 bytes: rings, width, block count
+  uint64_t rings = 0;
+  std::vector<uint8_t> width;  // its 8 bytes
   struct Entry {
     uint64_t rings, vectors;
     std::vector<uint8_t> bytes;
@@ -1322,9 +1338,11 @@ struct SetFile {
     const ChunkAt d = find_chunk(f, "DATA");
     const Blocks b = blocks_of(f, d);
     const std::vector<uint8_t> p(f.begin() + long(b.data(d)), f.begin() + long(b.data(d) + b.payload));
-    head.assign(p.begin(), p.begin() + 16);
-    size_t at = 16;
-    blocks.resize(size_t(get_le(p, 12, 4)));
+    size_t at = 0;
+    rings = read_varint(p, at);
+    width.assign(p.begin() + long(at), p.begin() + long(at + 8));
+    at += 8;
+    blocks.resize(size_t(read_varint(p, at)));
     for (Entry& e : blocks) {
       e.rings = read_varint(p, at);
       e.vectors = read_varint(p, at);
@@ -1337,7 +1355,10 @@ struct SetFile {
   }
   // f with this payload in its DATA chunk (64 KiB blocks), every checksum recomputed.
   std::vector<uint8_t> into(const std::vector<uint8_t>& f) const {
-    std::vector<uint8_t> p = head;
+    std::vector<uint8_t> p;
+    put_varint(p, rings);
+    p.insert(p.end(), width.begin(), width.end());
+    put_varint(p, blocks.size());
     for (const Entry& e : blocks) {
       put_varint(p, e.rings);
       put_varint(p, e.vectors);
@@ -1360,7 +1381,8 @@ TEST(containerSet, HeaderFieldsOfCodec1) {
     uvc_code expected;
   };
   for (const Case& c : {Case{"layout 1", 12, 1, UVC_ERROR_UNSUPPORTED}, Case{"codec 2", 13, 2, UVC_ERROR_UNSUPPORTED},
-                        Case{"quantizer 0", 14, 0, UVC_ERROR_CORRUPT}, Case{"quantizer 255", 14, 255, UVC_ERROR_CORRUPT},
+                        Case{"quantizer 0", 14, 0, UVC_ERROR_UNSUPPORTED}, Case{"quantizer 3", 14, 3, UVC_ERROR_UNSUPPORTED},
+                        Case{"quantizer 255", 14, 255, UVC_ERROR_UNSUPPORTED},
                         Case{"bits 1", 15, 1, UVC_ERROR_CORRUPT}, Case{"window bits 1", 16, 1, UVC_ERROR_CORRUPT},
                         Case{"mapping flag", 17, 1, UVC_ERROR_CORRUPT}, Case{"unknown required flag", 17, 2, UVC_ERROR_UNSUPPORTED},
                         Case{"margin byte 55 (margin 2)", 55, 0x40, UVC_ERROR_CORRUPT},
@@ -1384,9 +1406,9 @@ TEST(containerSet, HeaderFieldsOfCodec1) {
   }
 }
 
-// SPEC.md section 18: every check before any output. libuvc 0.1 decodes the blocks in parallel
-// and writes each intact block's vectors before it learns that another block is damaged.
-TEST(containerSet, DISABLED_NoOutputIsWrittenBeforeEveryBlockIsRead) {
+// SPEC.md section 18: every check before any output. libuvc decodes the blocks in parallel, but
+// it reads every block's streams before it writes a vector.
+TEST(containerSet, NoOutputIsWrittenBeforeEveryBlockIsRead) {
   for (const char* name : {"set_gap_leaves_block_rans.uvc", "set_rans_final_state.uvc", "set_counts_exceed.uvc"}) {
     const std::vector<uint8_t> f = read_bytes(kRejectDir / name);
     std::vector<float> out;
@@ -1395,62 +1417,124 @@ TEST(containerSet, DISABLED_NoOutputIsWrittenBeforeEveryBlockIsRead) {
   }
 }
 
-// Stream rules of SPEC.md section 16 that libuvc 0.1 does not enforce (each file here is accepted
-// by libuvc and refused by format/reference_decoder.py).
-TEST(containerSet, DISABLED_StreamRulesLibuvcMisses) {
+int bit_length(uint64_t v) { return v ? 64 - __builtin_clzll(v) : 0; }
+
+// A block of mode 2 (SPEC.md section 16.6): the mode, the varint m, then per value q zeros and a
+// one, and r = v mod m in truncated binary, most significant bit first. `q0`, when given, replaces
+// the first value's quotient (its remainder kept).
+std::vector<uint8_t> golomb_block(const std::vector<uint64_t>& values, uint64_t m, uint64_t q0 = ~uint64_t(0)) {
+  std::vector<uint8_t> out{2};
+  put_varint(out, m);
+  const int b = bit_length(m - 1);
+  const uint64_t u = (uint64_t(1) << b) - m;
+  BitSink raw;
+  for (size_t i = 0; i < values.size(); ++i) {
+    const uint64_t q = i == 0 && q0 != ~uint64_t(0) ? q0 : values[i] / m, r = values[i] % m;
+    for (uint64_t z = 0; z < q; ++z) raw.put(0, 1);
+    raw.put(1, 1);
+    if (b == 0) continue;
+    const uint64_t code = r < u ? r : r + u;
+    for (int bit = (r < u ? b - 1 : b) - 1; bit >= 0; --bit) raw.put((code >> bit) & 1, 1);
+  }
+  out.insert(out.end(), raw.bytes.begin(), raw.bytes.end());
+  return out;
+}
+
+// The values of a block of mode 2 (no check: the block is valid).
+std::vector<uint64_t> golomb_values(const std::vector<uint8_t>& block, size_t n) {
+  size_t at = 1;
+  const uint64_t m = read_varint(block, at);
+  const int b = bit_length(m - 1);
+  const uint64_t u = (uint64_t(1) << b) - m;
+  size_t pos = 8 * at;
+  const auto bit = [&]() { const uint64_t v = (block[pos / 8] >> (pos % 8)) & 1; ++pos; return v; };
+  std::vector<uint64_t> out;
+  for (size_t i = 0; i < n; ++i) {
+    uint64_t q = 0, r = 0;
+    while (bit() == 0) ++q;
+    if (b > 0) {
+      for (int j = 0; j < b - 1; ++j) r = (r << 1) | bit();
+      if (r >= u) r = ((r << 1) | bit()) - u;
+    }
+    out.push_back(q * m + r);
+  }
+  return out;
+}
+
+// A block of mode 0 with one rANS symbol (frequency 4096: the stream is the state 2^23 alone), so
+// that every quotient is 0 and each value is its k raw bits.
+std::vector<uint8_t> rans1_block(const std::vector<uint64_t>& values, int k) {
+  std::vector<uint8_t> out{0, uint8_t(k), 1, 0x80, 0x20, 4, 0x00, 0x80, 0x00, 0x00};  // mode, k, nsym, f = 4096, L = 4, the state
+  BitSink raw;
+  for (uint64_t v : values) raw.put(v, k);
+  out.insert(out.end(), raw.bytes.begin(), raw.bytes.end());
+  return out;
+}
+
+// The block rules of SPEC.md section 16.6 at their limits, on set_example5_1deg.uvc's 5 gaps
+// re-coded: the largest parameters decode, one beyond is refused, and no value may wrap around 64
+// bits back to a valid gap (each refused file would decode as the original in 64-bit arithmetic).
+TEST(containerSet, BlockRulesAtTheirLimits) {
   const std::vector<uint8_t> base = read_bytes(kGoldenDir / "set_example5_1deg.uvc");
   SetFile s(base);
   ASSERT_EQ(s.blocks.size(), 1u);
-  // The 5 gaps of the block (Rice, k = 11).
-  std::vector<uint64_t> gaps;
-  {
-    const std::vector<uint8_t>& b = s.blocks[0].bytes;
-    ASSERT_EQ(b[0], 2);
-    const int k = b[1];
-    size_t pos = 16;
-    const auto bit = [&]() { const int v = (b[pos / 8] >> (pos % 8)) & 1; ++pos; return v; };
-    for (int i = 0; i < 5; ++i) {
-      uint64_t q = 0;
-      while (bit() == 0) ++q;
-      uint64_t r = 0;
-      for (int j = 0; j < k; ++j) r |= uint64_t(bit()) << j;
-      gaps.push_back((q << k) | r);
-    }
-  }
-  // 1. Rice at k = 60, the first value written with quotient 16: (16 << 60) | r does not fit 64
-  //    bits (CORRUPT); libuvc wraps it to r and decodes the original cells.
-  {
+  ASSERT_EQ(s.blocks[0].bytes[0], 2) << "a Golomb block";
+  const std::vector<uint64_t> gaps = golomb_values(s.blocks[0].bytes, 5);
+  ASSERT_EQ(golomb_block(gaps, [&] { size_t at = 1; return read_varint(s.blocks[0].bytes, at); }()), s.blocks[0].bytes)
+      << "the writer here reproduces libuvc's block";
+  std::vector<float> want;
+  ASSERT_EQ(decode_into(base, want, 5), UVC_OK);
+  const auto with_block = [&](const std::vector<uint8_t>& block) {
     SetFile t = s;
+    t.blocks[0].bytes = block;
+    return t.into(base);
+  };
+  const auto decodes_as_base = [&](const std::vector<uint8_t>& block, const std::string& what) {
+    std::vector<float> got;
+    const std::vector<uint8_t> f = with_block(block);
+    ASSERT_EQ(inspect(f), UVC_OK) << what;
+    ASSERT_EQ(decode_into(f, got, 5), UVC_OK) << what;
+    EXPECT_EQ(got, want) << what;
+  };
+  // valid: Golomb at m = 1 (unary only), 3 (truncated binary of 1 and 2 bits), 2^40 and 2^62 (the
+  // largest, a 9-byte varint); rANS at k = 56, the largest split (56 raw bits at every bit offset)
+  for (uint64_t m : {uint64_t(1), uint64_t(3), uint64_t(1) << 40, uint64_t(1) << 62}) decodes_as_base(golomb_block(gaps, m), "Golomb m = " + std::to_string(m));
+  decodes_as_base(rans1_block(gaps, 56), "rANS k = 56");
+  // refused
+  std::vector<uint8_t> m0 = golomb_block(gaps, 1);  // m = 1's stream, m written as 0
+  m0[1] = 0;
+  EXPECT_EQ(check_refused(with_block(m0), "Golomb m = 0"), UVC_ERROR_CORRUPT);
+  EXPECT_EQ(check_refused(with_block(golomb_block(gaps, (uint64_t(1) << 62) + 1)), "Golomb m = 2^62 + 1"), UVC_ERROR_CORRUPT);
+  EXPECT_EQ(check_refused(with_block(golomb_block(gaps, uint64_t(1) << 62, 4)), "Golomb 4 * 2^62 + r"), UVC_ERROR_CORRUPT);
+  EXPECT_EQ(check_refused(with_block(golomb_block(gaps, uint64_t(1) << 61, 8)), "Golomb 8 * 2^61 + r"), UVC_ERROR_CORRUPT);
+  EXPECT_EQ(check_refused(with_block(rans1_block(gaps, 57)), "rANS k = 57"), UVC_ERROR_CORRUPT);
+  std::vector<uint64_t> high = gaps;
+  high[2] |= uint64_t(1) << 55;
+  EXPECT_EQ(check_refused(with_block(rans1_block(high, 56)), "rANS k = 56, bit 55 of a value"), UVC_ERROR_CORRUPT);
+  // the old layout of mode 2 (Rice: a k byte, then k raw bits lowest first) is not a Golomb block
+  {
     BitSink raw;
-    for (size_t i = 0; i < gaps.size(); ++i) {
-      raw.put(0, i == 0 ? 16 : 0);
+    for (uint64_t g : gaps) {
+      raw.put(0, int(g >> 11));
       raw.put(1, 1);
-      raw.put(gaps[i], 60);
+      raw.put(g, 11);
     }
-    t.blocks[0].bytes = {2, 60};
-    t.blocks[0].bytes.insert(t.blocks[0].bytes.end(), raw.bytes.begin(), raw.bytes.end());
-    EXPECT_EQ(check_refused(t.into(base), "Rice value beyond 64 bits"), UVC_ERROR_CORRUPT);
+    std::vector<uint8_t> rice{2, 11};
+    rice.insert(rice.end(), raw.bytes.begin(), raw.bytes.end());
+    EXPECT_EQ(check_refused(with_block(rice), "a Rice block of the draft layout"), UVC_ERROR_CORRUPT);
   }
-  // 2. gaps with rANS at k = 59 (one symbol, frequency 4096: the stream is the state 2^23 alone),
-  //    bit 58 of the third value's raw bits set: that gap is over 2^58, beyond the block (CORRUPT);
-  //    libuvc reads the 59 bits from a 64-bit word at bit offset 6 of its byte and drops bit 58.
-  {
-    SetFile t = s;
-    BitSink raw;
-    for (size_t i = 0; i < gaps.size(); ++i) raw.put(gaps[i] | (i == 2 ? uint64_t(1) << 58 : 0), 59);
-    t.blocks[0].bytes = {0, 59, 1, 0x80, 0x20, 4, 0x00, 0x80, 0x00, 0x00};  // mode, k, nsym, f = 4096, L = 4, the state
-    t.blocks[0].bytes.insert(t.blocks[0].bytes.end(), raw.bytes.begin(), raw.bytes.end());
-    EXPECT_EQ(check_refused(t.into(base), "a raw value with bit 58 set"), UVC_ERROR_CORRUPT);
+  // a block has bytes exactly when it holds vectors
+  const std::vector<uint8_t> mixed = read_bytes(kGoldenDir / "set_blocks_mixed.uvc");
+  SetFile t(mixed);
+  ASSERT_EQ(t.blocks[0].vectors, 0u);
+  for (const std::vector<uint8_t>& bytes : {std::vector<uint8_t>{2, 1}, std::vector<uint8_t>{0}, std::vector<uint8_t>{0, 0, 1, 0x80, 0x20, 4, 0, 0x80, 0, 0}}) {
+    SetFile u = t;
+    u.blocks[0].bytes = bytes;
+    EXPECT_EQ(check_refused(u.into(mixed), "an empty block of " + std::to_string(bytes.size()) + " bytes"), UVC_ERROR_CORRUPT);
   }
-  // 3. an empty block with bytes: the six-block golden's empty block given the 2 bytes of a Rice
-  //    block of no value (a block has bytes exactly when it has vectors).
-  {
-    const std::vector<uint8_t> mixed = read_bytes(kGoldenDir / "set_blocks_mixed.uvc");
-    SetFile t(mixed);
-    ASSERT_EQ(t.blocks[0].vectors, 0u);
-    t.blocks[0].bytes = {2, 0};
-    EXPECT_EQ(check_refused(t.into(mixed), "an empty block of 2 bytes"), UVC_ERROR_CORRUPT);
-  }
+  SetFile v = s;
+  v.blocks[0].bytes.clear();
+  EXPECT_EQ(check_refused(v.into(base), "5 vectors in no byte"), UVC_ERROR_CORRUPT);
 }
 
 // ---- the Python reference decoder -----------------------------------------------------------
@@ -1700,39 +1784,13 @@ TEST(containerReference, PythonDecoderMatchesLibuvcOnRandomFiles) {
   RecordProperty("random_max_deviation_deg", std::to_string(a.worst));
 }
 
-// True when a chunk other than DATA is blocked and one of its payload blocks fails its checksum:
-// SPEC.md (C23) refuses the file, libuvc 0.1 skips the chunk without reading its payload blocks
-// (see DISABLED_SkippedBlockedChunksHaveTheirPayloadBlocksVerified).
-bool skipped_blocked_chunk_damaged(const std::vector<uint8_t>& g) {
-  if (g.size() < 68) return false;
-  const size_t hs = header_size(g);
-  if (hs < 68 || hs > g.size()) return false;
-  size_t pos = hs;
-  const uint64_t n = get_le(g, 20, 4);
-  for (uint64_t i = 0; i < n && g.size() - pos >= 16; ++i) {
-    const uint64_t field = get_le(g, pos + 4, 8), size = field & ~kBlockedFlag;
-    if (size > g.size() - pos - 16) return false;
-    const ChunkAt c{std::string(reinterpret_cast<const char*>(&g[pos]), 4), pos, size_t(size), (field & kBlockedFlag) != 0};
-    if (c.blocked && c.tag != "DATA" && c.size >= 4 && g[c.body()] >= 10 && g[c.body()] <= 30) {
-      const Blocks b = blocks_of(g, c);
-      if (4 + 4 * b.count <= c.size)
-        for (size_t k = 0; k < b.count; ++k) {
-          const size_t begin = k * b.block, len = std::min(b.block, b.payload - begin);
-          if (get_le(g, b.table(c) + 4 * k, 4) != check32(&g[b.data(c) + begin], len)) return true;
-        }
-    }
-    pos += 16 + c.size;
-  }
-  return false;
-}
-
 TEST(containerReference, PythonDecoderMatchesLibuvcOnRandomSetFiles) {
   // Codec-1 files encoded here from random sets (uniform, clustered, duplicated, on the poles and
   // the azimuth seam, with invalid vectors kept) at random bounds, some with a grown header or
   // ancillary chunks; then damaged, most often inside DATA's payload with every checksum
   // recomputed, so that the codec's own checks (the grid, the directory, the block streams) see
   // the damage. Both decoders must agree on every code and, bit for bit, on every vector.
-  // libuvc is asked through uvc_decode (uvc_inspect does not read the block streams).
+  // libuvc is asked through uvc_decode and uvc_inspect, which must agree (both read the block streams).
   REQUIRE_REFERENCE_DECODER();
   const fs::path tmp = fs::temp_directory_path() / ("uvc_refset_" + std::to_string(::getpid()));
   fs::create_directories(tmp);
@@ -1746,8 +1804,9 @@ TEST(containerReference, PythonDecoderMatchesLibuvcOnRandomSetFiles) {
   };
   std::vector<std::vector<uint8_t>> valid;
   std::map<int, int> modes;  // how often each block mode occurs in the valid files
-  // Bounds from 30 to 1e-4 degrees (libuvc's decoder prepares every ring of the grid, 1.3 million at
-  // 1e-4 degrees and 7.6 million near the least bound, so finer bounds would only slow the test).
+  // Bounds from 30 to 1e-4 degrees (the encoder and the reference decoder prepare every ring of the
+  // grid, 1.3 million at 1e-4 degrees and 7.6 million near the least bound, so finer bounds would
+  // only slow the test).
   const double bounds[] = {30.0, 10.0, 3.0, 1.0, 0.3, 0.1, 0.03, 0.01, 0.003, 0.001, 1e-4};
   for (int i = 0; i < 40; ++i) {
     const int counts[] = {0, 1, 2, 5, 64, 300, 1000, 3000};
@@ -1834,11 +1893,11 @@ TEST(containerReference, PythonDecoderMatchesLibuvcOnRandomSetFiles) {
     std::vector<float> out;
     const std::string mine = code_name(decode_into(f, out, 1 << 16));
     const std::string& theirs = codes.at(p.string());
-    if (mine == "UVC_OK" && theirs == "UVC_ERROR_CORRUPT" && skipped_blocked_chunk_damaged(f)) {
-      ++seen["damaged: a skipped blocked chunk's payload (libuvc accepts, the reference refuses)"];
-      continue;
-    }
     EXPECT_EQ(theirs, mine) << p.filename() << ": the reference decoder and libuvc disagree";
+    EXPECT_EQ(code_name(inspect(f)), mine) << p.filename() << ": uvc_inspect and uvc_decode disagree";
+    if (mine != "UVC_OK") {
+      EXPECT_TRUE(untouched(out)) << p.filename() << ": output written on failure";
+    }
     ++seen[p.filename().string().rfind("valid", 0) == 0 ? "valid: " + mine : "damaged: " + mine];
     if (mine == "UVC_OK" && theirs == "UVC_OK") {
       compare_decoded(f, tmp / (p.stem().string() + ".f32"), a, p.filename().string());

@@ -10,9 +10,9 @@ using namespace uvc::detail;
 namespace {
 
 dvec3 random_unit(uvc::test::Rng& r) {
-  const double z = 2.0 * r.uniform() - 1.0, phi = kTwoPi * r.uniform();
-  const double s = std::sqrt(std::max(0.0, 1.0 - z * z));
-  return dvec3(s * std::cos(phi), s * std::sin(phi), z);
+  double v[3];
+  uvc::test::random_unit(r, v);
+  return dvec3(v[0], v[1], v[2]);
 }
 
 // A unit vector at angle a from unit p, towards unit direction t (orthogonal to p).

@@ -208,7 +208,14 @@ uvc_code uvc_decode(const void* src, size_t size, float* xyz, size_t stride, siz
     if (f.header.count > capacity)
       return fail(UVC_ERROR_BUFFER_TOO_SMALL, "the file holds " + std::to_string(f.header.count) + " vectors, the buffer " + std::to_string(capacity));
     if (!xyz && f.header.count) return fail(UVC_ERROR_ARGUMENT, "xyz is NULL");
-    return f.header.codec == kCodecMultiset ? decode_multiset(f, xyz, stride) : decode_fixed(f, xyz, stride);
+    UVC_TRY(f.header.codec == kCodecMultiset ? decode_multiset(f, xyz, stride) : decode_fixed(f, xyz, stride));
+    // Invalid vectors ("no vector") come last in file order, as (0, 0, 0).
+    char* out = reinterpret_cast<char*>(xyz);
+    for (uint64_t j = f.header.count - f.header.invalid_count; j < f.header.count; ++j) {
+      float* o = reinterpret_cast<float*>(out + j * stride);
+      o[0] = o[1] = o[2] = 0.0f;
+    }
+    return Status::success();
   });
   return report(s, status);
 }
@@ -221,6 +228,8 @@ uvc_code uvc_file_order(const void* src, size_t size, const float* xyz, size_t c
     if (stride < 3 * sizeof(float)) return fail(UVC_ERROR_ARGUMENT, "stride " + std::to_string(stride) + " is below 12 bytes");
     ParsedFile f;
     UVC_TRY(parse_and_check(src, size, f));
+    if (count != f.header.count)
+      return fail(UVC_ERROR_ARGUMENT, "the reference holds " + std::to_string(count) + " vectors, the file " + std::to_string(f.header.count));
     const VectorsIn in{xyz, count, stride};
     return f.header.codec == kCodecMultiset ? order_multiset(f, in, permutation) : order_fixed(f, in, permutation);
   });

@@ -355,8 +355,6 @@ Status fixed_window_stats(const ParsedFile& f, uint64_t& windows, uint64_t& none
 Status order_fixed(const ParsedFile& f, const VectorsIn& in, uint64_t* permutation) {
   FixedView v;
   UVC_TRY(view_fixed(f, v));
-  if (in.count != f.header.count)
-    return fail(UVC_ERROR_ARGUMENT, "the reference holds " + std::to_string(in.count) + " vectors, the file " + std::to_string(f.header.count));
   WindowCounts wc;
   UVC_TRY(count_windows(in, f.header.window_bits, wc));
   if (wc.invalid != f.header.invalid_count)
@@ -401,10 +399,6 @@ Status decode_fixed(const ParsedFile& f, float* xyz, size_t stride) {
     }
     return 0;
   });
-  for (uint64_t j = start[size_t(windows)]; j < h.count; ++j) {
-    float* o = reinterpret_cast<float*>(out + j * stride);
-    o[0] = o[1] = o[2] = 0.0f;
-  }
   return Status::success();
 }
 

@@ -711,19 +711,12 @@ Status decode_multiset(const ParsedFile& f, float* xyz, size_t stride) {
     }
   }
   if (bad >= 0) return fail(UVC_ERROR_CORRUPT, "DATA: block " + std::to_string(bad) + " does not decode (its streams are inconsistent)");
-  const uint64_t valid = f.header.count - f.header.invalid_count;
-  for (uint64_t j = valid; j < f.header.count; ++j) {
-    float* o = reinterpret_cast<float*>(out + j * stride);
-    o[0] = o[1] = o[2] = 0.0f;
-  }
   return Status::success();
 }
 
 Status order_multiset(const ParsedFile& f, const VectorsIn& in, uint64_t* permutation) {
   MultisetView v;
   UVC_TRY(view_multiset(f, v));
-  if (in.count != f.header.count)
-    return fail(UVC_ERROR_ARGUMENT, "the reference holds " + std::to_string(in.count) + " vectors, the file " + std::to_string(f.header.count));
   Sorted s;
   UVC_TRY(s.grid.build(v.rings, v.width));
   // the encoder's bound is not stored; the file's declared error is at most it, and the cells the

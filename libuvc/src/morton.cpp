@@ -12,14 +12,6 @@
 namespace uvc::detail {
 
 namespace {
-uint32_t spread_bits(uint32_t v) {  // 16 bits -> even positions of 32
-  v &= 0x0000FFFFu;
-  v = (v | (v << 8)) & 0x00FF00FFu;
-  v = (v | (v << 4)) & 0x0F0F0F0Fu;
-  v = (v | (v << 2)) & 0x33333333u;
-  v = (v | (v << 1)) & 0x55555555u;
-  return v;
-}
 uint32_t gather_bits(uint32_t v) {  // even positions of 32 -> 16 bits
   v &= 0x55555555u;
   v = (v | (v >> 1)) & 0x33333333u;
@@ -39,8 +31,6 @@ std::atomic<bool>& use_bmi2() {
   return flag;
 }
 }  // namespace
-
-uint32_t morton_encode_portable(uint32_t x, uint32_t y) { return spread_bits(x) | (spread_bits(y) << 1); }
 
 void morton_decode_portable(uint32_t code, uint32_t& x, uint32_t& y) {
   x = gather_bits(code);

@@ -1,13 +1,7 @@
 #!/usr/bin/env bash
 # uvc bench: the sweep, an input file, the stability sweep and --paper write their tables (and their
 # charts when matplotlib is there), say so when it is not, and refuse bad arguments.
-set -u
-UVC=${UVC:?set UVC to the uvc binary}
-PY=/usr/bin/python3
-d=$(mktemp -d)
-trap 'rm -rf "$d"' EXIT
-fails=0
-fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+. "$(dirname "$0")/lib/common.sh"
 has_mpl=0
 $PY -c "import matplotlib" 2>/dev/null && has_mpl=1
 

@@ -3,13 +3,7 @@
 # clouds (PLY ascii and binary) round trips with --permutation and --like, the error image, and bad
 # input that must fail with a message naming the file, an exit status 1..127 and no output left.
 # Inputs are written here with Python's standard library only (zlib PNG, PLY).
-set -u
-UVC=${UVC:?set UVC to the uvc binary}
-PY=/usr/bin/python3
-d=$(mktemp -d)
-trap 'rm -rf "$d"' EXIT
-fails=0
-fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+. "$(dirname "$0")/lib/common.sh"
 
 $PY - "$d" <<'PY'
 import math, struct, sys, zlib

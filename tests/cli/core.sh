@@ -1,13 +1,7 @@
 #!/usr/bin/env bash
 # The uvc command line: round trips, and bad input that must fail with a message naming the file,
 # a non-zero exit below 128 (no crash), and no output file left behind.
-set -u
-UVC=${UVC:?set UVC to the uvc binary}
-PY=/usr/bin/python3
-d=$(mktemp -d)
-trap 'rm -rf "$d"' EXIT
-fails=0
-fail() { echo "FAIL: $*"; fails=$((fails + 1)); }
+. "$(dirname "$0")/lib/common.sh"
 
 # A small uniform set, written without numpy: 1000 vectors from a fixed LCG.
 $PY - "$d/good.f32" <<'PY'
@@ -124,5 +118,4 @@ cmp -s "$d/good.f32" "$d/self.f32" || fail "encode onto a link damaged the input
 "$UVC" encode "$d/nan.f32" -o "$d/kept.uvc" --keep-invalid --quiet || fail "--keep-invalid"
 "$UVC" stat "$d/kept.uvc" --json | grep -q '"invalid_count": 1' || fail "--keep-invalid count"
 
-if [ $fails -ne 0 ]; then echo "$fails failures"; exit 1; fi
-echo "cli core: all checks passed"
+finish "cli core"

@@ -235,13 +235,33 @@ class Bits:
         return self.v.to_bytes((self.n + 7) // 8, "little")
 
 
-def rice_block(values, k):
+def golomb_bits(values, m, quotients=None):
+    """The raw bit stream of Golomb-coded values (SPEC.md section 16.6): for each, q zeros and a one,
+    then r = v mod m in truncated binary, most significant bit first. `quotients` may replace the
+    quotient of value i (quotients[i], the remainder kept), to write a value beyond 2^62."""
     b = Bits()
-    for v in values:
-        b.put(0, v >> k)
+    nb = (m - 1).bit_length()
+    u = (1 << nb) - m
+    for i, v in enumerate(values):
+        q, r = divmod(v, m)
+        if quotients and i in quotients:
+            q = quotients[i]
+        b.put(0, q)
         b.put(1, 1)
-        b.put(v, k)
-    return bytes([ref.MODE_GAPS_RICE, k]) + b.bytes()
+        if nb:
+            code, n = (r, nb - 1) if r < u else (r + u, nb)
+            for bit in range(n - 1, -1, -1):
+                b.put((code >> bit) & 1, 1)
+    return b
+
+
+def golomb_nbits(values, m):
+    return golomb_bits(values, m).n
+
+
+def golomb_block(values, m, quotients=None):
+    """A block of mode 2: the mode, the varint m, the raw bit stream."""
+    return bytes([ref.MODE_GAPS_GOLOMB]) + varint(m) + golomb_bits(values, m, quotients).bytes()
 
 
 def rans_encode(symbols, freqs, x0=ref.RANS_LOW):
@@ -310,13 +330,16 @@ def counts_of(cells, first_cell, ncells):
 
 
 class SetPayload:
-    """The DATA payload of a codec-1 file: ring count, width, block directory, block bytes."""
+    """The DATA payload of a codec-1 file: the ring count (varint), the width (f64), the block count
+    (varint), the block directory, the block bytes."""
 
     def __init__(self, payload):
-        self.rings, self.width, nb = struct.unpack_from("<IdI", payload, 0)
-        r = ref._Bytes(payload[16:], "directory")
+        r = ref._Bytes(payload, "grid")
+        self.rings = r.varint()
+        self.width = struct.unpack("<d", r.take(8))[0]
+        nb = r.varint()
         self.dir = [[r.varint(), r.varint(), r.varint()] for _ in range(nb)]
-        at = 16 + r.p
+        at = r.p
         self.blocks = []
         for e in self.dir:
             self.blocks.append(bytes(payload[at:at + e[2]]))
@@ -327,25 +350,34 @@ class SetPayload:
         self.blocks[i] = bytes(data)
         self.dir[i][2] = len(data)
 
-    def bytes(self, nblocks=None, directory=None):
-        d = directory if directory is not None else b"".join(varint(x) for e in self.dir for x in e)
+    def grid(self, nblocks=None):
+        """The ring count, the width and the block count, as written."""
         nb = len(self.dir) if nblocks is None else nblocks
-        return struct.pack("<IdI", self.rings, self.width, nb) + d + b"".join(self.blocks)
+        return varint(self.rings) + struct.pack("<d", self.width) + varint(nb)
+
+    def bytes(self, nblocks=None, directory=None, grid=None):
+        d = directory if directory is not None else b"".join(varint(x) for e in self.dir for x in e)
+        g = grid if grid is not None else self.grid(nblocks)
+        return g + d + b"".join(self.blocks)
 
 
 def set_view(data):
-    """The reference decoder's view of a valid codec-1 file, with each block's sorted cells."""
-    h, chunks = ref.parse(data)
+    """The reference decoder's view of a valid codec-1 file, with each block's sorted cells
+    (cell_list) and its mode's parameter (k or m)."""
+    h, chunks, _ = ref.parse(data)
     view = ref.check_multiset(h, chunks)
-    for i, b in enumerate(view["blocks"]):
-        b["cell_list"] = ref.block_cells(b, i)
     return h, view
 
 
+MIXED_CUTS = (40, 64, 80, 100, 120)  # the ring boundaries of set_blocks_mixed.uvc after its empty block
+MIXED_MODES = (None, ("golomb", 13), ("rans", 0), ("counts", 0), ("rans", 3), ("golomb", 16), ("golomb", 1))
+
+
 def set_blocks_mixed(v1):
-    """set_u1000_1deg.uvc re-coded in 6 blocks that use every mode: an empty block (the rings
-    around the north pole that hold no vector), then gaps with Rice, gaps with rANS at k = 0 (many
-    escapes), per-cell counts, gaps with rANS at k = 3, and gaps with Rice again."""
+    """set_u1000_1deg.uvc re-coded in 7 blocks that use every mode: an empty block (the rings
+    around the north pole that hold no vector), then gaps with Golomb at m = 13 (truncated binary
+    remainders of 3 and 4 bits), gaps with rANS at k = 0 (many escapes), per-cell counts, gaps with
+    rANS at k = 3, gaps with Golomb at m = 16 (Rice: 4-bit remainders) and at m = 1 (unary only)."""
     src = read(os.path.join(v1, "set_u1000_1deg.uvc"))
     h, view = set_view(src)
     cells = [c for b in view["blocks"] for c in b["cell_list"]]
@@ -353,25 +385,23 @@ def set_blocks_mixed(v1):
     ring = np.searchsorted(offsets, cells, side="right") - 1
     first_used = int(ring.min())
     assert first_used >= 1, "ring 0 holds a vector: no empty block at the pole"
-    cuts = [0, first_used, 40, 64, 80, 100, rings]
+    cuts = [0, first_used] + list(MIXED_CUTS) + [rings]
     f = File(src)
     p = SetPayload(f.payload())
     p.dir, p.blocks = [], []
-    modes = [None, "rice", "rans0", "counts", "rans3", "rice"]
     for i in range(len(cuts) - 1):
         r0, r1 = cuts[i], cuts[i + 1]
         first, end = int(offsets[r0]), int(offsets[r1])
         mine = [c for c in cells if first <= c < end]
+        assert bool(mine) == (MIXED_MODES[i] is not None), i
         if not mine:
             data = b""
-        elif modes[i] == "rice":
-            data = rice_block(gaps_of(mine, first), 4)
-        elif modes[i] == "rans0":
-            data = rans_block(ref.MODE_GAPS_RANS, gaps_of(mine, first), 0)
-        elif modes[i] == "rans3":
-            data = rans_block(ref.MODE_GAPS_RANS, gaps_of(mine, first), 3)
+        elif MIXED_MODES[i][0] == "golomb":
+            data = golomb_block(gaps_of(mine, first), MIXED_MODES[i][1])
+        elif MIXED_MODES[i][0] == "rans":
+            data = rans_block(ref.MODE_GAPS_RANS, gaps_of(mine, first), MIXED_MODES[i][1])
         else:
-            data = rans_block(ref.MODE_COUNTS_RANS, counts_of(mine, first, end - first), 0)
+            data = rans_block(ref.MODE_COUNTS_RANS, counts_of(mine, first, end - first), MIXED_MODES[i][1])
         p.dir.append([r1 - r0, len(mine), len(data)])
         p.blocks.append(data)
     f.set_payload(p.bytes())
@@ -415,6 +445,31 @@ def derive(v1):
     write(os.path.join(v1, "sf32_w3_blocks1k.uvc"), f.bytes())
     write(os.path.join(v1, "oct8_w3_blocked_ancillary.uvc"), blocked_ancillary(v1))
     write(os.path.join(v1, "set_blocks_mixed.uvc"), set_blocks_mixed(v1))
+    for name, data in set_example5_limits(v1).items():
+        write(os.path.join(v1, name + ".uvc"), data)
+
+
+def recode_single_block(src, make):
+    """A one-block codec-1 file with its block's bytes replaced by make(gaps of its cells)."""
+    h, view = set_view(src)
+    b = view["blocks"][0]
+    assert len(view["blocks"]) == 1
+    f = File(src)
+    p = SetPayload(f.payload())
+    p.set_block(0, make(gaps_of(b["cell_list"], b["first_cell"])))
+    f.set_payload(p.bytes())
+    return f.bytes()
+
+
+def set_example5_limits(v1):
+    """set_example5_1deg.uvc re-coded at the limits of the block parameters (SPEC.md section 16.6):
+    gaps with rANS at k = 56 (one symbol: every quotient 0, 56 raw bits per value), and gaps with
+    Golomb at m = 2^62 (62-bit remainders, a 9-byte varint m)."""
+    src = read(os.path.join(v1, "set_example5_1deg.uvc"))
+    return {
+        "set_example5_rans_k56": recode_single_block(src, lambda g: rans_block(ref.MODE_GAPS_RANS, g, 56)),
+        "set_example5_golomb_m2pow62": recode_single_block(src, lambda g: golomb_block(g, 1 << 62)),
+    }
 
 
 # ---- files that must be rejected ---------------------------------------------------------------
@@ -639,12 +694,23 @@ def reject(v1, rej):
         "from v1/oct8_w3_blocked_ancillary.uvc: a bit of the 'blob' chunk's second block checksum flipped "
         "(its chunk checksum covers the block table)")
 
+    blob_payload_at = blob_at + 12 + 4 + 4 * 2  # its preamble and two block checksums
+    add("ancillary_blocked_payload_flip", flip(ba, blob_payload_at + 1024 + 100, 0x08), "UVC_ERROR_CORRUPT",
+        "from v1/oct8_w3_blocked_ancillary.uvc: a bit of the 'blob' chunk's payload block 1 flipped (its block checksum "
+        "catches it, although a reader skips the chunk; every other byte intact)")
+    baf = File(ba)
+    baf.chunk(b"WTAB")[0] = 255
+    add("ancillary_blocked_payload_flip_wtab_format_255", flip(baf.bytes(), blob_payload_at + 1024 + 100, 0x08), "UVC_ERROR_UNSUPPORTED",
+        "from v1/oct8_w3_blocked_ancillary.uvc: the damage of ancillary_blocked_payload_flip.uvc and WTAB entry format 255 "
+        "(chunk checksum recomputed): the skipped chunks' payload blocks are checked last (C42), after the codec's checks")
+
     # -- codec 1 (from v1/set_example5_1deg.uvc unless said otherwise)
     s5 = read(os.path.join(v1, "set_example5_1deg.uvc"))
     mixed = read(os.path.join(v1, "set_blocks_mixed.uvc"))
     c400 = read(os.path.join(v1, "set_c400_1deg.uvc"))
     dups = read(os.path.join(v1, "set_dups2000_3deg.uvc"))
     fine = read(os.path.join(v1, "set_u1000_0p01deg.uvc"))
+    empty = read(os.path.join(v1, "set_empty0_1deg.uvc"))
 
     def set_edit(src, edit):
         """Applies edit(SetPayload) and rewrites DATA with every checksum recomputed; edit may
@@ -665,37 +731,94 @@ def reject(v1, rej):
 
     for name, field, value, code, why in (
             ("set_layout_1", (12, "B"), 1, "UVC_ERROR_UNSUPPORTED", "layout 1 (unknown)"),
-            ("set_quantizer_0", (14, "B"), 0, "UVC_ERROR_CORRUPT", "quantizer 0 with codec 1 (codec 1 uses quantizer 2 only)"),
+            ("set_quantizer_0", (14, "B"), 0, "UVC_ERROR_UNSUPPORTED",
+             "quantizer 0 with codec 1 (codec 1 knows quantizer 2 only; a later minor version may define others)"),
+            ("set_quantizer_3", (14, "B"), 3, "UVC_ERROR_UNSUPPORTED", "quantizer 3 with codec 1 (unknown)"),
             ("set_bits_16", (15, "B"), 16, "UVC_ERROR_CORRUPT", "bits 16 with codec 1 (must be 0)"),
             ("set_window_bits_3", (16, "B"), 3, "UVC_ERROR_CORRUPT", "window bits 3 with codec 1 (must be 0)"),
             ("set_mapping_flag", (17, "B"), 1, "UVC_ERROR_CORRUPT", "the mapping flag with codec 1 (no required flag is defined for it)"),
             ("set_margin_0p75", (48, "d"), 0.75, "UVC_ERROR_CORRUPT", "margin 0.75 with codec 1 (must be 0)")):
         add(name, header_field(field[0], field[1], value, s5), code, why)
-    add("codec1_on_fixed_rate_file", header_field(13, "B", 1), "UVC_ERROR_CORRUPT",
-        "v1/oct8_w3.uvc with codec 1 in its header (quantizer 0, 8 bits, a WTAB: not a codec-1 file)")
+    add("set_quantizer_3_bits_16", header_field(15, "B", 16, header_field(14, "B", 3, s5)), "UVC_ERROR_UNSUPPORTED",
+        "quantizer 3 and bits 16 with codec 1: the quantizer is checked first")
+    add("codec1_on_fixed_rate_file", header_field(13, "B", 1), "UVC_ERROR_UNSUPPORTED",
+        "v1/oct8_w3.uvc with codec 1 in its header: its quantizer 0 is unknown to codec 1 (checked before its 8 bits and its WTAB)")
     add("set_wtab_present", chunk_edit(lambda f: f.chunks.insert(0, [b"WTAB", bytearray(b"\0\0\0\0"), False]), s5), "UVC_ERROR_CORRUPT",
         "a WTAB chunk (a well-formed empty window table, checksums valid) in a codec-1 file")
     add("set_data_missing", chunk_edit(lambda f: f.chunks.__setitem__(0, [b"data", f.chunks[0][1], True]), s5), "UVC_ERROR_CORRUPT",
         "DATA renamed to the ancillary 'data' (a valid blocked chunk): no DATA chunk")
     add("set_data_not_blocked", chunk_edit(set_flag(b"DATA", False), s5), "UVC_ERROR_CORRUPT",
         "DATA without the blocked flag, its chunk checksum recomputed over its whole body")
-    add("set_payload_short", chunk_edit(lambda f: f.set_payload(f.payload()[:15]), s5), "UVC_ERROR_CORRUPT",
-        "DATA's payload cut to 15 bytes (the ring count, width and block count need 16)")
+
+    def blob_after_data(f):
+        f.chunks.append([b"blob", blocked_body(bytes((i * 11 + 5) & 0xFF for i in range(300)), 10), True])
+
+    sba = File(s5)
+    blob_after_data(sba)
+    sba = bytearray(sba.bytes())
+    sba[-4 - 100] ^= 0x20  # in the blob's payload (before its chunk checksum)
+    add("set_ancillary_blocked_payload_flip", bytes(sba), "UVC_ERROR_CORRUPT",
+        "a blocked ancillary chunk 'blob' (1 KiB blocks, a 300-byte payload) after DATA, a bit of its payload flipped: refused "
+        "after the codec's checks pass")
+    # the grid's parameters: varint R, f64 W, varint B
+    r5 = len(varint(SetPayload(File(s5).payload()).rings))
+    add("set_payload_empty", set_edit(s5, lambda p: b""), "UVC_ERROR_CORRUPT", "an empty DATA payload (no ring count)")
+    add("set_grid_cut_in_width", set_edit(s5, lambda p: p.grid()[:r5 + 7]), "UVC_ERROR_CORRUPT",
+        "DATA's payload cut to the ring count and 7 bytes of the width")
+    add("set_grid_no_block_count", set_edit(s5, lambda p: p.grid()[:r5 + 8]), "UVC_ERROR_CORRUPT",
+        "DATA's payload cut after the width: no block count")
+    add("set_rings_varint_overlong", set_edit(s5, lambda p: p.bytes(grid=b"\x80\x81\x00" + struct.pack("<d", p.width) + varint(1))),
+        "UVC_ERROR_CORRUPT", "the ring count 128 written as 80 81 00, a varint with a redundant final zero group")
+    add("set_block_count_varint_overlong", set_edit(s5, lambda p: p.bytes(grid=varint(p.rings) + struct.pack("<d", p.width) + b"\x81\x00")),
+        "UVC_ERROR_CORRUPT", "the block count 1 written as 81 00, a varint with a redundant final zero group")
+
+    def draft_layout(p):
+        """The payload as earlier drafts of 1.0 wrote it: u32 R, f64 W, u32 B, the directory, and
+        the block as Rice codes (mode 2, a k byte, q zeros and a one, k remainder bits)."""
+        b = view5["blocks"][0]
+        k = 11
+        raw = Bits()
+        for g in gaps_of(b["cell_list"], b["first_cell"]):
+            raw.put(0, g >> k)
+            raw.put(1, 1)
+            raw.put(g, k)
+        block = bytes([2, k]) + raw.bytes()
+        return struct.pack("<IdI", p.rings, p.width, 1) + varint(p.rings) + varint(5) + varint(len(block)) + block
+
+    h5, view5 = set_view(s5)
+    add("set_draft_layout", set_edit(s5, draft_layout), "UVC_ERROR_CORRUPT",
+        "the payload in the layout of earlier drafts of 1.0 (u32 ring count, f64 width, u32 block count; a Rice block with a k "
+        "byte): its first bytes 80 00 are not a canonical varint")
     add("set_rings_0", set_edit(s5, grid(rings=0)), "UVC_ERROR_CORRUPT", "0 rings")
     add("set_rings_2pow23_plus_1", set_edit(s5, grid(rings=(1 << 23) + 1)), "UVC_ERROR_CORRUPT", "2^23 + 1 rings (at most 2^23)")
     add("set_width_negative", set_edit(s5, grid(width=-1.0)), "UVC_ERROR_CORRUPT", "width -1")
     add("set_width_nan", set_edit(s5, grid(width=float("nan"))), "UVC_ERROR_CORRUPT", "width NaN")
     add("set_width_2e15", set_edit(s5, grid(width=2e15)), "UVC_ERROR_CORRUPT", "width 2e15 (at most 1e15)")
-    add("set_cells_over_2pow62", set_edit(s5, grid(rings=1 << 23, width=1e15)), "UVC_ERROR_CORRUPT",
-        "2^23 rings of width 1e15: both in range, but the grid has more than 2^62 cells")
+
+    def huge_grid(p):
+        p.rings, p.width = 1 << 23, 1e12
+        p.dir[0][0] = p.rings
+
+    cells_huge = int(ref.ring_cells(1 << 23, 1e12).sum())
+    assert (1 << 62) < cells_huge < (1 << 64) - (1 << 62)
+    add("set_cells_over_2pow62", set_edit(s5, huge_grid), "UVC_ERROR_CORRUPT",
+        "2^23 rings of width 1e12, both in range, in one block holding the 5 vectors: the grid has %d cells, more than 2^62 "
+        "(checked after the directory)" % cells_huge)
     add("set_blocks_exceed_rings", set_edit(s5, lambda p: p.bytes(nblocks=p.rings + 1)), "UVC_ERROR_CORRUPT",
         "a block count of rings + 1 (129)")
-    add("set_directory_cut", set_edit(s5, lambda p: struct.pack("<IdI", p.rings, p.width, 1)), "UVC_ERROR_CORRUPT",
-        "one block announced, the payload ends after the 16-byte grid (the directory is cut short)")
+    add("set_directory_cut", set_edit(s5, lambda p: p.grid()), "UVC_ERROR_CORRUPT",
+        "one block announced, the payload ends after the grid's parameters (the directory is cut short)")
     add("set_directory_varint_overlong", set_edit(s5, lambda p: p.bytes(directory=b"\x80\x81\x00" + varint(5) + varint(p.dir[0][2]))),
         "UVC_ERROR_CORRUPT", "the block's ring count 128 written as 80 81 00, a varint with a redundant final zero group")
     add("set_directory_varint_65_bits", set_edit(s5, lambda p: p.bytes(directory=b"\xff" * 9 + b"\x02" + varint(5) + varint(p.dir[0][2]))),
         "UVC_ERROR_CORRUPT", "the block's ring count a 10-byte varint whose last byte is 2 (more than 64 bits)")
+
+    def no_block(p):
+        p.dir, p.blocks = [], []
+
+    add("set_no_block", set_edit(empty, no_block), "UVC_ERROR_CORRUPT",
+        "from v1/set_empty0_1deg.uvc (no vector): its one empty block removed, block count 0 (the blocks must cover every ring, "
+        "even without a vector)")
 
     def dir_entry(i, j, value):
         def edit(p):
@@ -704,9 +827,9 @@ def reject(v1, rej):
 
     add("set_directory_rings_0", set_edit(mixed, dir_entry(0, 0, 0)), "UVC_ERROR_CORRUPT",
         "from v1/set_blocks_mixed.uvc: block 0 with 0 rings")
-    add("set_directory_rings_short", set_edit(mixed, lambda p: p.dir[5].__setitem__(0, p.dir[5][0] - 1)), "UVC_ERROR_CORRUPT",
+    add("set_directory_rings_short", set_edit(mixed, lambda p: p.dir[-1].__setitem__(0, p.dir[-1][0] - 1)), "UVC_ERROR_CORRUPT",
         "from v1/set_blocks_mixed.uvc: the last block one ring shorter (the blocks do not cover every ring)")
-    add("set_directory_rings_over", set_edit(mixed, lambda p: p.dir[5].__setitem__(0, p.dir[5][0] + 1)), "UVC_ERROR_CORRUPT",
+    add("set_directory_rings_over", set_edit(mixed, lambda p: p.dir[-1].__setitem__(0, p.dir[-1][0] + 1)), "UVC_ERROR_CORRUPT",
         "from v1/set_blocks_mixed.uvc: the last block one ring longer (the blocks exceed the grid)")
     add("set_directory_vectors_over", set_edit(s5, dir_entry(0, 1, 6)), "UVC_ERROR_CORRUPT",
         "the block holds 6 vectors, the header declares 5")
@@ -718,6 +841,9 @@ def reject(v1, rej):
         "the block's size 2^40 (larger than the payload)")
     add("set_directory_no_bytes", set_edit(s5, lambda p: p.set_block(0, b"")), "UVC_ERROR_CORRUPT",
         "the block holds 5 vectors in 0 bytes (its bytes removed, the sizes consistent)")
+    add("set_directory_bytes_no_vectors", set_edit(mixed, lambda p: p.set_block(0, b"\x02\x01")), "UVC_ERROR_CORRUPT",
+        "from v1/set_blocks_mixed.uvc: the empty block 0 (no vector) given the 2 bytes 02 01 of a Golomb block of no value "
+        "(a block has bytes exactly when it holds vectors)")
     d = bytearray(s5)
     d[-5] ^= 0x04
     add("set_payload_bit_flip", bytes(d), "UVC_ERROR_CORRUPT", "a bit of the block's raw stream flipped: the payload block checksum catches it")
@@ -733,10 +859,14 @@ def reject(v1, rej):
             return b
         return fn
 
-    h5, view5 = set_view(s5)
     b5 = view5["blocks"][0]
     gaps5 = gaps_of(b5["cell_list"], b5["first_cell"])
-    k5 = b5["data"][1]
+    assert b5["mode"] == "gaps-golomb", b5["mode"]
+    m5 = b5["m"]
+    golomb5 = golomb_block(gaps5, m5)
+    assert golomb5 == bytes(b5["data"]), "the Golomb writer does not reproduce libuvc's block"
+    head5 = 1 + len(varint(m5))  # the mode and the varint m
+
     def first_refused_flip(src, i, start):
         """The first bit flip of block i's bytes from byte `start` on that the decoder refuses
         (a flip may also give another valid stream)."""
@@ -749,37 +879,59 @@ def reject(v1, rej):
                 return bit, g
         raise AssertionError("no flip refused")
 
-    bit, g = first_refused_flip(s5, 0, 2)
+    bit, g = first_refused_flip(s5, 0, head5)
     add("set_stream_inconsistent", g, "UVC_ERROR_CORRUPT",
-        "bit %d of the (Rice) block's raw stream flipped (the first flip that leaves no valid stream), every checksum "
-        "recomputed: only the codec catches it" % (bit - 16))
+        "bit %d of the (Golomb) block's raw stream flipped (the first flip that leaves no valid stream), every checksum "
+        "recomputed: only the codec catches it" % (bit - 8 * head5))
     add("set_mode_3", set_edit(s5, block_edit(0, set_byte(0, 3))), "UVC_ERROR_CORRUPT", "block mode 3 (unknown)")
-    add("set_k_61", set_edit(s5, block_edit(0, set_byte(1, 61))), "UVC_ERROR_CORRUPT", "k = 61 (at most 60)")
-    rice5 = rice_block(gaps5, k5)
-    assert rice5 == bytes(b5["data"]), "the Rice writer does not reproduce libuvc's block"
-    nbits = sum((g >> k5) + 1 + k5 for g in gaps5)
+    add("set_golomb_m_0", set_edit(s5, lambda p: p.set_block(0, b"\x02\x00" + p.blocks[0][head5:])), "UVC_ERROR_CORRUPT",
+        "the Golomb parameter m = 0 (1..2^62)")
+    add("set_golomb_m_over_2pow62", set_edit(s5, lambda p: p.set_block(0, b"\x02" + varint((1 << 62) + 1) + p.blocks[0][head5:])),
+        "UVC_ERROR_CORRUPT", "the Golomb parameter m = 2^62 + 1 (at most 2^62)")
+    add("set_golomb_value_wraps", set_edit(s5, lambda p: p.set_block(0, golomb_block(gaps5, 1 << 62, quotients={0: 4}))),
+        "UVC_ERROR_CORRUPT", "the block re-coded with Golomb m = 2^62, the first value with quotient 4: 4 * 2^62 + r is over 2^62 "
+        "(in 64-bit arithmetic it wraps to r, the original gap, and the file would decode as the original)")
+    add("set_golomb_value_2pow62_plus_1", set_edit(s5, lambda p: p.set_block(0, golomb_block([(1 << 62) + 1] + gaps5[1:], 1 << 62))),
+        "UVC_ERROR_CORRUPT", "the block re-coded with Golomb m = 2^62, the first value 2^62 + 1 (q = 1, r = 1): one more than "
+        "the largest value")
+    mb = SetPayload(File(mixed).payload())
+    assert mb.blocks[2][0] == ref.MODE_GAPS_RANS
+    add("set_k_57", set_edit(mixed, block_edit(2, set_byte(1, 57))), "UVC_ERROR_CORRUPT",
+        "from v1/set_blocks_mixed.uvc: block 2 (gaps with rANS, k = 0) with its k byte set to 57 (at most 56)")
+    add("set_rans_value_wraps", set_edit(s5, lambda p: p.set_block(0, rans_block(ref.MODE_GAPS_RANS, [(256 << 56) | gaps5[0]] + gaps5[1:], 56))),
+        "UVC_ERROR_CORRUPT", "the block re-coded as gaps with rANS at k = 56, the first value's quotient 256 (an escape, e = 193): "
+        "(256 << 56) + r is over 2^62 (in 64-bit arithmetic it wraps to r, the original gap)")
+    add("set_rans_value_2pow62", set_edit(s5, lambda p: p.set_block(0, rans_block(ref.MODE_GAPS_RANS, [(64 << 56) | gaps5[0]] + gaps5[1:], 56))),
+        "UVC_ERROR_CORRUPT", "the block re-coded as gaps with rANS at k = 56, the first value's quotient 64 (an escape, e = 1): "
+        "the value reaches 2^62 (a rANS-mode value is below 2^62)")
+    add("set_rans_k56_raw_bit55", set_edit(s5, lambda p: p.set_block(0, rans_block(ref.MODE_GAPS_RANS,
+                                                                                   [g | (1 << 55) if i == 2 else g for i, g in enumerate(gaps5)], 56))),
+        "UVC_ERROR_CORRUPT", "the block re-coded as gaps with rANS at k = 56 (one symbol), bit 55 of the third value's raw bits set "
+        "(at bit 4 of its byte): the gap leaves the block")
+    nbits = golomb_nbits(gaps5, m5)
     assert nbits % 8, "no padding bit in set_example5_1deg's block"
     add("set_padding_nonzero", set_edit(s5, block_edit(0, set_byte(-1, 0x80, xor=True))), "UVC_ERROR_CORRUPT",
-        "the last padding bit of the (Rice) block's raw stream set (%d bits in %d bytes)" % (nbits, (nbits + 7) // 8))
+        "the last padding bit of the (Golomb) block's raw stream set (%d bits in %d bytes)" % (nbits, (nbits + 7) // 8))
     add("set_raw_extra_byte", set_edit(s5, lambda p: p.set_block(0, p.blocks[0] + b"\0")), "UVC_ERROR_CORRUPT",
         "a zero byte appended to the block (the raw stream must end in its last byte)")
     add("set_raw_short", set_edit(s5, lambda p: p.set_block(0, p.blocks[0][:-1])), "UVC_ERROR_CORRUPT",
         "the block's last byte removed (the raw stream ends early)")
     last_fix = list(gaps5)
     last_fix[-1] += b5["cells"] - (b5["cell_list"][-1] - b5["first_cell"])
-    add("set_gap_beyond_grid", set_edit(s5, lambda p: p.set_block(0, rice_block(last_fix, k5))), "UVC_ERROR_CORRUPT",
-        "the last gap made to reach the first cell after the grid (Rice, re-coded)")
+    add("set_gap_beyond_grid", set_edit(s5, lambda p: p.set_block(0, golomb_block(last_fix, m5))), "UVC_ERROR_CORRUPT",
+        "the last gap made to reach the first cell after the grid (Golomb, re-coded)")
 
     hm, viewm = set_view(mixed)
     bm = viewm["blocks"]
-    assert [b["mode"] for b in bm] == ["empty", "gaps-rice", "gaps-rans", "counts-rans", "gaps-rans", "gaps-rice"], [b["mode"] for b in bm]
+    assert [b["mode"] for b in bm] == ["empty", "gaps-golomb", "gaps-rans", "counts-rans", "gaps-rans", "gaps-golomb", "gaps-golomb"], \
+        [b["mode"] for b in bm]
 
-    def regap(i, change, mode="rice", k=4, **kw):
+    def regap(i, change, mode="golomb", param=13, **kw):
         def edit(p):
             b = bm[i]
             g = gaps_of(b["cell_list"], b["first_cell"])
             change(g, b)
-            p.set_block(i, rice_block(g, k) if mode == "rice" else rans_block(ref.MODE_GAPS_RANS, g, k, **kw))
+            p.set_block(i, golomb_block(g, param) if mode == "golomb" else rans_block(ref.MODE_GAPS_RANS, g, param, **kw))
         return edit
 
     def into_next_block(g, b):
@@ -787,10 +939,10 @@ def reject(v1, rej):
 
     add("set_gap_leaves_block", set_edit(mixed, regap(1, into_next_block)), "UVC_ERROR_CORRUPT",
         "from v1/set_blocks_mixed.uvc: block 1's last gap made to reach block 2's first cell (inside the grid, outside the "
-        "block; Rice, re-coded)")
-    add("set_gap_leaves_block_rans", set_edit(mixed, regap(4, into_next_block, mode="rans", k=3)), "UVC_ERROR_CORRUPT",
+        "block; Golomb, re-coded)")
+    add("set_gap_leaves_block_rans", set_edit(mixed, regap(4, into_next_block, mode="rans", param=3)), "UVC_ERROR_CORRUPT",
         "from v1/set_blocks_mixed.uvc: block 4's last gap made to reach block 5's first cell (gaps with rANS, re-coded)")
-    add("set_rans_final_state", set_edit(mixed, regap(2, lambda g, b: None, mode="rans", k=0, x0=ref.RANS_LOW + 1)), "UVC_ERROR_CORRUPT",
+    add("set_rans_final_state", set_edit(mixed, regap(2, lambda g, b: None, mode="rans", param=0, x0=ref.RANS_LOW + 1)), "UVC_ERROR_CORRUPT",
         "from v1/set_blocks_mixed.uvc: block 2 re-coded from the rANS state 2^23 + 1: its symbols decode, but the final state is "
         "not 2^23")
     b2 = bytes(bm[2]["data"])
@@ -826,9 +978,9 @@ def reject(v1, rej):
         fr[i] -= 1
         return fr
 
-    add("set_rans_frequencies_4095", set_edit(mixed, regap(2, lambda g, b: None, mode="rans", k=0, edit_freqs=freq_minus_one)),
+    add("set_rans_frequencies_4095", set_edit(mixed, regap(2, lambda g, b: None, mode="rans", param=0, edit_freqs=freq_minus_one)),
         "UVC_ERROR_CORRUPT", "from v1/set_blocks_mixed.uvc: block 2's largest frequency one less (they sum to 4095)")
-    add("set_rans_frequency_4097", set_edit(mixed, regap(2, lambda g, b: None, mode="rans", k=0,
+    add("set_rans_frequency_4097", set_edit(mixed, regap(2, lambda g, b: None, mode="rans", param=0,
                                                          edit_freqs=lambda fr: [4097] + [0] * (len(fr) - 1))),
         "UVC_ERROR_CORRUPT", "from v1/set_blocks_mixed.uvc: block 2's first frequency 4097, the others 0")
     raw2 = sum(2 * ((g - ref.ESCAPE) + 1).bit_length() - 1 for g in gaps_of(bm[2]["cell_list"], bm[2]["first_cell"]) if g >= ref.ESCAPE)

@@ -96,6 +96,8 @@ cp "$v1/oct8_w3.source.f32" "$v1/oct8_w3_minor1_ancillary.source.f32"
 cp "$v1/sf32_w3.source.f32" "$v1/sf32_w3_blocks1k.source.f32"
 cp "$v1/oct8_w3.source.f32" "$v1/oct8_w3_blocked_ancillary.source.f32"
 cp "$v1/set_u1000_1deg.source.f32" "$v1/set_blocks_mixed.source.f32"
+cp "$v1/set_example5_1deg.source.f32" "$v1/set_example5_rans_k56.source.f32"
+cp "$v1/set_example5_1deg.source.f32" "$v1/set_example5_golomb_m2pow62.source.f32"
 
 for f in "$v1"/*.uvc; do
   "$uvc" decode "$f" -o "${f%.uvc}.decoded.f32"

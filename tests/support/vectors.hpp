@@ -4,6 +4,7 @@
 
 #include <uvc/uvc.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -24,16 +25,23 @@ struct Rng {
   double uniform() { return double(next() >> 11) * (1.0 / 9007199254740992.0); }  // [0, 1)
 };
 
+// One uniform unit vector in double (z uniform in [-1, 1], azimuth uniform), as three doubles.
+inline void random_unit(Rng& r, double v[3]) {
+  const double z = 2.0 * r.uniform() - 1.0, phi = 6.283185307179586 * r.uniform();
+  const double s = std::sqrt(std::max(0.0, 1.0 - z * z));
+  v[0] = s * std::cos(phi);
+  v[1] = s * std::sin(phi);
+  v[2] = z;
+}
+
 // n uniform unit vectors (z uniform in [-1, 1], azimuth uniform), as float triplets.
 inline std::vector<float> uniform_vectors(size_t n, uint64_t seed) {
   Rng r(seed);
   std::vector<float> v(3 * n);
   for (size_t i = 0; i < n; ++i) {
-    const double z = 2.0 * r.uniform() - 1.0, phi = 6.283185307179586 * r.uniform();
-    const double s = std::sqrt(std::max(0.0, 1.0 - z * z));
-    v[3 * i] = float(s * std::cos(phi));
-    v[3 * i + 1] = float(s * std::sin(phi));
-    v[3 * i + 2] = float(z);
+    double u[3];
+    random_unit(r, u);
+    for (int c = 0; c < 3; ++c) v[3 * i + size_t(c)] = float(u[c]);
   }
   return v;
 }

@@ -308,6 +308,21 @@ PixelType output_pixel_type(const std::string& path, PixelType requested, PixelT
   throw Error(path + ": not an image file name (.exr, .png, .tif)");
 }
 
+// An image to write with the source's size and data window.
+ImageWrite image_write(const ImageLayout& layout, const std::string& format) {
+  ImageWrite w;
+  w.format = format;
+  w.width = layout.width;
+  w.height = layout.height;
+  w.x = layout.x;
+  w.y = layout.y;
+  w.full_x = layout.full_x;
+  w.full_y = layout.full_y;
+  w.full_width = layout.full_width;
+  w.full_height = layout.full_height;
+  return w;
+}
+
 void write_normal_image(const std::string& path, const ImageLayout& layout, const float* xyz, const uint8_t* state, PixelType type, bool flip_y,
                         const std::vector<std::string>& inputs) {
   type = output_pixel_type(path, type, type);
@@ -337,16 +352,7 @@ void write_normal_image(const std::string& path, const ImageLayout& layout, cons
     }
     if (alpha) o[3] = masked ? 0.0f : 1.0f;
   }
-  ImageWrite w;
-  w.format = extension(path);
-  w.width = layout.width;
-  w.height = layout.height;
-  w.x = layout.x;
-  w.y = layout.y;
-  w.full_x = layout.full_x;
-  w.full_y = layout.full_y;
-  w.full_width = layout.full_width;
-  w.full_height = layout.full_height;
+  ImageWrite w = image_write(layout, extension(path));
   w.channels = {"R", "G", "B"};
   if (alpha) w.channels.push_back("A");
   w.file_type = type;
@@ -366,16 +372,7 @@ void heat_color(double t, uint8_t rgb[3]) {
 void write_error_image(const std::string& path, const ImageLayout& layout, const double* err, double scale_deg, const std::vector<std::string>& inputs) {
   const std::string e = extension(path);
   const size_t n = layout.pixels();
-  ImageWrite w;
-  w.format = e;
-  w.width = layout.width;
-  w.height = layout.height;
-  w.x = layout.x;
-  w.y = layout.y;
-  w.full_x = layout.full_x;
-  w.full_y = layout.full_y;
-  w.full_width = layout.full_width;
-  w.full_height = layout.full_height;
+  ImageWrite w = image_write(layout, e);
   std::vector<float> px;
   if (e == "exr") {
     w.channels = {"Y"};

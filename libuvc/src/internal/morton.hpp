@@ -8,7 +8,16 @@
 
 namespace uvc::detail {
 
-uint32_t morton_encode_portable(uint32_t x, uint32_t y);
+// 16 bits to the even bits of 32: the portable interleave, inline so batch loops vectorize it.
+inline uint32_t morton_spread(uint32_t v) {
+  v &= 0x0000FFFFu;
+  v = (v | (v << 8)) & 0x00FF00FFu;
+  v = (v | (v << 4)) & 0x0F0F0F0Fu;
+  v = (v | (v << 2)) & 0x33333333u;
+  v = (v | (v << 1)) & 0x55555555u;
+  return v;
+}
+inline uint32_t morton_encode_portable(uint32_t x, uint32_t y) { return morton_spread(x) | (morton_spread(y) << 1); }
 void morton_decode_portable(uint32_t code, uint32_t& x, uint32_t& y);
 
 bool cpu_has_bmi2();

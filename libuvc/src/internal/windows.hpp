@@ -7,6 +7,7 @@
 // (centre and ratio) is derived from the key alone, so it costs nothing in the file.
 #pragma once
 
+#include "morton.hpp"
 #include "sphere.hpp"
 
 #include <algorithm>
@@ -55,9 +56,7 @@ class WindowKeyer {
     w = std::min((1 << v_bits_) - 1, std::max(0, int((phi + kPi) * v_scale_)));
   }
   // The key of the bins: spread to the top of 16-bit coordinates and interleaved, as window_key().
-  uint32_t key(int u, int w) const {
-    return morton_spread(uint32_t(u) << (16 - u_bits_)) | morton_spread(uint32_t(w) << (16 - v_bits_)) << 1;
-  }
+  uint32_t key(int u, int w) const { return morton_encode_portable(uint32_t(u) << (16 - u_bits_), uint32_t(w) << (16 - v_bits_)); }
   uint32_t operator()(const dvec3& v) const {
     if (bits_ <= 0) return 0;
     int u, w;
@@ -80,14 +79,6 @@ class WindowKeyer {
   }
 
  private:
-  static uint32_t morton_spread(uint32_t v) {  // 16 bits to the even bits of 32 (as morton.cpp)
-    v &= 0x0000FFFFu;
-    v = (v | (v << 8)) & 0x00FF00FFu;
-    v = (v | (v << 4)) & 0x0F0F0F0Fu;
-    v = (v | (v << 2)) & 0x33333333u;
-    v = (v | (v << 1)) & 0x55555555u;
-    return v;
-  }
   int bits_, u_bits_, v_bits_;
   double u_scale_, v_scale_;  // bins per radian
 };
