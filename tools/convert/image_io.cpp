@@ -309,7 +309,7 @@ PixelType output_pixel_type(const std::string& path, PixelType requested, PixelT
 }
 
 // An image to write with the source's size and data window.
-ImageWrite image_write(const ImageLayout& layout, const std::string& format) {
+static ImageWrite image_write(const ImageLayout& layout, const std::string& format) {
   ImageWrite w;
   w.format = format;
   w.width = layout.width;
