@@ -1254,7 +1254,7 @@ TEST(containerBlocked, UnknownBlockedChunksAreCheckedBeforeTheyAreSkipped) {
   EXPECT_EQ(check_refused(with_chunk(f, c, 1), "blocked 'blob' of 7 bytes"), UVC_ERROR_CORRUPT);
 }
 
-// SPEC.md section 18 (C42): the payload blocks of a blocked chunk a reader skips are verified too,
+// SPEC.md section 18 (C41): the payload blocks of a blocked chunk a reader skips are verified too,
 // so that every byte of a file is checked; the message names the chunk. It is the last check: a
 // defect the codec finds is reported first.
 TEST(containerBlocked, SkippedBlockedChunksHaveTheirPayloadBlocksVerified) {
@@ -1497,9 +1497,10 @@ TEST(containerSet, BlockRulesAtTheirLimits) {
     EXPECT_EQ(got, want) << what;
   };
   // valid: Golomb at m = 1 (unary only), 3 (truncated binary of 1 and 2 bits), 2^40 and 2^62 (the
-  // largest, a 9-byte varint); rANS at k = 56, the largest split (56 raw bits at every bit offset)
+  // largest, a 9-byte varint); rANS at k = 56, the largest split, and 55 (raw bits at odd offsets)
   for (uint64_t m : {uint64_t(1), uint64_t(3), uint64_t(1) << 40, uint64_t(1) << 62}) decodes_as_base(golomb_block(gaps, m), "Golomb m = " + std::to_string(m));
   decodes_as_base(rans1_block(gaps, 56), "rANS k = 56");
+  decodes_as_base(rans1_block(gaps, 55), "rANS k = 55 (values at bit offsets 0, 7, 6, 5, 4)");
   // refused
   std::vector<uint8_t> m0 = golomb_block(gaps, 1);  // m = 1's stream, m written as 0
   m0[1] = 0;

@@ -356,8 +356,10 @@ Status view_multiset(const ParsedFile& f, MultisetView& v) {
     b.data = at;
     at += b.bytes;
     b.first_cell = cell;
-    for (uint64_t r = b.first_ring; r < b.first_ring + b.rings; ++r) cell += ring_cell_count(v.rings, v.width, uint32_t(r));
-    if (cell > (uint64_t(1) << 62)) return fail(UVC_ERROR_CORRUPT, "DATA: the ring grid has more than 2^62 cells");
+    for (uint64_t r = b.first_ring; r < b.first_ring + b.rings; ++r) {
+      cell += ring_cell_count(v.rings, v.width, uint32_t(r));  // at most 1e15 a ring: checked ring by ring, it cannot wrap
+      if (cell > (uint64_t(1) << 62)) return fail(UVC_ERROR_CORRUPT, "DATA: the ring grid has more than 2^62 cells");
+    }
     b.cells = cell - b.first_cell;
   }
   return Status::success();
@@ -371,7 +373,8 @@ bool block_cells(const BlockInfo& b, std::vector<uint64_t>& cells, std::vector<u
   // the mode byte decides how many values follow: n gaps, or one count per cell
   const uint8_t mode = b.data[0];
   const uint64_t count = mode == kModeCountsRans ? b.cells : b.vectors;
-  if (mode == kModeCountsRans && b.cells > 64 * b.vectors + (uint64_t(1) << 20)) return false;  // encoders never choose this
+  // a count per cell for many more cells than vectors: encoders never choose it (and it would cost memory)
+  if (mode == kModeCountsRans && b.cells > (uint64_t(1) << 20) && (b.cells - (uint64_t(1) << 20)) / 64 > b.vectors) return false;
   uint8_t m;
   if (!read_values(in, count, scratch, m)) return false;
   cells.reserve(size_t(b.vectors));

@@ -702,7 +702,7 @@ def reject(v1, rej):
     baf.chunk(b"WTAB")[0] = 255
     add("ancillary_blocked_payload_flip_wtab_format_255", flip(baf.bytes(), blob_payload_at + 1024 + 100, 0x08), "UVC_ERROR_UNSUPPORTED",
         "from v1/oct8_w3_blocked_ancillary.uvc: the damage of ancillary_blocked_payload_flip.uvc and WTAB entry format 255 "
-        "(chunk checksum recomputed): the skipped chunks' payload blocks are checked last (C42), after the codec's checks")
+        "(chunk checksum recomputed): the skipped chunks' payload blocks are checked last (C41), after the codec's checks")
 
     # -- codec 1 (from v1/set_example5_1deg.uvc unless said otherwise)
     s5 = read(os.path.join(v1, "set_example5_1deg.uvc"))
