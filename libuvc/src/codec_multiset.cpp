@@ -365,9 +365,10 @@ Status view_multiset(const ParsedFile& f, MultisetView& v) {
   return Status::success();
 }
 
-// Decodes block b's sorted cells (global indices). False on damage.
-bool block_cells(const BlockInfo& b, std::vector<uint64_t>& cells, std::vector<uint64_t>& scratch) {
-  cells.clear();
+// Decodes block b's sorted cells (global indices) into cells, or only checks them when cells is
+// null. False on damage.
+bool block_cells(const BlockInfo& b, std::vector<uint64_t>* cells, std::vector<uint64_t>& scratch) {
+  if (cells) cells->clear();
   if (b.bytes == 0) return b.vectors == 0;
   ByteReader in(b.data, size_t(b.bytes));
   // the mode byte decides how many values follow: n gaps, or one count per cell
@@ -377,14 +378,15 @@ bool block_cells(const BlockInfo& b, std::vector<uint64_t>& cells, std::vector<u
   if (mode == kModeCountsRans && b.cells > (uint64_t(1) << 20) && (b.cells - (uint64_t(1) << 20)) / 64 > b.vectors) return false;
   uint8_t m;
   if (!read_values(in, count, scratch, m)) return false;
-  cells.reserve(size_t(b.vectors));
+  if (cells) cells->reserve(size_t(b.vectors));
   if (m == kModeCountsRans) {
     uint64_t total = 0;
     for (uint64_t c = 0; c < b.cells; ++c) {
       const uint64_t k = scratch[size_t(c)];
       if (k > b.vectors - total) return false;
       total += k;
-      for (uint64_t i = 0; i < k; ++i) cells.push_back(b.first_cell + c);
+      if (cells)
+        for (uint64_t i = 0; i < k; ++i) cells->push_back(b.first_cell + c);
     }
     return total == b.vectors;
   }
@@ -394,7 +396,7 @@ bool block_cells(const BlockInfo& b, std::vector<uint64_t>& cells, std::vector<u
     const uint64_t g = scratch[size_t(i)];
     if (g >= end - c) return false;
     c += g;
-    cells.push_back(c);
+    if (cells) cells->push_back(c);
   }
   return true;
 }
@@ -657,10 +659,10 @@ Status check_multiset(const ParsedFile& f) {
   int64_t broken = -1;
 #pragma omp parallel
   {
-    std::vector<uint64_t> cells, scratch;
+    std::vector<uint64_t> scratch;
 #pragma omp for schedule(dynamic, 1)
     for (int64_t bi = 0; bi < int64_t(v.blocks.size()); ++bi)
-      if (!block_cells(v.blocks[size_t(bi)], cells, scratch)) {
+      if (!block_cells(v.blocks[size_t(bi)], nullptr, scratch)) {
 #pragma omp critical
         broken = broken < 0 ? bi : std::min(broken, bi);
       }
@@ -688,28 +690,34 @@ Status decode_multiset(const ParsedFile& f, float* xyz, size_t stride) {
 #pragma omp for schedule(dynamic, 1)
     for (int64_t bi = 0; bi < int64_t(v.blocks.size()); ++bi) {
       const BlockInfo& b = v.blocks[size_t(bi)];
-      if (!block_cells(b, cells, scratch)) {
+      if (!block_cells(b, &cells, scratch)) {
 #pragma omp critical
         bad = bad < 0 ? bi : std::min(bad, bi);
         continue;
       }
-      // walk the block's rings; a ring's representative is computed when a vector first needs it
+      // walk the block's rings (a ring's representative is computed when a vector first needs it),
+      // gathering each cell's ring parameters for the batch kernel
       uint32_t ring = b.first_ring;
       uint64_t ring_first = b.first_cell, ring_n = ring_cell_count(v.rings, v.width, ring);
       RingRep rep;
       bool have = false;
-      for (uint64_t k = 0; k < b.vectors; ++k) {
-        const uint64_t c = cells[size_t(k)];
-        while (c >= ring_first + ring_n) {
-          ring_first += ring_n;
-          ring_n = ring_cell_count(v.rings, v.width, ++ring);
-          have = false;
+      alignas(32) double st[64], ct[64], inv[64], jj[64];
+      for (uint64_t k0 = 0; k0 < b.vectors; k0 += 64) {
+        const int len = int(std::min<uint64_t>(64, b.vectors - k0));
+        for (int i = 0; i < len; ++i) {
+          const uint64_t c = cells[size_t(k0) + size_t(i)];
+          while (c >= ring_first + ring_n) {
+            ring_first += ring_n;
+            ring_n = ring_cell_count(v.rings, v.width, ++ring);
+            have = false;
+          }
+          if (!have) {
+            rep = ring_rep(v.rings, ring, ring_n);
+            have = true;
+          }
+          st[i] = rep.sin_t, ct[i] = rep.cos_t, inv[i] = rep.inv_n, jj[i] = double(c - ring_first);
         }
-        if (!have) {
-          rep = ring_rep(v.rings, ring, ring_n);
-          have = true;
-        }
-        represent(rep, double(c - ring_first), reinterpret_cast<float*>(out + (b.first_vector + k) * stride));
+        represent_batch(st, ct, inv, jj, len, reinterpret_cast<float*>(out + (b.first_vector + k0) * stride), stride);
       }
     }
   }

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 namespace uvc::detail {
@@ -132,6 +133,19 @@ UVC_CLONES void RingGrid::cells_batch(const double* x, const double* y, const do
     num[i] = select(x[i] * bx + y[i] * by + z[i] * bz > 0.0, cc, 4.0 * bb);
     den[i] = bb;
   }
+}
+
+UVC_CLONES void represent_batch(const double* sin_t, const double* cos_t, const double* inv_n, const double* j, int n, float* out, size_t stride) {
+  float tmp[3 * 64];
+  for (int i = 0; i < n; ++i) {
+    RingRep r;
+    r.sin_t = sin_t[i], r.cos_t = cos_t[i], r.inv_n = inv_n[i];
+    represent(r, j[i], tmp + 3 * i);
+  }
+  char* o = reinterpret_cast<char*>(out);
+  if (stride == 12) std::memcpy(o, tmp, size_t(n) * 12);
+  else
+    for (int i = 0; i < n; ++i) std::memcpy(o + size_t(i) * stride, tmp + 3 * i, 12);
 }
 
 void RingGrid::cell_of(double x, double y, double z, uint32_t& ring, uint64_t& j) const {

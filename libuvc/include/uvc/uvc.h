@@ -13,8 +13,10 @@
  *
  * Thread safety: every function is reentrant; nothing is global but read-only tables.
  * Output is deterministic: the same input and parameters give the same bytes for any thread count.
- * Untrusted input: uvc_inspect and uvc_decode validate every count, size, offset and checksum before
- * use and are safe on arbitrary bytes (they are fuzzed).
+ * Untrusted input: uvc_inspect and uvc_decode validate every count, size, offset, checksum and
+ * entropy-coded stream before use and are safe on arbitrary bytes (tests feed them every
+ * truncation and every bit flip of valid files, and randomized damage checked against an
+ * independent decoder).
  */
 #ifndef UVC_H
 #define UVC_H
@@ -89,10 +91,11 @@ typedef struct uvc_encode_params {
                               measured best for oct and sf at 16 and 22 bits (README) */
   uint32_t invalid_policy; /* uvc_invalid_policy */
   uint32_t threads;        /* 0 (default): OpenMP's default; the output does not depend on it */
-  double max_error_deg;    /* > 0: error-bounded mode. The encoder picks the codec, quantizer and
-                              depth that give the smallest file in which every vector decodes
-                              within this angle (degrees), checked by decoding; quantizer, bits,
-                              window_bits and margin are then ignored. 0 (default): fixed rate. */
+  double max_error_deg;    /* > 0: error-bounded mode (codec 1, order-free). The encoder picks the
+                              coarsest ring grid whose cells all lie within this angle (degrees),
+                              checks every vector by decoding it, and codes the sorted cells;
+                              quantizer, bits, window_bits, mapping, precise and margin are then
+                              ignored. At least 2.5e-5. 0 (default): fixed rate (codec 0). */
 } uvc_encode_params;
 
 /* Fills the defaults: oct, 16 bits, window_bits -1, mapping on, plain rounding, default margin. */
@@ -111,7 +114,8 @@ size_t uvc_encode_bound(size_t count, const uvc_encode_params* params);
  * On success *written holds the file size and the file's declared maximum error (degrees, measured
  * during encoding on these very vectors) is readable with uvc_inspect.
  * Errors: UVC_ERROR_ARGUMENT, UVC_ERROR_INPUT (message names how many vectors are invalid and the
- * first index), UVC_ERROR_BUFFER_TOO_SMALL, UVC_ERROR_MEMORY. status may be NULL. */
+ * first index), UVC_ERROR_BOUND (max_error_deg below what the codec can meet),
+ * UVC_ERROR_BUFFER_TOO_SMALL, UVC_ERROR_MEMORY. status may be NULL. */
 uvc_code uvc_encode(const float* xyz, size_t count, size_t stride, const uvc_encode_params* params,
                     void* dst, size_t capacity, size_t* written, uint64_t* permutation,
                     uvc_status* status);

@@ -65,6 +65,10 @@ inline void represent(const RingRep& r, double j, float out[3]) {
   out[2] = float(r.cos_t);
 }
 
+// represent() for a batch of n <= 64 cells, lane i from (sin_t, cos_t, inv_n, j)[i], written as
+// float triplets at out + i * stride bytes: the decoder's hot loop, vectorized.
+void represent_batch(const double* sin_t, const double* cos_t, const double* inv_n, const double* j, int n, float* out, size_t stride);
+
 // The encoder's view of a grid: every ring's cell offset and representative in tables.
 class RingGrid {
  public:
