@@ -431,17 +431,23 @@ SfRow sf_closed_form_row(int bits, const std::vector<dvec3>& samples, size_t bru
   return r;
 }
 
-std::vector<float> sf_closed_form_float_trip(int bits, const std::vector<float>& xyz) {
+// Every vector through a spherical Fibonacci encoder and the exact decoder.
+template <class Encode>
+std::vector<float> sf_trip(int bits, const std::vector<float>& xyz, Encode&& encode) {
   const detail::SfQuantizer q(bits);
   std::vector<float> out(xyz.size());
 #pragma omp parallel for schedule(static) if (xyz.size() >= 3 * 16384)
   for (int64_t i = 0; i < int64_t(xyz.size() / 3); ++i) {
     const float* f = &xyz[3 * size_t(i)];
     const double l = std::sqrt(double(f[0]) * f[0] + double(f[1]) * f[1] + double(f[2]) * f[2]);
-    const dvec3 d = q.decode(sf_closed_form_float(q, dvec3(f[0] / l, f[1] / l, f[2] / l)));
+    const dvec3 d = q.decode(encode(q, dvec3(f[0] / l, f[1] / l, f[2] / l)));
     for (int k = 0; k < 3; ++k) out[3 * size_t(i) + size_t(k)] = float(d[k]);
   }
   return out;
+}
+
+std::vector<float> sf_closed_form_float_trip(int bits, const std::vector<float>& xyz) {
+  return sf_trip(bits, xyz, [](const detail::SfQuantizer& q, const dvec3& v) { return sf_closed_form_float(q, v); });
 }
 
 // ---- the per-method sweep ----------------------------------------------------------------------------
@@ -539,16 +545,7 @@ MethodRow emulated_on_set(const std::string& method, const std::string& family, 
 }
 
 std::vector<float> sf_closed_form_trip(int bits, const std::vector<float>& xyz) {
-  const detail::SfQuantizer q(bits);
-  std::vector<float> out(xyz.size());
-#pragma omp parallel for schedule(static) if (xyz.size() >= 3 * 16384)
-  for (int64_t i = 0; i < int64_t(xyz.size() / 3); ++i) {
-    const float* f = &xyz[3 * size_t(i)];
-    const double l = std::sqrt(double(f[0]) * f[0] + double(f[1]) * f[1] + double(f[2]) * f[2]);
-    const dvec3 d = q.decode(q.encode_closed_form(dvec3(f[0] / l, f[1] / l, f[2] / l)));
-    for (int k = 0; k < 3; ++k) out[3 * size_t(i) + size_t(k)] = float(d[k]);
-  }
-  return out;
+  return sf_trip(bits, xyz, [](const detail::SfQuantizer& q, const dvec3& v) { return q.encode_closed_form(v); });
 }
 
 nlohmann::ordered_json row_json(const MethodRow& r) {
