@@ -1,7 +1,7 @@
 // The uniform mapping (paper Eq. 19) at every edge of its domain.
 #include "internal/mapping.hpp"
 #include "internal/windows.hpp"
-#include "support/vectors.hpp"
+#include "support/dvectors.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,11 +9,7 @@ using namespace uvc::detail;
 
 namespace {
 
-dvec3 random_unit(uvc::test::Rng& r) {
-  double v[3];
-  uvc::test::random_unit(r, v);
-  return dvec3(v[0], v[1], v[2]);
-}
+dvec3 random_unit(uvc::test::Rng& r) { return uvc::test::random_dvec(r); }
 
 // A unit vector at angle a from unit p, towards unit direction t (orthogonal to p).
 dvec3 at_angle(const dvec3& p, const dvec3& t, double a) { return std::cos(a) * p + std::sin(a) * t; }

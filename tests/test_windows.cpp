@@ -1,18 +1,14 @@
 // Window keys, rectangles and caps (paper Sec. 2.2 and 2.4).
 #include "internal/morton.hpp"
 #include "internal/windows.hpp"
-#include "support/vectors.hpp"
+#include "support/dvectors.hpp"
 
 #include <gtest/gtest.h>
 
 using namespace uvc::detail;
 
 namespace {
-dvec3 random_unit(uvc::test::Rng& r) {
-  double v[3];
-  uvc::test::random_unit(r, v);
-  return dvec3(v[0], v[1], v[2]);
-}
+dvec3 random_unit(uvc::test::Rng& r) { return uvc::test::random_dvec(r); }
 
 // True if v lies in the rectangle (up to tol radians of rounding).
 bool in_rect(const dvec3& v, const WindowRect& r, double tol) {
