@@ -4,7 +4,7 @@ set -eu
 pkgs=(
   build-essential cmake ninja-build pkg-config
   libglm-dev libcli11-dev libxxhash-dev nlohmann-json3-dev libgtest-dev
-  libopenimageio-dev libopencv-dev libopenexr-dev libopen3d-dev
+  libopenimageio-dev openimageio-tools libopencv-dev libopenexr-dev libopen3d-dev
   libmeshoptimizer-dev libdraco-dev libzfp-dev liblz4-dev libzstd-dev
   python3 python3-numpy python3-matplotlib
 )
