@@ -7,7 +7,9 @@ add_library(uvc_datagen_lib STATIC generators.cpp)
 target_include_directories(uvc_datagen_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # Reproducibility needs IEEE rounding of every operation: no FMA contraction (also set globally by
 # the root project; repeated here so the library keeps it wherever it is built).
-target_compile_options(uvc_datagen_lib PRIVATE -ffp-contract=off)
+if(UVC_GNU_LIKE)
+  target_compile_options(uvc_datagen_lib PRIVATE -ffp-contract=off)
+endif()
 target_link_libraries(uvc_datagen_lib PRIVATE uvc_warnings)
 
 add_executable(uvc_datagen main.cpp)

@@ -6,7 +6,6 @@
 #include "support/vectors.hpp"
 
 #include <gtest/gtest.h>
-#include <omp.h>
 
 #include <algorithm>
 #include <cstring>

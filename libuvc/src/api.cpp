@@ -4,6 +4,7 @@
 #include "internal/codec.hpp"
 #include "internal/codec_multiset.hpp"
 #include "internal/container.hpp"
+#include "internal/limits.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -60,7 +61,7 @@ Status make_config(const uvc_encode_params* p, uint64_t count, FixedConfig& cfg)
   if (!p) return fail(UVC_ERROR_ARGUMENT, "params is NULL");
   if (p->struct_size < sizeof(uvc_encode_params)) return fail(UVC_ERROR_ARGUMENT, "params->struct_size is too small: call uvc_encode_params_init");
   if (p->invalid_policy > UVC_INVALID_KEEP) return fail(UVC_ERROR_ARGUMENT, "unknown invalid-vector policy");
-  if (!(p->max_error_deg >= 0.0 && p->max_error_deg <= 180.0)) return fail(UVC_ERROR_ARGUMENT, "max_error_deg out of range (0 for fixed rate, or (0, 180] degrees)");
+  if (!(p->max_error_deg >= 0.0 && p->max_error_deg <= kMaxErrorMaxDeg)) return fail(UVC_ERROR_ARGUMENT, "max_error_deg out of range (0 for fixed rate, or (0, 180] degrees)");
   cfg.keep_invalid = p->invalid_policy == UVC_INVALID_KEEP;
   if (p->max_error_deg > 0) return Status::success();  // error-bounded: the encoder chooses the rest
   if (!quantizer_known(int(p->quantizer))) return fail(UVC_ERROR_ARGUMENT, "unknown quantizer " + std::to_string(p->quantizer) + " (0: oct, 1: sf)");
@@ -68,8 +69,8 @@ Status make_config(const uvc_encode_params* p, uint64_t count, FixedConfig& cfg)
   if (p->bits < uint32_t(quantizer_min_bits(q)) || p->bits > uint32_t(quantizer_max_bits(q)))
     return fail(UVC_ERROR_ARGUMENT, std::to_string(p->bits) + " bits is out of range for " + quantizer_name(q) + " (" + std::to_string(quantizer_min_bits(q)) + ".." +
                                         std::to_string(quantizer_max_bits(q)) + ")");
-  if (p->window_bits < -1 || p->window_bits > 20) return fail(UVC_ERROR_ARGUMENT, "window bits " + std::to_string(p->window_bits) + " out of range (0..20, or -1 for automatic)");
-  if (!(p->margin < 0.0) && !(p->margin >= 0.0 && p->margin <= 1e6)) return fail(UVC_ERROR_ARGUMENT, "margin out of range (0..1e6, or negative for the default)");
+  if (p->window_bits < -1 || p->window_bits > kMaxWindowBits) return fail(UVC_ERROR_ARGUMENT, "window bits " + std::to_string(p->window_bits) + " out of range (0..20, or -1 for automatic)");
+  if (!(p->margin < 0.0) && !(p->margin >= 0.0 && p->margin <= kMaxMargin)) return fail(UVC_ERROR_ARGUMENT, "margin out of range (0..1e6, or negative for the default)");
   cfg.quantizer = q;
   cfg.bits = int(p->bits);
   cfg.window_bits = p->window_bits < 0 ? default_window_bits(count) : p->window_bits;
@@ -156,7 +157,7 @@ uvc_code uvc_encode(const float* xyz, size_t count, size_t stride, const uvc_enc
     if (!xyz && count) return fail(UVC_ERROR_ARGUMENT, "xyz is NULL");
     if (!dst || !written) return fail(UVC_ERROR_ARGUMENT, "dst or written is NULL");
     if (stride < 3 * sizeof(float)) return fail(UVC_ERROR_ARGUMENT, "stride " + std::to_string(stride) + " is below 12 bytes");
-    if (count > 0xFFFFFFFFull) return fail(UVC_ERROR_ARGUMENT, "at most 4294967295 vectors per file");
+    if (count > kMaxCount) return fail(UVC_ERROR_ARGUMENT, "at most 4294967295 vectors per file");
     FixedConfig cfg;
     UVC_TRY(make_config(params, count, cfg));
     if (params->max_error_deg > 0)
@@ -168,12 +169,13 @@ uvc_code uvc_encode(const float* xyz, size_t count, size_t stride, const uvc_enc
 
 uvc_code uvc_inspect(const void* src, size_t size, uvc_info* info, uvc_status* status) {
   const Status s = with_threads(0, size / 2, [&]() -> Status {
-    if (!info || info->struct_size < sizeof(uvc_info)) return fail(UVC_ERROR_ARGUMENT, "info is NULL or info->struct_size is too small");
+    if (!info || info->struct_size < UVC_INFO_SIZE_0_1) return fail(UVC_ERROR_ARGUMENT, "info is NULL or info->struct_size is too small");
     ParsedFile f;
     UVC_TRY(parse_and_check(src, size, f));
     const Header& h = f.header;
     const uint32_t struct_size = info->struct_size;
-    std::memset(info, 0, sizeof *info);
+    const bool v0_1 = struct_size < sizeof(uvc_info);  // a caller built against 0.1.0: no blocks field
+    std::memset(info, 0, v0_1 ? UVC_INFO_SIZE_0_1 : sizeof *info);
     info->struct_size = struct_size;
     info->format_major = h.major;
     info->format_minor = h.minor;
@@ -186,8 +188,10 @@ uvc_code uvc_inspect(const void* src, size_t size, uvc_info* info, uvc_status* s
     info->count = h.count;
     info->invalid_count = h.invalid_count;
     if (h.codec == kCodecMultiset) {
-      UVC_TRY(multiset_stats(f, info->windows));
-      info->nonempty_windows = info->windows;
+      uint64_t blocks = 0;
+      UVC_TRY(multiset_stats(f, blocks));
+      if (v0_1) info->windows = info->nonempty_windows = blocks;  // where 0.1.0 reported them
+      else info->blocks = blocks;
     } else {
       UVC_TRY(fixed_window_stats(f, info->windows, info->nonempty_windows));
     }

@@ -6,6 +6,9 @@ src=${UVC_SOURCE_DIR:?set UVC_SOURCE_DIR}
 d=$(mktemp -d)
 trap 'rm -rf "$d"' EXIT
 cmake --install "$build" --prefix "$d/prefix" --component Unspecified >/dev/null
+# the package names targets and paths relative to itself, never a path of the machine that built it
+pkg=$(ls -d "$d"/prefix/lib*/cmake/uvc)
+if grep -nE '(^|[";( ])/[A-Za-z]' "$pkg"/*.cmake; then echo "absolute paths in the installed package (above)"; exit 1; fi
 # a sanitized libuvc needs its consumer built with the same runtime
 flags=""
 grep -q "^UVC_SANITIZE:BOOL=ON" "$build/CMakeCache.txt" && flags="-fsanitize=address,undefined"

@@ -4,7 +4,8 @@
  *
  * This is the one public header of the library and its reference manual. The core is a C API:
  * plain buffers owned by the caller, fixed-size structs that start with their own size, results as
- * codes plus a message. uvc.hpp adds a thin C++17 layer on top.
+ * codes plus a message. It compiles as C99 and as C++; every function is marked UVC_API, the one
+ * thing a shared libuvc exports.
  *
  * Method: Rousseau & Boubekeur, "Fast Lossy Compression of 3D Unit Vector Sets", SIGGRAPH Asia 2017
  * Technical Briefs. Vectors are grouped into windows by the Morton code of their spherical
@@ -24,11 +25,29 @@
 #include <stddef.h>
 #include <stdint.h>
 
+/* What a shared libuvc exports: these functions and nothing else (the build hides every other
+ * symbol). UVC_SHARED is set for consumers of a shared build by its CMake package (dllimport on
+ * Windows); elsewhere the attribute is the same for the library and its callers. */
+#ifndef UVC_API
+#if defined(_WIN32) && defined(UVC_SHARED)
+#ifdef UVC_BUILDING
+#define UVC_API __declspec(dllexport)
+#else
+#define UVC_API __declspec(dllimport)
+#endif
+#elif defined(__GNUC__) || defined(__clang__)
+#define UVC_API __attribute__((visibility("default")))
+#else
+#define UVC_API
+#endif
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-/* Library version (kept apart from the container version, see UVC_FORMAT_*). */
+/* Library version (kept apart from the container version, see UVC_FORMAT_*). The build reads
+ * the project's version from these three lines. */
 #define UVC_VERSION_MAJOR 0
 #define UVC_VERSION_MINOR 1
 #define UVC_VERSION_PATCH 0
@@ -60,15 +79,24 @@ typedef struct uvc_status {
 } uvc_status;
 
 /* A static string naming the code ("truncated", "corrupt", ...). Never NULL. */
-const char* uvc_code_string(uvc_code code);
+UVC_API const char* uvc_code_string(uvc_code code);
+
+/* The version of the library linked ("0.1.0") and the newest container version it reads and
+ * writes ("1.0"), as static strings: what the header says may differ from what runs. */
+UVC_API const char* uvc_version(void);
+UVC_API const char* uvc_format_version(void);
 
 /* ---- parameters ---------------------------------------------------------------------------- */
 
+/* The quantizers uvc_encode_params.quantizer takes. */
 typedef enum uvc_quantizer {
-  UVC_QUANTIZER_OCT = 0,  /* octahedral map, grid cells centred (Meyer et al. 2010); fastest */
-  UVC_QUANTIZER_SF = 1,   /* spherical Fibonacci points (Keinert et al. 2015); smallest error */
-  UVC_QUANTIZER_RINGS = 2 /* the order-free codec's ring grid (chosen by the encoder, not a parameter) */
+  UVC_QUANTIZER_OCT = 0, /* octahedral map, grid cells centred (Meyer et al. 2010); fastest */
+  UVC_QUANTIZER_SF = 1   /* spherical Fibonacci points (Keinert et al. 2015); smallest error */
 } uvc_quantizer;
+
+/* uvc_info.quantizer of an order-free file: its ring grid, which the encoder chooses. Not a
+ * parameter (uvc_encode refuses it); an enum constant of its own, with the value 0.1.0 gave it. */
+enum { UVC_QUANTIZER_RINGS = 2 };
 
 typedef enum uvc_codec {
   UVC_CODEC_FIXED_RATE = 0, /* the paper's codec: windows, uniform mapping, fixed-width codes */
@@ -99,13 +127,38 @@ typedef struct uvc_encode_params {
 } uvc_encode_params;
 
 /* Fills the defaults: oct, 16 bits, window_bits -1, mapping on, plain rounding, default margin. */
-void uvc_encode_params_init(uvc_encode_params* params);
+UVC_API void uvc_encode_params_init(uvc_encode_params* params);
+
+/* The ranges uvc_encode accepts, for callers that check or offer them (the command line does). */
+typedef struct uvc_limits {
+  uint32_t struct_size;      /* sizeof(uvc_limits): set it before calling uvc_get_limits */
+  uint32_t quantizers;       /* quantizer parameters are 0 .. quantizers - 1 (uvc_quantizer) */
+  int32_t window_bits_min;   /* window_bits range (-1 also accepted: automatic) */
+  int32_t window_bits_max;
+  double margin_max;         /* margin in [0, margin_max] (negative: the default) */
+  double max_error_min_deg;  /* max_error_deg in [max_error_min_deg, max_error_max_deg], or 0 */
+  double max_error_max_deg;
+  uint64_t max_count;        /* vectors per file */
+} uvc_limits;
+
+/* Fills *limits. Returns UVC_ERROR_ARGUMENT when limits is NULL or its struct_size too small. */
+UVC_API uvc_code uvc_get_limits(uvc_limits* limits);
+
+/* Bits per vector a quantizer parameter takes, min..max; both 0 for a value that is not one. */
+UVC_API uint32_t uvc_quantizer_min_bits(uint32_t quantizer);
+UVC_API uint32_t uvc_quantizer_max_bits(uint32_t quantizer);
+
+/* Static names of the values uvc_info reports ("oct", "sf", "rings"; "fixed-rate", "order-free";
+ * "set"), the ones the command line prints and parses; NULL for a value this library does not know. */
+UVC_API const char* uvc_quantizer_name(uint32_t quantizer);
+UVC_API const char* uvc_codec_name(uint32_t codec);
+UVC_API const char* uvc_layout_name(uint32_t layout);
 
 /* ---- encoding ------------------------------------------------------------------------------ */
 
 /* An upper bound on the encoded size of count vectors with these parameters, in bytes.
  * Returns 0 when the parameters are invalid. */
-size_t uvc_encode_bound(size_t count, const uvc_encode_params* params);
+UVC_API size_t uvc_encode_bound(size_t count, const uvc_encode_params* params);
 
 /* Encodes count vectors read as three floats (x, y, z) at xyz + i * stride bytes (stride >= 12;
  * 12 for packed data) into dst, which holds capacity bytes. Vectors need not be unit length: they
@@ -116,9 +169,9 @@ size_t uvc_encode_bound(size_t count, const uvc_encode_params* params);
  * Errors: UVC_ERROR_ARGUMENT, UVC_ERROR_INPUT (message names how many vectors are invalid and the
  * first index), UVC_ERROR_BOUND (max_error_deg below what the codec can meet),
  * UVC_ERROR_BUFFER_TOO_SMALL, UVC_ERROR_MEMORY. status may be NULL. */
-uvc_code uvc_encode(const float* xyz, size_t count, size_t stride, const uvc_encode_params* params,
-                    void* dst, size_t capacity, size_t* written, uint64_t* permutation,
-                    uvc_status* status);
+UVC_API uvc_code uvc_encode(const float* xyz, size_t count, size_t stride, const uvc_encode_params* params,
+                            void* dst, size_t capacity, size_t* written, uint64_t* permutation,
+                            uvc_status* status);
 
 /* ---- decoding ------------------------------------------------------------------------------ */
 
@@ -134,33 +187,66 @@ typedef struct uvc_info {
   uint32_t mapping;          /* 1 if the uniform mapping is applied */
   uint64_t count;            /* vectors in the file, invalid ones included */
   uint64_t invalid_count;    /* vectors kept as "no vector" */
-  uint64_t windows;          /* fixed rate: windows in the window table (2^window_bits);
-                                order-free: blocks of the payload */
-  uint64_t nonempty_windows; /* windows (blocks) holding at least one vector */
+  uint64_t windows;          /* fixed rate: windows in the window table (2^window_bits); order-free:
+                                0 (0.1.0 put the blocks here: it still does when struct_size is
+                                UVC_INFO_SIZE_0_1, a caller built against 0.1.0) */
+  uint64_t nonempty_windows; /* windows holding at least one vector (the same rule as windows) */
   uint64_t file_size;        /* bytes */
   double bits_per_vector;    /* file_size * 8 / count, everything included */
   double margin;             /* relative margin on the window ratio */
   double max_error_deg;      /* the bound the encoder guarantees for every valid vector, degrees */
+  /* added after 0.1.0: filled when struct_size covers them */
+  uint64_t blocks;           /* order-free: blocks of the payload, each coded on its own; fixed rate: 0 */
 } uvc_info;
+
+/* sizeof(uvc_info) in 0.1.0, before blocks: uvc_inspect accepts it and fills the fields it had. */
+#define UVC_INFO_SIZE_0_1 ((uint32_t)offsetof(uvc_info, blocks))
 
 /* Reads and checks the header, the window table and every checksum of a file held in memory.
  * Errors: UVC_ERROR_ARGUMENT, UVC_ERROR_NOT_UVC, UVC_ERROR_TRUNCATED, UVC_ERROR_CORRUPT,
  * UVC_ERROR_VERSION, UVC_ERROR_UNSUPPORTED. Safe on untrusted bytes. */
-uvc_code uvc_inspect(const void* src, size_t size, uvc_info* info, uvc_status* status);
+UVC_API uvc_code uvc_inspect(const void* src, size_t size, uvc_info* info, uvc_status* status);
 
 /* Decodes the file's vectors (info.count of them, in file order) as unit float triplets at
  * xyz + i * stride bytes (stride >= 12); capacity is the number of vectors xyz can hold.
  * Checks everything uvc_inspect checks first; nothing is written to xyz when the file is damaged.
  * Errors: those of uvc_inspect, UVC_ERROR_BUFFER_TOO_SMALL, UVC_ERROR_MEMORY. */
-uvc_code uvc_decode(const void* src, size_t size, float* xyz, size_t stride, size_t capacity,
-                    uvc_status* status);
+UVC_API uvc_code uvc_decode(const void* src, size_t size, float* xyz, size_t stride, size_t capacity,
+                            uvc_status* status);
 
 /* Recomputes the permutation uvc_encode returned for this file, from the very vectors it was
  * encoded from (count must equal info.count): for each vector in file order, its index in xyz.
  * Lets a caller that kept the originals but not the permutation compare or reorder.
  * Errors: those of uvc_inspect, and UVC_ERROR_ARGUMENT when the vectors are not the file's source. */
-uvc_code uvc_file_order(const void* src, size_t size, const float* xyz, size_t count, size_t stride,
-                        uint64_t* permutation, uvc_status* status);
+UVC_API uvc_code uvc_file_order(const void* src, size_t size, const float* xyz, size_t count, size_t stride,
+                                uint64_t* permutation, uvc_status* status);
+
+/* ---- measuring ----------------------------------------------------------------------------- */
+
+typedef struct uvc_error_stats {
+  uint32_t struct_size;  /* sizeof(uvc_error_stats): set it before calling uvc_angular_errors */
+  uint32_t reserved;
+  uint64_t count;        /* vectors compared: references that are NaN, Inf or zero are skipped */
+  double mean_deg;       /* over the vectors compared, degrees */
+  double rms_deg;
+  double p99_deg;        /* the smallest error at least 99% of them do not exceed (nearest rank) */
+  double max_deg;
+  uint64_t max_index;    /* file position of the largest error (the first one) */
+} uvc_error_stats;
+
+/* The angular error of decoded vectors against their originals, as the encoder measures the bound
+ * it declares, bit for bit: the reference normalized in double exactly as uvc_encode normalizes
+ * it, then atan2(|a x b|, a . b) in degrees. So the max over a file's vectors equals its declared
+ * max_error_deg when measured against the vectors it was encoded from.
+ * decoded[j] (at decoded + j * decoded_stride bytes) is compared with the reference at index
+ * permutation ? permutation[j] : j (at reference + index * reference_stride bytes; strides >= 12).
+ * errors_deg, when not NULL, receives count errors in degrees, -1 where the reference is invalid;
+ * stats, when not NULL, the summary. threads: 0 for OpenMP's default; the results do not depend
+ * on it. Errors: UVC_ERROR_ARGUMENT (NULL pointers, strides, struct_size), UVC_ERROR_MEMORY. */
+UVC_API uvc_code uvc_angular_errors(const float* decoded, size_t decoded_stride, const float* reference,
+                                    size_t reference_stride, size_t count, const uint64_t* permutation,
+                                    uint32_t threads, double* errors_deg, uvc_error_stats* stats,
+                                    uvc_status* status);
 
 #ifdef __cplusplus
 }

@@ -4,7 +4,8 @@
 #pragma once
 
 #if defined(__x86_64__) && defined(__ELF__) && !defined(__clang__) && !defined(UVC_NO_CLONES)
-#define UVC_CLONES __attribute__((target_clones("avx2", "default")))
+// (hidden spelled out: GCC gives the clones' resolver default visibility despite -fvisibility=hidden)
+#define UVC_CLONES __attribute__((target_clones("avx2", "default"), visibility("hidden")))
 #else
 #define UVC_CLONES
 #endif

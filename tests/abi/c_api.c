@@ -1,0 +1,67 @@
+/* uvc.h as a C99 caller sees it: the header compiles as C, and a round trip through the C API
+ * works from C (encode, inspect, decode, measure, names and limits). Exit 0 when all holds. */
+#include <uvc/uvc.h>
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static int failures = 0;
+#define CHECK(cond)                                              \
+  do {                                                           \
+    if (!(cond)) {                                               \
+      fprintf(stderr, "%s:%d: failed: %s\n", __FILE__, __LINE__, #cond); \
+      ++failures;                                                \
+    }                                                            \
+  } while (0)
+
+int main(void) {
+  enum { N = 100 };
+  float xyz[3 * N], back[3 * N];
+  uint64_t perm[N];
+  double errors[N];
+  uvc_encode_params p;
+  uvc_status st;
+  uvc_info info;
+  uvc_error_stats es;
+  uvc_limits lim;
+  size_t size = 0, i;
+  unsigned char* file;
+
+  for (i = 0; i < N; ++i) { /* a spiral of unit-ish vectors, not normalized */
+    const float t = (float)i / (float)N;
+    xyz[3 * i] = 2.0f * t - 1.0f;
+    xyz[3 * i + 1] = 0.5f - t * t;
+    xyz[3 * i + 2] = 1.0f - t;
+  }
+
+  CHECK(uvc_version()[0] == (char)('0' + UVC_VERSION_MAJOR));
+  CHECK(uvc_format_version()[0] == '0' + UVC_FORMAT_MAJOR);
+  CHECK(strcmp(uvc_quantizer_name(UVC_QUANTIZER_OCT), "oct") == 0);
+  CHECK(strcmp(uvc_quantizer_name(UVC_QUANTIZER_RINGS), "rings") == 0);
+  CHECK(uvc_quantizer_name(99) == NULL);
+  CHECK(strcmp(uvc_codec_name(UVC_CODEC_ORDER_FREE), "order-free") == 0);
+  CHECK(strcmp(uvc_layout_name(0), "set") == 0);
+  CHECK(uvc_quantizer_min_bits(UVC_QUANTIZER_SF) > 0 && uvc_quantizer_max_bits(UVC_QUANTIZER_SF) >= uvc_quantizer_min_bits(UVC_QUANTIZER_SF));
+  CHECK(uvc_quantizer_max_bits(UVC_QUANTIZER_RINGS) == 0); /* not a parameter */
+  lim.struct_size = sizeof lim;
+  CHECK(uvc_get_limits(&lim) == UVC_OK && lim.quantizers == 2 && lim.window_bits_max > 0);
+  CHECK(strcmp(uvc_code_string(UVC_ERROR_TRUNCATED), "truncated") == 0);
+
+  uvc_encode_params_init(&p);
+  file = (unsigned char*)malloc(uvc_encode_bound(N, &p));
+  CHECK(file != NULL);
+  if (!file) return 1;
+  CHECK(uvc_encode(xyz, N, 12, &p, file, uvc_encode_bound(N, &p), &size, perm, &st) == UVC_OK);
+  info.struct_size = sizeof info;
+  CHECK(uvc_inspect(file, size, &info, &st) == UVC_OK && info.count == N && info.blocks == 0);
+  CHECK(uvc_decode(file, size, back, 12, N, &st) == UVC_OK);
+  es.struct_size = sizeof es;
+  CHECK(uvc_angular_errors(back, 12, xyz, 12, N, perm, 0, errors, &es, &st) == UVC_OK);
+  CHECK(es.count == N && es.max_deg == info.max_error_deg && errors[es.max_index] == es.max_deg);
+  CHECK(uvc_decode(file, size / 2, back, 12, N, &st) == UVC_ERROR_TRUNCATED && st.code == UVC_ERROR_TRUNCATED);
+  free(file);
+  if (failures) fprintf(stderr, "%d checks failed\n", failures);
+  else printf("the C API works from C (uvc %s, container %s)\n", uvc_version(), uvc_format_version());
+  return failures ? 1 : 0;
+}
