@@ -1,6 +1,5 @@
 #include "commands.hpp"
 
-#include "error_stats.hpp"
 #include "sources.hpp"
 #include "vector_io.hpp"
 
@@ -33,13 +32,13 @@ uvc_info inspect(const std::vector<uint8_t>& bytes, const std::string& file) {
   return info;
 }
 
-const char* quantizer_name(uint32_t q) { return q == UVC_QUANTIZER_OCT ? "oct" : q == UVC_QUANTIZER_SF ? "sf" : q == UVC_QUANTIZER_RINGS ? "rings" : "?"; }
-const char* codec_name(uint32_t c) { return c == UVC_CODEC_FIXED_RATE ? "fixed-rate" : c == UVC_CODEC_ORDER_FREE ? "order-free" : "unknown"; }
+// The library's names ("unknown" for a value it does not know, which uvc_inspect never reports).
+std::string name_or_unknown(const char* name) { return name ? name : "unknown"; }
 
 // "oct16, 13 window bits" or "order-free rings (42 blocks)": what a file is, in a few words.
 std::string describe_codec(const uvc_info& info) {
-  if (info.codec == UVC_CODEC_ORDER_FREE) return "order-free, ring grid, " + std::to_string(info.windows) + " blocks";
-  return std::string(quantizer_name(info.quantizer)) + std::to_string(info.bits) + ", " + std::to_string(info.window_bits) + " window bits" +
+  if (info.codec == UVC_CODEC_ORDER_FREE) return "order-free, ring grid, " + std::to_string(info.blocks) + " blocks";
+  return name_or_unknown(uvc_quantizer_name(info.quantizer)) + std::to_string(info.bits) + ", " + std::to_string(info.window_bits) + " window bits" +
          (info.mapping ? "" : " (no mapping)");
 }
 
@@ -55,6 +54,31 @@ int guarded(F&& f) {
 
 }  // namespace
 
+std::vector<std::string> quantizer_names() {
+  uvc_limits lim;
+  lim.struct_size = sizeof lim;
+  std::vector<std::string> names;
+  if (uvc_get_limits(&lim) == UVC_OK)
+    for (uint32_t q = 0; q < lim.quantizers; ++q) names.push_back(uvc_quantizer_name(q));
+  return names;
+}
+
+bool parse_quantizer(const std::string& name, uint32_t& quantizer) {
+  const std::vector<std::string> names = quantizer_names();
+  for (size_t q = 0; q < names.size(); ++q)
+    if (names[q] == name) {
+      quantizer = uint32_t(q);
+      return true;
+    }
+  return false;
+}
+
+std::string join(const std::vector<std::string>& parts, const std::string& sep) {
+  std::string s;
+  for (const std::string& p : parts) s += (s.empty() ? "" : sep) + p;
+  return s;
+}
+
 int run_encode(const EncodeArgs& a) {
   return guarded([&] {
     io::refuse_overwrite(a.output, {a.input});
@@ -64,9 +88,7 @@ int run_encode(const EncodeArgs& a) {
     if (v.kind == io::FileKind::image && v.count() == 0 && v.positions_count() > 0) throw Failure(a.input + ": no pixel holds a normal");
     uvc_encode_params p;
     uvc_encode_params_init(&p);
-    if (a.quantizer == "oct") p.quantizer = UVC_QUANTIZER_OCT;
-    else if (a.quantizer == "sf") p.quantizer = UVC_QUANTIZER_SF;
-    else throw Failure("unknown quantizer '" + a.quantizer + "' (oct or sf)");
+    if (!parse_quantizer(a.quantizer, p.quantizer)) throw Failure("unknown quantizer '" + a.quantizer + "' (" + join(quantizer_names(), " or ") + ")");
     p.bits = uint32_t(a.bits);
     p.window_bits = a.window_bits;
     p.mapping = a.no_mapping ? 0 : 1;
@@ -160,17 +182,18 @@ int run_stat(const StatArgs& a) {
     nlohmann::ordered_json j;
     j["file"] = a.input;
     j["format_version"] = std::to_string(info.format_major) + "." + std::to_string(info.format_minor);
-    j["layout"] = info.layout == 0 ? "set" : "unknown";
-    j["codec"] = codec_name(info.codec);
+    j["layout"] = name_or_unknown(uvc_layout_name(info.layout));
+    j["codec"] = name_or_unknown(uvc_codec_name(info.codec));
     j["count"] = info.count;
     j["invalid_count"] = info.invalid_count;
-    j["quantizer"] = quantizer_name(info.quantizer);
+    j["quantizer"] = name_or_unknown(uvc_quantizer_name(info.quantizer));
     j["bits"] = info.bits;
     j["mapping"] = bool(info.mapping);
     j["margin"] = info.margin;
     j["window_bits"] = info.window_bits;
     j["windows"] = info.windows;
     j["nonempty_windows"] = info.nonempty_windows;
+    if (info.codec == UVC_CODEC_ORDER_FREE) j["blocks"] = info.blocks;
     j["file_bytes"] = info.file_size;
     j["bits_per_vector"] = info.bits_per_vector;
     j["compression_ratio"] = info.bits_per_vector > 0 ? 96.0 / info.bits_per_vector : 0.0;
@@ -203,7 +226,12 @@ int run_stat(const StatArgs& a) {
       }
       std::vector<double> errors;
       const bool per_vector = a.check || !a.error_image.empty();
-      const ErrorStats e = angular_errors(xyz.data(), ref.position_vectors(), size_t(info.count), perm.data(), per_vector ? &errors : nullptr);
+      if (per_vector) errors.resize(size_t(info.count));
+      uvc_error_stats e;
+      e.struct_size = sizeof e;
+      check(uvc_angular_errors(xyz.data(), 12, ref.position_vectors(), 12, size_t(info.count), perm.data(), uint32_t(a.threads),
+                               per_vector ? errors.data() : nullptr, &e, &st),
+            st, a.reference);
       j["reference"] = a.reference;
       if (ref.kind == io::FileKind::image) {
         j["reference_image"] = ref.image.size_text();

@@ -6,8 +6,14 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace uvc::tools {
+
+// The quantizer parameters by name, as the library names them ("oct", "sf").
+std::vector<std::string> quantizer_names();
+bool parse_quantizer(const std::string& name, uint32_t& quantizer);
+std::string join(const std::vector<std::string>& parts, const std::string& sep);
 
 struct EncodeArgs {
   std::string input, output, permutation;

@@ -2,7 +2,12 @@
 #include "bench.hpp"
 #include "commands.hpp"
 
+#include <uvc/uvc.h>
+
 #include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <string>
 
 namespace {
 // --- converters: the normal-map options, the same wherever an image is read --------------------
@@ -18,20 +23,34 @@ int main(int argc, char** argv) {
   using namespace uvc::tools;
   CLI::App app{"uvc: compress 3D unit vectors to a known angular error"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "uvc 0.1.0 (container 1.0)");
+  app.set_version_flag("--version", std::string("uvc ") + uvc_version() + " (container " + uvc_format_version() + ")");
+
+  // Names and ranges are the library's (uvc_get_limits, uvc_quantizer_*): the command line only
+  // repeats them in its checks and help.
+  uvc_limits lim;
+  lim.struct_size = sizeof lim;
+  uvc_get_limits(&lim);
+  uint32_t min_bits = 0, max_bits = 0;
+  for (uint32_t q = 0; q < lim.quantizers; ++q) {
+    min_bits = q == 0 ? uvc_quantizer_min_bits(q) : std::min(min_bits, uvc_quantizer_min_bits(q));
+    max_bits = std::max(max_bits, uvc_quantizer_max_bits(q));
+  }
+  const std::string bits_range = std::to_string(min_bits) + ".." + std::to_string(max_bits);
+  const std::string window_range = std::to_string(lim.window_bits_min) + ".." + std::to_string(lim.window_bits_max);
 
   EncodeArgs e;
   auto* enc = app.add_subcommand("encode", "compress a vector file, normal map or point cloud into a .uvc file");
   enc->add_option("input", e.input, "vectors: raw float32 xyz (.f32) or NumPy (N, 3) float32/float64 (.npy); a normal map (.exr, .png, .tif: "
                   "pixels without a normal are left out); a point cloud's normals (.ply, .pcd)")->required();
   enc->add_option("-o,--output", e.output, "the .uvc file to write")->required();
-  enc->add_option("-q,--quantizer", e.quantizer, "oct (fastest) or sf (smallest error)")->check(CLI::IsMember({"oct", "sf"}));
-  enc->add_option("-b,--bits", e.bits, "bits per vector, 8..32")->check(CLI::Range(8, 32));
-  enc->add_option("-w,--window-bits", e.window_bits, "window key bits 0..20 (default: 13, fewer for small sets)")->check(CLI::Range(0, 20));
+  enc->add_option("-q,--quantizer", e.quantizer, "oct (fastest) or sf (smallest error)")->check(CLI::IsMember(quantizer_names()));
+  enc->add_option("-b,--bits", e.bits, "bits per vector, " + bits_range)->check(CLI::Range(int(min_bits), int(max_bits)));
+  enc->add_option("-w,--window-bits", e.window_bits, "window key bits " + window_range + " (default: 13, fewer for small sets)")
+      ->check(CLI::Range(int(lim.window_bits_min), int(lim.window_bits_max)));
   enc->add_flag("--no-mapping", e.no_mapping, "quantize without the uniform mapping (the paper's baseline)");
   enc->add_flag("--precise", e.precise, "try neighbouring cells, keep the one nearest the input (slower)");
-  enc->add_option("--margin", e.margin, "relative safety margin on the window ratio (default: measured best)")->check(CLI::Range(0.0, 1e6));
-  enc->add_option("--max-error", e.max_error_deg, "error-bounded mode: the largest error accepted, degrees")->check(CLI::Range(0.0, 180.0));
+  enc->add_option("--margin", e.margin, "relative safety margin on the window ratio (default: measured best)")->check(CLI::Range(0.0, lim.margin_max));
+  enc->add_option("--max-error", e.max_error_deg, "error-bounded mode: the largest error accepted, degrees")->check(CLI::Range(0.0, lim.max_error_max_deg));
   enc->add_option("-p,--permutation", e.permutation, "write each file position's input index (an image's pixel index y*width+x; uint32, or uint64 when needed; .npy by extension)");
   enc->add_option("--permutation-width", e.permutation_width, "32 or 64 bits per index")->check(CLI::IsMember({32, 64}));
   enc->add_flag("--keep-invalid", e.keep_invalid, "keep NaN/Inf/zero vectors as \"no vector\" instead of failing");

@@ -1,6 +1,6 @@
 // The peers of uvc bench, run on the same vectors as uvc: meshoptimizer's octahedral filter,
 // Draco's normal coding, zfp fixed-rate, LZ4 and zstd on the raw float32. Each is optional at build
-// time (tools/uvc/CMakeLists.txt); peer_families() and missing_peer_families() say which are here.
+// time (tools/bench/CMakeLists.txt); peer_families() and missing_peer_families() say which are here.
 //
 // Every peer codes the set in chunks of kPeerChunk vectors (one file: a small header, the chunks'
 // sizes, the chunks), so that "all threads" runs the chunks in parallel with OpenMP and one thread

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Charts of a uvc bench report folder: reads bench.json and/or stability.json, writes PNGs.
 
-    /usr/bin/python3 tools/uvc/bench_charts.py REPORT_DIR [--quiet]
+    /usr/bin/python3 tools/bench/bench_charts.py REPORT_DIR [--quiet]
 
 uvc bench runs this itself after writing its tables. Needs matplotlib (Debian: python3-matplotlib);
 exits with status 3 when it is missing, so the caller can say so and keep the tables.

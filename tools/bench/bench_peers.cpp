@@ -2,7 +2,7 @@
 // only, on chunks of kPeerChunk vectors.
 #include "bench_peers.hpp"
 
-#include "internal/windows.hpp"  // the Morton key that sorts zfp's input as in the paper's Lin30
+#include "probe/probe.hpp"  // uvc's window key, which sorts zfp's input as the paper's Lin30 does
 #include "vector_io.hpp"
 
 #include <omp.h>
@@ -338,10 +338,8 @@ class Runner {
   // key at 20 bits), then the vectors gathered in that order.
   void sort(const float* xyz, size_t n, int threads) {
     constexpr int kBits = 20;
-    const detail::WindowKeyer keyer(kBits);
     keys_.resize(n);
-#pragma omp parallel for num_threads(threads) schedule(static)
-    for (int64_t i = 0; i < int64_t(n); ++i) keys_[size_t(i)] = keyer(detail::dvec3(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]));
+    probe::window_keys(xyz, n, kBits, keys_.data(), threads);
     std::vector<uint64_t> start(size_t(1) << kBits, 0);
     for (size_t i = 0; i < n; ++i) ++start[keys_[i]];
     uint64_t sum = 0;

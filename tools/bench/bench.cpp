@@ -2,7 +2,6 @@
 #include "bench.hpp"
 
 #include "bench_report.hpp"
-#include "error_stats.hpp"
 #include "generators.hpp"
 #include "vector_io.hpp"
 
@@ -51,15 +50,16 @@ Timing memcpy_timing(const float* xyz, size_t count, int runs, int threads) {
 // ---- errors ----------------------------------------------------------------------------------
 
 void measure_errors(const float* decoded, const float* reference, size_t count, const uint64_t* perm, Measurement& m) {
-  std::vector<double> err;
-  angular_errors(decoded, reference, count, perm, &err);
+  std::vector<double> err(count);
+  const uvc_code c = uvc_angular_errors(decoded, 12, reference, 12, count, perm, 0, err.data(), nullptr, nullptr);
+  if (c != UVC_OK) throw std::runtime_error(std::string("measuring the errors: ") + uvc_code_string(c));
   uint64_t bad = 0;
   // (small sets run on one thread: a parallel region costs a scheduler slice when cores are busy)
 #pragma omp parallel for reduction(+ : bad) schedule(static) if (count >= 16384)
   for (int64_t j = 0; j < int64_t(count); ++j) {
     const float* d = decoded + 3 * j;
     const double l2 = double(d[0]) * d[0] + double(d[1]) * d[1] + double(d[2]) * d[2];
-    const bool reference_valid = err[size_t(j)] != -1.0;  // angular_errors marks NaN, Inf and zero originals -1
+    const bool reference_valid = err[size_t(j)] != -1.0;  // uvc_angular_errors marks NaN, Inf and zero originals -1
     if (reference_valid && !(l2 > 0 && std::isfinite(l2))) {
       err[size_t(j)] = 180.0;  // no direction at all: as wrong as can be
       ++bad;

@@ -99,7 +99,7 @@ const std::vector<PaperRow>& paper_rows();
 // arguments are the run's physical limit (0: each row's own memcpy).
 std::string measurements_csv(const std::vector<Measurement>& rows, double memcpy_1t, double memcpy_nt);
 
-// Runs tools/uvc/bench_charts.py on a report folder. Returns false (and says why on stderr) when
+// Runs tools/bench/bench_charts.py on a report folder. Returns false (and says why on stderr) when
 // Python or matplotlib is missing; the tables are written either way.
 bool run_charts(const std::string& out_dir, const std::string& python, bool quiet);
 
