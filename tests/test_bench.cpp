@@ -1,4 +1,4 @@
-// uvc bench (tools/uvc/bench*.cpp): every configuration uvc ships stays within the bound its file
+// uvc bench (tools/bench/bench*.cpp): every configuration uvc ships stays within the bound its file
 // declares on every stability set; the peers measure what they should; the sweep and the stability
 // sweep write their tables.
 #include "bench.hpp"
@@ -64,11 +64,22 @@ TEST(BenchStabilitySets, HaveEveryKind) {
 
 // The guarantee: oct and sf, 8..32 bits, mapping on, default window bits (and the paper's
 // 13): the file's declared max_error_deg (uvc_inspect) holds for every decoded vector of every set.
-TEST(BenchStability, EveryShippedConfigurationStaysWithinItsDeclaredBound) {
-  // Sets of at most 2000 vectors: one thread (the files do not depend on it), so that a busy
-  // machine does not charge a scheduler slice for each of the thousands of parallel regions.
-  const int saved_threads = omp_get_max_threads();
-  omp_set_num_threads(1);
+// Sets of at most 2000 vectors: one thread (the files do not depend on it), so that a busy
+// machine does not charge a scheduler slice for each of the thousands of parallel regions. A
+// fixture, so that the caller's thread count comes back even when an assertion ends the test.
+class BenchStabilityOneThread : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    saved_threads_ = omp_get_max_threads();
+    omp_set_num_threads(1);
+  }
+  void TearDown() override { omp_set_num_threads(saved_threads_); }
+
+ private:
+  int saved_threads_ = 1;
+};
+
+TEST_F(BenchStabilityOneThread, EveryShippedConfigurationStaysWithinItsDeclaredBound) {
   for (uint32_t q : {uint32_t(UVC_QUANTIZER_OCT), uint32_t(UVC_QUANTIZER_SF)})
     for (uint32_t bits = 8; bits <= 32; ++bits)
       for (int32_t wb : {-1, 13}) {
@@ -96,7 +107,6 @@ TEST(BenchStability, EveryShippedConfigurationStaysWithinItsDeclaredBound) {
           EXPECT_EQ(b.bad_outputs, 0u) << what;
         }
       }
-  omp_set_num_threads(saved_threads);
 }
 
 TEST(BenchMeasure, UvcRowMatchesTheFile) {

@@ -1554,12 +1554,13 @@ int run(const std::string& cmd) {
 const fs::path kPython = "/usr/bin/python3";
 const fs::path kScript = kSource / "format" / "reference_decoder.py";
 
-// Skips the test when the reference decoder cannot run here.
+// Fails the test (never skips it) when the reference decoder cannot run here: the independent
+// check of the format is part of every run. tools/scripts/deps.sh installs what it needs.
 #define REQUIRE_REFERENCE_DECODER()                                                                                          \
   do {                                                                                                                       \
-    if (!fs::exists(kPython)) GTEST_SKIP() << kPython << " is missing: the reference decoder cannot run";                   \
-    if (run(quote(kPython) + " -c 'import numpy' >/dev/null 2>&1") != 0)                                                     \
-      GTEST_SKIP() << kPython << " has no numpy: the reference decoder cannot run";                                         \
+    ASSERT_TRUE(fs::exists(kPython)) << kPython << " is missing: the reference decoder cannot run (bash tools/scripts/deps.sh)"; \
+    ASSERT_EQ(run(quote(kPython) + " -c 'import numpy' >/dev/null 2>&1"), 0)                                                 \
+        << kPython << " cannot import numpy: the reference decoder cannot run (bash tools/scripts/deps.sh)";                 \
     ASSERT_TRUE(fs::exists(kScript)) << kScript;                                                                             \
   } while (0)
 
