@@ -51,7 +51,8 @@ endif()
 # Warnings for our own targets only (never for the packages we consume).
 add_library(uvc_warnings INTERFACE)
 if(UVC_GNU_LIKE)
-  target_compile_options(uvc_warnings INTERFACE -Wall -Wextra $<$<BOOL:${UVC_WERROR}>:-Werror>)
+  target_compile_options(uvc_warnings INTERFACE -Wall -Wextra $<$<BOOL:${UVC_WERROR}>:-Werror>
+    $<$<NOT:$<BOOL:${UVC_OPENMP}>>:-Wno-unknown-pragmas>)  # without OpenMP its pragmas are meant to be ignored
 elseif(MSVC)
   target_compile_options(uvc_warnings INTERFACE /W4 $<$<BOOL:${UVC_WERROR}>:/WX>)
 endif()

@@ -168,7 +168,7 @@ TEST(Multiset, SmallSparseSetsUseGolombGaps) {
   // 1000 vectors in ~2e6 cells: geometric gaps, where Golomb coding is within 0.03 bits of their
   // entropy (block mode 2, read from the block's first byte after the directory).
   const Encoded e = round_trip(uniform_vectors(1000, 4), 0.1, "golomb");
-  ASSERT_EQ(e.info.windows, 1u);
+  ASSERT_EQ(e.info.blocks, 1u);
   EXPECT_LT(e.info.bits_per_vector, 13.45);
   // the block's mode byte: after the header, the chunk frame, the block preamble and its one
   // check, the grid (varint rings, f64 width, varint blocks) and the directory (3 varints)

@@ -29,6 +29,10 @@ for q in oct sf; do
   for k in count bits_per_vector mean_error_deg rms_error_deg p99_error_deg max_error_deg declared_max_error_deg; do
     grep -q "\"$k\"" "$d/stat.json" || fail "stat --json has no key $k"
   done
+  # the declared bound is the measured max, to the last digit (stat measures as the encoder does)
+  measured=$(sed -n 's/.*"max_error_deg": *\([^,]*\),*/\1/p' "$d/stat.json")
+  declared=$(sed -n 's/.*"declared_max_error_deg": *\([^,]*\),*/\1/p' "$d/stat.json")
+  [ -n "$measured" ] && [ "$measured" = "$declared" ] || fail "stat $q: measured max '$measured' is not the declared '$declared'"
   # with the permutation file, and with --check: the declared bound holds
   "$UVC" stat "$d/$q.uvc" --reference "$d/good.f32" --permutation "$d/$q.perm" --check >/dev/null 2>"$d/err.txt" || fail "stat --check $q: $(cat "$d/err.txt")"
   # the same errors whichever way the order is found
