@@ -12,7 +12,9 @@ if grep -nE '(^|[";( ])/[A-Za-z]' "$pkg"/*.cmake; then echo "absolute paths in t
 # a sanitized libuvc needs its consumer built with the same runtime
 flags=""
 grep -q "^UVC_SANITIZE:BOOL=ON" "$build/CMakeCache.txt" && flags="-fsanitize=address,undefined"
-cmake -S "$src/tests/install" -B "$d/build" -G Ninja -DCMAKE_PREFIX_PATH="$d/prefix" -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" \
+# and with the same compiler: a static libuvc carries its compiler's OpenMP runtime (libgomp, libomp)
+cxx=$(sed -n 's/^CMAKE_CXX_COMPILER:[A-Z]*=//p' "$build/CMakeCache.txt")
+cmake -S "$src/tests/install" -B "$d/build" -G Ninja -DCMAKE_PREFIX_PATH="$d/prefix" -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" \
   >"$d/cfg.log" 2>&1 || { cat "$d/cfg.log"; exit 1; }
 cmake --build "$d/build" >"$d/build.log" 2>&1 || { cat "$d/build.log"; exit 1; }
 out=$("$d/build/example")
