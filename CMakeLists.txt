@@ -42,6 +42,7 @@ if(UVC_BUILD_DATAGEN OR UVC_BUILD_TOOLS)  # uvc bench generates its sets with da
 endif()
 if(UVC_BUILD_TOOLS)
   add_subdirectory(tools/uvc)
+  add_subdirectory(tools/experiments)
 endif()
 if(UVC_BUILD_TESTS)
   enable_testing()

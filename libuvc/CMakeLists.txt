@@ -15,6 +15,9 @@ add_library(uvc
   src/quant_oct.cpp
   src/quant_sf.cpp
   src/windows.cpp
+  src/image/image_codec.cpp
+  src/image/lattice.cpp
+  src/image/tangent.cpp
 )
 add_library(uvc::uvc ALIAS uvc)
 target_include_directories(uvc

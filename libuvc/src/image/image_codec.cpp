@@ -1,0 +1,317 @@
+// The image codec's payload (docs/image-codec.md, "Payload"): a small header, the directory of
+// stripe sizes, the stripes' range-coder streams. Stripes are coded in parallel; their bytes do
+// not depend on the thread count.
+#include "image/image_codec.hpp"
+
+#include "image/stripe.hpp"
+#include "internal/bytes.hpp"
+#include "internal/entropy.hpp"
+#include "internal/sphere.hpp"
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <new>
+#include <string>
+
+namespace uvc::detail::image {
+
+int pixel_bytes(PixelType t) {
+  switch (t) {
+    case PixelType::f32: return 4;
+    case PixelType::f16: return 2;
+    case PixelType::u8: return 1;
+    case PixelType::u16: return 2;
+  }
+  return 0;
+}
+
+namespace {
+
+constexpr uint8_t kVersion = 1;
+constexpr uint32_t kMaxSide = 1u << 24;
+constexpr int kModeTangent = 0, kModeLattice = 1;
+
+bool is_lattice(PixelType t) { return t == PixelType::u8 || t == PixelType::u16; }
+int32_t lattice_max(PixelType t) { return t == PixelType::u8 ? 255 : 65535; }
+
+// Step factors a half stripe tries (docs/image-codec.md): the largest that rarely needs the search
+// around the cell, and one that leaves room for half's own rounding (about 0.024 degrees).
+std::vector<double> step_factors(PixelType t, double bound_deg) {
+  if (t == PixelType::f32) return {0.999};
+  const double rounding_deg = 0.0243;  // sqrt(3) * 2^-12 rad: half rounding of components below 1
+  const double room = std::max(0.35, std::min(0.95, 1.0 - 0.75 * rounding_deg / bound_deg));
+  if (room >= 0.95) return {0.95};
+  return {0.95, room};
+}
+
+uint32_t default_stripe_rows(uint32_t w, uint32_t h) {
+  const uint64_t rows = std::max<uint64_t>(16, (65536 + uint64_t(w) - 1) / w);
+  return uint32_t(std::min<uint64_t>(rows, h));
+}
+
+struct Header {
+  PixelType type = PixelType::f32;
+  int mode = kModeTangent;
+  bool has_mask = false, lossless = false;
+  uint32_t width = 0, height = 0, rows = 0;
+  double max_error_deg = 0;
+};
+
+std::vector<uint8_t> write_header(const Header& h) {
+  std::vector<uint8_t> out;
+  out.push_back(kVersion);
+  out.push_back(uint8_t(h.type));
+  out.push_back(uint8_t(h.mode));
+  out.push_back(uint8_t((h.has_mask ? 1 : 0) | (h.lossless ? 2 : 0)));
+  put_varint(out, h.width);
+  put_varint(out, h.height);
+  put_varint(out, h.rows);
+  uint8_t b[8];
+  store_f64(b, h.max_error_deg);
+  out.insert(out.end(), b, b + 8);
+  return out;
+}
+
+StripeParams stripe_params(const Header& h, uint32_t stripe) {
+  StripeParams p;
+  p.type = h.type;
+  p.has_mask = h.has_mask;
+  p.lossless = h.lossless;
+  p.width = h.width;
+  p.y0 = stripe * h.rows;
+  p.y1 = std::min(h.height, p.y0 + h.rows);
+  return p;
+}
+
+// What each stripe tries; it keeps the smallest stream (the first on ties).
+struct Candidates {
+  std::vector<Predictor> predictors;
+  std::vector<double> steps;
+  std::vector<int> deltas;
+};
+
+void encode_stripe(const Source& s, const Header& h, const Candidates& c, double tan_bound, uint32_t k, StripeOut& best) {
+  bool have = false;
+  for (Predictor pr : c.predictors)
+    for (size_t j = 0; j < (h.mode == kModeTangent ? c.steps.size() : c.deltas.size()); ++j) {
+      StripeParams p = stripe_params(h, k);
+      p.tan_bound = tan_bound;
+      p.predictor = pr;
+      StripeOut o;
+      if (h.mode == kModeTangent) p.step = c.steps[j], encode_tangent(s, p, o);
+      else p.delta = c.deltas[j], encode_lattice(s, p, o);
+      if (!have || o.bytes.size() < best.bytes.size()) best = std::move(o), have = true;
+    }
+}
+
+Status encode_stripes(const Source& s, Header& h, const Candidates& c, double tan_bound, int threads,
+                      std::vector<uint8_t>& payload) {
+  const uint32_t n = (h.height + h.rows - 1) / h.rows;
+  std::vector<StripeOut> outs(n);
+  std::atomic<bool> no_memory{false};
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+  for (int64_t k = 0; k < int64_t(n); ++k) {
+    try {
+      encode_stripe(s, h, c, tan_bound, uint32_t(k), outs[size_t(k)]);
+    } catch (...) {
+      no_memory = true;
+    }
+  }
+  if (no_memory) return fail(UVC_ERROR_MEMORY, "image codec: out of memory while encoding");
+  double max_ratio = 0;
+  for (const StripeOut& o : outs) {
+    if (o.bad_input)
+      return fail(UVC_ERROR_INPUT, "image codec: pixel " + std::to_string(o.bad_index % h.width) + "," +
+                                       std::to_string(o.bad_index / h.width) + " is marked valid but is NaN, Inf or of zero length");
+    max_ratio = std::max(max_ratio, o.max_ratio);
+  }
+  // A few parts in 10^12 above the measured angle, so that any verifier's rounding stays below it
+  // (the pixels were checked a part in 10^9 inside the bound).
+  h.max_error_deg = std::atan(max_ratio) * kDegPerRad * (1 + 4e-12);
+  payload = write_header(h);
+  for (const StripeOut& o : outs) put_varint(payload, o.bytes.size());
+  for (const StripeOut& o : outs) payload.insert(payload.end(), o.bytes.begin(), o.bytes.end());
+  return Status::success();
+}
+
+}  // namespace
+
+bool source_valid(const Source& s, uint32_t x, uint32_t y) { return !s.mask || s.mask[size_t(y) * s.width + x] != 0; }
+
+bool source_vector(const Source& s, PixelType t, uint32_t x, uint32_t y, dvec3& out) {
+  if (s.ints && is_lattice(t)) {
+    const uint16_t* v = s.ints + 3 * (size_t(y) * s.width + x);
+    const double m = lattice_max(t);
+    out = dvec3(2.0 * v[0] / m - 1.0, 2.0 * v[1] / m - 1.0, 2.0 * v[2] / m - 1.0);
+  } else {
+    const size_t rs = s.row_stride ? s.row_stride : size_t(s.width) * s.pixel_stride;
+    const float* p = s.xyz + size_t(y) * rs + size_t(x) * s.pixel_stride;
+    out = dvec3(p[0], p[1], p[2]);
+    if (!std::isfinite(out.x) || !std::isfinite(out.y) || !std::isfinite(out.z)) return false;
+  }
+  const double len = glm::length(out);
+  if (!(len > 0)) return false;
+  out /= len;
+  return true;
+}
+
+double angle_ratio(const dvec3& a, const dvec3& b) {
+  const double d = glm::dot(a, b);
+  if (!(d > 0)) return HUGE_VAL;
+  return glm::length(glm::cross(a, b)) / d;
+}
+
+Status encode(const Source& s, const Params& prm, Encoded& out) {
+  out = Encoded();
+  if (s.width == 0 || s.height == 0 || s.width > kMaxSide || s.height > kMaxSide)
+    return fail(UVC_ERROR_ARGUMENT, "image codec: width and height must be 1.." + std::to_string(kMaxSide));
+  if (uint8_t(prm.type) > 3) return fail(UVC_ERROR_ARGUMENT, "image codec: unknown pixel type");
+  if (prm.predictor < -1 || prm.predictor >= int(Predictor::count)) return fail(UVC_ERROR_ARGUMENT, "image codec: unknown predictor");
+  const bool lattice = is_lattice(prm.type);
+  if (!(s.ints && lattice) && !s.xyz) return fail(UVC_ERROR_ARGUMENT, "image codec: no pixels (xyz is null)");
+  if (!(s.ints && lattice) && (s.pixel_stride < 3 || (s.row_stride && s.row_stride < (size_t(s.width) - 1) * s.pixel_stride + 3)))
+    return fail(UVC_ERROR_ARGUMENT, "image codec: pixel stride below 3 or row stride below a row");
+  if (prm.lossless && !lattice) return fail(UVC_ERROR_ARGUMENT, "image codec: lossless needs u8 or u16 output");
+  if (!prm.lossless && !(prm.max_error_deg > 0 && prm.max_error_deg < 90))
+    return fail(UVC_ERROR_ARGUMENT, "image codec: max error must be in (0, 90) degrees");
+  if (s.ints && prm.type == PixelType::u8)
+    for (size_t i = 0; i < size_t(s.width) * s.height * 3; ++i)
+      if (s.ints[i] > 255) return fail(UVC_ERROR_ARGUMENT, "image codec: an 8-bit source value is above 255");
+  if (prm.threads < 1) return fail(UVC_ERROR_ARGUMENT, "image codec: threads must be at least 1");
+
+  Header h;
+  h.type = prm.type;
+  h.mode = lattice ? kModeLattice : kModeTangent;
+  h.has_mask = s.mask != nullptr;
+  h.lossless = prm.lossless;
+  h.width = s.width;
+  h.height = s.height;
+  h.rows = prm.stripe_rows ? std::min(prm.stripe_rows, s.height) : default_stripe_rows(s.width, s.height);
+  // The check runs a hair inside the bound, so the declared maximum never exceeds it by rounding.
+  const double bound_rad = prm.max_error_deg / kDegPerRad;
+  const double tan_bound = prm.lossless ? 0.0 : std::tan(bound_rad * (1 - 1e-9));
+  Candidates c;
+  if (prm.predictor >= 0) c.predictors = {Predictor(prm.predictor)};
+  else c.predictors = {Predictor::planar, Predictor::med};
+  if (!lattice) {
+    const std::vector<double> f = prm.step_factor > 0 ? std::vector<double>{prm.step_factor} : step_factors(prm.type, prm.max_error_deg);
+    for (double x : f) c.steps.push_back(x * std::sqrt(2.0) * bound_rad);
+  } else if (prm.lossless) {
+    c.deltas = {0};
+  } else if (prm.delta >= 0) {
+    c.deltas = {std::min(prm.delta, lattice_max(prm.type) / 4)};
+  } else {
+    // An error of delta steps in x and in y is about 2 sqrt(2) delta / M radians: candidates around
+    // the delta where that meets the bound.
+    const double hi = std::floor(bound_rad * lattice_max(prm.type) / (2 * std::sqrt(2.0))) + 1;
+    for (double f : {0.0, 0.5, 0.75, 1.0, 1.25}) {
+      const int d = std::min(int(std::lround(f * hi)), lattice_max(prm.type) / 4);
+      if (std::find(c.deltas.begin(), c.deltas.end(), d) == c.deltas.end()) c.deltas.push_back(d);
+    }
+  }
+  try {
+    UVC_TRY(encode_stripes(s, h, c, tan_bound, prm.threads, out.payload));
+    out.max_error_deg = h.max_error_deg;
+    return Status::success();
+  } catch (const std::bad_alloc&) {
+    return fail(UVC_ERROR_MEMORY, "image codec: out of memory");
+  } catch (...) {
+    return fail(UVC_ERROR_MEMORY, "image codec: unexpected failure");
+  }
+}
+
+Status decode(const uint8_t* data, size_t size, int threads, Decoded& out) {
+  out = Decoded();
+  if (threads < 1) threads = 1;
+  if (!data && size) return fail(UVC_ERROR_ARGUMENT, "image codec: null payload");
+  ByteReader r(data, size);
+  const auto truncated = [] { return fail(UVC_ERROR_TRUNCATED, "image payload: ends inside its header"); };
+  const auto corrupt = [](const std::string& what) { return fail(UVC_ERROR_CORRUPT, "image payload: " + what); };
+  if (size == 0) return truncated();
+  const uint8_t version = r.u8();
+  if (version != kVersion) return fail(UVC_ERROR_UNSUPPORTED, "image payload: version " + std::to_string(version) + " is not 1");
+  Header h;
+  const uint8_t type = r.u8(), mode = r.u8(), flags = r.u8();
+  const uint64_t w = r.varint(), hgt = r.varint(), rows = r.varint();
+  const uint8_t* me = r.take(8);
+  if (!r.ok() || !me) return truncated();
+  if (type > 3) return corrupt("pixel type " + std::to_string(type) + " is not 0..3");
+  h.type = PixelType(type);
+  const int want_mode = is_lattice(h.type) ? kModeLattice : kModeTangent;
+  if (mode != want_mode) return corrupt("mode " + std::to_string(mode) + " does not match the pixel type");
+  if (flags > 3 || ((flags & 2) && mode != kModeLattice)) return corrupt("flags " + std::to_string(flags) + " are not valid");
+  if (w == 0 || hgt == 0 || w > kMaxSide || hgt > kMaxSide) return corrupt("width or height is 0 or above 2^24");
+  if (rows == 0 || rows > hgt) return corrupt("stripe rows are 0 or above the height");
+  h.mode = mode;
+  h.has_mask = flags & 1;
+  h.lossless = flags & 2;
+  h.width = uint32_t(w);
+  h.height = uint32_t(hgt);
+  h.rows = uint32_t(rows);
+  h.max_error_deg = load_f64(me);
+  if (!(h.max_error_deg >= 0 && h.max_error_deg <= 180)) return corrupt("declared max error is not in [0, 180]");
+
+  // The directory: one size per stripe, each at least the coder's 5 flushed bytes, and a stripe
+  // of n bytes can hold at most kMaxDecisionsPerByte * (n + kSlack) pixels (one decision each).
+  const uint64_t stripes = (h.height + uint64_t(h.rows) - 1) / h.rows;
+  if (stripes > r.left() / 6 + 1) return fail(UVC_ERROR_TRUNCATED, "image payload: too short for its stripe directory");
+  std::vector<uint64_t> sizes;
+  sizes.reserve(size_t(stripes));
+  uint64_t total = 0;
+  for (uint64_t k = 0; k < stripes; ++k) {
+    const uint64_t n = r.varint();
+    if (!r.ok()) return fail(UVC_ERROR_TRUNCATED, "image payload: ends inside its stripe directory");
+    if (n < 5) return corrupt("stripe " + std::to_string(k) + " is shorter than 5 bytes");
+    const uint64_t px = uint64_t(std::min<uint64_t>(h.height - k * h.rows, h.rows)) * h.width;
+    if (px > kMaxDecisionsPerByte * (n + kSlack)) return corrupt("stripe " + std::to_string(k) + " declares more pixels than its bytes can hold");
+    total += n;
+    if (total > r.left()) return fail(UVC_ERROR_TRUNCATED, "image payload: ends inside stripe " + std::to_string(k));
+    sizes.push_back(n);
+  }
+  if (total != r.left()) return corrupt(std::to_string(r.left() - total) + " bytes after the last stripe");
+  const uint8_t* base = r.pos();
+
+  try {
+    const size_t px = size_t(h.width) * h.height;
+    out.width = h.width;
+    out.height = h.height;
+    out.type = h.type;
+    out.max_error_deg = h.max_error_deg;
+    out.mask.assign(px, 0);
+    out.xyz.assign(px * 3, 0.0f);
+    out.typed.assign(px * 3 * size_t(pixel_bytes(h.type)), 0);
+  } catch (...) {
+    out = Decoded();
+    return fail(UVC_ERROR_MEMORY, "image codec: out of memory for the decoded image");
+  }
+  std::vector<size_t> offsets(sizes.size(), 0);
+  for (size_t k = 1; k < sizes.size(); ++k) offsets[k] = offsets[k - 1] + size_t(sizes[k - 1]);
+  std::vector<uint8_t> failed(sizes.size(), 0);
+  std::atomic<bool> no_memory{false};
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
+  for (int64_t k = 0; k < int64_t(sizes.size()); ++k) {
+    try {
+      const StripeParams p = stripe_params(h, uint32_t(k));
+      const bool ok = h.mode == kModeTangent ? decode_tangent(base + offsets[size_t(k)], size_t(sizes[size_t(k)]), p, out)
+                                             : decode_lattice(base + offsets[size_t(k)], size_t(sizes[size_t(k)]), p, out);
+      failed[size_t(k)] = !ok;
+    } catch (...) {
+      no_memory = true;
+    }
+  }
+  if (no_memory) {
+    out = Decoded();
+    return fail(UVC_ERROR_MEMORY, "image codec: out of memory while decoding");
+  }
+  for (size_t k = 0; k < failed.size(); ++k)
+    if (failed[k]) {
+      out = Decoded();
+      return corrupt("stripe " + std::to_string(k) + " does not decode");
+    }
+  return Status::success();
+}
+
+}  // namespace uvc::detail::image

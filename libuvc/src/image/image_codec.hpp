@@ -1,0 +1,84 @@
+// Error-bounded predictive codec for normal maps (issue 8, docs/image-codec.md): arrays in, one
+// self-describing payload out, no file formats. Internal API; the container and the C API wrap it.
+//
+// Promise: every valid pixel, as written in the output pixel type, is within max_error_deg of its
+// source (the source normalized in double). The encoder measures that on the decoded, output-typed
+// value of every pixel and declares the measured maximum in the payload.
+#pragma once
+
+#include "internal/status.hpp"
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace uvc::detail::image {
+
+enum class PixelType : uint8_t {
+  f32 = 0,  // float components
+  f16 = 1,  // IEEE half components
+  u8 = 2,   // tangent convention n = 2 v / 255 - 1
+  u16 = 3,  // n = 2 v / 65535 - 1
+};
+int pixel_bytes(PixelType t);  // bytes of one component
+
+// Prediction of a pixel from its decoded neighbours W, N, NW (and NE); docs/image-codec.md measures them.
+enum class Predictor : uint8_t {
+  west = 0,     // W
+  average = 1,  // W + N
+  planar = 2,   // W + N - NW
+  med = 3,      // LOCO-I's median edge detector, per component
+  count = 4,
+};
+
+struct Source {
+  uint32_t width = 0, height = 0;
+  // Unit vectors (any non-zero length: they are normalized in double), pixel (x, y) at
+  // xyz[y * row_stride + x * pixel_stride + {0, 1, 2}]; strides in floats.
+  const float* xyz = nullptr;
+  size_t pixel_stride = 3, row_stride = 0;  // row_stride 0: width * pixel_stride
+  // Optional: nonzero where a pixel holds a normal, width * height bytes row-major. Invalid
+  // pixels are not coded and decode as (0, 0, 0).
+  const uint8_t* mask = nullptr;
+  // Optional, for u8 / u16 output: the source's own integer values (3 per pixel, row-major). They
+  // become the reference (n = 2 v / M - 1) and `lossless` restores them bit for bit; xyz may then be null.
+  const uint16_t* ints = nullptr;
+};
+
+struct Params {
+  double max_error_deg = 0.5;
+  PixelType type = PixelType::f32;
+  bool lossless = false;  // u8 / u16: the source's lattice values exactly
+  int threads = 1;
+  // Each stripe picks the smallest of its candidates; a value here fixes that choice instead.
+  int predictor = -1;        // a Predictor, or -1: planar and med are tried
+  double step_factor = 0;    // float path: grid step / (sqrt(2) * bound); 0: the measured candidates
+  int delta = -1;            // integer path: quantizer half-width in lattice steps; -1: candidates from the bound
+  uint32_t stripe_rows = 0;  // 0 picks from the width; stripes decode independently
+};
+
+struct Encoded {
+  std::vector<uint8_t> payload;
+  double max_error_deg = 0;  // measured on the output-typed values, as declared in the payload
+};
+
+// Errors: UVC_ERROR_ARGUMENT (sizes, strides, bound, type), UVC_ERROR_INPUT (a valid pixel with
+// NaN, Inf or zero length), UVC_ERROR_MEMORY. Never throws.
+Status encode(const Source& src, const Params& params, Encoded& out);
+
+struct Decoded {
+  uint32_t width = 0, height = 0;
+  PixelType type = PixelType::f32;
+  double max_error_deg = 0;
+  std::vector<uint8_t> mask;  // 1 valid, 0 not; width * height
+  std::vector<float> xyz;     // 3 per pixel: the output-typed value as float (u8/u16: 2 v / M - 1); invalid 0
+  std::vector<uint8_t> typed; // 3 components per pixel in the output type, little-endian; invalid 0
+};
+
+// Safe on any bytes: every field is range-checked and every size bounded by what the bytes can
+// hold before anything is allocated. Errors: UVC_ERROR_TRUNCATED, UVC_ERROR_CORRUPT,
+// UVC_ERROR_UNSUPPORTED (a version or pixel type this reader does not know), UVC_ERROR_MEMORY.
+// Never throws.
+Status decode(const uint8_t* data, size_t size, int threads, Decoded& out);
+
+}  // namespace uvc::detail::image

@@ -1,0 +1,267 @@
+// The lattice path (u8 / u16 output, n = 2 v / M - 1): x and y are predicted per channel from the
+// decoded neighbours' integer values and their residuals quantized with step 2 delta + 1 (delta 0 is
+// lossless in x and y); z is taken from unit length at the decoded x, y (its sign from the
+// neighbours) and only a small correction is coded. Near the equator, where unit length says
+// little about z, z is predicted like x and y. The encoder checks the angle of the written lattice
+// value, tries the cells around, and escapes to the exact lattice value where none passes.
+#include "image/stripe.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <memory>
+
+namespace uvc::detail::image {
+namespace {
+
+struct Px {
+  int32_t v[3] = {0, 0, 0};
+  bool valid = false;
+};
+
+struct Models {
+  MaskModel mask;
+  Bit escape[2];
+  IntModel x[kBuckets];
+  IntModel y[kBuckets][3];
+  IntModel z[kBuckets];
+  IntModel ex, ey, ez;
+};
+
+int32_t med(int32_t a, int32_t b, int32_t c) {
+  if (c >= std::max(a, b)) return std::min(a, b);
+  if (c <= std::min(a, b)) return std::max(a, b);
+  return a + b - c;
+}
+
+// Per-channel prediction of the three lattice values; fallbacks as in the tangent path.
+void predict(const Px* cur, const Px* prev, uint32_t x, uint32_t width, Predictor pr, int32_t M, int32_t out[3]) {
+  const Px* w = x > 0 && cur[x - 1].valid ? &cur[x - 1] : nullptr;
+  const Px* n = prev && prev[x].valid ? &prev[x] : nullptr;
+  const Px* nw = prev && x > 0 && prev[x - 1].valid ? &prev[x - 1] : nullptr;
+  const Px* ne = prev && x + 1 < width && prev[x + 1].valid ? &prev[x + 1] : nullptr;
+  for (int c = 0; c < 3; ++c) {
+    int32_t q;
+    if (w && n && pr != Predictor::west) {
+      q = (w->v[c] + n->v[c] + 1) >> 1;
+      if (nw && pr == Predictor::planar) q = std::min(M, std::max(0, w->v[c] + n->v[c] - nw->v[c]));
+      if (nw && pr == Predictor::med) q = med(w->v[c], n->v[c], nw->v[c]);
+    } else if (w) {
+      q = w->v[c];
+    } else if (n) {
+      q = n->v[c];
+    } else if (ne) {
+      q = ne->v[c];
+    } else if (nw) {
+      q = nw->v[c];
+    } else {
+      q = c == 2 ? M : (M + 1) / 2;
+    }
+    out[c] = q;
+  }
+}
+
+// z predicted from unit length at lattice x, y (sign of the neighbours' z), or pz near the equator.
+int32_t z_from_unit(int32_t X, int32_t Y, int32_t pz, int32_t M) {
+  const double m = double(M), nx = 2.0 * X / m - 1.0, ny = 2.0 * Y / m - 1.0;
+  const double s = 1.0 - nx * nx - ny * ny;
+  if (s < 0.1) return pz;
+  const double nz = std::sqrt(s) * (2 * pz < M ? -1.0 : 1.0);
+  return int32_t(std::lround((nz + 1.0) * 0.5 * m));
+}
+
+dvec3 lattice_vector(const int32_t v[3], int32_t M) {
+  const double m = double(M);
+  return dvec3(2.0 * v[0] / m - 1.0, 2.0 * v[1] / m - 1.0, 2.0 * v[2] / m - 1.0);
+}
+
+int64_t round_div(int64_t a, int64_t q) {  // nearest integer to a / q, q > 0 odd (no ties)
+  return a >= 0 ? (a + q / 2) / q : -((-a + q / 2) / q);
+}
+
+uint32_t mag3(int64_t a) { return uint32_t(std::min<int64_t>(a < 0 ? -a : a, 4095)); }
+
+struct Rows {
+  std::vector<Px> px[2];
+  std::vector<uint32_t> mxy[2], mz[2];
+  std::vector<uint8_t> valid[2];
+  explicit Rows(uint32_t w) {
+    for (int i = 0; i < 2; ++i) px[i].resize(w), mxy[i].assign(w, 0), mz[i].assign(w, 0), valid[i].assign(w, 0);
+  }
+};
+
+constexpr uint32_t kEscapeMag = 4095;
+
+}  // namespace
+
+void encode_lattice(const Source& s, const StripeParams& p, StripeOut& out) {
+  const uint32_t W = p.width;
+  const int32_t M = p.type == PixelType::u8 ? 255 : 65535;
+  const int64_t q = 2 * int64_t(p.delta) + 1;
+  RangeEncoder rc;
+  auto m = std::make_unique<Models>();
+  Rows rows(W);
+  static constexpr int kOrder[9][2] = {{0, 0}, {1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, 1}, {1, -1}, {-1, -1}};
+  static constexpr int kZ[5] = {0, -1, 1, -2, 2};
+  rc.encode_direct(uint32_t(p.predictor), 2);  // the stripe's own choices first
+  rc.encode_direct(uint32_t(p.delta), 16);
+  for (uint32_t y = p.y0; y < p.y1; ++y) {
+    const int c = int(y & 1), o = c ^ 1;
+    const bool first = y == p.y0;
+    Px* cur = rows.px[c].data();
+    const Px* prev = first ? nullptr : rows.px[o].data();
+    uint32_t* mc = rows.mxy[c].data();
+    const uint32_t* mp = first ? nullptr : rows.mxy[o].data();
+    uint32_t* zc = rows.mz[c].data();
+    const uint32_t* zp = first ? nullptr : rows.mz[o].data();
+    uint8_t* vc = rows.valid[c].data();
+    const uint8_t* vp = first ? nullptr : rows.valid[o].data();
+    for (uint32_t x = 0; x < W; ++x) {
+      const bool v = source_valid(s, x, y);
+      if (p.has_mask) rc.encode(m->mask.at(vc, vp, x, W), v);
+      vc[x] = v;
+      cur[x].valid = v;
+      mc[x] = zc[x] = 0;
+      if (!v) continue;
+      dvec3 t;
+      if (!source_vector(s, p.type, x, y, t)) {
+        if (!out.bad_input) out.bad_input = true, out.bad_index = uint64_t(y) * W + x;
+        t = dvec3(0, 0, 1);
+      }
+      // The source's lattice value: its own integers, or the nearest lattice point of the vector.
+      int32_t T[3];
+      const size_t idx = size_t(y) * W + x;
+      for (int k = 0; k < 3; ++k) {
+        if (s.ints) T[k] = s.ints[3 * idx + k];
+        else T[k] = int32_t(std::lround((t[k] + 1.0) * 0.5 * double(M)));
+        T[k] = std::min(M, std::max(0, T[k]));
+      }
+      int32_t pr[3];
+      predict(cur, prev, x, W, p.predictor, M, pr);
+      bool found = false;
+      int64_t kx = 0, ky = 0, rz = 0;
+      int32_t R[3] = {0, 0, 0};
+      double ratio = 0;
+      auto try_value = [&](int64_t ax, int64_t ay, int64_t az) {
+        const int32_t val[3] = {int32_t(pr[0] + q * ax), int32_t(pr[1] + q * ay), 0};
+        if (val[0] < 0 || val[0] > M || val[1] < 0 || val[1] > M) return false;
+        const int64_t zz = int64_t(z_from_unit(val[0], val[1], pr[2], M)) + az;
+        if (zz < 0 || zz > M) return false;
+        const int32_t full[3] = {val[0], val[1], int32_t(zz)};
+        const double rr = angle_ratio(lattice_vector(full, M), t);
+        if (!(p.lossless ? (full[0] == T[0] && full[1] == T[1] && full[2] == T[2]) : rr <= p.tan_bound)) return false;
+        kx = ax, ky = ay, rz = az, ratio = rr, std::memcpy(R, full, sizeof R);
+        return true;
+      };
+      const int64_t k0x = round_div(int64_t(T[0]) - pr[0], q), k0y = round_div(int64_t(T[1]) - pr[1], q);
+      for (int d = 0; d < (p.delta == 0 ? 1 : 9) && !found; ++d) {
+        const int64_t ax = k0x + kOrder[d][0], ay = k0y + kOrder[d][1];
+        if (!p.lossless)
+          for (int zi = 0; zi < 5 && !found; ++zi) found = try_value(ax, ay, kZ[zi]);
+        if (!found && p.delta == 0) {  // x, y exact: the exact z
+          const int32_t val[2] = {int32_t(pr[0] + q * ax), int32_t(pr[1] + q * ay)};
+          if (val[0] >= 0 && val[0] <= M && val[1] >= 0 && val[1] <= M)
+            found = try_value(ax, ay, int64_t(T[2]) - z_from_unit(val[0], val[1], pr[2], M));
+        }
+      }
+      const uint32_t act = activity(mc, mp, x, W);
+      const int escaped_near = (x > 0 && mc[x - 1] == kEscapeMag) || (mp && mp[x] == kEscapeMag);
+      rc.encode(m->escape[escaped_near], !found);
+      if (found) {
+        const int ba = bucket(act);
+        encode_int(rc, m->x[ba], kx);
+        encode_int(rc, m->y[ba][std::min<int64_t>(std::abs(kx), 2)], ky);
+        encode_int(rc, m->z[bucket(activity(zc, zp, x, W))], rz);
+        mc[x] = std::min(mag3(kx) + mag3(ky), kEscapeMag - 1);
+        zc[x] = mag3(rz);
+      } else {
+        encode_int(rc, m->ex, int64_t(T[0]) - pr[0]);
+        encode_int(rc, m->ey, int64_t(T[1]) - pr[1]);
+        encode_int(rc, m->ez, int64_t(T[2]) - z_from_unit(T[0], T[1], pr[2], M));
+        std::memcpy(R, T, sizeof R);
+        ratio = angle_ratio(lattice_vector(R, M), t);
+        mc[x] = kEscapeMag;
+        zc[x] = 0;
+      }
+      out.max_ratio = std::max(out.max_ratio, ratio);
+      std::memcpy(cur[x].v, R, sizeof R);
+    }
+  }
+  out.bytes = rc.finish();
+}
+
+bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decoded& out) {
+  const uint32_t W = sp.width;
+  const int32_t M = sp.type == PixelType::u8 ? 255 : 65535;
+  RangeDecoder rd(data, n);
+  StripeParams p = sp;
+  p.predictor = Predictor(rd.decode_direct(2));
+  p.delta = int(rd.decode_direct(16));
+  if (p.delta > M / 4) return false;
+  const int64_t q = 2 * int64_t(p.delta) + 1;
+  auto m = std::make_unique<Models>();
+  Rows rows(W);
+  for (uint32_t y = p.y0; y < p.y1; ++y) {
+    const int c = int(y & 1), o = c ^ 1;
+    const bool first = y == p.y0;
+    Px* cur = rows.px[c].data();
+    const Px* prev = first ? nullptr : rows.px[o].data();
+    uint32_t* mc = rows.mxy[c].data();
+    const uint32_t* mp = first ? nullptr : rows.mxy[o].data();
+    uint32_t* zc = rows.mz[c].data();
+    const uint32_t* zp = first ? nullptr : rows.mz[o].data();
+    uint8_t* vc = rows.valid[c].data();
+    const uint8_t* vp = first ? nullptr : rows.valid[o].data();
+    for (uint32_t x = 0; x < W; ++x) {
+      const size_t i = size_t(y) * W + x;
+      const bool v = p.has_mask ? rd.decode(m->mask.at(vc, vp, x, W)) != 0 : true;
+      vc[x] = v;
+      cur[x].valid = v;
+      mc[x] = zc[x] = 0;
+      out.mask[i] = v;
+      if (!v) continue;
+      const uint32_t act = activity(mc, mp, x, W);
+      const int escaped_near = (x > 0 && mc[x - 1] == kEscapeMag) || (mp && mp[x] == kEscapeMag);
+      int32_t pr[3];
+      predict(cur, prev, x, W, p.predictor, M, pr);
+      int64_t R[3];
+      if (!rd.decode(m->escape[escaped_near])) {
+        const int ba = bucket(act);
+        int64_t kx, ky, rz;
+        decode_int(rd, m->x[ba], kx);
+        decode_int(rd, m->y[ba][std::min<int64_t>(std::abs(kx), 2)], ky);
+        decode_int(rd, m->z[bucket(activity(zc, zp, x, W))], rz);
+        R[0] = pr[0] + q * kx;
+        R[1] = pr[1] + q * ky;
+        if (R[0] < 0 || R[0] > M || R[1] < 0 || R[1] > M) return false;
+        R[2] = z_from_unit(int32_t(R[0]), int32_t(R[1]), pr[2], M) + rz;
+        mc[x] = std::min(mag3(kx) + mag3(ky), kEscapeMag - 1);
+        zc[x] = mag3(rz);
+      } else {
+        int64_t e[3];
+        decode_int(rd, m->ex, e[0]);
+        decode_int(rd, m->ey, e[1]);
+        decode_int(rd, m->ez, e[2]);
+        R[0] = pr[0] + e[0];
+        R[1] = pr[1] + e[1];
+        if (R[0] < 0 || R[0] > M || R[1] < 0 || R[1] > M) return false;
+        R[2] = z_from_unit(int32_t(R[0]), int32_t(R[1]), pr[2], M) + e[2];
+        mc[x] = kEscapeMag;
+      }
+      if (R[2] < 0 || R[2] > M || !rd.ok()) return false;
+      for (int k = 0; k < 3; ++k) {
+        cur[x].v[k] = int32_t(R[k]);
+        out.xyz[3 * i + k] = float(2.0 * double(R[k]) / double(M) - 1.0);
+        if (p.type == PixelType::u8) {
+          out.typed[3 * i + k] = uint8_t(R[k]);
+        } else {
+          out.typed[6 * i + 2 * k] = uint8_t(R[k]);
+          out.typed[6 * i + 2 * k + 1] = uint8_t(R[k] >> 8);
+        }
+      }
+    }
+  }
+  return rd.ok();
+}
+
+}  // namespace uvc::detail::image

@@ -1,0 +1,197 @@
+// Adaptive binary range coder for the image codec (docs/image-codec.md, "Entropy coding").
+// A carry-propagating range coder in the style of LZMA (32-bit range, 64-bit low, one cached byte)
+// with 15-bit probabilities that adapt by a shift which grows with the count of coded bits (fast
+// at first, stable later). Probabilities are clamped to [kPMin, kOne - kPMin], so every decision
+// costs at least -log2(1 - kPMin / kOne) bits: that floor lets the decoder bound the number of
+// pixels a stream of n bytes can hold before it allocates anything (kMaxDecisionsPerByte).
+//
+// The decoder never reads outside its bytes: past the end it shifts in zeros and counts them;
+// more than kSlack of them means the stream is damaged (the encoder's flush writes all it needs).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace uvc::detail::image {
+
+constexpr int kProbBits = 15;
+constexpr uint32_t kOne = 1u << kProbBits;
+constexpr uint32_t kPMin = 64;
+constexpr uint32_t kTop = 1u << 24;
+constexpr int kSlack = 8;
+// ceil(8 / -log2(1 - kPMin / kOne)) decisions can fit in one byte at most (0.00282 bits each).
+constexpr uint64_t kMaxDecisionsPerByte = 2840;
+
+// One adaptive binary context: probability of a 0 and how many bits it has seen (capped).
+struct Bit {
+  uint16_t p = kOne / 2;
+  uint8_t n = 0;
+  void update(int bit) {
+    static constexpr uint8_t kShift[8] = {1, 2, 3, 3, 4, 4, 4, 5};
+    const int s = n < 7 ? kShift[n] : (n < 40 ? 5 : 6);
+    if (n < 255) ++n;
+    int v = p;
+    if (bit) v -= v >> s;
+    else v += (int(kOne) - v) >> s;
+    if (v < int(kPMin)) v = kPMin;
+    if (v > int(kOne - kPMin)) v = kOne - kPMin;
+    p = uint16_t(v);
+  }
+};
+
+class RangeEncoder {
+ public:
+  void encode(Bit& b, int bit) {
+    const uint32_t bound = (range_ >> kProbBits) * b.p;
+    if (!bit) {
+      range_ = bound;
+    } else {
+      low_ += bound;
+      range_ -= bound;
+    }
+    b.update(bit);
+    while (range_ < kTop) {
+      range_ <<= 8;
+      shift_low();
+    }
+  }
+  // n raw bits (n <= 24), most significant first, at probability one half.
+  void encode_direct(uint32_t v, int n) {
+    for (int i = n - 1; i >= 0; --i) {
+      range_ >>= 1;
+      if ((v >> i) & 1) low_ += range_;
+      while (range_ < kTop) {
+        range_ <<= 8;
+        shift_low();
+      }
+    }
+  }
+  std::vector<uint8_t> finish() {
+    for (int i = 0; i < 5; ++i) shift_low();
+    return std::move(out_);
+  }
+  size_t bytes() const { return out_.size() + cache_size_; }
+
+ private:
+  void shift_low() {
+    if (uint32_t(low_) < 0xFF000000u || (low_ >> 32) != 0) {
+      const uint8_t carry = uint8_t(low_ >> 32);
+      uint8_t temp = cache_;
+      do {
+        out_.push_back(uint8_t(temp + carry));
+        temp = 0xFF;
+      } while (--cache_size_ != 0);
+      cache_ = uint8_t(uint32_t(low_) >> 24);
+    }
+    ++cache_size_;
+    low_ = uint64_t(uint32_t(low_) << 8);
+  }
+  std::vector<uint8_t> out_;
+  uint64_t low_ = 0;
+  uint32_t range_ = 0xFFFFFFFFu;
+  uint8_t cache_ = 0;
+  uint64_t cache_size_ = 1;
+};
+
+class RangeDecoder {
+ public:
+  RangeDecoder(const uint8_t* p, size_t n) : p_(p), end_(p + n) {
+    for (int i = 0; i < 5; ++i) code_ = (code_ << 8) | next();
+    if (n < 5 || p[0] != 0) over_ = kSlack + 1;  // the encoder's first byte is always 0
+  }
+  int decode(Bit& b) {
+    const uint32_t bound = (range_ >> kProbBits) * b.p;
+    int bit;
+    if (code_ < bound) {
+      range_ = bound;
+      bit = 0;
+    } else {
+      code_ -= bound;
+      range_ -= bound;
+      bit = 1;
+    }
+    b.update(bit);
+    while (range_ < kTop) {
+      range_ <<= 8;
+      code_ = (code_ << 8) | next();
+    }
+    return bit;
+  }
+  uint32_t decode_direct(int n) {
+    uint32_t v = 0;
+    for (int i = 0; i < n; ++i) {
+      range_ >>= 1;
+      const uint32_t bit = code_ >= range_;
+      if (bit) code_ -= range_;
+      v = (v << 1) | bit;
+      while (range_ < kTop) {
+        range_ <<= 8;
+        code_ = (code_ << 8) | next();
+      }
+    }
+    return v;
+  }
+  // False once the stream has been read past its end by more than the encoder's flush allows.
+  bool ok() const { return over_ <= kSlack; }
+
+ private:
+  uint32_t next() {
+    if (p_ < end_) return *p_++;
+    ++over_;
+    return 0;
+  }
+  const uint8_t* p_;
+  const uint8_t* end_;
+  uint32_t code_ = 0;
+  uint32_t range_ = 0xFFFFFFFFu;
+  int over_ = 0;
+};
+
+// Signed integers as: zero flag, sign, Elias-gamma class of |r| (unary, adaptive), the class's top
+// mantissa bit adaptive and the rest raw. One model per context.
+constexpr int kMaxClass = 30;  // |r| < 2^31
+struct IntModel {
+  Bit zero, sign, cls[kMaxClass + 1], top[kMaxClass + 1];
+};
+
+inline void encode_int(RangeEncoder& rc, IntModel& m, int64_t r) {
+  rc.encode(m.zero, r != 0);
+  if (r == 0) return;
+  rc.encode(m.sign, r < 0);
+  const uint64_t a = uint64_t(r < 0 ? -r : r);  // >= 1, < 2^31
+  int e = 0;
+  while ((a >> (e + 1)) != 0) ++e;
+  for (int i = 0; i < e; ++i) rc.encode(m.cls[i], 1);
+  if (e < kMaxClass) rc.encode(m.cls[e], 0);
+  if (e == 0) return;
+  rc.encode(m.top[e], int((a >> (e - 1)) & 1));
+  if (e > 1) rc.encode_direct(uint32_t(a & ((uint64_t(1) << (e - 1)) - 1)), e - 1);
+}
+
+// Returns false (and 0) on a class past kMaxClass, which the encoder never writes.
+inline bool decode_int(RangeDecoder& rd, IntModel& m, int64_t& r) {
+  r = 0;
+  if (!rd.decode(m.zero)) return true;
+  const bool neg = rd.decode(m.sign);
+  int e = 0;
+  while (e < kMaxClass && rd.decode(m.cls[e])) ++e;
+  uint64_t a = 1;
+  if (e > 0) {
+    a = (uint64_t(1) << e) | (uint64_t(rd.decode(m.top[e])) << (e - 1));
+    if (e > 1) a |= rd.decode_direct(e - 1);
+  }
+  r = neg ? -int64_t(a) : int64_t(a);
+  return true;
+}
+
+// Neighbourhood activity (a sum of residual magnitudes) to one of kBuckets context classes.
+constexpr int kBuckets = 12;
+inline int bucket(uint32_t activity) {
+  static constexpr uint32_t kEdges[kBuckets - 1] = {1, 2, 3, 5, 7, 10, 14, 20, 30, 48, 80};
+  int b = 0;
+  while (b < kBuckets - 1 && activity >= kEdges[b]) ++b;
+  return b;
+}
+
+}  // namespace uvc::detail::image

@@ -1,0 +1,79 @@
+// One stripe of the image codec: rows [y0, y1) coded as one range-coder stream, predicted only from
+// pixels of the same stripe, so stripes encode and decode independently (and in parallel).
+// Two paths share the layout (docs/image-codec.md):
+//  - tangent: float / half output; residual on a square grid in the stereographic plane at the
+//    prediction (tangent.cpp);
+//  - lattice: u8 / u16 output; x, y residuals quantized on the integer lattice, z from unit length
+//    plus a correction (lattice.cpp).
+#pragma once
+
+#include "image/image_codec.hpp"
+#include "image/range_coder.hpp"
+
+#include <glm/vec3.hpp>
+
+#include <cstdint>
+#include <vector>
+
+namespace uvc::detail::image {
+
+using glm::dvec3;
+
+struct StripeParams {
+  PixelType type = PixelType::f32;
+  Predictor predictor = Predictor::med;
+  bool has_mask = false;
+  double step = 0;        // tangent: grid step, radians in the stereographic plane
+  int delta = 0;          // lattice: quantizer half-width in lattice steps
+  bool lossless = false;  // lattice: code the source's lattice values exactly
+  double tan_bound = 0;   // encoder: a pixel passes when |a x r| <= tan_bound * <a, r>
+  uint32_t width = 0, y0 = 0, y1 = 0;
+};
+
+struct StripeOut {
+  std::vector<uint8_t> bytes;
+  double max_ratio = 0;  // largest |a x r| / <a, r> over the stripe's valid pixels
+  bool bad_input = false;
+  uint64_t bad_index = 0;
+};
+
+// Reference of a source pixel (normalized in double) and whether it is valid and finite.
+bool source_valid(const Source& s, uint32_t x, uint32_t y);
+bool source_vector(const Source& s, PixelType t, uint32_t x, uint32_t y, dvec3& out);
+// tan of the angle between a and b (any non-zero lengths); +inf from 90 degrees on.
+double angle_ratio(const dvec3& a, const dvec3& b);
+
+// Mask bit of pixel x from its stripe neighbours (outside the stripe counts as invalid).
+struct MaskModel {
+  Bit bit[32];
+  Bit& at(const uint8_t* cur, const uint8_t* prev, uint32_t x, uint32_t width) {
+    int c = 0;
+    if (x > 0) c |= cur[x - 1];
+    if (prev) {
+      c |= prev[x] << 1;
+      if (x > 0) c |= prev[x - 1] << 2;
+      if (x + 1 < width) c |= prev[x + 1] << 3;
+    } else {
+      c |= 16;
+    }
+    return bit[c];
+  }
+};
+
+// Sum of the neighbours' residual magnitudes: W + N + (NW + NE) / 2.
+inline uint32_t activity(const uint32_t* cur, const uint32_t* prev, uint32_t x, uint32_t width) {
+  uint32_t a = x > 0 ? cur[x - 1] : 0, d = 0;
+  if (prev) {
+    a += prev[x];
+    if (x > 0) d += prev[x - 1];
+    if (x + 1 < width) d += prev[x + 1];
+  }
+  return a + d / 2;
+}
+
+void encode_tangent(const Source& s, const StripeParams& p, StripeOut& out);
+bool decode_tangent(const uint8_t* data, size_t n, const StripeParams& p, Decoded& out);
+void encode_lattice(const Source& s, const StripeParams& p, StripeOut& out);
+bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& p, Decoded& out);
+
+}  // namespace uvc::detail::image

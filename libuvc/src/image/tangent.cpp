@@ -1,0 +1,283 @@
+// The tangent path (float and half output): predict from decoded neighbours, rotate the prediction
+// to +z, project the target stereographically (u, v) = 2 (x, y) / (1 + z) and quantize (u, v) on a
+// square grid of the given step. The inverse projection never lengthens distances (its metric
+// factor is 1 / (1 + rho^2 / 4)^2 <= 1), so a cell centre lies within step / sqrt(2) of the target
+// before output rounding; the encoder checks the output-typed value and, where rounding pushed it
+// over, tries the cells around (rings 1 and 2), then an escape with the raw output value.
+#include "image/half.hpp"
+#include "image/stripe.hpp"
+#include "internal/sphere.hpp"
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <memory>
+
+namespace uvc::detail::image {
+namespace {
+
+struct Px {
+  dvec3 n{0, 0, 1};  // decoded output value, normalized
+  bool valid = false;
+};
+
+struct Models {
+  MaskModel mask;
+  Bit escape[2];
+  IntModel a[kBuckets];
+  IntModel b[kBuckets][3];
+};
+
+double med(double a, double b, double c) {
+  if (c >= std::max(a, b)) return std::min(a, b);
+  if (c <= std::min(a, b)) return std::max(a, b);
+  return a + b - c;
+}
+
+dvec3 predict(const Px* cur, const Px* prev, uint32_t x, uint32_t width, Predictor pr) {
+  const Px* w = x > 0 && cur[x - 1].valid ? &cur[x - 1] : nullptr;
+  const Px* n = prev && prev[x].valid ? &prev[x] : nullptr;
+  const Px* nw = prev && x > 0 && prev[x - 1].valid ? &prev[x - 1] : nullptr;
+  const Px* ne = prev && x + 1 < width && prev[x + 1].valid ? &prev[x + 1] : nullptr;
+  if (w && n && pr != Predictor::west) {
+    dvec3 q = w->n + n->n;
+    if (nw && pr == Predictor::planar) q = w->n + n->n - nw->n;
+    if (nw && pr == Predictor::med)
+      q = dvec3(med(w->n.x, n->n.x, nw->n.x), med(w->n.y, n->n.y, nw->n.y), med(w->n.z, n->n.z, nw->n.z));
+    const double len = glm::length(q);
+    if (len > 1e-3) return q / len;
+  }
+  if (w) return w->n;
+  if (n) return n->n;
+  if (ne) return ne->n;
+  if (nw) return nw->n;
+  return dvec3(0, 0, 1);
+}
+
+struct Frame {
+  dvec3 e1, e2, p;
+  explicit Frame(const dvec3& pred) : e1(any_orthogonal(pred)), e2(glm::cross(pred, e1)), p(pred) {}
+  dvec3 from_cell(double step, int64_t a, int64_t b) const {
+    const double u = double(a) * step, v = double(b) * step;
+    const double q = 0.25 * (u * u + v * v);
+    const double k = 1.0 / (1.0 + q);
+    return (u * k) * e1 + (v * k) * e2 + ((1.0 - q) * k) * p;
+  }
+};
+
+// The output-typed value of r: its components as float or as half (bits in h).
+void round_out(const dvec3& r, PixelType t, float o[3], uint16_t h[3]) {
+  const double c[3] = {r.x, r.y, r.z};
+  for (int i = 0; i < 3; ++i) {
+    o[i] = float(c[i]);
+    if (t == PixelType::f16) {
+      h[i] = float_to_half(o[i]);
+      o[i] = half_to_float(h[i]);
+    }
+  }
+}
+
+dvec3 as_dvec(const float o[3]) { return dvec3(o[0], o[1], o[2]); }
+
+void store(Decoded& out, PixelType t, size_t i, const float o[3], const uint16_t h[3]) {
+  std::memcpy(&out.xyz[3 * i], o, 12);
+  if (t == PixelType::f16) std::memcpy(&out.typed[6 * i], h, 6);  // the host is little-endian
+  else std::memcpy(&out.typed[12 * i], o, 12);
+}
+
+constexpr int64_t kCellLimit = int64_t(1) << 30;
+constexpr uint32_t kEscapeMag = 1024;
+
+int64_t clamp_cell(double c) {
+  if (!(c > -double(kCellLimit))) return -kCellLimit;
+  if (!(c < double(kCellLimit))) return kCellLimit;
+  return int64_t(std::llround(c));
+}
+
+// Ring r around (0, 0): its cells in a fixed order.
+int ring_cells(int r, int (*cells)[2]) {
+  int n = 0;
+  for (int dy = -r; dy <= r; ++dy)
+    for (int dx = -r; dx <= r; ++dx)
+      if (std::max(std::abs(dx), std::abs(dy)) == r) cells[n][0] = dx, cells[n][1] = dy, ++n;
+  return n;
+}
+
+}  // namespace
+
+void encode_tangent(const Source& s, const StripeParams& p, StripeOut& out) {
+  const uint32_t W = p.width;
+  RangeEncoder rc;
+  auto m = std::make_unique<Models>();
+  std::vector<Px> rows[2] = {std::vector<Px>(W), std::vector<Px>(W)};
+  std::vector<uint32_t> mags[2] = {std::vector<uint32_t>(W, 0), std::vector<uint32_t>(W, 0)};
+  std::vector<uint8_t> valid[2] = {std::vector<uint8_t>(W, 0), std::vector<uint8_t>(W, 0)};
+  int ring[25][2];
+  // The stripe's own choices first: predictor, then the grid step's bits.
+  rc.encode_direct(uint32_t(p.predictor), 2);
+  uint64_t step_bits;
+  std::memcpy(&step_bits, &p.step, 8);
+  for (int k = 3; k >= 0; --k) rc.encode_direct(uint32_t(step_bits >> (16 * k)) & 0xffffu, 16);
+  for (uint32_t y = p.y0; y < p.y1; ++y) {
+    const int c = int(y & 1);
+    const bool first = y == p.y0;
+    Px* cur = rows[c].data();
+    const Px* prev = first ? nullptr : rows[c ^ 1].data();
+    uint32_t* mc = mags[c].data();
+    const uint32_t* mp = first ? nullptr : mags[c ^ 1].data();
+    uint8_t* vc = valid[c].data();
+    const uint8_t* vp = first ? nullptr : valid[c ^ 1].data();
+    for (uint32_t x = 0; x < W; ++x) {
+      const bool v = source_valid(s, x, y);
+      if (p.has_mask) rc.encode(m->mask.at(vc, vp, x, W), v);
+      vc[x] = v;
+      cur[x].valid = v;
+      mc[x] = 0;
+      if (!v) continue;
+      dvec3 t;
+      if (!source_vector(s, p.type, x, y, t)) {
+        if (!out.bad_input) out.bad_input = true, out.bad_index = uint64_t(y) * W + x;
+        t = dvec3(0, 0, 1);
+      }
+      const dvec3 pred = predict(cur, prev, x, W, p.predictor);
+      const Frame f(pred);
+      const double lz = glm::dot(t, pred), den = 1.0 + lz;
+      int64_t a0 = 0, b0 = 0;
+      bool found = false;
+      int64_t best_a = 0, best_b = 0;
+      float o[3];
+      uint16_t h[3];
+      double ratio = 0;
+      if (den > 1e-9) {
+        a0 = clamp_cell(2.0 * glm::dot(t, f.e1) / den / p.step);
+        b0 = clamp_cell(2.0 * glm::dot(t, f.e2) / den / p.step);
+        for (int r = 0; r <= 2 && !found; ++r) {
+          const int nc = ring_cells(r, ring);
+          int64_t best_cost = std::numeric_limits<int64_t>::max();
+          for (int k = 0; k < nc; ++k) {
+            const int64_t a = a0 + ring[k][0], b = b0 + ring[k][1];
+            float oo[3];
+            uint16_t hh[3];
+            round_out(f.from_cell(p.step, a, b), p.type, oo, hh);
+            const double rr = angle_ratio(as_dvec(oo), t);
+            const int64_t cost = std::abs(a) + std::abs(b);
+            if (rr <= p.tan_bound && cost < best_cost) {
+              best_cost = cost, best_a = a, best_b = b, found = true, ratio = rr;
+              std::memcpy(o, oo, 12), std::memcpy(h, hh, 6);
+            }
+          }
+        }
+      }
+      const uint32_t act = activity(mc, mp, x, W);
+      const int escaped_near = (x > 0 && mc[x - 1] == kEscapeMag) || (mp && mp[x] == kEscapeMag);
+      rc.encode(m->escape[escaped_near], !found);
+      if (found) {
+        const int ba = bucket(act);
+        encode_int(rc, m->a[ba], best_a);
+        encode_int(rc, m->b[ba][std::min<int64_t>(std::abs(best_a), 2)], best_b);
+        mc[x] = uint32_t(std::min<int64_t>(std::abs(best_a) + std::abs(best_b), kEscapeMag - 1));
+      } else {
+        // The output value nearest the target; for half, the best of the 27 around its rounding.
+        round_out(t, p.type, o, h);
+        ratio = angle_ratio(as_dvec(o), t);
+        if (p.type == PixelType::f16) {
+          const uint16_t h0[3] = {h[0], h[1], h[2]};
+          for (int d = 0; d < 27; ++d) {
+            uint16_t hh[3];
+            float oo[3];
+            for (int i = 0, q = d; i < 3; ++i, q /= 3) {
+              const int step = q % 3 - 1;  // one ulp either way; sign-magnitude bits stay finite near 1
+              hh[i] = uint16_t((h0[i] & 0x7fffu) == 0 && step < 0 ? h0[i] : h0[i] + step);
+              oo[i] = half_to_float(hh[i]);
+            }
+            if (!std::isfinite(oo[0]) || !std::isfinite(oo[1]) || !std::isfinite(oo[2])) continue;
+            if (oo[0] == 0 && oo[1] == 0 && oo[2] == 0) continue;
+            const double rr = angle_ratio(as_dvec(oo), t);
+            if (rr < ratio) ratio = rr, std::memcpy(o, oo, 12), std::memcpy(h, hh, 6);
+          }
+          for (int i = 0; i < 3; ++i) rc.encode_direct(h[i], 16);
+        } else {
+          for (int i = 0; i < 3; ++i) {
+            uint32_t bits;
+            std::memcpy(&bits, &o[i], 4);
+            rc.encode_direct(bits >> 16, 16);
+            rc.encode_direct(bits & 0xffffu, 16);
+          }
+        }
+        mc[x] = kEscapeMag;
+      }
+      out.max_ratio = std::max(out.max_ratio, ratio);
+      cur[x].n = glm::normalize(as_dvec(o));
+    }
+  }
+  out.bytes = rc.finish();
+}
+
+bool decode_tangent(const uint8_t* data, size_t n, const StripeParams& sp, Decoded& out) {
+  const uint32_t W = sp.width;
+  RangeDecoder rd(data, n);
+  StripeParams p = sp;
+  p.predictor = Predictor(rd.decode_direct(2));
+  uint64_t step_bits = 0;
+  for (int k = 0; k < 4; ++k) step_bits = (step_bits << 16) | rd.decode_direct(16);
+  std::memcpy(&p.step, &step_bits, 8);
+  if (!(p.step > 0 && p.step <= 4)) return false;
+  auto m = std::make_unique<Models>();
+  std::vector<Px> rows[2] = {std::vector<Px>(W), std::vector<Px>(W)};
+  std::vector<uint32_t> mags[2] = {std::vector<uint32_t>(W, 0), std::vector<uint32_t>(W, 0)};
+  std::vector<uint8_t> valid[2] = {std::vector<uint8_t>(W, 0), std::vector<uint8_t>(W, 0)};
+  for (uint32_t y = p.y0; y < p.y1; ++y) {
+    const int c = int(y & 1);
+    const bool first = y == p.y0;
+    Px* cur = rows[c].data();
+    const Px* prev = first ? nullptr : rows[c ^ 1].data();
+    uint32_t* mc = mags[c].data();
+    const uint32_t* mp = first ? nullptr : mags[c ^ 1].data();
+    uint8_t* vc = valid[c].data();
+    const uint8_t* vp = first ? nullptr : valid[c ^ 1].data();
+    for (uint32_t x = 0; x < W; ++x) {
+      const size_t i = size_t(y) * W + x;
+      const bool v = p.has_mask ? rd.decode(m->mask.at(vc, vp, x, W)) != 0 : true;
+      vc[x] = v;
+      cur[x].valid = v;
+      mc[x] = 0;
+      out.mask[i] = v;
+      if (!v) continue;
+      const uint32_t act = activity(mc, mp, x, W);
+      const int escaped_near = (x > 0 && mc[x - 1] == kEscapeMag) || (mp && mp[x] == kEscapeMag);
+      float o[3];
+      uint16_t h[3];
+      if (!rd.decode(m->escape[escaped_near])) {
+        const dvec3 pred = predict(cur, prev, x, W, p.predictor);
+        const int ba = bucket(act);
+        int64_t a, b;
+        decode_int(rd, m->a[ba], a);
+        decode_int(rd, m->b[ba][std::min<int64_t>(std::abs(a), 2)], b);
+        round_out(Frame(pred).from_cell(p.step, a, b), p.type, o, h);
+        mc[x] = uint32_t(std::min<int64_t>(std::abs(a) + std::abs(b), kEscapeMag - 1));
+      } else {
+        for (int k = 0; k < 3; ++k) {
+          if (p.type == PixelType::f16) {
+            h[k] = uint16_t(rd.decode_direct(16));
+            o[k] = half_to_float(h[k]);
+          } else {
+            const uint32_t bits = (rd.decode_direct(16) << 16) | rd.decode_direct(16);
+            std::memcpy(&o[k], &bits, 4);
+          }
+        }
+        if (!std::isfinite(o[0]) || !std::isfinite(o[1]) || !std::isfinite(o[2])) return false;
+        if (o[0] == 0 && o[1] == 0 && o[2] == 0) return false;
+        mc[x] = kEscapeMag;
+      }
+      if (!rd.ok()) return false;
+      store(out, p.type, i, o, h);
+      cur[x].n = glm::normalize(as_dvec(o));
+    }
+  }
+  return rd.ok();
+}
+
+}  // namespace uvc::detail::image

@@ -1,0 +1,96 @@
+#!/usr/bin/env python3
+"""Measure the image codec against the normal-map peers, per image, in one run.
+
+usage: nm_measure.py BENCH_EXE NM_LIB_DIR WORK_DIR [extra bench key=value ...]
+
+NM_LIB_DIR holds nm.py (the acceptance check's generated images and peer measures); WORK_DIR gets
+the images and raw files. Needs numpy, imagecodecs and OpenEXR (a venv). Prints one table row per
+image and bound: our bits per pixel, the peer's, the ratio, the max error, and speeds.
+Extra raw maps: any WORK_DIR/extra/NAME.json ({"w", "h", "type", "xyz", "mask"?, "ints"?}) is added.
+"""
+import json
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+
+def best_time(f, repeat=3):
+    t = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        f()
+        t.append(time.perf_counter() - t0)
+    return sorted(t)[len(t) // 2]
+
+
+def main():
+    exe, lib, work = sys.argv[1], sys.argv[2], sys.argv[3]
+    extra_keys = sys.argv[4:]
+    sys.path.insert(0, lib)
+    import imagecodecs
+    import nm
+
+    os.makedirs(work, exist_ok=True)
+    paths = nm.make_images(work)
+    images = []
+    for name, path in paths.items():
+        n, valid = nm.reference(path)
+        h, w = n.shape[:2]
+        raw = {"w": w, "h": h, "xyz": os.path.join(work, name + ".f32")}
+        if path.endswith(".png"):
+            rgb = nm.read_png(path)[..., :3]
+            np.ascontiguousarray(rgb.astype("<u2")).tofile(os.path.join(work, name + ".u16"))
+            raw.update(type="u8", ints=os.path.join(work, name + ".u16"),
+                       lossless=nm.source_lossless_bits_per_pixel(path))
+            n.astype("<f4").tofile(raw["xyz"])
+        else:
+            a, names, _ = nm.read_exr(path)
+            src = a[..., [names.index(c) for c in ("N.x", "N.y", "N.z")]]
+            src.astype("<f4").tofile(raw["xyz"])
+            valid.astype(np.uint8).tofile(os.path.join(work, name + ".mask"))
+            raw.update(type="f16", mask=os.path.join(work, name + ".mask"), lossless=None)
+        images.append((name, n, raw))
+
+    print("| image | bound deg | ours b/px | peer | peer b/px | ratio | declared max | measured max | "
+          "enc Mpx/s | dec Mpx/s | peer enc Mpx/s | peer dec Mpx/s | source lossless b/px |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for name, n, raw in images:
+        px = raw["w"] * raw["h"]
+        o8 = np.ascontiguousarray(nm.oct_codes(n, 8))
+        o12 = np.ascontiguousarray(nm.oct_codes(n, 12))
+        png8 = imagecodecs.png_encode(o8, level=9)
+        jxl12 = imagecodecs.jpegxl_encode(o12, lossless=True, effort=7, bitspersample=12)
+        peers = {
+            0.94: ("oct8 PNG-9", len(png8) * 8 / px, best_time(lambda: imagecodecs.png_encode(o8, level=9)),
+                   best_time(lambda: imagecodecs.png_decode(png8))),
+            0.06: ("oct12 JXL-7", len(jxl12) * 8 / px,
+                   best_time(lambda: imagecodecs.jpegxl_encode(o12, lossless=True, effort=7, bitspersample=12), 1),
+                   best_time(lambda: imagecodecs.jpegxl_decode(jxl12))),
+        }
+        bounds = [0.94, 0.5, 0.06] if raw["type"] == "u8" else [0.94, 0.06]
+        for e in bounds + (["lossless"] if raw["type"] == "u8" else []):
+            cmd = [exe, str(raw["w"]), str(raw["h"]), raw["xyz"], str(e if e != "lossless" else 0.5), raw["type"]]
+            if "mask" in raw: cmd.append("mask=" + raw["mask"])
+            if "ints" in raw: cmd.append("ints=" + raw["ints"])
+            if e == "lossless": cmd.append("lossless=1")
+            cmd += extra_keys
+            res = subprocess.run(cmd, capture_output=True, text=True)
+            if res.returncode not in (0, 3):
+                print(f"| {name} | {e} | FAILED: {res.stderr.strip()} |")
+                continue
+            r = json.loads(res.stdout)
+            pk = 0.94 if e in (0.94, 0.5) else 0.06
+            pname, pbpp, penc, pdec = peers[pk]
+            src = f"{raw['lossless']:.3f}" if raw["lossless"] else "-"
+            flag = "" if res.returncode == 0 else " (CHECK FAILED)"
+            print(f"| {name} | {e} | {r['bpp']:.3f} | {pname} | {pbpp:.3f} | {r['bpp'] / pbpp:.3f} | "
+                  f"{r['declared_max_deg']:.4f} | {r['measured_max_deg']:.4f}{flag} | {r['encode_mpx_s']:.1f} | "
+                  f"{r['decode_mpx_s']:.1f} | {px / penc / 1e6:.1f} | {px / pdec / 1e6:.1f} | {src} |")
+            sys.stdout.flush()
+
+
+if __name__ == "__main__":
+    main()
