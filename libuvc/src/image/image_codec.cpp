@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <new>
 #include <string>
 
@@ -91,6 +92,7 @@ struct Candidates {
   std::vector<Predictor> predictors;
   std::vector<double> steps;
   std::vector<int> deltas;
+  bool hex = false;
 };
 
 void encode_stripe(const Source& s, const Header& h, const Candidates& c, double tan_bound, uint32_t k, StripeOut& best) {
@@ -101,7 +103,7 @@ void encode_stripe(const Source& s, const Header& h, const Candidates& c, double
       p.tan_bound = tan_bound;
       p.predictor = pr;
       StripeOut o;
-      if (h.mode == kModeTangent) p.step = c.steps[j], encode_tangent(s, p, o);
+      if (h.mode == kModeTangent) p.step = c.steps[j], p.hex = c.hex, encode_tangent(s, p, o);
       else p.delta = c.deltas[j], encode_lattice(s, p, o);
       if (!have || o.bytes.size() < best.bytes.size()) best = std::move(o), have = true;
     }
@@ -195,10 +197,12 @@ Status encode(const Source& s, const Params& prm, Encoded& out) {
   const double tan_bound = prm.lossless ? 0.0 : std::tan(bound_rad * (1 - 1e-9));
   Candidates c;
   if (prm.predictor >= 0) c.predictors = {Predictor(prm.predictor)};
-  else c.predictors = {Predictor::planar, Predictor::med};
+  else c.predictors = {Predictor::wide, Predictor::planar};
   if (!lattice) {
     const std::vector<double> f = prm.step_factor > 0 ? std::vector<double>{prm.step_factor} : step_factors(prm.type, prm.max_error_deg);
-    for (double x : f) c.steps.push_back(x * std::sqrt(2.0) * bound_rad);
+    // A cell's farthest point is step / sqrt(2) from its centre on the square grid, step / sqrt(3) on the hexagonal one.
+    c.hex = std::getenv("UVC_HEX") != nullptr;
+    for (double x : f) c.steps.push_back(x * std::sqrt(c.hex ? 3.0 : 2.0) * bound_rad);
   } else if (prm.lossless) {
     c.deltas = {0};
   } else if (prm.delta >= 0) {

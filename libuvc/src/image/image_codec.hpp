@@ -25,10 +25,11 @@ int pixel_bytes(PixelType t);  // bytes of one component
 // Prediction of a pixel from its decoded neighbours W, N, NW (and NE); docs/image-codec.md measures them.
 enum class Predictor : uint8_t {
   west = 0,     // W
-  average = 1,  // W + N
-  planar = 2,   // W + N - NW
+  smooth = 1,   // W + (NE - NW) / 2: exact on linear variation, the least noise gain of the four (1.22)
+  planar = 2,   // W + N - NW (noise gain 1.73)
   med = 3,      // LOCO-I's median edge detector, per component
-  count = 4,
+  wide = 4,     // W, N, NW, NE, WW and NN: linear-exact, the least noise gain (0.94)
+  count = 5,
 };
 
 struct Source {
@@ -51,7 +52,7 @@ struct Params {
   bool lossless = false;  // u8 / u16: the source's lattice values exactly
   int threads = 1;
   // Each stripe picks the smallest of its candidates; a value here fixes that choice instead.
-  int predictor = -1;        // a Predictor, or -1: planar and med are tried
+  int predictor = -1;        // a Predictor, or -1: wide and planar are tried
   double step_factor = 0;    // float path: grid step / (sqrt(2) * bound); 0: the measured candidates
   int delta = -1;            // integer path: quantizer half-width in lattice steps; -1: candidates from the bound
   uint32_t stripe_rows = 0;  // 0 picks from the width; stripes decode independently

@@ -35,7 +35,8 @@ int32_t med(int32_t a, int32_t b, int32_t c) {
 }
 
 // Per-channel prediction of the three lattice values; fallbacks as in the tangent path.
-void predict(const Px* cur, const Px* prev, uint32_t x, uint32_t width, Predictor pr, int32_t M, int32_t out[3]) {
+void predict(const Px* cur, const Px* prev, const Px* prev2, uint32_t x, uint32_t width, Predictor pr, int32_t M,
+             int32_t out[3]) {
   const Px* w = x > 0 && cur[x - 1].valid ? &cur[x - 1] : nullptr;
   const Px* n = prev && prev[x].valid ? &prev[x] : nullptr;
   const Px* nw = prev && x > 0 && prev[x - 1].valid ? &prev[x - 1] : nullptr;
@@ -44,7 +45,14 @@ void predict(const Px* cur, const Px* prev, uint32_t x, uint32_t width, Predicto
     int32_t q;
     if (w && n && pr != Predictor::west) {
       q = (w->v[c] + n->v[c] + 1) >> 1;
-      if (nw && pr == Predictor::planar) q = std::min(M, std::max(0, w->v[c] + n->v[c] - nw->v[c]));
+      if (nw && (pr == Predictor::planar || (pr == Predictor::smooth && !ne)))
+        q = std::min(M, std::max(0, w->v[c] + n->v[c] - nw->v[c]));
+      if (nw && ne && (pr == Predictor::smooth || pr == Predictor::wide))
+        q = std::min(M, std::max(0, (2 * w->v[c] + ne->v[c] - nw->v[c] + 1) >> 1));
+      if (nw && ne && pr == Predictor::wide && x > 1 && cur[x - 2].valid && prev2 && prev2[x].valid) {
+        const int32_t sum = 4 * w->v[c] + 2 * n->v[c] - nw->v[c] + 5 * ne->v[c] + cur[x - 2].v[c] - 3 * prev2[x].v[c];
+        q = std::min(M, std::max(0, (sum + 4) >> 3));
+      }
       if (nw && pr == Predictor::med) q = med(w->v[c], n->v[c], nw->v[c]);
     } else if (w) {
       q = w->v[c];
@@ -82,11 +90,12 @@ int64_t round_div(int64_t a, int64_t q) {  // nearest integer to a / q, q > 0 od
 uint32_t mag3(int64_t a) { return uint32_t(std::min<int64_t>(a < 0 ? -a : a, 4095)); }
 
 struct Rows {
-  std::vector<Px> px[2];
+  std::vector<Px> px[3];  // rows y, y - 1, y - 2 in turn
   std::vector<uint32_t> mxy[2], mz[2];
   std::vector<uint8_t> valid[2];
   explicit Rows(uint32_t w) {
-    for (int i = 0; i < 2; ++i) px[i].resize(w), mxy[i].assign(w, 0), mz[i].assign(w, 0), valid[i].assign(w, 0);
+    for (int i = 0; i < 3; ++i) px[i].resize(w);
+    for (int i = 0; i < 2; ++i) mxy[i].assign(w, 0), mz[i].assign(w, 0), valid[i].assign(w, 0);
   }
 };
 
@@ -103,13 +112,15 @@ void encode_lattice(const Source& s, const StripeParams& p, StripeOut& out) {
   Rows rows(W);
   static constexpr int kOrder[9][2] = {{0, 0}, {1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, 1}, {1, -1}, {-1, -1}};
   static constexpr int kZ[5] = {0, -1, 1, -2, 2};
-  rc.encode_direct(uint32_t(p.predictor), 2);  // the stripe's own choices first
+  rc.encode_direct(uint32_t(p.predictor), 3);  // the stripe's own choices first
   rc.encode_direct(uint32_t(p.delta), 16);
   for (uint32_t y = p.y0; y < p.y1; ++y) {
     const int c = int(y & 1), o = c ^ 1;
     const bool first = y == p.y0;
-    Px* cur = rows.px[c].data();
-    const Px* prev = first ? nullptr : rows.px[o].data();
+    const uint32_t row = y - p.y0;
+    Px* cur = rows.px[row % 3].data();
+    const Px* prev = first ? nullptr : rows.px[(row + 2) % 3].data();
+    const Px* prev2 = row < 2 ? nullptr : rows.px[(row + 1) % 3].data();
     uint32_t* mc = rows.mxy[c].data();
     const uint32_t* mp = first ? nullptr : rows.mxy[o].data();
     uint32_t* zc = rows.mz[c].data();
@@ -137,7 +148,7 @@ void encode_lattice(const Source& s, const StripeParams& p, StripeOut& out) {
         T[k] = std::min(M, std::max(0, T[k]));
       }
       int32_t pr[3];
-      predict(cur, prev, x, W, p.predictor, M, pr);
+      predict(cur, prev, prev2, x, W, p.predictor, M, pr);
       bool found = false;
       int64_t kx = 0, ky = 0, rz = 0;
       int32_t R[3] = {0, 0, 0};
@@ -195,7 +206,8 @@ bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decod
   const int32_t M = sp.type == PixelType::u8 ? 255 : 65535;
   RangeDecoder rd(data, n);
   StripeParams p = sp;
-  p.predictor = Predictor(rd.decode_direct(2));
+  p.predictor = Predictor(rd.decode_direct(3));
+  if (p.predictor >= Predictor::count) return false;
   p.delta = int(rd.decode_direct(16));
   if (p.delta > M / 4) return false;
   const int64_t q = 2 * int64_t(p.delta) + 1;
@@ -204,8 +216,10 @@ bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decod
   for (uint32_t y = p.y0; y < p.y1; ++y) {
     const int c = int(y & 1), o = c ^ 1;
     const bool first = y == p.y0;
-    Px* cur = rows.px[c].data();
-    const Px* prev = first ? nullptr : rows.px[o].data();
+    const uint32_t row = y - p.y0;
+    Px* cur = rows.px[row % 3].data();
+    const Px* prev = first ? nullptr : rows.px[(row + 2) % 3].data();
+    const Px* prev2 = row < 2 ? nullptr : rows.px[(row + 1) % 3].data();
     uint32_t* mc = rows.mxy[c].data();
     const uint32_t* mp = first ? nullptr : rows.mxy[o].data();
     uint32_t* zc = rows.mz[c].data();
@@ -223,7 +237,7 @@ bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decod
       const uint32_t act = activity(mc, mp, x, W);
       const int escaped_near = (x > 0 && mc[x - 1] == kEscapeMag) || (mp && mp[x] == kEscapeMag);
       int32_t pr[3];
-      predict(cur, prev, x, W, p.predictor, M, pr);
+      predict(cur, prev, prev2, x, W, p.predictor, M, pr);
       int64_t R[3];
       if (!rd.decode(m->escape[escaped_near])) {
         const int ba = bucket(act);

@@ -24,6 +24,7 @@ struct StripeParams {
   Predictor predictor = Predictor::med;
   bool has_mask = false;
   double step = 0;        // tangent: grid step, radians in the stereographic plane
+  bool hex = false;       // tangent: hexagonal grid (else square)
   int delta = 0;          // lattice: quantizer half-width in lattice steps
   bool lossless = false;  // lattice: code the source's lattice values exactly
   double tan_bound = 0;   // encoder: a pixel passes when |a x r| <= tan_bound * <a, r>

@@ -37,14 +37,17 @@ double med(double a, double b, double c) {
   return a + b - c;
 }
 
-dvec3 predict(const Px* cur, const Px* prev, uint32_t x, uint32_t width, Predictor pr) {
+dvec3 predict(const Px* cur, const Px* prev, const Px* prev2, uint32_t x, uint32_t width, Predictor pr) {
   const Px* w = x > 0 && cur[x - 1].valid ? &cur[x - 1] : nullptr;
   const Px* n = prev && prev[x].valid ? &prev[x] : nullptr;
   const Px* nw = prev && x > 0 && prev[x - 1].valid ? &prev[x - 1] : nullptr;
   const Px* ne = prev && x + 1 < width && prev[x + 1].valid ? &prev[x + 1] : nullptr;
   if (w && n && pr != Predictor::west) {
     dvec3 q = w->n + n->n;
-    if (nw && pr == Predictor::planar) q = w->n + n->n - nw->n;
+    if (nw && (pr == Predictor::planar || (pr == Predictor::smooth && !ne))) q = w->n + n->n - nw->n;
+    if (nw && ne && (pr == Predictor::smooth || pr == Predictor::wide)) q = w->n + 0.5 * (ne->n - nw->n);
+    if (nw && ne && pr == Predictor::wide && x > 1 && cur[x - 2].valid && prev2 && prev2[x].valid)
+      q = 0.5 * w->n + 0.25 * n->n - 0.125 * nw->n + 0.625 * ne->n + 0.125 * cur[x - 2].n - 0.375 * prev2[x].n;
     if (nw && pr == Predictor::med)
       q = dvec3(med(w->n.x, n->n.x, nw->n.x), med(w->n.y, n->n.y, nw->n.y), med(w->n.z, n->n.z, nw->n.z));
     const double len = glm::length(q);
@@ -57,11 +60,15 @@ dvec3 predict(const Px* cur, const Px* prev, uint32_t x, uint32_t width, Predict
   return dvec3(0, 0, 1);
 }
 
+constexpr double kHexRow = 0.86602540378443864676;  // sqrt(3) / 2
+
 struct Frame {
   dvec3 e1, e2, p;
   explicit Frame(const dvec3& pred) : e1(any_orthogonal(pred)), e2(glm::cross(pred, e1)), p(pred) {}
-  dvec3 from_cell(double step, int64_t a, int64_t b) const {
-    const double u = double(a) * step, v = double(b) * step;
+  // Cell (a, b) of the grid: square (a s, b s), or hexagonal (s (a + b / 2), s b sqrt(3) / 2).
+  dvec3 from_cell(double step, bool hex, int64_t a, int64_t b) const {
+    const double u = hex ? (double(a) + 0.5 * double(b)) * step : double(a) * step;
+    const double v = hex ? double(b) * (step * kHexRow) : double(b) * step;
     const double q = 0.25 * (u * u + v * v);
     const double k = 1.0 / (1.0 + q);
     return (u * k) * e1 + (v * k) * e2 + ((1.0 - q) * k) * p;
@@ -112,20 +119,23 @@ void encode_tangent(const Source& s, const StripeParams& p, StripeOut& out) {
   const uint32_t W = p.width;
   RangeEncoder rc;
   auto m = std::make_unique<Models>();
-  std::vector<Px> rows[2] = {std::vector<Px>(W), std::vector<Px>(W)};
+  std::vector<Px> rows[3] = {std::vector<Px>(W), std::vector<Px>(W), std::vector<Px>(W)};
   std::vector<uint32_t> mags[2] = {std::vector<uint32_t>(W, 0), std::vector<uint32_t>(W, 0)};
   std::vector<uint8_t> valid[2] = {std::vector<uint8_t>(W, 0), std::vector<uint8_t>(W, 0)};
   int ring[25][2];
   // The stripe's own choices first: predictor, then the grid step's bits.
-  rc.encode_direct(uint32_t(p.predictor), 2);
+  rc.encode_direct(uint32_t(p.predictor), 3);
+  rc.encode_direct(p.hex, 1);
   uint64_t step_bits;
   std::memcpy(&step_bits, &p.step, 8);
   for (int k = 3; k >= 0; --k) rc.encode_direct(uint32_t(step_bits >> (16 * k)) & 0xffffu, 16);
   for (uint32_t y = p.y0; y < p.y1; ++y) {
     const int c = int(y & 1);
     const bool first = y == p.y0;
-    Px* cur = rows[c].data();
-    const Px* prev = first ? nullptr : rows[c ^ 1].data();
+    const uint32_t row = y - p.y0;
+    Px* cur = rows[row % 3].data();
+    const Px* prev = first ? nullptr : rows[(row + 2) % 3].data();
+    const Px* prev2 = row < 2 ? nullptr : rows[(row + 1) % 3].data();
     uint32_t* mc = mags[c].data();
     const uint32_t* mp = first ? nullptr : mags[c ^ 1].data();
     uint8_t* vc = valid[c].data();
@@ -142,7 +152,7 @@ void encode_tangent(const Source& s, const StripeParams& p, StripeOut& out) {
         if (!out.bad_input) out.bad_input = true, out.bad_index = uint64_t(y) * W + x;
         t = dvec3(0, 0, 1);
       }
-      const dvec3 pred = predict(cur, prev, x, W, p.predictor);
+      const dvec3 pred = predict(cur, prev, prev2, x, W, p.predictor);
       const Frame f(pred);
       const double lz = glm::dot(t, pred), den = 1.0 + lz;
       int64_t a0 = 0, b0 = 0;
@@ -152,8 +162,9 @@ void encode_tangent(const Source& s, const StripeParams& p, StripeOut& out) {
       uint16_t h[3];
       double ratio = 0;
       if (den > 1e-9) {
-        a0 = clamp_cell(2.0 * glm::dot(t, f.e1) / den / p.step);
-        b0 = clamp_cell(2.0 * glm::dot(t, f.e2) / den / p.step);
+        const double u = 2.0 * glm::dot(t, f.e1) / den, v = 2.0 * glm::dot(t, f.e2) / den;
+        b0 = clamp_cell(p.hex ? v / (p.step * kHexRow) : v / p.step);
+        a0 = clamp_cell(p.hex ? u / p.step - 0.5 * double(b0) : u / p.step);
         for (int r = 0; r <= 2 && !found; ++r) {
           const int nc = ring_cells(r, ring);
           int64_t best_cost = std::numeric_limits<int64_t>::max();
@@ -161,7 +172,7 @@ void encode_tangent(const Source& s, const StripeParams& p, StripeOut& out) {
             const int64_t a = a0 + ring[k][0], b = b0 + ring[k][1];
             float oo[3];
             uint16_t hh[3];
-            round_out(f.from_cell(p.step, a, b), p.type, oo, hh);
+            round_out(f.from_cell(p.step, p.hex, a, b), p.type, oo, hh);
             const double rr = angle_ratio(as_dvec(oo), t);
             const int64_t cost = std::abs(a) + std::abs(b);
             if (rr <= p.tan_bound && cost < best_cost) {
@@ -220,20 +231,24 @@ bool decode_tangent(const uint8_t* data, size_t n, const StripeParams& sp, Decod
   const uint32_t W = sp.width;
   RangeDecoder rd(data, n);
   StripeParams p = sp;
-  p.predictor = Predictor(rd.decode_direct(2));
+  p.predictor = Predictor(rd.decode_direct(3));
+  if (p.predictor >= Predictor::count) return false;
+  p.hex = rd.decode_direct(1);
   uint64_t step_bits = 0;
   for (int k = 0; k < 4; ++k) step_bits = (step_bits << 16) | rd.decode_direct(16);
   std::memcpy(&p.step, &step_bits, 8);
   if (!(p.step > 0 && p.step <= 4)) return false;
   auto m = std::make_unique<Models>();
-  std::vector<Px> rows[2] = {std::vector<Px>(W), std::vector<Px>(W)};
+  std::vector<Px> rows[3] = {std::vector<Px>(W), std::vector<Px>(W), std::vector<Px>(W)};
   std::vector<uint32_t> mags[2] = {std::vector<uint32_t>(W, 0), std::vector<uint32_t>(W, 0)};
   std::vector<uint8_t> valid[2] = {std::vector<uint8_t>(W, 0), std::vector<uint8_t>(W, 0)};
   for (uint32_t y = p.y0; y < p.y1; ++y) {
     const int c = int(y & 1);
     const bool first = y == p.y0;
-    Px* cur = rows[c].data();
-    const Px* prev = first ? nullptr : rows[c ^ 1].data();
+    const uint32_t row = y - p.y0;
+    Px* cur = rows[row % 3].data();
+    const Px* prev = first ? nullptr : rows[(row + 2) % 3].data();
+    const Px* prev2 = row < 2 ? nullptr : rows[(row + 1) % 3].data();
     uint32_t* mc = mags[c].data();
     const uint32_t* mp = first ? nullptr : mags[c ^ 1].data();
     uint8_t* vc = valid[c].data();
@@ -251,12 +266,12 @@ bool decode_tangent(const uint8_t* data, size_t n, const StripeParams& sp, Decod
       float o[3];
       uint16_t h[3];
       if (!rd.decode(m->escape[escaped_near])) {
-        const dvec3 pred = predict(cur, prev, x, W, p.predictor);
+        const dvec3 pred = predict(cur, prev, prev2, x, W, p.predictor);
         const int ba = bucket(act);
         int64_t a, b;
         decode_int(rd, m->a[ba], a);
         decode_int(rd, m->b[ba][std::min<int64_t>(std::abs(a), 2)], b);
-        round_out(Frame(pred).from_cell(p.step, a, b), p.type, o, h);
+        round_out(Frame(pred).from_cell(p.step, p.hex, a, b), p.type, o, h);
         mc[x] = uint32_t(std::min<int64_t>(std::abs(a) + std::abs(b), kEscapeMag - 1));
       } else {
         for (int k = 0; k < 3; ++k) {
