@@ -1,0 +1,505 @@
+// The image codec (libuvc/src/image): its half conversion and range coder, round trips of every
+// pixel type with the bound checked at every written pixel, masks, odd sizes, determinism across
+// thread counts, and a decoder that fails cleanly on every prefix and bit flip of small payloads.
+#include "image/half.hpp"
+#include "image/image_codec.hpp"
+#include "image/range_coder.hpp"
+#include "internal/sphere.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <string>
+#include <vector>
+
+using namespace uvc::detail;
+using namespace uvc::detail::image;
+
+namespace {
+
+struct Rand {  // splitmix64: the same numbers everywhere
+  uint64_t s;
+  uint64_t next() {
+    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  }
+  double uniform() { return double(next() >> 11) * 0x1.0p-53; }
+};
+
+// A world-space pass: spheres over a tilted floor, background where neither is hit, plus a little
+// noise so that residuals are not all zero.
+struct Scene {
+  uint32_t w, h;
+  std::vector<float> xyz;
+  std::vector<uint8_t> mask;
+};
+
+Scene scene(uint32_t w, uint32_t h, uint64_t seed, double noise = 0.002) {
+  Scene s{w, h, std::vector<float>(size_t(w) * h * 3, 0.0f), std::vector<uint8_t>(size_t(w) * h, 0)};
+  Rand r{seed};
+  for (uint32_t y = 0; y < h; ++y)
+    for (uint32_t x = 0; x < w; ++x) {
+      const double u = (x + 0.5) / h * 2 - double(w) / h, v = 1 - (y + 0.5) / h * 2;
+      dvec3 n(0, 0, 0);
+      if (v < -0.3 + 0.1 * u) n = dvec3(-0.15, 1.0, 0.35);
+      const double d2 = (u - 0.2) * (u - 0.2) + (v - 0.1) * (v - 0.1), rr = 0.5;
+      if (d2 < rr * rr) n = dvec3((u - 0.2) / rr, (v - 0.1) / rr, std::sqrt(rr * rr - d2) / rr);
+      if (n == dvec3(0, 0, 0)) continue;
+      n += noise * dvec3(r.uniform() - 0.5, r.uniform() - 0.5, r.uniform() - 0.5);
+      n = glm::normalize(n);
+      const size_t i = size_t(y) * w + x;
+      s.xyz[3 * i] = float(n.x), s.xyz[3 * i + 1] = float(n.y), s.xyz[3 * i + 2] = float(n.z);
+      s.mask[i] = 1;
+    }
+  return s;
+}
+
+// A tangent-space map from a height field, as 8-bit values (with optional noise of ~1 step).
+std::vector<uint16_t> tangent_map(uint32_t w, uint32_t h, uint64_t seed, double grain) {
+  Rand r{seed};
+  std::vector<uint16_t> out(size_t(w) * h * 3);
+  for (uint32_t y = 0; y < h; ++y)
+    for (uint32_t x = 0; x < w; ++x) {
+      const double dx = 0.3 * std::cos(0.21 * x + 0.05 * y) + 0.1 * std::sin(0.9 * y);
+      const double dy = 0.25 * std::sin(0.13 * y - 0.07 * x) + ((x / 7 + y / 5) % 9 == 0 ? 0.4 : 0.0);
+      const dvec3 n = glm::normalize(dvec3(-dx, dy, 1.0));
+      for (int k = 0; k < 3; ++k) {
+        const double v = (n[k] + 1) * 0.5 * 255 + grain * (r.uniform() - 0.5) * 2;
+        out[3 * (size_t(y) * w + x) + size_t(k)] = uint16_t(std::min(255.0, std::max(0.0, std::round(v))));
+      }
+    }
+  return out;
+}
+
+// The written value of pixel i of a decoded image, from its typed bytes, as a vector.
+dvec3 written(const Decoded& d, size_t i) {
+  const uint8_t* p = &d.typed[3 * i * size_t(pixel_bytes(d.type))];
+  dvec3 v;
+  for (int k = 0; k < 3; ++k) {
+    switch (d.type) {
+      case PixelType::f32: {
+        float f;
+        std::memcpy(&f, p + 4 * k, 4);
+        v[k] = f;
+        break;
+      }
+      case PixelType::f16: v[k] = half_to_float(uint16_t(p[2 * k] | (p[2 * k + 1] << 8))); break;
+      case PixelType::u8: v[k] = 2.0 * p[k] / 255.0 - 1.0; break;
+      case PixelType::u16: v[k] = 2.0 * (p[2 * k] | (p[2 * k + 1] << 8)) / 65535.0 - 1.0; break;
+    }
+  }
+  return v;
+}
+
+// Round trip: the mask comes back, invalid pixels are zero, every valid pixel as written is within
+// the declared maximum, which is within the requested bound. Returns the measured maximum.
+double round_trip(const Source& s, const Params& p, Encoded* keep = nullptr) {
+  Encoded e;
+  const Status st = encode(s, p, e);
+  EXPECT_TRUE(st.ok()) << st.message;
+  if (!st.ok()) return -1;
+  if (!p.lossless) {
+    EXPECT_LE(e.max_error_deg, p.max_error_deg);
+  }
+  Decoded d;
+  const Status ds = decode(e.payload.data(), e.payload.size(), p.threads, d);
+  EXPECT_TRUE(ds.ok()) << ds.message;
+  if (!ds.ok()) return -1;
+  EXPECT_EQ(d.width, s.width);
+  EXPECT_EQ(d.height, s.height);
+  EXPECT_EQ(d.max_error_deg, e.max_error_deg);
+  double max_deg = 0;
+  const double m = p.type == PixelType::u8 ? 255.0 : 65535.0;
+  for (size_t i = 0; i < size_t(s.width) * s.height; ++i) {
+    const bool valid = !s.mask || s.mask[i];
+    EXPECT_EQ(bool(d.mask[i]), valid) << i;
+    if (!valid) {
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(d.xyz[3 * i + size_t(k)], 0.0f) << i;
+      continue;
+    }
+    dvec3 ref = s.ints ? dvec3(2 * s.ints[3 * i] / m - 1, 2 * s.ints[3 * i + 1] / m - 1, 2 * s.ints[3 * i + 2] / m - 1)
+                       : dvec3(s.xyz[3 * i], s.xyz[3 * i + 1], s.xyz[3 * i + 2]);
+    const dvec3 got = written(d, i);
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(float(got[k]), d.xyz[3 * i + size_t(k)]) << i;
+    const double deg = angle_between(ref, got) * kDegPerRad;
+    max_deg = std::max(max_deg, deg);
+    EXPECT_LE(deg, e.max_error_deg) << "pixel " << i;
+    if (p.lossless) {
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(std::lround((got[k] + 1) * 0.5 * m), s.ints[3 * i + size_t(k)]) << i;
+    }
+  }
+  if (keep) *keep = e;
+  return max_deg;
+}
+
+Source source_of(const Scene& sc, bool with_mask = true) {
+  Source s;
+  s.width = sc.w;
+  s.height = sc.h;
+  s.xyz = sc.xyz.data();
+  s.mask = with_mask ? sc.mask.data() : nullptr;
+  return s;
+}
+
+}  // namespace
+
+TEST(ImageHalf, EveryHalfRoundTripsAndTiesGoToEven) {
+  for (uint32_t h = 0; h < 65536; ++h) {
+    const float f = half_to_float(uint16_t(h));
+    if (std::isnan(f)) {
+      EXPECT_TRUE(std::isnan(half_to_float(float_to_half(f))));
+      continue;
+    }
+    EXPECT_EQ(float_to_half(f), uint16_t(h)) << h;
+  }
+  // Between two neighbouring positive finite halves: the midpoint goes to the even one, a float
+  // either side of it to the nearer one.
+  for (uint32_t h = 0; h < 0x7bff; ++h) {
+    const float a = half_to_float(uint16_t(h)), b = half_to_float(uint16_t(h + 1));
+    const float mid = 0.5f * (a + b);  // exact: halves have 11 significant bits
+    EXPECT_EQ(float_to_half(mid), uint16_t((h & 1) ? h + 1 : h)) << h;
+    EXPECT_EQ(float_to_half(std::nextafter(mid, 0.0f)), uint16_t(h)) << h;
+    EXPECT_EQ(float_to_half(std::nextafter(mid, 1e9f)), uint16_t(h + 1)) << h;
+    EXPECT_EQ(float_to_half(-mid), uint16_t(0x8000 | ((h & 1) ? h + 1 : h))) << h;
+  }
+  EXPECT_EQ(float_to_half(65520.0f), 0x7c00);  // past the largest half: infinity
+  EXPECT_EQ(float_to_half(65519.0f), 0x7bff);
+  EXPECT_EQ(float_to_half(1e-30f), 0);
+}
+
+TEST(ImageRangeCoder, BitsDirectBitsAndIntegersRoundTrip) {
+  Rand r{7};
+  std::vector<int> bits;
+  std::vector<uint32_t> direct;
+  std::vector<int64_t> ints;
+  RangeEncoder rc;
+  Bit ctx[4];
+  IntModel im;
+  const int64_t extremes[] = {0, 1, -1, 2, -2, (int64_t(1) << 31) - 1, -((int64_t(1) << 31) - 1), 1 << 20};
+  for (int i = 0; i < 20000; ++i) {
+    const int c = i % 4;
+    const int b = r.uniform() < 0.05 * (c + 1) * (c + 1) ? 1 : 0;  // skewed, then even
+    bits.push_back(b);
+    rc.encode(ctx[c], b);
+    if (i % 7 == 0) {
+      const uint32_t v = uint32_t(r.next() & 0xffffff);
+      direct.push_back(v);
+      rc.encode_direct(v, 24);
+    }
+    if (i % 5 == 0) {
+      const int64_t v = i < 40 ? extremes[i / 5] : int64_t(r.next() % 200) - 100;
+      ints.push_back(v);
+      encode_int(rc, im, v);
+    }
+  }
+  const std::vector<uint8_t> bytes = rc.finish();
+  RangeDecoder rd(bytes.data(), bytes.size());
+  Bit dctx[4];
+  IntModel dim;
+  size_t di = 0, ii = 0;
+  for (int i = 0; i < 20000; ++i) {
+    ASSERT_EQ(rd.decode(dctx[i % 4]), bits[size_t(i)]) << i;
+    if (i % 7 == 0) {
+      ASSERT_EQ(rd.decode_direct(24), direct[di++]) << i;
+    }
+    if (i % 5 == 0) {
+      int64_t v;
+      ASSERT_TRUE(decode_int(rd, dim, v));
+      ASSERT_EQ(v, ints[ii++]) << i;
+    }
+  }
+  EXPECT_TRUE(rd.ok());
+}
+
+TEST(ImageRangeCoder, CertainBitsCostAlmostNothingAndReadingPastTheEndIsCaught) {
+  RangeEncoder rc;
+  Bit b;
+  for (int i = 0; i < 1000000; ++i) rc.encode(b, 0);
+  const std::vector<uint8_t> bytes = rc.finish();
+  // The probability floor: at least 1 / kMaxDecisionsPerByte bytes per decision, at most ~3x that.
+  EXPECT_GE(bytes.size() + kSlack, 1000000 / kMaxDecisionsPerByte);
+  EXPECT_LE(bytes.size(), 3 * 1000000 / kMaxDecisionsPerByte + 16);
+  RangeDecoder rd(bytes.data(), bytes.size() / 2);
+  Bit db;
+  for (int i = 0; i < 1000000; ++i) rd.decode(db);
+  EXPECT_FALSE(rd.ok());
+}
+
+TEST(ImageCodec, FloatAndHalfWithMaskHoldTheBoundAtEveryWrittenPixel) {
+  const Scene sc = scene(96, 64, 3);
+  for (PixelType t : {PixelType::f32, PixelType::f16})
+    for (double bound : {0.03, 0.06, 0.5, 2.0}) {
+      Params p;
+      p.type = t;
+      p.max_error_deg = bound;
+      const double got = round_trip(source_of(sc), p);
+      EXPECT_GT(got, 0.2 * bound) << "the bound is used, not wasted";
+    }
+}
+
+TEST(ImageCodec, HalfBelowItsOwnPrecisionStillDeclaresWhatItWrites) {
+  // 0.005 degrees is below half's rounding of unit vectors: the encoder falls back to the nearest
+  // half values, and declares the maximum it measured (which can exceed the request).
+  const Scene sc = scene(40, 30, 4);
+  Params p;
+  p.type = PixelType::f16;
+  p.max_error_deg = 0.005;
+  Encoded e;
+  ASSERT_TRUE(encode(source_of(sc), p, e).ok());
+  Decoded d;
+  ASSERT_TRUE(decode(e.payload.data(), e.payload.size(), 1, d).ok());
+  for (size_t i = 0; i < sc.mask.size(); ++i)
+    if (sc.mask[i]) {
+      const dvec3 ref(sc.xyz[3 * i], sc.xyz[3 * i + 1], sc.xyz[3 * i + 2]);
+      EXPECT_LE(angle_between(ref, written(d, i)) * kDegPerRad, e.max_error_deg);
+    }
+}
+
+TEST(ImageCodec, EightBitTangentMapsNearLosslessAndLossless) {
+  for (double grain : {0.0, 1.0}) {
+    const uint32_t w = 64, h = 48;
+    const std::vector<uint16_t> ints = tangent_map(w, h, 5, grain);
+    Source s;
+    s.width = w;
+    s.height = h;
+    s.ints = ints.data();
+    Params p;
+    p.type = PixelType::u8;
+    for (double bound : {0.06, 0.5, 0.94, 3.0}) {
+      p.max_error_deg = bound;
+      round_trip(s, p);
+    }
+    p.lossless = true;
+    Encoded lossless;
+    EXPECT_EQ(round_trip(s, p, &lossless), 0.0);
+    // A bound below the lattice's spacing leaves little but the source values: never more bytes
+    // than lossless (plus the per-stripe choices).
+    p.lossless = false;
+    p.max_error_deg = 0.01;
+    Encoded tight;
+    round_trip(s, p, &tight);
+    EXPECT_LE(tight.payload.size(), lossless.payload.size() + 8);
+  }
+}
+
+TEST(ImageCodec, SixteenBitFromFloats) {
+  const Scene sc = scene(50, 40, 6);
+  Params p;
+  p.type = PixelType::u16;
+  for (double bound : {0.01, 0.1, 1.0}) {
+    p.max_error_deg = bound;
+    round_trip(source_of(sc), p);
+  }
+}
+
+TEST(ImageCodec, OddSizesAndDegenerateMasks) {
+  for (auto wh : {std::pair<uint32_t, uint32_t>{1, 1}, {17, 9}, {4097, 3}, {3, 200}}) {
+    const Scene sc = scene(wh.first, wh.second, 8, 0.05);
+    const std::vector<uint16_t> ints = tangent_map(wh.first, wh.second, 8, 1.0);
+    for (PixelType t : {PixelType::f16, PixelType::u8}) {
+      Params p;
+      p.type = t;
+      p.max_error_deg = 0.9;
+      round_trip(source_of(sc), p);
+      Source s;  // no mask: every pixel valid
+      s.width = wh.first;
+      s.height = wh.second;
+      s.ints = ints.data();
+      if (t == PixelType::u8) round_trip(s, p);
+    }
+  }
+}
+
+TEST(ImageCodec, AllInvalidSingleValidAndConstantImages) {
+  const uint32_t w = 33, h = 21;
+  std::vector<float> xyz(size_t(w) * h * 3, std::numeric_limits<float>::quiet_NaN());
+  std::vector<uint8_t> mask(size_t(w) * h, 0);
+  Source s;
+  s.width = w;
+  s.height = h;
+  s.xyz = xyz.data();
+  s.mask = mask.data();
+  Params p;
+  p.type = PixelType::f16;
+  p.max_error_deg = 0.1;
+  round_trip(s, p);  // NaN where the mask says "no normal" is fine
+  mask[5 * w + 7] = 1;
+  xyz[3 * (5 * w + 7)] = 0.6f, xyz[3 * (5 * w + 7) + 1] = 0.0f, xyz[3 * (5 * w + 7) + 2] = -0.8f;
+  round_trip(s, p);
+  // A constant image costs almost nothing: well below 0.02 bits per pixel.
+  const uint32_t cw = 512, ch = 512;
+  std::vector<float> c(size_t(cw) * ch * 3);
+  for (size_t i = 0; i < size_t(cw) * ch; ++i) c[3 * i] = 0.28f, c[3 * i + 1] = -0.96f, c[3 * i + 2] = 0.0f;
+  Source cs;
+  cs.width = cw;
+  cs.height = ch;
+  cs.xyz = c.data();
+  for (PixelType t : {PixelType::f32, PixelType::f16, PixelType::u8}) {
+    p.type = t;
+    p.max_error_deg = t == PixelType::u8 ? 1.0 : 0.1;  // 8 bits cannot hold this vector within 0.1 degrees
+    Encoded e;
+    round_trip(cs, p, &e);
+    EXPECT_LT(e.payload.size() * 8.0 / (cw * ch), 0.02) << int(t);
+  }
+}
+
+TEST(ImageCodec, AntipodalNeighboursEscapeAndStillHoldTheBound) {
+  // A checkerboard of +z and -z: each prediction is opposite its target (the stereographic
+  // residual's 1 + z is 0), so pixels escape to their raw output values: exact for float types,
+  // the lattice's own rounding for integer ones (it has no exact 0: 127.5 is not a code).
+  const uint32_t w = 16, h = 16;
+  std::vector<float> xyz(size_t(w) * h * 3, 0.0f);
+  for (uint32_t y = 0; y < h; ++y)
+    for (uint32_t x = 0; x < w; ++x) xyz[3 * (size_t(y) * w + x) + 2] = ((x + y) & 1) ? -1.0f : 1.0f;
+  Source s;
+  s.width = w;
+  s.height = h;
+  s.xyz = xyz.data();
+  for (PixelType t : {PixelType::f32, PixelType::f16, PixelType::u8, PixelType::u16}) {
+    Params p;
+    p.type = t;
+    p.max_error_deg = 0.5;
+    const double got = round_trip(s, p);
+    if (t == PixelType::f32 || t == PixelType::f16) {
+      EXPECT_EQ(got, 0.0) << int(t);
+    } else {
+      const double m = t == PixelType::u8 ? 255.0 : 65535.0;  // x = y = 2 * 128 / 255 - 1
+      EXPECT_NEAR(got, std::atan(std::sqrt(2.0) * (1 / m)) * kDegPerRad, 1e-9) << int(t);
+    }
+  }
+}
+
+TEST(ImageCodec, StridedInputIsReadAsDense) {
+  const Scene sc = scene(20, 10, 9);
+  std::vector<float> wide(size_t(sc.w) * sc.h * 5 + 40, 7.0f);
+  for (uint32_t y = 0; y < sc.h; ++y)
+    for (uint32_t x = 0; x < sc.w; ++x)
+      for (int k = 0; k < 3; ++k) wide[y * (sc.w * 4 + 8) + x * 4 + size_t(k)] = sc.xyz[3 * (y * sc.w + x) + size_t(k)];
+  Source s = source_of(sc);
+  Source t = s;
+  t.xyz = wide.data();
+  t.pixel_stride = 4;
+  t.row_stride = sc.w * 4 + 8;
+  Params p;
+  p.type = PixelType::f16;
+  p.max_error_deg = 0.3;
+  Encoded a, b;
+  ASSERT_TRUE(encode(s, p, a).ok());
+  ASSERT_TRUE(encode(t, p, b).ok());
+  EXPECT_EQ(a.payload, b.payload);
+}
+
+TEST(ImageCodec, SameBytesForAnyThreadCount) {
+  const Scene sc = scene(300, 200, 10);
+  const std::vector<uint16_t> ints = tangent_map(300, 200, 11, 1.0);
+  for (PixelType t : {PixelType::f16, PixelType::u8}) {
+    Source s = source_of(sc);
+    if (t == PixelType::u8) s.ints = ints.data(), s.mask = nullptr;
+    Params p;
+    p.type = t;
+    p.max_error_deg = 0.5;
+    p.stripe_rows = 16;
+    std::vector<uint8_t> first;
+    Decoded d1;
+    for (int threads : {1, 2, 7}) {
+      p.threads = threads;
+      Encoded e;
+      ASSERT_TRUE(encode(s, p, e).ok());
+      if (first.empty()) {
+        first = e.payload;
+        ASSERT_TRUE(decode(e.payload.data(), e.payload.size(), 1, d1).ok());
+      }
+      EXPECT_EQ(e.payload, first) << threads;
+      Decoded d;
+      ASSERT_TRUE(decode(first.data(), first.size(), threads, d).ok());
+      EXPECT_EQ(d.typed, d1.typed) << threads;
+    }
+  }
+}
+
+TEST(ImageCodec, BadInputAndArguments) {
+  Scene sc = scene(10, 10, 12);
+  Params p;
+  p.type = PixelType::f16;
+  p.max_error_deg = 0.5;
+  Encoded e;
+  size_t bad = 0;
+  while (!sc.mask[bad]) ++bad;
+  sc.xyz[3 * bad + 1] = std::numeric_limits<float>::infinity();
+  Status st = encode(source_of(sc), p, e);
+  EXPECT_EQ(st.code, UVC_ERROR_INPUT);
+  EXPECT_NE(st.message.find(std::to_string(bad % 10) + "," + std::to_string(bad / 10)), std::string::npos) << st.message;
+  sc.xyz[3 * bad] = sc.xyz[3 * bad + 1] = sc.xyz[3 * bad + 2] = 0.0f;  // zero length
+  EXPECT_EQ(encode(source_of(sc), p, e).code, UVC_ERROR_INPUT);
+  sc = scene(10, 10, 12);
+  Source s = source_of(sc);
+  for (double b : {0.0, -1.0, 90.0, std::nan("")}) {
+    p.max_error_deg = b;
+    EXPECT_EQ(encode(s, p, e).code, UVC_ERROR_ARGUMENT) << b;
+  }
+  p.max_error_deg = 0.5;
+  p.lossless = true;  // lossless needs an integer type
+  EXPECT_EQ(encode(s, p, e).code, UVC_ERROR_ARGUMENT);
+  p.lossless = false;
+  Source z = s;
+  z.width = 0;
+  EXPECT_EQ(encode(z, p, e).code, UVC_ERROR_ARGUMENT);
+  z = s;
+  z.pixel_stride = 2;
+  EXPECT_EQ(encode(z, p, e).code, UVC_ERROR_ARGUMENT);
+  p.threads = 0;
+  EXPECT_EQ(encode(s, p, e).code, UVC_ERROR_ARGUMENT);
+}
+
+// Every prefix fails cleanly, so does a trailing byte, and every single bit flip either fails or
+// decodes to an image of the declared size; nothing reads out of bounds (run under ASan in CI).
+TEST(ImageCodec, DecoderSurvivesEveryPrefixAndBitFlip) {
+  const Scene sc = scene(12, 10, 13, 0.05);
+  const std::vector<uint16_t> ints = tangent_map(12, 10, 14, 1.0);
+  for (PixelType t : {PixelType::f32, PixelType::f16, PixelType::u8}) {
+    Source s = source_of(sc);
+    if (t == PixelType::u8) s.ints = ints.data();
+    Params p;
+    p.type = t;
+    p.max_error_deg = 0.4;
+    p.stripe_rows = 4;
+    Encoded e;
+    ASSERT_TRUE(encode(s, p, e).ok());
+    Decoded d;
+    for (size_t n = 0; n < e.payload.size(); ++n) {
+      const Status st = decode(e.payload.data(), n, 1, d);
+      EXPECT_FALSE(st.ok()) << "prefix " << n;
+      EXPECT_TRUE(st.code == UVC_ERROR_TRUNCATED || st.code == UVC_ERROR_CORRUPT || st.code == UVC_ERROR_UNSUPPORTED) << n;
+      EXPECT_TRUE(d.xyz.empty()) << "no partial output";
+    }
+    std::vector<uint8_t> longer = e.payload;
+    longer.push_back(0);
+    EXPECT_EQ(decode(longer.data(), longer.size(), 1, d).code, UVC_ERROR_CORRUPT);
+    for (size_t bit = 0; bit < e.payload.size() * 8; ++bit) {
+      std::vector<uint8_t> f = e.payload;
+      f[bit / 8] ^= uint8_t(1u << (bit % 8));
+      const Status st = decode(f.data(), f.size(), 2, d);
+      if (st.ok()) {
+        EXPECT_EQ(d.xyz.size(), size_t(d.width) * d.height * 3);
+        EXPECT_LE(size_t(d.width) * d.height, size_t(kMaxDecisionsPerByte) * (f.size() + kSlack));
+      }
+    }
+  }
+}
+
+TEST(ImageCodec, HugeDeclaredSizesAreRejectedBeforeAllocation) {
+  // version 1, f16, tangent mode, mask, 2^24 x 2^24, one stripe of 2^24 rows, max error 0: a few
+  // bytes that declare 2^48 pixels.
+  std::vector<uint8_t> b = {1, 1, 0, 1, 0x80, 0x80, 0x80, 0x08, 0x80, 0x80, 0x80, 0x08, 0x80, 0x80, 0x80, 0x08};
+  for (int i = 0; i < 8; ++i) b.push_back(0);
+  b.push_back(6);
+  for (int i = 0; i < 6; ++i) b.push_back(0);
+  Decoded d;
+  const Status st = decode(b.data(), b.size(), 1, d);
+  EXPECT_EQ(st.code, UVC_ERROR_CORRUPT) << st.message;
+  EXPECT_NE(st.message.find("more pixels than its bytes can hold"), std::string::npos) << st.message;
+}
