@@ -35,6 +35,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+double cpu_now() { return double(std::clock()) / CLOCKS_PER_SEC; }
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
@@ -87,18 +89,23 @@ int main(int argc, char** argv) {
   s.ints = ints.empty() ? nullptr : ints.data();
 
   image::Encoded enc;
-  std::vector<double> te, td;
+  // Wall time and process CPU time (all threads): on a shared machine CPU time is the steadier figure.
+  std::vector<double> te, td, ce, cd;
   for (int r = 0; r < repeat; ++r) {
     const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = cpu_now();
     const Status st = image::encode(s, prm, enc);
     te.push_back(seconds_since(t0));
+    ce.push_back(cpu_now() - c0);
     if (!st.ok()) return std::fprintf(stderr, "encode: %s\n", st.message.c_str()), 1;
   }
   image::Decoded dec;
   for (int r = 0; r < repeat; ++r) {
     const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = cpu_now();
     const Status st = image::decode(enc.payload.data(), enc.payload.size(), prm.threads, dec);
     td.push_back(seconds_since(t0));
+    cd.push_back(cpu_now() - c0);
     if (!st.ok()) return std::fprintf(stderr, "decode: %s\n", st.message.c_str()), 1;
   }
   // Independent check: every valid pixel of the decoded output against the source, in double.
@@ -130,8 +137,9 @@ int main(int argc, char** argv) {
   std::printf(
       "{\"bytes\": %zu, \"bpp\": %.5f, \"declared_max_deg\": %.6g, \"measured_max_deg\": %.6g, \"mean_deg\": %.6g, "
       "\"valid\": %zu, \"mask_errors\": %zu, \"values_changed\": %zu, \"encode_s\": %.6f, \"decode_s\": %.6f, "
-      "\"encode_mpx_s\": %.3f, \"decode_mpx_s\": %.3f}\n",
+      "\"encode_mpx_s\": %.3f, \"decode_mpx_s\": %.3f, \"encode_cpu_mpx_s\": %.3f, \"decode_cpu_mpx_s\": %.3f}\n",
       enc.payload.size(), enc.payload.size() * 8.0 / double(px), enc.max_error_deg, max_deg, valid ? sum_deg / valid : 0.0,
-      valid, mask_errors, lattice_diff, median(te), median(td), px / median(te) / 1e6, px / median(td) / 1e6);
+      valid, mask_errors, lattice_diff, median(te), median(td), px / median(te) / 1e6, px / median(td) / 1e6,
+      px / median(ce) / 1e6, px / median(cd) / 1e6);
   return max_deg <= enc.max_error_deg && mask_errors == 0 ? 0 : 3;
 }

@@ -18,11 +18,12 @@ import numpy as np
 
 
 def best_time(f, repeat=3):
+    """Median process CPU time (all threads) of f: steadier than wall time on a shared machine."""
     t = []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         f()
-        t.append(time.perf_counter() - t0)
+        t.append(time.process_time() - t0)
     return sorted(t)[len(t) // 2]
 
 
@@ -55,7 +56,7 @@ def main():
         images.append((name, n, raw))
 
     print("| image | bound deg | ours b/px | peer | peer b/px | ratio | declared max | measured max | "
-          "enc Mpx/s | dec Mpx/s | peer enc Mpx/s | peer dec Mpx/s | source lossless b/px |")
+          "enc Mpx/CPU-s | dec Mpx/CPU-s | peer enc Mpx/CPU-s | peer dec Mpx/CPU-s | source lossless b/px |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name, n, raw in images:
         px = raw["w"] * raw["h"]
@@ -65,10 +66,10 @@ def main():
         jxl12 = imagecodecs.jpegxl_encode(o12, lossless=True, effort=7, bitspersample=12)
         peers = {
             0.94: ("oct8 PNG-9", len(png8) * 8 / px, best_time(lambda: imagecodecs.png_encode(o8, level=9)),
-                   best_time(lambda: imagecodecs.png_decode(png8))),
+                   best_time(lambda: imagecodecs.png_decode(png8), 9)),
             0.06: ("oct12 JXL-7", len(jxl12) * 8 / px,
                    best_time(lambda: imagecodecs.jpegxl_encode(o12, lossless=True, effort=7, bitspersample=12), 1),
-                   best_time(lambda: imagecodecs.jpegxl_decode(jxl12))),
+                   best_time(lambda: imagecodecs.jpegxl_decode(jxl12), 5)),
         }
         bounds = [0.94, 0.5, 0.06] if raw["type"] == "u8" else [0.94, 0.06]
         for e in bounds + (["lossless"] if raw["type"] == "u8" else []):
@@ -76,7 +77,7 @@ def main():
             if "mask" in raw: cmd.append("mask=" + raw["mask"])
             if "ints" in raw: cmd.append("ints=" + raw["ints"])
             if e == "lossless": cmd.append("lossless=1")
-            cmd += extra_keys
+            cmd += ["repeat=5"] + extra_keys
             res = subprocess.run(cmd, capture_output=True, text=True)
             if res.returncode not in (0, 3):
                 print(f"| {name} | {e} | FAILED: {res.stderr.strip()} |")
@@ -87,8 +88,8 @@ def main():
             src = f"{raw['lossless']:.3f}" if raw["lossless"] else "-"
             flag = "" if res.returncode == 0 else " (CHECK FAILED)"
             print(f"| {name} | {e} | {r['bpp']:.3f} | {pname} | {pbpp:.3f} | {r['bpp'] / pbpp:.3f} | "
-                  f"{r['declared_max_deg']:.4f} | {r['measured_max_deg']:.4f}{flag} | {r['encode_mpx_s']:.1f} | "
-                  f"{r['decode_mpx_s']:.1f} | {px / penc / 1e6:.1f} | {px / pdec / 1e6:.1f} | {src} |")
+                  f"{r['declared_max_deg']:.4f} | {r['measured_max_deg']:.4f}{flag} | {r['encode_cpu_mpx_s']:.1f} | "
+                  f"{r['decode_cpu_mpx_s']:.1f} | {px / penc / 1e6:.1f} | {px / pdec / 1e6:.1f} | {src} |")
             sys.stdout.flush()
 
 

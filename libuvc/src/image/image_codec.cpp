@@ -95,18 +95,35 @@ struct Candidates {
   bool hex = false;
 };
 
+// With more than one candidate, each is tried on the stripe's first kTrialRows rows (all of it if
+// the stripe is short) and the winner codes the whole stripe.
+constexpr uint32_t kTrialRows = 12;
+
 void encode_stripe(const Source& s, const Header& h, const Candidates& c, double tan_bound, uint32_t k, StripeOut& best) {
+  const size_t n_alt = h.mode == kModeTangent ? c.steps.size() : c.deltas.size();
+  const StripeParams whole = stripe_params(h, k);
+  const bool trial = c.predictors.size() * n_alt > 1 && whole.y1 - whole.y0 > 2 * kTrialRows;
+  auto run = [&](Predictor pr, size_t j, uint32_t y1, StripeOut& o) {
+    StripeParams p = whole;
+    p.y1 = y1;
+    p.tan_bound = tan_bound;
+    p.predictor = pr;
+    if (h.mode == kModeTangent) p.step = c.steps[j], p.hex = c.hex, encode_tangent(s, p, o);
+    else p.delta = c.deltas[j], encode_lattice(s, p, o);
+  };
   bool have = false;
+  Predictor best_pr = c.predictors[0];
+  size_t best_j = 0;
   for (Predictor pr : c.predictors)
-    for (size_t j = 0; j < (h.mode == kModeTangent ? c.steps.size() : c.deltas.size()); ++j) {
-      StripeParams p = stripe_params(h, k);
-      p.tan_bound = tan_bound;
-      p.predictor = pr;
+    for (size_t j = 0; j < n_alt; ++j) {
       StripeOut o;
-      if (h.mode == kModeTangent) p.step = c.steps[j], p.hex = c.hex, encode_tangent(s, p, o);
-      else p.delta = c.deltas[j], encode_lattice(s, p, o);
-      if (!have || o.bytes.size() < best.bytes.size()) best = std::move(o), have = true;
+      run(pr, j, trial ? whole.y0 + kTrialRows : whole.y1, o);
+      if (!have || o.bytes.size() < best.bytes.size()) best = std::move(o), best_pr = pr, best_j = j, have = true;
     }
+  if (trial) {
+    best = StripeOut();
+    run(best_pr, best_j, whole.y1, best);
+  }
 }
 
 Status encode_stripes(const Source& s, Header& h, const Candidates& c, double tan_bound, int threads,
@@ -140,31 +157,6 @@ Status encode_stripes(const Source& s, Header& h, const Candidates& c, double ta
 }
 
 }  // namespace
-
-bool source_valid(const Source& s, uint32_t x, uint32_t y) { return !s.mask || s.mask[size_t(y) * s.width + x] != 0; }
-
-bool source_vector(const Source& s, PixelType t, uint32_t x, uint32_t y, dvec3& out) {
-  if (s.ints && is_lattice(t)) {
-    const uint16_t* v = s.ints + 3 * (size_t(y) * s.width + x);
-    const double m = lattice_max(t);
-    out = dvec3(2.0 * v[0] / m - 1.0, 2.0 * v[1] / m - 1.0, 2.0 * v[2] / m - 1.0);
-  } else {
-    const size_t rs = s.row_stride ? s.row_stride : size_t(s.width) * s.pixel_stride;
-    const float* p = s.xyz + size_t(y) * rs + size_t(x) * s.pixel_stride;
-    out = dvec3(p[0], p[1], p[2]);
-    if (!std::isfinite(out.x) || !std::isfinite(out.y) || !std::isfinite(out.z)) return false;
-  }
-  const double len = glm::length(out);
-  if (!(len > 0)) return false;
-  out /= len;
-  return true;
-}
-
-double angle_ratio(const dvec3& a, const dvec3& b) {
-  const double d = glm::dot(a, b);
-  if (!(d > 0)) return HUGE_VAL;
-  return glm::length(glm::cross(a, b)) / d;
-}
 
 Status encode(const Source& s, const Params& prm, Encoded& out) {
   out = Encoded();

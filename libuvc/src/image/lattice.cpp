@@ -75,7 +75,7 @@ int32_t z_from_unit(int32_t X, int32_t Y, int32_t pz, int32_t M) {
   const double s = 1.0 - nx * nx - ny * ny;
   if (s < 0.1) return pz;
   const double nz = std::sqrt(s) * (2 * pz < M ? -1.0 : 1.0);
-  return int32_t(std::lround((nz + 1.0) * 0.5 * m));
+  return int32_t(std::floor((nz + 1.0) * 0.5 * m + 0.5));  // >= 0: rounds half up
 }
 
 dvec3 lattice_vector(const int32_t v[3], int32_t M) {
@@ -159,9 +159,9 @@ void encode_lattice(const Source& s, const StripeParams& p, StripeOut& out) {
         const int64_t zz = int64_t(z_from_unit(val[0], val[1], pr[2], M)) + az;
         if (zz < 0 || zz > M) return false;
         const int32_t full[3] = {val[0], val[1], int32_t(zz)};
-        const double rr = angle_ratio(lattice_vector(full, M), t);
-        if (!(p.lossless ? (full[0] == T[0] && full[1] == T[1] && full[2] == T[2]) : rr <= p.tan_bound)) return false;
-        kx = ax, ky = ay, rz = az, ratio = rr, std::memcpy(R, full, sizeof R);
+        const dvec3 lv = lattice_vector(full, M);
+        if (!(p.lossless ? (full[0] == T[0] && full[1] == T[1] && full[2] == T[2]) : within(lv, t, p.tan_bound))) return false;
+        kx = ax, ky = ay, rz = az, ratio = angle_ratio(lv, t), std::memcpy(R, full, sizeof R);
         return true;
       };
       const int64_t k0x = round_div(int64_t(T[0]) - pr[0], q), k0y = round_div(int64_t(T[1]) - pr[1], q);

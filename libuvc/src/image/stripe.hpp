@@ -10,8 +10,10 @@
 #include "image/image_codec.hpp"
 #include "image/range_coder.hpp"
 
+#include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -38,11 +40,39 @@ struct StripeOut {
   uint64_t bad_index = 0;
 };
 
-// Reference of a source pixel (normalized in double) and whether it is valid and finite.
-bool source_valid(const Source& s, uint32_t x, uint32_t y);
-bool source_vector(const Source& s, PixelType t, uint32_t x, uint32_t y, dvec3& out);
+inline bool source_valid(const Source& s, uint32_t x, uint32_t y) { return !s.mask || s.mask[size_t(y) * s.width + x] != 0; }
+
+// The reference of a source pixel, normalized in double; false if it is not finite or of zero length.
+inline bool source_vector(const Source& s, PixelType t, uint32_t x, uint32_t y, dvec3& out) {
+  if (s.ints && (t == PixelType::u8 || t == PixelType::u16)) {
+    const uint16_t* v = s.ints + 3 * (size_t(y) * s.width + x);
+    const double m = t == PixelType::u8 ? 255.0 : 65535.0;
+    out = dvec3(2.0 * v[0] / m - 1.0, 2.0 * v[1] / m - 1.0, 2.0 * v[2] / m - 1.0);
+  } else {
+    const size_t rs = s.row_stride ? s.row_stride : size_t(s.width) * s.pixel_stride;
+    const float* p = s.xyz + size_t(y) * rs + size_t(x) * s.pixel_stride;
+    out = dvec3(p[0], p[1], p[2]);
+    if (!std::isfinite(out.x) || !std::isfinite(out.y) || !std::isfinite(out.z)) return false;
+  }
+  const double len = glm::length(out);
+  if (!(len > 0)) return false;
+  out /= len;
+  return true;
+}
+
 // tan of the angle between a and b (any non-zero lengths); +inf from 90 degrees on.
-double angle_ratio(const dvec3& a, const dvec3& b);
+inline double angle_ratio(const dvec3& a, const dvec3& b) {
+  const double d = glm::dot(a, b);
+  if (!(d > 0)) return HUGE_VAL;
+  return glm::length(glm::cross(a, b)) / d;
+}
+// angle_ratio(a, b) <= tan_bound, without its square root and division.
+inline bool within(const dvec3& a, const dvec3& b, double tan_bound) {
+  const double d = glm::dot(a, b);
+  if (!(d > 0)) return false;
+  const dvec3 c = glm::cross(a, b);
+  return glm::dot(c, c) <= (tan_bound * d) * (tan_bound * d);
+}
 
 // Mask bit of pixel x from its stripe neighbours (outside the stripe counts as invalid).
 struct MaskModel {

@@ -173,10 +173,9 @@ void encode_tangent(const Source& s, const StripeParams& p, StripeOut& out) {
             float oo[3];
             uint16_t hh[3];
             round_out(f.from_cell(p.step, p.hex, a, b), p.type, oo, hh);
-            const double rr = angle_ratio(as_dvec(oo), t);
             const int64_t cost = std::abs(a) + std::abs(b);
-            if (rr <= p.tan_bound && cost < best_cost) {
-              best_cost = cost, best_a = a, best_b = b, found = true, ratio = rr;
+            if (cost < best_cost && within(as_dvec(oo), t, p.tan_bound)) {
+              best_cost = cost, best_a = a, best_b = b, found = true, ratio = angle_ratio(as_dvec(oo), t);
               std::memcpy(o, oo, 12), std::memcpy(h, hh, 6);
             }
           }
