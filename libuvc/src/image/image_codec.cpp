@@ -202,8 +202,10 @@ Status encode(const Source& s, const Params& prm, Encoded& out) {
   } else {
     // An error of delta steps in x and in y is about 2 sqrt(2) delta / M radians: candidates around
     // the delta where that meets the bound.
+    // Below one lattice step (hi = 1) only the source's own values can pass: delta 0 alone.
     const double hi = std::floor(bound_rad * lattice_max(prm.type) / (2 * std::sqrt(2.0))) + 1;
     for (double f : {0.0, 0.5, 0.75, 1.0, 1.25}) {
+      if (f > 0 && hi < 2) break;
       const int d = std::min(int(std::lround(f * hi)), lattice_max(prm.type) / 4);
       if (std::find(c.deltas.begin(), c.deltas.end(), d) == c.deltas.end()) c.deltas.push_back(d);
     }

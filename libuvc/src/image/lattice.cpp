@@ -111,7 +111,6 @@ void encode_lattice(const Source& s, const StripeParams& p, StripeOut& out) {
   auto m = std::make_unique<Models>();
   Rows rows(W);
   static constexpr int kOrder[9][2] = {{0, 0}, {1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, 1}, {1, -1}, {-1, -1}};
-  static constexpr int kZ[5] = {0, -1, 1, -2, 2};
   rc.encode_direct(uint32_t(p.predictor), 3);  // the stripe's own choices first
   rc.encode_direct(uint32_t(p.delta), 16);
   for (uint32_t y = p.y0; y < p.y1; ++y) {
@@ -153,28 +152,38 @@ void encode_lattice(const Source& s, const StripeParams& p, StripeOut& out) {
       int64_t kx = 0, ky = 0, rz = 0;
       int32_t R[3] = {0, 0, 0};
       double ratio = 0;
-      auto try_value = [&](int64_t ax, int64_t ay, int64_t az) {
-        const int32_t val[3] = {int32_t(pr[0] + q * ax), int32_t(pr[1] + q * ay), 0};
-        if (val[0] < 0 || val[0] > M || val[1] < 0 || val[1] > M) return false;
-        const int64_t zz = int64_t(z_from_unit(val[0], val[1], pr[2], M)) + az;
-        if (zz < 0 || zz > M) return false;
-        const int32_t full[3] = {val[0], val[1], int32_t(zz)};
+      // Cell (ax, ay) with z at zp + rz: takes it when its written value passes.
+      auto take = [&](int64_t ax, int64_t ay, int32_t X, int32_t Y, int32_t zp, int64_t z) {
+        if (z < 0 || z > M) return false;
+        const int32_t full[3] = {X, Y, int32_t(z)};
         const dvec3 lv = lattice_vector(full, M);
-        if (!(p.lossless ? (full[0] == T[0] && full[1] == T[1] && full[2] == T[2]) : within(lv, t, p.tan_bound))) return false;
-        kx = ax, ky = ay, rz = az, ratio = angle_ratio(lv, t), std::memcpy(R, full, sizeof R);
+        if (!(p.lossless ? (X == T[0] && Y == T[1] && z == T[2]) : within(lv, t, p.tan_bound))) return false;
+        kx = ax, ky = ay, rz = z - zp, ratio = angle_ratio(lv, t), std::memcpy(R, full, sizeof R);
         return true;
       };
-      const int64_t k0x = round_div(int64_t(T[0]) - pr[0], q), k0y = round_div(int64_t(T[1]) - pr[1], q);
-      for (int d = 0; d < (p.delta == 0 ? 1 : 9) && !found; ++d) {
-        const int64_t ax = k0x + kOrder[d][0], ay = k0y + kOrder[d][1];
-        if (!p.lossless)
-          for (int zi = 0; zi < 5 && !found; ++zi) found = try_value(ax, ay, kZ[zi]);
-        if (!found && p.delta == 0) {  // x, y exact: the exact z
-          const int32_t val[2] = {int32_t(pr[0] + q * ax), int32_t(pr[1] + q * ay)};
-          if (val[0] >= 0 && val[0] <= M && val[1] >= 0 && val[1] <= M)
-            found = try_value(ax, ay, int64_t(T[2]) - z_from_unit(val[0], val[1], pr[2], M));
+      // The z that passes for (X, Y) nearest the unit-length z: the best z (the one closest in
+      // angle to t) must pass first; then the smallest correction towards it.
+      auto try_cell = [&](int64_t ax, int64_t ay) {
+        const int64_t X = pr[0] + q * ax, Y = pr[1] + q * ay;
+        if (X < 0 || X > M || Y < 0 || Y > M) return false;
+        const int32_t zp = z_from_unit(int32_t(X), int32_t(Y), pr[2], M);
+        if (!p.lossless) {
+          if (take(ax, ay, int32_t(X), int32_t(Y), zp, zp)) return true;
+          const double vx = 2.0 * double(X) / M - 1.0, vy = 2.0 * double(Y) / M - 1.0, sxy = vx * t.x + vy * t.y;
+          double zs = sxy > 1e-12 ? t.z * (vx * vx + vy * vy) / sxy : (t.z >= 0 ? 1.0 : -1.0);
+          zs = std::min(1.0, std::max(-1.0, zs));
+          const int64_t zc = int64_t(std::floor((zs + 1.0) * 0.5 * M + 0.5));
+          if (zc != zp && take(ax, ay, int32_t(X), int32_t(Y), zp, zc)) {
+            const int64_t dir = zc > zp ? 1 : -1;  // the passing set is an interval around zc
+            for (int64_t z = zp + dir; z != zc && std::abs(z - zp) <= 2; z += dir)
+              if (take(ax, ay, int32_t(X), int32_t(Y), zp, z)) return true;
+            return take(ax, ay, int32_t(X), int32_t(Y), zp, zc);
+          }
         }
-      }
+        return p.delta == 0 && take(ax, ay, int32_t(X), int32_t(Y), zp, T[2]);  // x, y exact: the exact z
+      };
+      const int64_t k0x = round_div(int64_t(T[0]) - pr[0], q), k0y = round_div(int64_t(T[1]) - pr[1], q);
+      for (int d = 0; d < (p.delta == 0 ? 1 : 9) && !found; ++d) found = try_cell(k0x + kOrder[d][0], k0y + kOrder[d][1]);
       const uint32_t act = activity(mc, mp, x, W);
       const int escaped_near = (x > 0 && mc[x - 1] == kEscapeMag) || (mp && mp[x] == kEscapeMag);
       rc.encode(m->escape[escaped_near], !found);
