@@ -1,5 +1,7 @@
 // uvc-datagen: the command line over generators.hpp. Parsing, validation and writing only.
 #include "generators.hpp"
+#include "image_io.hpp"
+#include "normal_maps.hpp"
 #include "vector_io.hpp"
 
 #include <CLI/CLI.hpp>
@@ -111,6 +113,38 @@ int write(std::vector<float> xyz, const Common& c, const std::string& what) {
   return 0;
 }
 
+// normal-map: the tangent map as 8-bit RGB, the render pass as half RGB with a zero background.
+int write_normal_map(const std::string& kind, uint64_t seed, uint32_t w, uint32_t h, double grain, double strength, uint32_t bumps,
+                     uint32_t cracks, uint32_t spheres, const std::string& path) {
+  const bool tangent = kind == "tangent";
+  const bool exr = io::ends_with(path, ".exr");
+  if (tangent == exr || !(exr || io::ends_with(path, ".png") || io::ends_with(path, ".tif") || io::ends_with(path, ".tiff"))) {
+    std::cerr << "uvc-datagen: error: '" << path << "': --kind tangent writes .png or .tif, --kind render writes .exr\n";
+    return 2;
+  }
+  io::ImageLayout layout;
+  layout.width = layout.full_width = int(w);
+  layout.height = layout.full_height = int(h);
+  std::vector<float> xyz;
+  std::vector<uint8_t> state;
+  if (tangent) {
+    datagen::TangentMap p;
+    p.width = w, p.height = h, p.grain_steps = grain, p.strength = strength, p.bumps = bumps, p.cracks = cracks;
+    const std::vector<uint8_t> rgb = datagen::tangent_map(seed, p);
+    xyz.resize(rgb.size());
+    for (size_t i = 0; i < rgb.size(); ++i) xyz[i] = float(2.0 * rgb[i] / 255.0 - 1.0);  // written back as exactly rgb[i]
+    io::write_normal_image(path, layout, xyz.data(), nullptr, io::PixelType::uint8, false);
+  } else {
+    datagen::RenderPass p;
+    p.width = w, p.height = h, p.spheres = spheres;
+    datagen::RenderPassImage img = datagen::render_pass(seed, p);
+    for (uint8_t m : img.mask) state.push_back(m ? io::kPixelNormal : io::kPixelZero);
+    io::write_normal_image(path, layout, img.xyz.data(), state.data(), io::PixelType::half, false);
+  }
+  std::cout << "wrote " << w << "x" << h << " " << kind << " normal map to " << path << ", seed " << seed << "\n";
+  return 0;
+}
+
 std::string kinds_text(const std::vector<std::string>& names) {
   std::string s;
   for (const std::string& n : names) s += (s.empty() ? "" : ", ") + n;
@@ -183,10 +217,31 @@ int main(int argc, char** argv) {
       ->type_name("UINT");
   add_common(adv, ca);
 
+  std::string m_kind, m_seed = "1", m_output, m_width = "512", m_height = "512", m_bumps = "40", m_cracks = "6", m_spheres = "7";
+  double m_grain = 0.0, m_strength = 1.0;
+  auto* nmap = app.add_subcommand("normal-map", "normal maps: tangent (8-bit PNG from a height field) or render (world-space half EXR pass)");
+  nmap->add_option("--kind", m_kind, "tangent or render")
+      ->required()
+      ->check(CLI::IsMember({"tangent", "render"}))
+      ->type_name("KIND");
+  nmap->add_option("--width", m_width, "image width (default 512)")->check(decimal(1, 32768))->type_name("UINT");
+  nmap->add_option("--height", m_height, "image height (default 512)")->check(decimal(1, 32768))->type_name("UINT");
+  nmap->add_option("--grain", m_grain, "tangent: noise in 8-bit steps (standard deviation; default 0)")->check(CLI::Range(0.0, 255.0));
+  nmap->add_option("--strength", m_strength, "tangent: slope scale of the height field (default 1)")->check(CLI::Range(0.0, 100.0));
+  nmap->add_option("--bumps", m_bumps, "tangent: round bumps (default 40)")->check(decimal(0, 100000))->type_name("UINT");
+  nmap->add_option("--cracks", m_cracks, "tangent: cracks (default 6)")->check(decimal(0, 100000))->type_name("UINT");
+  nmap->add_option("--spheres", m_spheres, "render: spheres (default 7)")->check(decimal(0, 1000))->type_name("UINT");
+  nmap->add_option("--seed", m_seed, "PRNG seed, a whole number 0..2^64-1 (default 1)")
+      ->check(decimal(0, std::numeric_limits<uint64_t>::max()))
+      ->type_name("UINT");
+  nmap->add_option("-o,--output", m_output, "image to write: .png or .tif (tangent, 8-bit RGB), .exr (render, half RGB)")
+      ->required()
+      ->type_name("PATH");
+
   // CLI11 reports an unknown subcommand only as "a subcommand is required"; name it instead.
   if (argc > 1 && argv[1][0] != '-' && std::strcmp(argv[1], "uniform") != 0 && std::strcmp(argv[1], "rays") != 0 &&
-      std::strcmp(argv[1], "adversarial") != 0) {
-    std::cerr << "uvc-datagen: unknown subcommand '" << argv[1] << "' (subcommands: uniform, rays, adversarial)\n"
+      std::strcmp(argv[1], "adversarial") != 0 && std::strcmp(argv[1], "normal-map") != 0) {
+    std::cerr << "uvc-datagen: unknown subcommand '" << argv[1] << "' (subcommands: uniform, rays, adversarial, normal-map)\n"
               << "Run with --help for more information.\n";
     return 2;
   }
@@ -216,6 +271,9 @@ int main(int argc, char** argv) {
         return app.exit(CLI::ValidationError("rays --kind bounce", "takes --count only (--width, --height, --fov and --jitter are for --kind camera)"));
       return write(datagen::bounce_rays(to_u64(cr.seed), to_u64(r_count)), cr, "bounce rays");
     }
+    if (*nmap) return write_normal_map(m_kind, to_u64(m_seed), uint32_t(to_u64(m_width)), uint32_t(to_u64(m_height)), m_grain,
+                                       m_strength, uint32_t(to_u64(m_bumps)), uint32_t(to_u64(m_cracks)),
+                                       uint32_t(to_u64(m_spheres)), m_output);
     if (*adv) {
       const datagen::Adversarial kind = datagen::parse_adversarial(a_kind);
       return write(datagen::adversarial(kind, to_u64(ca.seed), to_u64(a_count)), ca, "adversarial " + a_kind);

@@ -1,12 +1,13 @@
 #!/usr/bin/env python3
 """Measure the image codec against the normal-map peers, per image, in one run.
 
-usage: nm_measure.py BENCH_EXE NM_LIB_DIR WORK_DIR [extra bench key=value ...]
+usage: nm_measure.py BENCH_EXE NM_LIB_DIR WORK_DIR [bench key=value ...] [IMAGE.png|IMAGE.exr ...]
 
 NM_LIB_DIR holds nm.py (the acceptance check's generated images and peer measures); WORK_DIR gets
 the images and raw files. Needs numpy, imagecodecs and OpenEXR (a venv). Prints one table row per
 image and bound: our bits per pixel, the peer's, the ratio, the max error, and speeds.
-Extra raw maps: any WORK_DIR/extra/NAME.json ({"w", "h", "type", "xyz", "mask"?, "ints"?}) is added.
+Further images (e.g. uvc-datagen normal-map output) are measured the same way: PNGs as 8-bit tangent
+maps, EXRs as half world-space passes (channels N.x N.y N.z, else R G B; background where |n| <= 1e-3).
 """
 import json
 import os
@@ -29,16 +30,26 @@ def best_time(f, repeat=3):
 
 def main():
     exe, lib, work = sys.argv[1], sys.argv[2], sys.argv[3]
-    extra_keys = sys.argv[4:]
+    extra_keys = [a for a in sys.argv[4:] if "=" in a]
+    extra_images = [a for a in sys.argv[4:] if "=" not in a]
     sys.path.insert(0, lib)
     import imagecodecs
     import nm
 
     os.makedirs(work, exist_ok=True)
     paths = nm.make_images(work)
+    for p in extra_images:
+        paths[os.path.splitext(os.path.basename(p))[0]] = p
     images = []
     for name, path in paths.items():
-        n, valid = nm.reference(path)
+        if path.endswith(".png"):
+            n, valid = nm.reference(path)
+        else:
+            a, names, _ = nm.read_exr(path)
+            chans = ("N.x", "N.y", "N.z") if "N.x" in names else ("R", "G", "B")
+            src = a[..., [names.index(c) for c in chans]]
+            valid = np.linalg.norm(src, axis=-1) > 1e-3
+            n = nm.normalize(src)
         h, w = n.shape[:2]
         raw = {"w": w, "h": h, "xyz": os.path.join(work, name + ".f32")}
         if path.endswith(".png"):
@@ -48,15 +59,13 @@ def main():
                        lossless=nm.source_lossless_bits_per_pixel(path))
             n.astype("<f4").tofile(raw["xyz"])
         else:
-            a, names, _ = nm.read_exr(path)
-            src = a[..., [names.index(c) for c in ("N.x", "N.y", "N.z")]]
-            src.astype("<f4").tofile(raw["xyz"])
+            np.where(valid[..., None], src, 0).astype("<f4").tofile(raw["xyz"])
             valid.astype(np.uint8).tofile(os.path.join(work, name + ".mask"))
             raw.update(type="f16", mask=os.path.join(work, name + ".mask"), lossless=None)
         images.append((name, n, raw))
 
-    print("| image | bound deg | ours b/px | peer | peer b/px | ratio | declared max | measured max | "
-          "enc Mpx/CPU-s | dec Mpx/CPU-s | peer enc Mpx/CPU-s | peer dec Mpx/CPU-s | source lossless b/px |")
+    print("| image | bound deg | ours b/px | peer | peer b/px | ratio | declared max deg | measured max deg | "
+          "enc Mpx/CPU-s | dec Mpx/CPU-s | oct12 JXL-7 enc Mpx/CPU-s | oct8 PNG dec Mpx/CPU-s | source lossless b/px |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name, n, raw in images:
         px = raw["w"] * raw["h"]
@@ -64,13 +73,9 @@ def main():
         o12 = np.ascontiguousarray(nm.oct_codes(n, 12))
         png8 = imagecodecs.png_encode(o8, level=9)
         jxl12 = imagecodecs.jpegxl_encode(o12, lossless=True, effort=7, bitspersample=12)
-        peers = {
-            0.94: ("oct8 PNG-9", len(png8) * 8 / px, best_time(lambda: imagecodecs.png_encode(o8, level=9)),
-                   best_time(lambda: imagecodecs.png_decode(png8), 9)),
-            0.06: ("oct12 JXL-7", len(jxl12) * 8 / px,
-                   best_time(lambda: imagecodecs.jpegxl_encode(o12, lossless=True, effort=7, bitspersample=12), 1),
-                   best_time(lambda: imagecodecs.jpegxl_decode(jxl12), 5)),
-        }
+        jxl_enc = px / best_time(lambda: imagecodecs.jpegxl_encode(o12, lossless=True, effort=7, bitspersample=12), 1) / 1e6
+        png_dec = px / best_time(lambda: imagecodecs.png_decode(png8), 9) / 1e6
+        peers = {0.94: ("oct8 PNG-9", len(png8) * 8 / px), 0.06: ("oct12 JXL-7", len(jxl12) * 8 / px)}
         bounds = [0.94, 0.5, 0.06] if raw["type"] == "u8" else [0.94, 0.06]
         for e in bounds + (["lossless"] if raw["type"] == "u8" else []):
             cmd = [exe, str(raw["w"]), str(raw["h"]), raw["xyz"], str(e if e != "lossless" else 0.5), raw["type"]]
@@ -83,13 +88,12 @@ def main():
                 print(f"| {name} | {e} | FAILED: {res.stderr.strip()} |")
                 continue
             r = json.loads(res.stdout)
-            pk = 0.94 if e in (0.94, 0.5) else 0.06
-            pname, pbpp, penc, pdec = peers[pk]
+            pname, pbpp = peers[0.94 if e in (0.94, 0.5) else 0.06]
             src = f"{raw['lossless']:.3f}" if raw["lossless"] else "-"
             flag = "" if res.returncode == 0 else " (CHECK FAILED)"
             print(f"| {name} | {e} | {r['bpp']:.3f} | {pname} | {pbpp:.3f} | {r['bpp'] / pbpp:.3f} | "
                   f"{r['declared_max_deg']:.4f} | {r['measured_max_deg']:.4f}{flag} | {r['encode_cpu_mpx_s']:.1f} | "
-                  f"{r['decode_cpu_mpx_s']:.1f} | {px / penc / 1e6:.1f} | {px / pdec / 1e6:.1f} | {src} |")
+                  f"{r['decode_cpu_mpx_s']:.1f} | {jxl_enc:.2f} | {png_dec:.1f} | {src} |")
             sys.stdout.flush()
 
 

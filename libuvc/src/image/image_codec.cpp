@@ -163,7 +163,9 @@ Status encode(const Source& s, const Params& prm, Encoded& out) {
   if (s.width == 0 || s.height == 0 || s.width > kMaxSide || s.height > kMaxSide)
     return fail(UVC_ERROR_ARGUMENT, "image codec: width and height must be 1.." + std::to_string(kMaxSide));
   if (uint8_t(prm.type) > 3) return fail(UVC_ERROR_ARGUMENT, "image codec: unknown pixel type");
-  if (prm.predictor < -1 || prm.predictor >= int(Predictor::count)) return fail(UVC_ERROR_ARGUMENT, "image codec: unknown predictor");
+  if (prm.predictor < -1 || prm.predictor >= int(Predictor::count) ||
+      (prm.predictor == int(Predictor::adaptive) && is_lattice(prm.type)))
+    return fail(UVC_ERROR_ARGUMENT, "image codec: unknown predictor (adaptive is for float and half output)");
   const bool lattice = is_lattice(prm.type);
   if (!(s.ints && lattice) && !s.xyz) return fail(UVC_ERROR_ARGUMENT, "image codec: no pixels (xyz is null)");
   if (!(s.ints && lattice) && (s.pixel_stride < 3 || (s.row_stride && s.row_stride < (size_t(s.width) - 1) * s.pixel_stride + 3)))
@@ -189,7 +191,8 @@ Status encode(const Source& s, const Params& prm, Encoded& out) {
   const double tan_bound = prm.lossless ? 0.0 : std::tan(bound_rad * (1 - 1e-9));
   Candidates c;
   if (prm.predictor >= 0) c.predictors = {Predictor(prm.predictor)};
-  else c.predictors = {Predictor::wide, Predictor::planar};
+  else if (lattice) c.predictors = {Predictor::wide, Predictor::planar};
+  else c.predictors = {Predictor::adaptive};
   if (!lattice) {
     const std::vector<double> f = prm.step_factor > 0 ? std::vector<double>{prm.step_factor} : step_factors(prm.type, prm.max_error_deg);
     // A cell's farthest point is step / sqrt(2) from its centre on the square grid, step / sqrt(3) on the hexagonal one.

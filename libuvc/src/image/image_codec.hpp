@@ -29,7 +29,8 @@ enum class Predictor : uint8_t {
   planar = 2,   // W + N - NW (noise gain 1.73)
   med = 3,      // LOCO-I's median edge detector, per component
   wide = 4,     // W, N, NW, NE, WW and NN: linear-exact, the least noise gain (0.94)
-  count = 5,
+  adaptive = 5, // wide, W, N and NE weighted by their errors at the neighbours (tangent path only)
+  count = 6,
 };
 
 struct Source {
@@ -52,7 +53,7 @@ struct Params {
   bool lossless = false;  // u8 / u16: the source's lattice values exactly
   int threads = 1;
   // Each stripe picks the smallest of its candidates; a value here fixes that choice instead.
-  int predictor = -1;        // a Predictor, or -1: wide and planar are tried
+  int predictor = -1;        // a Predictor, or -1: adaptive (float, half); wide and planar tried (u8, u16)
   double step_factor = 0;    // float path: grid step / (sqrt(2) * bound); 0: the measured candidates
   int delta = -1;            // integer path: quantizer half-width in lattice steps; -1: candidates from the bound
   uint32_t stripe_rows = 0;  // 0 picks from the width; stripes decode independently

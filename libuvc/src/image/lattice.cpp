@@ -216,7 +216,7 @@ bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decod
   RangeDecoder rd(data, n);
   StripeParams p = sp;
   p.predictor = Predictor(rd.decode_direct(3));
-  if (p.predictor >= Predictor::count) return false;
+  if (p.predictor >= Predictor::adaptive) return false;
   p.delta = int(rd.decode_direct(16));
   if (p.delta > M / 4) return false;
   const int64_t q = 2 * int64_t(p.delta) + 1;

@@ -19,9 +19,12 @@
 namespace uvc::detail::image {
 namespace {
 
+constexpr int kSub = 4;  // the adaptive predictor's parts: the linear one, W, N, NE
+
 struct Px {
   dvec3 n{0, 0, 1};  // decoded output value, normalized
   bool valid = false;
+  float err[kSub] = {0, 0, 0, 0};  // squared chord from each part's prediction to n
 };
 
 struct Models {
@@ -61,6 +64,52 @@ dvec3 predict(const Px* cur, const Px* prev, const Px* prev2, uint32_t x, uint32
 }
 
 constexpr double kHexRow = 0.86602540378443864676;  // sqrt(3) / 2
+
+// The adaptive predictor (Predictor::adaptive): the linear (wide) prediction, W, N and NE, each
+// weighted by the inverse square of its errors at the decoded neighbours W, N, NW, NE; near an
+// edge the parts from the pixel's own side win, in smooth regions the linear one does.
+struct Parts {
+  dvec3 sub[kSub];
+  bool has[kSub];
+};
+
+dvec3 predict_adaptive(const Px* cur, const Px* prev, const Px* prev2, uint32_t x, uint32_t width, double eps, Parts& parts) {
+  const Px* w = x > 0 && cur[x - 1].valid ? &cur[x - 1] : nullptr;
+  const Px* n = prev && prev[x].valid ? &prev[x] : nullptr;
+  const Px* nw = prev && x > 0 && prev[x - 1].valid ? &prev[x - 1] : nullptr;
+  const Px* ne = prev && x + 1 < width && prev[x + 1].valid ? &prev[x + 1] : nullptr;
+  parts.sub[0] = predict(cur, prev, prev2, x, width, Predictor::wide);
+  parts.has[0] = true;
+  const Px* single[3] = {w, n, ne};
+  for (int k = 1; k < kSub; ++k) {
+    parts.has[k] = single[k - 1] != nullptr;
+    if (parts.has[k]) parts.sub[k] = single[k - 1]->n;
+  }
+  const Px* around[4] = {w, n, nw, ne};
+  double score[kSub] = {0, 0, 0, 0};
+  int seen = 0;
+  for (const Px* q : around)
+    if (q) {
+      ++seen;
+      for (int k = 0; k < kSub; ++k) score[k] += q->err[k];
+    }
+  if (!seen) return parts.sub[0];
+  dvec3 sum(0, 0, 0);
+  for (int k = 0; k < kSub; ++k)
+    if (parts.has[k]) {
+      const double d = score[k] + eps;
+      sum += parts.sub[k] * (1.0 / (d * d));
+    }
+  const double len = glm::length(sum);
+  return len > 1e-3 ? sum / len : parts.sub[0];
+}
+
+void record_errors(Px& px, const Parts& parts) {
+  for (int k = 0; k < kSub; ++k) {
+    const dvec3 d = parts.sub[k] - px.n;
+    px.err[k] = parts.has[k] ? float(glm::dot(d, d)) : 4.0f;
+  }
+}
 
 struct Frame {
   dvec3 e1, e2, p;
@@ -129,6 +178,7 @@ void encode_tangent(const Source& s, const StripeParams& p, StripeOut& out) {
   uint64_t step_bits;
   std::memcpy(&step_bits, &p.step, 8);
   for (int k = 3; k >= 0; --k) rc.encode_direct(uint32_t(step_bits >> (16 * k)) & 0xffffu, 16);
+  const double eps = 0.05 * p.step * p.step;  // the adaptive predictor's floor (measured: 0.01..0.05 alike, 1 worse)
   for (uint32_t y = p.y0; y < p.y1; ++y) {
     const int c = int(y & 1);
     const bool first = y == p.y0;
@@ -152,7 +202,9 @@ void encode_tangent(const Source& s, const StripeParams& p, StripeOut& out) {
         if (!out.bad_input) out.bad_input = true, out.bad_index = uint64_t(y) * W + x;
         t = dvec3(0, 0, 1);
       }
-      const dvec3 pred = predict(cur, prev, prev2, x, W, p.predictor);
+      Parts parts;
+      const dvec3 pred = p.predictor == Predictor::adaptive ? predict_adaptive(cur, prev, prev2, x, W, eps, parts)
+                                                            : predict(cur, prev, prev2, x, W, p.predictor);
       const Frame f(pred);
       const double lz = glm::dot(t, pred), den = 1.0 + lz;
       int64_t a0 = 0, b0 = 0;
@@ -221,6 +273,7 @@ void encode_tangent(const Source& s, const StripeParams& p, StripeOut& out) {
       }
       out.max_ratio = std::max(out.max_ratio, ratio);
       cur[x].n = glm::normalize(as_dvec(o));
+      if (p.predictor == Predictor::adaptive) record_errors(cur[x], parts);
     }
   }
   out.bytes = rc.finish();
@@ -241,6 +294,7 @@ bool decode_tangent(const uint8_t* data, size_t n, const StripeParams& sp, Decod
   std::vector<Px> rows[3] = {std::vector<Px>(W), std::vector<Px>(W), std::vector<Px>(W)};
   std::vector<uint32_t> mags[2] = {std::vector<uint32_t>(W, 0), std::vector<uint32_t>(W, 0)};
   std::vector<uint8_t> valid[2] = {std::vector<uint8_t>(W, 0), std::vector<uint8_t>(W, 0)};
+  const double eps = 0.05 * p.step * p.step;  // the adaptive predictor's floor (measured: 0.01..0.05 alike, 1 worse)
   for (uint32_t y = p.y0; y < p.y1; ++y) {
     const int c = int(y & 1);
     const bool first = y == p.y0;
@@ -264,8 +318,10 @@ bool decode_tangent(const uint8_t* data, size_t n, const StripeParams& sp, Decod
       const int escaped_near = (x > 0 && mc[x - 1] == kEscapeMag) || (mp && mp[x] == kEscapeMag);
       float o[3];
       uint16_t h[3];
+      Parts parts;
+      const dvec3 pred = p.predictor == Predictor::adaptive ? predict_adaptive(cur, prev, prev2, x, W, eps, parts)
+                                                            : predict(cur, prev, prev2, x, W, p.predictor);
       if (!rd.decode(m->escape[escaped_near])) {
-        const dvec3 pred = predict(cur, prev, prev2, x, W, p.predictor);
         const int ba = bucket(act);
         int64_t a, b;
         decode_int(rd, m->a[ba], a);
@@ -289,6 +345,7 @@ bool decode_tangent(const uint8_t* data, size_t n, const StripeParams& sp, Decod
       if (!rd.ok()) return false;
       store(out, p.type, i, o, h);
       cur[x].n = glm::normalize(as_dvec(o));
+      if (p.predictor == Predictor::adaptive) record_errors(cur[x], parts);
     }
   }
   return rd.ok();
