@@ -5,6 +5,9 @@
 #include "image/image_codec.hpp"
 #include "image/range_coder.hpp"
 #include "internal/sphere.hpp"
+#ifdef UVC_HAVE_DATAGEN
+#include "normal_maps.hpp"
+#endif
 
 #include <gtest/gtest.h>
 
@@ -503,3 +506,64 @@ TEST(ImageCodec, HugeDeclaredSizesAreRejectedBeforeAllocation) {
   EXPECT_EQ(st.code, UVC_ERROR_CORRUPT) << st.message;
   EXPECT_NE(st.message.find("more pixels than its bytes can hold"), std::string::npos) << st.message;
 }
+
+#ifdef UVC_HAVE_DATAGEN
+
+TEST(ImageDatagen, TangentMapsAreSeededAndCodeWithinTheBound) {
+  uvc::datagen::TangentMap tp;
+  tp.width = 80;
+  tp.height = 60;
+  tp.grain_steps = 0.8;
+  const std::vector<uint8_t> a = uvc::datagen::tangent_map(3, tp), b = uvc::datagen::tangent_map(3, tp), c = uvc::datagen::tangent_map(4, tp);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, c);
+  ASSERT_EQ(a.size(), size_t(80) * 60 * 3);
+  tp.width = 0;
+  EXPECT_THROW(uvc::datagen::tangent_map(3, tp), std::invalid_argument);
+  tp.width = 80;
+  tp.grain_steps = -1;
+  EXPECT_THROW(uvc::datagen::tangent_map(3, tp), std::invalid_argument);
+  std::vector<uint16_t> ints(a.begin(), a.end());
+  Source s;
+  s.width = 80;
+  s.height = 60;
+  s.ints = ints.data();
+  Params p;
+  p.type = PixelType::u8;
+  p.max_error_deg = 0.94;
+  round_trip(s, p);
+  p.lossless = true;
+  EXPECT_EQ(round_trip(s, p), 0.0);
+}
+
+TEST(ImageDatagen, RenderPassHasBackgroundAndViewerFacingUnitNormals) {
+  uvc::datagen::RenderPass rp;
+  rp.width = 96;
+  rp.height = 54;
+  const uvc::datagen::RenderPassImage img = uvc::datagen::render_pass(5, rp);
+  ASSERT_EQ(img.xyz.size(), size_t(96) * 54 * 3);
+  size_t valid = 0;
+  for (size_t i = 0; i < img.mask.size(); ++i) {
+    const dvec3 n(img.xyz[3 * i], img.xyz[3 * i + 1], img.xyz[3 * i + 2]);
+    if (!img.mask[i]) {
+      EXPECT_EQ(n, dvec3(0, 0, 0)) << i;
+      continue;
+    }
+    ++valid;
+    EXPECT_NEAR(glm::length(n), 1.0, 1e-6) << i;
+    EXPECT_GE(n.z, 0.0) << i;
+  }
+  EXPECT_GT(valid, img.mask.size() / 5);
+  EXPECT_LT(valid, img.mask.size() * 9 / 10);
+  EXPECT_EQ(uvc::datagen::render_pass(5, rp).xyz, img.xyz);
+  Source s;
+  s.width = rp.width;
+  s.height = rp.height;
+  s.xyz = img.xyz.data();
+  s.mask = img.mask.data();
+  Params p;
+  p.type = PixelType::f16;
+  p.max_error_deg = 0.06;
+  round_trip(s, p);
+}
+#endif
