@@ -3,7 +3,7 @@
 // max error, median encode and decode times). tools/experiments/nm_measure.py drives it.
 //
 //   uvc_image_bench W H XYZ.f32 BOUND_DEG TYPE [key=value ...]
-//   keys: mask=FILE.u8 ints=FILE.u16 lossless=1 predictor=0..3 step=F rows=N delta=N threads=N repeat=N
+//   keys: mask=FILE.u8 ints=FILE.u16 lossless=1 predictor=0..5 step=F rows=N delta=N hex=1 threads=N repeat=N
 #include "image/image_codec.hpp"
 #include "internal/sphere.hpp"
 
@@ -72,6 +72,7 @@ int main(int argc, char** argv) {
     else if (k == "rows") prm.stripe_rows = uint32_t(std::atol(v.c_str()));
     else if (k == "delta") prm.delta = std::atoi(v.c_str());
     else if (k == "threads") prm.threads = std::atoi(v.c_str());
+    else if (k == "hex") prm.hex_grid = v == "1";
     else if (k == "repeat") repeat = std::max(1, std::atoi(v.c_str()));
     else return std::fprintf(stderr, "unknown key %s\n", k.c_str()), 2;
   }

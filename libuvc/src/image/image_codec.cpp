@@ -13,7 +13,6 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <cstdlib>
 #include <new>
 #include <string>
 
@@ -38,18 +37,15 @@ constexpr int kModeTangent = 0, kModeLattice = 1;
 bool is_lattice(PixelType t) { return t == PixelType::u8 || t == PixelType::u16; }
 int32_t lattice_max(PixelType t) { return t == PixelType::u8 ? 255 : 65535; }
 
-// Step factors a half stripe tries (docs/image-codec.md): the largest that rarely needs the search
-// around the cell, and one that leaves room for half's own rounding (about 0.024 degrees).
-std::vector<double> step_factors(PixelType t, double bound_deg) {
-  if (t == PixelType::f32) return {0.999};
-  const double rounding_deg = 0.0243;  // sqrt(3) * 2^-12 rad: half rounding of components below 1
-  const double room = std::max(0.35, std::min(0.95, 1.0 - 0.75 * rounding_deg / bound_deg));
-  if (room >= 0.95) return {0.95};
-  return {0.95, room};
-}
+// The grid step as a fraction of the largest one (covering radius = bound), measured in
+// docs/image-codec.md: 0.95 leaves the search around the cell little to do after float or half
+// rounding; smaller steps (room for half's own rounding) only cost bits.
+constexpr double kStepFactor = 0.95;
 
+// Stripes of about 2^17 pixels (at least 16 rows): smaller ones cost rate (each restarts its
+// contexts and its first row has no row above), larger ones parallelism.
 uint32_t default_stripe_rows(uint32_t w, uint32_t h) {
-  const uint64_t rows = std::max<uint64_t>(16, (65536 + uint64_t(w) - 1) / w);
+  const uint64_t rows = std::max<uint64_t>(16, ((uint64_t(1) << 17) + w - 1) / w);
   return uint32_t(std::min<uint64_t>(rows, h));
 }
 
@@ -194,9 +190,9 @@ Status encode(const Source& s, const Params& prm, Encoded& out) {
   else if (lattice) c.predictors = {Predictor::wide, Predictor::planar};
   else c.predictors = {Predictor::adaptive};
   if (!lattice) {
-    const std::vector<double> f = prm.step_factor > 0 ? std::vector<double>{prm.step_factor} : step_factors(prm.type, prm.max_error_deg);
+    const std::vector<double> f = {prm.step_factor > 0 ? prm.step_factor : kStepFactor};
     // A cell's farthest point is step / sqrt(2) from its centre on the square grid, step / sqrt(3) on the hexagonal one.
-    c.hex = std::getenv("UVC_HEX") != nullptr;
+    c.hex = prm.hex_grid;
     for (double x : f) c.steps.push_back(x * std::sqrt(c.hex ? 3.0 : 2.0) * bound_rad);
   } else if (prm.lossless) {
     c.deltas = {0};

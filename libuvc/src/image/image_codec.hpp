@@ -57,6 +57,7 @@ struct Params {
   double step_factor = 0;    // float path: grid step / (sqrt(2) * bound); 0: the measured candidates
   int delta = -1;            // integer path: quantizer half-width in lattice steps; -1: candidates from the bound
   uint32_t stripe_rows = 0;  // 0 picks from the width; stripes decode independently
+  bool hex_grid = false;     // float path: hexagonal residual grid (measured: no gain, docs/image-codec.md)
 };
 
 struct Encoded {
