@@ -89,16 +89,6 @@ int64_t round_div(int64_t a, int64_t q) {  // nearest integer to a / q, q > 0 od
 
 uint32_t mag3(int64_t a) { return uint32_t(std::min<int64_t>(a < 0 ? -a : a, 4095)); }
 
-struct Rows {
-  std::vector<Px> px[3];  // rows y, y - 1, y - 2 in turn
-  std::vector<uint32_t> mxy[2], mz[2];
-  std::vector<uint8_t> valid[2];
-  explicit Rows(uint32_t w) {
-    for (int i = 0; i < 3; ++i) px[i].resize(w);
-    for (int i = 0; i < 2; ++i) mxy[i].assign(w, 0), mz[i].assign(w, 0), valid[i].assign(w, 0);
-  }
-};
-
 constexpr uint32_t kEscapeMag = 4095;
 
 }  // namespace
@@ -109,23 +99,12 @@ void encode_lattice(const Source& s, const StripeParams& p, StripeOut& out) {
   const int64_t q = 2 * int64_t(p.delta) + 1;
   RangeEncoder rc;
   auto m = std::make_unique<Models>();
-  Rows rows(W);
+  RowWindow<Px> rows(W);
   static constexpr int kOrder[9][2] = {{0, 0}, {1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, 1}, {1, -1}, {-1, -1}};
   rc.encode_direct(uint32_t(p.predictor), 3);  // the stripe's own choices first
   rc.encode_direct(uint32_t(p.delta), 16);
   for (uint32_t y = p.y0; y < p.y1; ++y) {
-    const int c = int(y & 1), o = c ^ 1;
-    const bool first = y == p.y0;
-    const uint32_t row = y - p.y0;
-    Px* cur = rows.px[row % 3].data();
-    const Px* prev = first ? nullptr : rows.px[(row + 2) % 3].data();
-    const Px* prev2 = row < 2 ? nullptr : rows.px[(row + 1) % 3].data();
-    uint32_t* mc = rows.mxy[c].data();
-    const uint32_t* mp = first ? nullptr : rows.mxy[o].data();
-    uint32_t* zc = rows.mz[c].data();
-    const uint32_t* zp = first ? nullptr : rows.mz[o].data();
-    uint8_t* vc = rows.valid[c].data();
-    const uint8_t* vp = first ? nullptr : rows.valid[o].data();
+    const auto [cur, prev, prev2, mc, mp, zc, zp, vc, vp] = rows.at(y - p.y0);
     for (uint32_t x = 0; x < W; ++x) {
       const bool v = source_valid(s, x, y);
       if (p.has_mask) rc.encode(m->mask.at(vc, vp, x, W), v);
@@ -221,20 +200,9 @@ bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decod
   if (p.delta > M / 4) return false;
   const int64_t q = 2 * int64_t(p.delta) + 1;
   auto m = std::make_unique<Models>();
-  Rows rows(W);
+  RowWindow<Px> rows(W);
   for (uint32_t y = p.y0; y < p.y1; ++y) {
-    const int c = int(y & 1), o = c ^ 1;
-    const bool first = y == p.y0;
-    const uint32_t row = y - p.y0;
-    Px* cur = rows.px[row % 3].data();
-    const Px* prev = first ? nullptr : rows.px[(row + 2) % 3].data();
-    const Px* prev2 = row < 2 ? nullptr : rows.px[(row + 1) % 3].data();
-    uint32_t* mc = rows.mxy[c].data();
-    const uint32_t* mp = first ? nullptr : rows.mxy[o].data();
-    uint32_t* zc = rows.mz[c].data();
-    const uint32_t* zp = first ? nullptr : rows.mz[o].data();
-    uint8_t* vc = rows.valid[c].data();
-    const uint8_t* vp = first ? nullptr : rows.valid[o].data();
+    const auto [cur, prev, prev2, mc, mp, zc, zp, vc, vp] = rows.at(y - p.y0);
     for (uint32_t x = 0; x < W; ++x) {
       const size_t i = size_t(y) * W + x;
       const bool v = p.has_mask ? rd.decode(m->mask.at(vc, vp, x, W)) != 0 : true;

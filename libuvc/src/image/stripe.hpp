@@ -102,6 +102,43 @@ inline uint32_t activity(const uint32_t* cur, const uint32_t* prev, uint32_t x, 
   return a + d / 2;
 }
 
+// The rows a stripe coder keeps: pixels of rows y, y - 1 and y - 2 (the wide predictor reaches NN),
+// and two per-pixel magnitudes and the validity of rows y and y - 1 (for the contexts). Pointers
+// into rows above the stripe are null.
+template <class Px>
+class RowWindow {
+ public:
+  struct View {
+    Px* cur;
+    const Px* prev;
+    const Px* prev2;
+    uint32_t* mc;  // first magnitude, this row and the row above
+    const uint32_t* mp;
+    uint32_t* zc;  // second magnitude
+    const uint32_t* zp;
+    uint8_t* vc;  // validity
+    const uint8_t* vp;
+  };
+  explicit RowWindow(uint32_t w) {
+    for (auto& r : px_) r.resize(w);
+    for (int i = 0; i < 2; ++i) m0_[i].assign(w, 0), m1_[i].assign(w, 0), valid_[i].assign(w, 0);
+  }
+  View at(uint32_t row) {  // row: y - y0
+    const int c = int(row & 1), o = c ^ 1;
+    const bool first = row == 0;
+    return {px_[row % 3].data(),        first ? nullptr : px_[(row + 2) % 3].data(),
+            row < 2 ? nullptr : px_[(row + 1) % 3].data(),
+            m0_[c].data(),              first ? nullptr : m0_[o].data(),
+            m1_[c].data(),              first ? nullptr : m1_[o].data(),
+            valid_[c].data(),           first ? nullptr : valid_[o].data()};
+  }
+
+ private:
+  std::vector<Px> px_[3];
+  std::vector<uint32_t> m0_[2], m1_[2];
+  std::vector<uint8_t> valid_[2];
+};
+
 void encode_tangent(const Source& s, const StripeParams& p, StripeOut& out);
 bool decode_tangent(const uint8_t* data, size_t n, const StripeParams& p, Decoded& out);
 void encode_lattice(const Source& s, const StripeParams& p, StripeOut& out);

@@ -168,9 +168,7 @@ void encode_tangent(const Source& s, const StripeParams& p, StripeOut& out) {
   const uint32_t W = p.width;
   RangeEncoder rc;
   auto m = std::make_unique<Models>();
-  std::vector<Px> rows[3] = {std::vector<Px>(W), std::vector<Px>(W), std::vector<Px>(W)};
-  std::vector<uint32_t> mags[2] = {std::vector<uint32_t>(W, 0), std::vector<uint32_t>(W, 0)};
-  std::vector<uint8_t> valid[2] = {std::vector<uint8_t>(W, 0), std::vector<uint8_t>(W, 0)};
+  RowWindow<Px> rows(W);
   int ring[25][2];
   // The stripe's own choices first: predictor, then the grid step's bits.
   rc.encode_direct(uint32_t(p.predictor), 3);
@@ -180,16 +178,7 @@ void encode_tangent(const Source& s, const StripeParams& p, StripeOut& out) {
   for (int k = 3; k >= 0; --k) rc.encode_direct(uint32_t(step_bits >> (16 * k)) & 0xffffu, 16);
   const double eps = 0.05 * p.step * p.step;  // the adaptive predictor's floor (measured: 0.01..0.05 alike, 1 worse)
   for (uint32_t y = p.y0; y < p.y1; ++y) {
-    const int c = int(y & 1);
-    const bool first = y == p.y0;
-    const uint32_t row = y - p.y0;
-    Px* cur = rows[row % 3].data();
-    const Px* prev = first ? nullptr : rows[(row + 2) % 3].data();
-    const Px* prev2 = row < 2 ? nullptr : rows[(row + 1) % 3].data();
-    uint32_t* mc = mags[c].data();
-    const uint32_t* mp = first ? nullptr : mags[c ^ 1].data();
-    uint8_t* vc = valid[c].data();
-    const uint8_t* vp = first ? nullptr : valid[c ^ 1].data();
+    [[maybe_unused]] const auto [cur, prev, prev2, mc, mp, zc, zp, vc, vp] = rows.at(y - p.y0);
     for (uint32_t x = 0; x < W; ++x) {
       const bool v = source_valid(s, x, y);
       if (p.has_mask) rc.encode(m->mask.at(vc, vp, x, W), v);
@@ -291,21 +280,10 @@ bool decode_tangent(const uint8_t* data, size_t n, const StripeParams& sp, Decod
   std::memcpy(&p.step, &step_bits, 8);
   if (!(p.step > 0 && p.step <= 4)) return false;
   auto m = std::make_unique<Models>();
-  std::vector<Px> rows[3] = {std::vector<Px>(W), std::vector<Px>(W), std::vector<Px>(W)};
-  std::vector<uint32_t> mags[2] = {std::vector<uint32_t>(W, 0), std::vector<uint32_t>(W, 0)};
-  std::vector<uint8_t> valid[2] = {std::vector<uint8_t>(W, 0), std::vector<uint8_t>(W, 0)};
+  RowWindow<Px> rows(W);
   const double eps = 0.05 * p.step * p.step;  // the adaptive predictor's floor (measured: 0.01..0.05 alike, 1 worse)
   for (uint32_t y = p.y0; y < p.y1; ++y) {
-    const int c = int(y & 1);
-    const bool first = y == p.y0;
-    const uint32_t row = y - p.y0;
-    Px* cur = rows[row % 3].data();
-    const Px* prev = first ? nullptr : rows[(row + 2) % 3].data();
-    const Px* prev2 = row < 2 ? nullptr : rows[(row + 1) % 3].data();
-    uint32_t* mc = mags[c].data();
-    const uint32_t* mp = first ? nullptr : mags[c ^ 1].data();
-    uint8_t* vc = valid[c].data();
-    const uint8_t* vp = first ? nullptr : valid[c ^ 1].data();
+    [[maybe_unused]] const auto [cur, prev, prev2, mc, mp, zc, zp, vc, vp] = rows.at(y - p.y0);
     for (uint32_t x = 0; x < W; ++x) {
       const size_t i = size_t(y) * W + x;
       const bool v = p.has_mask ? rd.decode(m->mask.at(vc, vp, x, W)) != 0 : true;
