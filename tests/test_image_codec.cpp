@@ -494,6 +494,34 @@ TEST(ImageCodec, DecoderSurvivesEveryPrefixAndBitFlip) {
   }
 }
 
+TEST(ImageCodec, RandomStripeBytesAfterAValidHeaderNeverCrash) {
+  // A valid payload of each mode (one stripe) with its last 40 bytes but one random: decode fails
+  // cleanly or gives an image of the declared size.
+  const Scene sc = scene(24, 20, 15, 0.05);
+  const std::vector<uint16_t> ints = tangent_map(24, 20, 16, 1.0);
+  Rand r{99};
+  for (PixelType t : {PixelType::f16, PixelType::u8}) {
+    Source s = source_of(sc);
+    if (t == PixelType::u8) s.ints = ints.data();
+    Params p;
+    p.type = t;
+    p.max_error_deg = 0.3;
+    Encoded e;
+    ASSERT_TRUE(encode(s, p, e).ok());
+    Decoded d;
+    ASSERT_TRUE(decode(e.payload.data(), e.payload.size(), 1, d).ok());
+    for (int trial = 0; trial < 300; ++trial) {
+      std::vector<uint8_t> f = e.payload;
+      const size_t from = f.size() > 40 ? f.size() - 40 : 0;
+      for (size_t i = from + 1; i < f.size(); ++i) f[i] = uint8_t(r.next());
+      const Status st = decode(f.data(), f.size(), 1, d);
+      if (st.ok()) {
+        EXPECT_EQ(d.typed.size(), size_t(24) * 20 * 3 * size_t(pixel_bytes(t)));
+      }
+    }
+  }
+}
+
 TEST(ImageCodec, HugeDeclaredSizesAreRejectedBeforeAllocation) {
   // version 1, f16, tangent mode, mask, 2^24 x 2^24, one stripe of 2^24 rows, max error 0: a few
   // bytes that declare 2^48 pixels.
