@@ -155,8 +155,9 @@ struct IntModel {
   Bit zero, sign, cls[kMaxClass + 1], top[kMaxClass + 1];
 };
 
-inline void encode_int(RangeEncoder& rc, IntModel& m, int64_t r) {
-  rc.encode(m.zero, r != 0);
+// known_nonzero: the caller knows r != 0 (the zero flag is not coded).
+inline void encode_int(RangeEncoder& rc, IntModel& m, int64_t r, bool known_nonzero = false) {
+  if (!known_nonzero) rc.encode(m.zero, r != 0);
   if (r == 0) return;
   rc.encode(m.sign, r < 0);
   const uint64_t a = uint64_t(r < 0 ? -r : r);  // >= 1, < 2^31
@@ -170,9 +171,9 @@ inline void encode_int(RangeEncoder& rc, IntModel& m, int64_t r) {
 }
 
 // Returns false (and 0) on a class past kMaxClass, which the encoder never writes.
-inline bool decode_int(RangeDecoder& rd, IntModel& m, int64_t& r) {
+inline bool decode_int(RangeDecoder& rd, IntModel& m, int64_t& r, bool known_nonzero = false) {
   r = 0;
-  if (!rd.decode(m.zero)) return true;
+  if (!known_nonzero && !rd.decode(m.zero)) return true;
   const bool neg = rd.decode(m.sign);
   int e = 0;
   while (e < kMaxClass && rd.decode(m.cls[e])) ++e;

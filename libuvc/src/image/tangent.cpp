@@ -29,6 +29,7 @@ struct Px {
 
 struct Models {
   MaskModel mask;
+  Bit zero_cell[kBuckets];  // the cell (0, 0): most pixels, one decision
   Bit escape[2];
   IntModel a[kBuckets];
   IntModel b[kBuckets][3];
@@ -224,11 +225,15 @@ void encode_tangent(const Source& s, const StripeParams& p, StripeOut& out) {
       }
       const uint32_t act = activity(mc, mp, x, W);
       const int escaped_near = (x > 0 && mc[x - 1] == kEscapeMag) || (mp && mp[x] == kEscapeMag);
-      rc.encode(m->escape[escaped_near], !found);
-      if (found) {
-        const int ba = bucket(act);
+      const int ba = bucket(act);
+      const bool zero_cell = found && best_a == 0 && best_b == 0;
+      rc.encode(m->zero_cell[ba], !zero_cell);
+      if (!zero_cell) rc.encode(m->escape[escaped_near], !found);
+      if (zero_cell) {
+        mc[x] = 0;
+      } else if (found) {
         encode_int(rc, m->a[ba], best_a);
-        encode_int(rc, m->b[ba][std::min<int64_t>(std::abs(best_a), 2)], best_b);
+        encode_int(rc, m->b[ba][std::min<int64_t>(std::abs(best_a), 2)], best_b, best_a == 0);
         mc[x] = uint32_t(std::min<int64_t>(std::abs(best_a) + std::abs(best_b), kEscapeMag - 1));
       } else {
         // The output value nearest the target; for half, the best of the 27 around its rounding.
@@ -299,11 +304,14 @@ bool decode_tangent(const uint8_t* data, size_t n, const StripeParams& sp, Decod
       Parts parts;
       const dvec3 pred = p.predictor == Predictor::adaptive ? predict_adaptive(cur, prev, prev2, x, W, eps, parts)
                                                             : predict(cur, prev, prev2, x, W, p.predictor);
-      if (!rd.decode(m->escape[escaped_near])) {
-        const int ba = bucket(act);
-        int64_t a, b;
-        decode_int(rd, m->a[ba], a);
-        decode_int(rd, m->b[ba][std::min<int64_t>(std::abs(a), 2)], b);
+      const int ba = bucket(act);
+      const bool zero_cell = !rd.decode(m->zero_cell[ba]);
+      if (zero_cell || !rd.decode(m->escape[escaped_near])) {
+        int64_t a = 0, b = 0;
+        if (!zero_cell) {
+          decode_int(rd, m->a[ba], a);
+          decode_int(rd, m->b[ba][std::min<int64_t>(std::abs(a), 2)], b, a == 0);
+        }
         round_out(Frame(pred).from_cell(p.step, p.hex, a, b), p.type, o, h);
         mc[x] = uint32_t(std::min<int64_t>(std::abs(a) + std::abs(b), kEscapeMag - 1));
       } else {
