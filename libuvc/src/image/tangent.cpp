@@ -117,6 +117,7 @@ struct Frame {
   explicit Frame(const dvec3& pred) : e1(any_orthogonal(pred)), e2(glm::cross(pred, e1)), p(pred) {}
   // Cell (a, b) of the grid: square (a s, b s), or hexagonal (s (a + b / 2), s b sqrt(3) / 2).
   dvec3 from_cell(double step, bool hex, int64_t a, int64_t b) const {
+    if (a == 0 && b == 0) return p;  // exactly, and the decoder needs no frame for it
     const double u = hex ? (double(a) + 0.5 * double(b)) * step : double(a) * step;
     const double v = hex ? double(b) * (step * kHexRow) : double(b) * step;
     const double q = 0.25 * (u * u + v * v);
@@ -312,7 +313,7 @@ bool decode_tangent(const uint8_t* data, size_t n, const StripeParams& sp, Decod
           decode_int(rd, m->a[ba], a);
           decode_int(rd, m->b[ba][std::min<int64_t>(std::abs(a), 2)], b, a == 0);
         }
-        round_out(Frame(pred).from_cell(p.step, p.hex, a, b), p.type, o, h);
+        round_out(zero_cell ? pred : Frame(pred).from_cell(p.step, p.hex, a, b), p.type, o, h);
         mc[x] = uint32_t(std::min<int64_t>(std::abs(a) + std::abs(b), kEscapeMag - 1));
       } else {
         for (int k = 0; k < 3; ++k) {
