@@ -185,31 +185,32 @@ Status encode(const Source& s, const Params& prm, Encoded& out) {
   // The check runs a hair inside the bound, so the declared maximum never exceeds it by rounding.
   const double bound_rad = prm.max_error_deg / kDegPerRad;
   const double tan_bound = prm.lossless ? 0.0 : std::tan(bound_rad * (1 - 1e-9));
-  Candidates c;
-  if (prm.predictor >= 0) c.predictors = {Predictor(prm.predictor)};
-  else if (lattice) c.predictors = {Predictor::wide, Predictor::planar};
-  else c.predictors = {Predictor::adaptive};
-  if (!lattice) {
-    const std::vector<double> f = {prm.step_factor > 0 ? prm.step_factor : kStepFactor};
-    // A cell's farthest point is step / sqrt(2) from its centre on the square grid, step / sqrt(3) on the hexagonal one.
-    c.hex = prm.hex_grid;
-    for (double x : f) c.steps.push_back(x * std::sqrt(c.hex ? 3.0 : 2.0) * bound_rad);
-  } else if (prm.lossless) {
-    c.deltas = {0};
-  } else if (prm.delta >= 0) {
-    c.deltas = {std::min(prm.delta, lattice_max(prm.type) / 4)};
-  } else {
-    // An error of delta steps in x and in y is about 2 sqrt(2) delta / M radians: candidates around
-    // the delta where that meets the bound.
-    // Below one lattice step (hi = 1) only the source's own values can pass: delta 0 alone.
-    const double hi = std::floor(bound_rad * lattice_max(prm.type) / (2 * std::sqrt(2.0))) + 1;
-    for (double f : {0.0, 0.5, 0.75, 1.0, 1.25}) {
-      if (f > 0 && hi < 2) break;
-      const int d = std::min(int(std::lround(f * hi)), lattice_max(prm.type) / 4);
-      if (std::find(c.deltas.begin(), c.deltas.end(), d) == c.deltas.end()) c.deltas.push_back(d);
+  try {  // nothing throws out of here: allocation failures become UVC_ERROR_MEMORY
+    Candidates c;
+    if (prm.predictor >= 0) c.predictors = {Predictor(prm.predictor)};
+    else if (lattice) c.predictors = {Predictor::wide, Predictor::planar};
+    else c.predictors = {Predictor::adaptive};
+    if (!lattice) {
+      const double f = prm.step_factor > 0 ? prm.step_factor : kStepFactor;
+      // A cell's farthest point is step / sqrt(2) from its centre on the square grid, step / sqrt(3)
+      // on the hexagonal one.
+      c.hex = prm.hex_grid;
+      c.steps = {f * std::sqrt(c.hex ? 3.0 : 2.0) * bound_rad};
+    } else if (prm.lossless) {
+      c.deltas = {0};
+    } else if (prm.delta >= 0) {
+      c.deltas = {std::min(prm.delta, lattice_max(prm.type) / 4)};
+    } else {
+      // An error of delta steps in x and in y is about 2 sqrt(2) delta / M radians: candidates around
+      // the delta where that meets the bound.
+      // Below one lattice step (hi = 1) only the source's own values can pass: delta 0 alone.
+      const double hi = std::floor(bound_rad * lattice_max(prm.type) / (2 * std::sqrt(2.0))) + 1;
+      for (double f : {0.0, 0.5, 0.75, 1.0, 1.25}) {
+        if (f > 0 && hi < 2) break;
+        const int d = std::min(int(std::lround(f * hi)), lattice_max(prm.type) / 4);
+        if (std::find(c.deltas.begin(), c.deltas.end(), d) == c.deltas.end()) c.deltas.push_back(d);
+      }
     }
-  }
-  try {
     UVC_TRY(encode_stripes(s, h, c, tan_bound, prm.threads, out.payload));
     out.max_error_deg = h.max_error_deg;
     return Status::success();
