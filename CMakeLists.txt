@@ -67,6 +67,7 @@ endif()
 if(UVC_BUILD_TOOLS)
   add_subdirectory(tools/bench)  # uvc bench, a library the command links
   add_subdirectory(tools/uvc)
+  add_subdirectory(tools/experiments)
 endif()
 if(UVC_BUILD_TESTS)
   enable_testing()

@@ -28,6 +28,9 @@ add_library(uvc_objects OBJECT
   src/quant_oct.cpp
   src/quant_sf.cpp
   src/windows.cpp
+  src/image/image_codec.cpp
+  src/image/lattice.cpp
+  src/image/tangent.cpp
 )
 set_target_properties(uvc_objects PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_compile_definitions(uvc_objects PRIVATE UVC_BUILDING $<$<BOOL:${UVC_SHARED}>:UVC_SHARED>)
