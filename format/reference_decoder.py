@@ -13,12 +13,13 @@ implemented below in pure Python; when the optional `xxhash` package is installe
 for speed (both give the same values; --pure-xxh64 forces the pure one).
 
 Usage:
-    reference_decoder.py FILE.uvc [-o OUT.f32] [--info] [--pure-xxh64] [--fast-trig] [--libm-azimuth]
-    reference_decoder.py --many FILE.uvc... [--output-dir DIR]
+    reference_decoder.py FILE.uvc [-o OUT.f32] [--info] [--max-count N] [--pure-xxh64] [--fast-trig] [--libm-azimuth]
+    reference_decoder.py --many FILE.uvc... [--output-dir DIR] [--max-count N]
     reference_decoder.py --self-test
 
 Exit status: 0 on success, 2 on a usage or I/O error, and 10 + the uvc error code when the file is
-rejected (11 argument ... 14 not-uvc, 15 truncated, 16 corrupt, 17 version, 18 unsupported). The
+rejected (11 argument ... 14 not-uvc, 15 truncated, 16 corrupt, 17 version, 18 unsupported, 21 more
+vectors than --max-count). The
 error is printed on stderr as "error: <CODE_NAME> (<n>): <message>".
 """
 
@@ -40,7 +41,11 @@ CODES = {
     "UVC_ERROR_CORRUPT": 6,
     "UVC_ERROR_VERSION": 7,
     "UVC_ERROR_UNSUPPORTED": 8,
+    "UVC_ERROR_LIMIT": 11,
 }
+
+# C11: the most vectors a file may declare (SPEC.md section 6): 2^32 - 1.
+MAX_FILE_COUNT = (1 << 32) - 1
 
 
 class UvcError(Exception):
@@ -261,6 +266,8 @@ def parse(data):
             raise truncated("the file has %d bytes, its header declares %d" % (size, h["file_size"]))
         raise corrupt("%d bytes after the %d the header declares" % (size - h["file_size"], h["file_size"]))
     # C11-C13
+    if h["count"] > MAX_FILE_COUNT:
+        raise corrupt("the file declares %d vectors, more than the 2^32 - 1 a file may hold" % h["count"])
     if h["invalid_count"] > h["count"]:
         raise corrupt("invalid count exceeds the vector count")
     if not (0.0 <= h["margin"] <= 1e6):  # NaN fails both comparisons
@@ -1008,9 +1015,13 @@ def decode_multiset(h, view):
 # ---- decoding ----------------------------------------------------------------------------------
 
 
-def decode(data):
-    """Returns (header dict, float32 array of shape (count, 3)) or raises UvcError."""
+def decode(data, max_count=0):
+    """Returns (header dict, float32 array of shape (count, 3)) or raises UvcError. max_count > 0:
+    the output limit of SPEC.md section 18.1, checked after the container (C1..C23) and before the
+    codec reads anything (UVC_ERROR_LIMIT)."""
     h, chunks, blocked_ancillary = parse(data)
+    if max_count > 0 and h["count"] > max_count:
+        raise UvcError("UVC_ERROR_LIMIT", "the file declares %d vectors, more than the limit of %d" % (h["count"], max_count))
     if h["codec"] == CODEC_SET:
         view = check_multiset(h, chunks)
         check_ancillary(blocked_ancillary)
@@ -1081,6 +1092,8 @@ def main(argv=None):
     ap.add_argument("--libm-azimuth", action="store_true",
                     help="codec 1: the C library's sin/cos for the cell azimuths instead of the specified "
                          "polynomials (a conforming alternative; may differ from libuvc by a float32 rounding)")
+    ap.add_argument("--max-count", type=int, default=0,
+                    help="refuse a file declaring more vectors (UVC_ERROR_LIMIT) before reading its codec's data; 0: no limit")
     ap.add_argument("--self-test", action="store_true")
     a = ap.parse_args(argv)
     if a.pure_xxh64:
@@ -1098,7 +1111,7 @@ def main(argv=None):
                 print("error: %s" % e, file=sys.stderr)
                 return 2
             try:
-                _, xyz = decode(data)
+                _, xyz = decode(data, a.max_count)
             except UvcError as e:
                 print("%s\t%s" % (e.name, path))
                 continue
@@ -1118,7 +1131,7 @@ def main(argv=None):
         print("error: %s" % e, file=sys.stderr)
         return 2
     try:
-        h, xyz = decode(data)
+        h, xyz = decode(data, a.max_count)
     except UvcError as e:
         print("error: %s (%d): %s" % (e.name, e.code, e.message), file=sys.stderr)
         return 10 + e.code

@@ -4,16 +4,15 @@
 #include "internal/codec.hpp"
 #include "internal/codec_multiset.hpp"
 #include "internal/container.hpp"
+#include "internal/parallel.hpp"
 
 #include <cmath>
 #include <cstdio>
 #include <algorithm>
 #include <cstring>
+#include <limits>
 #include <new>
-
-#ifdef _OPENMP
-#include <omp.h>
-#endif
+#include <stdexcept>
 
 using namespace uvc::detail;
 
@@ -27,33 +26,21 @@ uvc_code report(const Status& s, uvc_status* status) {
   return s.code;
 }
 
-// Runs f with the caller's thread count for the duration of the call; small jobs run on one
-// thread (starting a team costs more than they take, and far more on a busy machine).
-constexpr uint64_t kSmallJob = 32768;
-
+// Runs f with the call's thread count (ThreadScope: each parallel region's num_threads clause).
+// Nothing may leave the C API by an exception: what escapes f becomes a code (the messages fit
+// std::string's small buffer, so reporting an allocation failure allocates nothing).
 template <class F>
-Status with_threads(uint32_t threads, uint64_t work, F&& f) {
-#ifdef _OPENMP
-  const int saved = omp_get_max_threads();
-  if (work < kSmallJob) omp_set_num_threads(1);
-  else if (threads > 0) omp_set_num_threads(int(threads));
-  Status s;
+Status with_threads(uint32_t threads, uint64_t work, F&& f) noexcept {
   try {
-    s = f();
-  } catch (const std::bad_alloc&) {
-    s = fail(UVC_ERROR_MEMORY, "out of memory");
-  }
-  omp_set_num_threads(saved);
-  return s;
-#else
-  (void)threads;
-  (void)work;
-  try {
+    const ThreadScope scope(threads, work);
     return f();
   } catch (const std::bad_alloc&) {
     return fail(UVC_ERROR_MEMORY, "out of memory");
+  } catch (const std::length_error&) {
+    return fail(UVC_ERROR_MEMORY, "size too large");
+  } catch (...) {
+    return fail(UVC_ERROR_MEMORY, "internal error");
   }
-#endif
 }
 
 Status make_config(const uvc_encode_params* p, uint64_t count, FixedConfig& cfg) {
@@ -87,9 +74,13 @@ Status check_codec(const ParsedFile& f) {
   return fail(UVC_ERROR_UNSUPPORTED, "codec " + std::to_string(f.header.codec) + " is unknown to this reader (written by a newer uvc?)");
 }
 
-Status parse_and_check(const void* src, size_t size, ParsedFile& f) {
+Status parse(const void* src, size_t size, ParsedFile& f) {
   if (!src && size) return fail(UVC_ERROR_ARGUMENT, "src is NULL");
-  UVC_TRY(parse_file(static_cast<const uint8_t*>(src), size, f));
+  return parse_file(static_cast<const uint8_t*>(src), size, f);
+}
+
+// The codec's checks and the payload blocks of ancillary chunks, after parse().
+Status check_parsed(const ParsedFile& f) {
   UVC_TRY(check_codec(f));
   // Blocked chunks the codec does not read (ancillary ones) are verified too: damage anywhere fails.
   for (const Chunk& c : f.chunks)
@@ -98,6 +89,11 @@ Status parse_and_check(const void* src, size_t size, ParsedFile& f) {
       if (bad >= 0) return fail(UVC_ERROR_CORRUPT, "checksum mismatch in payload block " + std::to_string(bad) + " of chunk '" + tag_name(c.tag) + "'");
     }
   return Status::success();
+}
+
+Status parse_and_check(const void* src, size_t size, ParsedFile& f) {
+  UVC_TRY(parse(src, size, f));
+  return check_parsed(f);
 }
 
 MultisetConfig multiset_config(const uvc_encode_params* p) {
@@ -124,6 +120,7 @@ const char* uvc_code_string(uvc_code code) {
     case UVC_ERROR_UNSUPPORTED: return "unsupported feature";
     case UVC_ERROR_BOUND: return "error bound cannot be met";
     case UVC_ERROR_MEMORY: return "out of memory";
+    case UVC_ERROR_LIMIT: return "more vectors than the limit";
   }
   return "unknown error code";
 }
@@ -144,10 +141,18 @@ void uvc_encode_params_init(uvc_encode_params* p) {
 }
 
 size_t uvc_encode_bound(size_t count, const uvc_encode_params* params) {
-  FixedConfig cfg;
-  if (!make_config(params, count, cfg).ok()) return 0;
-  if (params->max_error_deg > 0) return multiset_encode_bound(count);
-  return fixed_encode_bound(count, cfg);
+  // Past what uvc_encode accepts the bound means nothing; below it, it cannot wrap (both codecs'
+  // bounds are under 17 bytes a vector plus a table of at most 2^20 windows).
+  if (uint64_t(count) > kMaxFileCount) return 0;
+  size_t bound = 0;
+  const Status s = with_threads(1, 0, [&]() -> Status {
+    FixedConfig cfg;
+    UVC_TRY(make_config(params, count, cfg));
+    const uint64_t b = params->max_error_deg > 0 ? multiset_encode_bound(count) : fixed_encode_bound(count, cfg);
+    if (b <= std::numeric_limits<size_t>::max()) bound = size_t(b);
+    return Status::success();
+  });
+  return s.ok() ? bound : 0;
 }
 
 uvc_code uvc_encode(const float* xyz, size_t count, size_t stride, const uvc_encode_params* params, void* dst, size_t capacity,
@@ -156,7 +161,7 @@ uvc_code uvc_encode(const float* xyz, size_t count, size_t stride, const uvc_enc
     if (!xyz && count) return fail(UVC_ERROR_ARGUMENT, "xyz is NULL");
     if (!dst || !written) return fail(UVC_ERROR_ARGUMENT, "dst or written is NULL");
     if (stride < 3 * sizeof(float)) return fail(UVC_ERROR_ARGUMENT, "stride " + std::to_string(stride) + " is below 12 bytes");
-    if (count > 0xFFFFFFFFull) return fail(UVC_ERROR_ARGUMENT, "at most 4294967295 vectors per file");
+    if (uint64_t(count) > kMaxFileCount) return fail(UVC_ERROR_ARGUMENT, "at most 4294967295 vectors per file");
     FixedConfig cfg;
     UVC_TRY(make_config(params, count, cfg));
     if (params->max_error_deg > 0)
@@ -200,24 +205,46 @@ uvc_code uvc_inspect(const void* src, size_t size, uvc_info* info, uvc_status* s
   return report(s, status);
 }
 
-uvc_code uvc_decode(const void* src, size_t size, float* xyz, size_t stride, size_t capacity, uvc_status* status) {
-  const Status s = with_threads(0, std::max<size_t>(size / 2, capacity), [&]() -> Status {
+void uvc_decode_params_init(uvc_decode_params* p) {
+  if (!p) return;
+  std::memset(p, 0, sizeof *p);
+  p->struct_size = sizeof *p;
+}
+
+uvc_code uvc_decode_with_params(const void* src, size_t size, float* xyz, size_t stride, size_t capacity, const uvc_decode_params* params,
+                                uvc_status* status) {
+  uvc_decode_params p;
+  uvc_decode_params_init(&p);
+  if (params) {
+    if (params->struct_size < sizeof p) return report(fail(UVC_ERROR_ARGUMENT, "params->struct_size is too small: call uvc_decode_params_init"), status);
+    p = *params;
+  }
+  const Status s = with_threads(p.threads, std::max<size_t>(size / 2, capacity), [&]() -> Status {
     if (stride < 3 * sizeof(float)) return fail(UVC_ERROR_ARGUMENT, "stride " + std::to_string(stride) + " is below 12 bytes");
     ParsedFile f;
-    UVC_TRY(parse_and_check(src, size, f));
-    if (f.header.count > capacity)
-      return fail(UVC_ERROR_BUFFER_TOO_SMALL, "the file holds " + std::to_string(f.header.count) + " vectors, the buffer " + std::to_string(capacity));
-    if (!xyz && f.header.count) return fail(UVC_ERROR_ARGUMENT, "xyz is NULL");
+    UVC_TRY(parse(src, size, f));
+    // The declared count against the limits first: what follows reads blocks in time that grows
+    // with it (SPEC.md section 18.1).
+    const uint64_t n = f.header.count;
+    if (p.max_count > 0 && n > p.max_count)
+      return fail(UVC_ERROR_LIMIT, "the file declares " + std::to_string(n) + " vectors, more than the limit of " + std::to_string(p.max_count));
+    if (n > capacity) return fail(UVC_ERROR_BUFFER_TOO_SMALL, "the file holds " + std::to_string(n) + " vectors, the buffer " + std::to_string(capacity));
+    UVC_TRY(check_parsed(f));
+    if (!xyz && n) return fail(UVC_ERROR_ARGUMENT, "xyz is NULL");
     UVC_TRY(f.header.codec == kCodecMultiset ? decode_multiset(f, xyz, stride) : decode_fixed(f, xyz, stride));
     // Invalid vectors ("no vector") come last in file order, as (0, 0, 0).
     char* out = reinterpret_cast<char*>(xyz);
-    for (uint64_t j = f.header.count - f.header.invalid_count; j < f.header.count; ++j) {
+    for (uint64_t j = n - f.header.invalid_count; j < n; ++j) {
       float* o = reinterpret_cast<float*>(out + j * stride);
       o[0] = o[1] = o[2] = 0.0f;
     }
     return Status::success();
   });
   return report(s, status);
+}
+
+uvc_code uvc_decode(const void* src, size_t size, float* xyz, size_t stride, size_t capacity, uvc_status* status) {
+  return uvc_decode_with_params(src, size, xyz, stride, capacity, nullptr, status);
 }
 
 uvc_code uvc_file_order(const void* src, size_t size, const float* xyz, size_t count, size_t stride, uint64_t* permutation,
@@ -227,9 +254,10 @@ uvc_code uvc_file_order(const void* src, size_t size, const float* xyz, size_t c
     if (!src && size) return fail(UVC_ERROR_ARGUMENT, "src is NULL");
     if (stride < 3 * sizeof(float)) return fail(UVC_ERROR_ARGUMENT, "stride " + std::to_string(stride) + " is below 12 bytes");
     ParsedFile f;
-    UVC_TRY(parse_and_check(src, size, f));
+    UVC_TRY(parse(src, size, f));
     if (count != f.header.count)
       return fail(UVC_ERROR_ARGUMENT, "the reference holds " + std::to_string(count) + " vectors, the file " + std::to_string(f.header.count));
+    UVC_TRY(check_parsed(f));
     const VectorsIn in{xyz, count, stride};
     return f.header.codec == kCodecMultiset ? order_multiset(f, in, permutation) : order_fixed(f, in, permutation);
   });

@@ -5,6 +5,7 @@
 #include "internal/bytes.hpp"
 #include "internal/kernels.hpp"
 #include "internal/mapping.hpp"
+#include "internal/parallel.hpp"
 #include "internal/quantizer.hpp"
 #include "internal/windows.hpp"
 
@@ -14,10 +15,6 @@
 #include <memory>
 #include <new>
 #include <vector>
-
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace uvc::detail {
 
@@ -56,14 +53,6 @@ inline int count_bits_for(uint64_t max_count) {
   return b;
 }
 
-int thread_count() {
-#ifdef _OPENMP
-  return omp_get_max_threads();
-#else
-  return 1;
-#endif
-}
-
 // The precise encoder: keeps whichever neighbouring cell decodes nearest the input (by the proxy).
 template <class Q>
 void refine(const Q& q, const MappingTable& t, uint32_t w, const Normalized& v, int i, EncodedBatch& e) {
@@ -93,7 +82,7 @@ void for_each_batch(const VectorsIn& in, const WindowCounts& wc, bool normalize_
   const size_t n = in.count;
   const WindowKeyer keyer(wc.window_bits);
   const uint32_t invalid_bucket = uint32_t(1) << wc.window_bits;
-#pragma omp parallel for schedule(static, 1)
+#pragma omp parallel for num_threads(team()) schedule(static, 1)
   for (int c = 0; c < wc.chunks; ++c) {
     const size_t begin = n * size_t(c) / size_t(wc.chunks), end = n * size_t(c + 1) / size_t(wc.chunks);
     Normalized v;
@@ -127,7 +116,7 @@ Status count_windows(const VectorsIn& in, int wb, WindowCounts& wc) {
   const size_t n = in.count;
   const uint32_t windows = uint32_t(1) << wb;
   wc.window_bits = wb;
-  wc.chunks = std::max(1, std::min<int>(thread_count(), int(std::max<size_t>(1, n / 65536))));
+  wc.chunks = std::max(1, std::min<int>(team(), int(std::max<size_t>(1, n / 65536))));
   wc.cursor.assign(size_t(wc.chunks), std::vector<uint64_t>(size_t(windows) + 1, 0));
   std::vector<uint64_t> first_invalid(size_t(wc.chunks), std::numeric_limits<uint64_t>::max());
   std::vector<uint64_t> invalid_in(size_t(wc.chunks), 0);
@@ -255,7 +244,7 @@ Status encode_fixed(const VectorsIn& in, const FixedConfig& cfg, uint8_t* dst, s
   uint8_t* const db = dc + 12;
   uint8_t* const pl = blocked_payload(db, payload, kBlockLog2);
   const int64_t runs = int64_t((valid + 63) / 64);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for num_threads(team()) schedule(static)
   for (int64_t r = 0; r < runs; ++r) {
     const uint64_t first = uint64_t(r) * 64;
     pack_codes(codes.data() + first, size_t(std::min<uint64_t>(64, valid - first)), cfg.bits, pl + (first * uint64_t(cfg.bits)) / 8);
@@ -382,7 +371,7 @@ Status decode_fixed(const ParsedFile& f, float* xyz, size_t stride) {
   char* out = reinterpret_cast<char*>(xyz);
 
   with_quantizer(h.quantizer, h.bits, [&](const auto q) {
-#pragma omp parallel
+#pragma omp parallel num_threads(team())
     {
       uint32_t buf[kBatch];
 #pragma omp for schedule(dynamic, 16)

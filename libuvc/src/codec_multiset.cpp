@@ -6,6 +6,7 @@
 #include "internal/bytes.hpp"
 #include "internal/entropy.hpp"
 #include "internal/kernels.hpp"
+#include "internal/parallel.hpp"
 #include "internal/rings.hpp"
 
 #include <algorithm>
@@ -13,10 +14,6 @@
 #include <cstring>
 #include <limits>
 #include <new>
-
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace uvc::detail {
 
@@ -30,14 +27,6 @@ enum : uint8_t { kModeGapsRans = 0, kModeCountsRans = 1, kModeGapsGolomb = 2 };
 constexpr int kMaxSplit = 56;  // k: raw remainders of at most 56 bits (one 8-byte read)
 
 inline int bit_length(uint64_t v) { return v ? 64 - __builtin_clzll(v) : 0; }
-
-int threads() {
-#ifdef _OPENMP
-  return omp_get_max_threads();
-#else
-  return 1;
-#endif
-}
 
 // ---- cell assignment, checked by decoding ---------------------------------------------------
 
@@ -231,11 +220,15 @@ void emit_values(const std::vector<uint64_t>& values, const Plan& p, std::vector
   out.insert(out.end(), r.begin(), r.end());
 }
 
-// Reads `count` values of a block (the caller bounds what they mean). False on any damage.
-bool read_values(ByteReader& in, uint64_t count, std::vector<uint64_t>& values, uint8_t& mode) {
-  mode = in.u8();
+// Reads `count` values of a block and hands them to sink(value, repeat) in order, repeat being how
+// many times the value occurs in a row (1, but for the one stream that codes any number of values
+// in no bits: one rANS symbol of frequency 4096 and k = 0, where every value is 0). Nothing is kept
+// per value, so a block costs time in its bytes and its values, and no memory. sink returns false
+// on damage. False on any damage.
+template <class Sink>
+bool read_values(ByteReader& in, uint64_t count, Sink&& sink) {
+  const uint8_t mode = in.u8();
   if (!in.ok()) return false;
-  values.resize(size_t(count));
   if (mode == kModeGapsGolomb) {
     const uint64_t m = in.varint();
     if (!in.ok() || m < 1 || m > (uint64_t(1) << 62)) return false;
@@ -252,7 +245,7 @@ bool read_values(ByteReader& in, uint64_t count, std::vector<uint64_t>& values, 
         if (r >= g.u) r = ((r << 1) | raw.bit()) - g.u;
       }
       if (!raw.ok() || q > ((uint64_t(1) << 62) - r) / m) return false;  // the value stays below 2^62
-      values[size_t(i)] = q * m + r;
+      if (!sink(q * m + r, 1)) return false;
     }
     return raw.at_end();
   }
@@ -276,6 +269,12 @@ bool read_values(ByteReader& in, uint64_t count, std::vector<uint64_t>& values, 
   RansDecoder dec(f, stream, size_t(len));
   if (!dec.ok()) return false;
   BitReader raw(in.pos(), in.left());
+  if (nsym == 1 && k == 0) {
+    // Symbol 0 at frequency 4096 leaves the state as it is and reads no byte, and k = 0 reads no
+    // raw bit: count zeros, checked at once (the same verdict as reading them one by one).
+    dec.next();
+    return sink(0, count) && dec.finished() && raw.at_end();
+  }
   for (uint64_t i = 0; i < count; ++i) {
     uint64_t q = dec.next();
     if (q == uint64_t(kEscape)) {
@@ -284,7 +283,7 @@ bool read_values(ByteReader& in, uint64_t count, std::vector<uint64_t>& values, 
       q += extra;
     }
     if (q >= (uint64_t(1) << (62 - k))) return false;  // the value stays below 2^62
-    values[size_t(i)] = (q << k) | raw.get_fast(k);
+    if (!sink((q << k) | raw.get_fast(k), 1)) return false;
   }
   return dec.finished() && raw.at_end();
 }
@@ -329,6 +328,10 @@ Status view_multiset(const ParsedFile& f, MultisetView& v) {
   if (!(v.width >= 0.0) || !(v.width <= 1e15)) return fail(UVC_ERROR_CORRUPT, "DATA: ring grid width out of range (0..1e15)");
   const uint64_t valid = h.count - h.invalid_count;
   if (nblocks > rings) return fail(UVC_ERROR_CORRUPT, "DATA: more blocks than rings");
+  // each directory entry takes at least 3 bytes: the count is checked against them before the
+  // directory is allocated
+  if (nblocks > in.left() / 3)
+    return fail(UVC_ERROR_CORRUPT, "DATA: a directory of " + std::to_string(nblocks) + " blocks does not fit the payload's " + std::to_string(in.left()) + " remaining bytes");
   v.blocks.resize(size_t(nblocks));
   uint64_t ring_sum = 0, vec_sum = 0, byte_sum = 0;
   for (BlockInfo& b : v.blocks) {
@@ -365,40 +368,38 @@ Status view_multiset(const ParsedFile& f, MultisetView& v) {
   return Status::success();
 }
 
-// Decodes block b's sorted cells (global indices) into cells, or only checks them when cells is
-// null. False on damage.
-bool block_cells(const BlockInfo& b, std::vector<uint64_t>* cells, std::vector<uint64_t>& scratch) {
-  if (cells) cells->clear();
+// Streams block b's sorted cells (global indices): emit(cell, repeat) for each run of equal cells,
+// in order, after the checks of SPEC.md 16.6 on the values that give them. False on damage (what
+// was emitted before is then meaningless: check every block before writing any output).
+template <class Emit>
+bool block_cells(const BlockInfo& b, Emit&& emit) {
   if (b.bytes == 0) return b.vectors == 0;
   ByteReader in(b.data, size_t(b.bytes));
   // the mode byte decides how many values follow: n gaps, or one count per cell
   const uint8_t mode = b.data[0];
-  const uint64_t count = mode == kModeCountsRans ? b.cells : b.vectors;
-  // a count per cell for many more cells than vectors: encoders never choose it (and it would cost memory)
-  if (mode == kModeCountsRans && b.cells > (uint64_t(1) << 20) && (b.cells - (uint64_t(1) << 20)) / 64 > b.vectors) return false;
-  uint8_t m;
-  if (!read_values(in, count, scratch, m)) return false;
-  if (cells) cells->reserve(size_t(b.vectors));
-  if (m == kModeCountsRans) {
-    uint64_t total = 0;
-    for (uint64_t c = 0; c < b.cells; ++c) {
-      const uint64_t k = scratch[size_t(c)];
-      if (k > b.vectors - total) return false;
-      total += k;
-      if (cells)
-        for (uint64_t i = 0; i < k; ++i) cells->push_back(b.first_cell + c);
-    }
-    return total == b.vectors;
+  if (mode == kModeCountsRans) {
+    // a count per cell for many more cells than vectors: encoders never choose it
+    if (b.cells > (uint64_t(1) << 20) && (b.cells - (uint64_t(1) << 20)) / 64 > b.vectors) return false;
+    uint64_t total = 0, cell = b.first_cell;
+    const bool ok = read_values(in, b.cells, [&](uint64_t k, uint64_t repeat) {
+      if (k > 0) {  // repeat is 1 unless k is 0
+        if (k > b.vectors - total) return false;
+        total += k;
+        emit(cell, k);
+      }
+      cell += repeat;
+      return true;
+    });
+    return ok && total == b.vectors;
   }
   uint64_t c = b.first_cell;
   const uint64_t end = b.first_cell + b.cells;
-  for (uint64_t i = 0; i < b.vectors; ++i) {
-    const uint64_t g = scratch[size_t(i)];
-    if (g >= end - c) return false;
+  return read_values(in, b.vectors, [&](uint64_t g, uint64_t repeat) {
+    if (g >= end - c) return false;  // repeat is 1 unless g is 0
     c += g;
-    if (cells) cells->push_back(c);
-  }
-  return true;
+    emit(c, repeat);
+    return true;
+  });
 }
 
 // Pass 1/2 driver shared by the encoder and order_multiset: per contiguous input chunk, in input
@@ -406,7 +407,7 @@ bool block_cells(const BlockInfo& b, std::vector<uint64_t>* cells, std::vector<u
 template <class F>
 void for_each_cell(const VectorsIn& in, int chunks, const Assigner& as, std::vector<double>& chunk_max, std::vector<uint8_t>& chunk_ok, F&& f) {
   const size_t n = in.count;
-#pragma omp parallel for schedule(static, 1)
+#pragma omp parallel for num_threads(team()) schedule(static, 1)
   for (int c = 0; c < chunks; ++c) {
     const size_t begin = n * size_t(c) / size_t(chunks), end = n * size_t(c + 1) / size_t(chunks);
     Normalized v;
@@ -455,7 +456,7 @@ Status sort_cells(const VectorsIn& in, double bound, Sorted& s) {
   const size_t n = in.count;
   const uint32_t rings = s.grid.rings();
   const Assigner as(s.grid, bound);
-  const int chunks = std::max(1, std::min<int>(threads(), int(std::max<size_t>(1, n / 65536))));
+  const int chunks = std::max(1, std::min<int>(team(), int(std::max<size_t>(1, n / 65536))));
   std::vector<std::vector<uint32_t>> cursor(size_t(chunks), std::vector<uint32_t>(size_t(rings) + 1, 0));
   std::vector<double> chunk_max(size_t(chunks), 0.0);
   std::vector<uint8_t> chunk_ok(size_t(chunks), 1);
@@ -496,7 +497,7 @@ Status sort_cells(const VectorsIn& in, double bound, Sorted& s) {
   // Within each ring by cell: the pass above placed each ring's vectors in input order, so a
   // stable LSD radix sort on the cell (8 bits a pass, as many passes as the ring's cells need)
   // leaves equal cells in input order: the order of the full keys.
-#pragma omp parallel
+#pragma omp parallel num_threads(team())
   {
     std::vector<uint64_t> tmp;
 #pragma omp for schedule(dynamic, 16)
@@ -570,7 +571,7 @@ Status encode_multiset(const VectorsIn& in, const MultisetConfig& cfg, uint8_t* 
     }
   }
   std::vector<std::vector<uint8_t>> coded(blocks.size());
-#pragma omp parallel for schedule(dynamic, 1)
+#pragma omp parallel for num_threads(team()) schedule(dynamic, 1)
   for (int64_t bi = 0; bi < int64_t(blocks.size()); ++bi) {
     BlockInfo& b = blocks[size_t(bi)];
     b.first_cell = s.grid.ring_offset(b.first_ring);
@@ -656,18 +657,16 @@ Status check_multiset(const ParsedFile& f) {
   const int64_t bad = first_bad_block(*f.find(kTagData));
   if (bad >= 0) return fail(UVC_ERROR_CORRUPT, "DATA: checksum mismatch in payload block " + std::to_string(bad));
   // Every block's streams, so that a file is refused before anything is decoded from it.
-  int64_t broken = -1;
-#pragma omp parallel
-  {
-    std::vector<uint64_t> scratch;
-#pragma omp for schedule(dynamic, 1)
-    for (int64_t bi = 0; bi < int64_t(v.blocks.size()); ++bi)
-      if (!block_cells(v.blocks[size_t(bi)], nullptr, scratch)) {
-#pragma omp critical
-        broken = broken < 0 ? bi : std::min(broken, bi);
-      }
-  }
-  if (broken >= 0) return fail(UVC_ERROR_CORRUPT, "DATA: block " + std::to_string(broken) + " does not decode (its streams are inconsistent)");
+  const int64_t nb = int64_t(v.blocks.size());
+  int64_t broken = nb;  // the first block that does not decode
+  RegionGuard guard;
+#pragma omp parallel for num_threads(team()) schedule(dynamic, 1) reduction(min : broken)
+  for (int64_t bi = 0; bi < nb; ++bi)
+    guard.run([&] {
+      if (!block_cells(v.blocks[size_t(bi)], [](uint64_t, uint64_t) {})) broken = std::min(broken, bi);
+    });
+  if (guard.failed()) return fail(UVC_ERROR_MEMORY, "out of memory");
+  if (broken < nb) return fail(UVC_ERROR_CORRUPT, "DATA: block " + std::to_string(broken) + " does not decode (its streams are inconsistent)");
   return Status::success();
 }
 
@@ -683,45 +682,48 @@ Status decode_multiset(const ParsedFile& f, float* xyz, size_t stride) {
   MultisetView v;
   UVC_TRY(view_multiset(f, v));
   char* out = reinterpret_cast<char*>(xyz);
-  int64_t bad = -1;
-#pragma omp parallel
-  {
-    std::vector<uint64_t> cells, scratch;
-#pragma omp for schedule(dynamic, 1)
-    for (int64_t bi = 0; bi < int64_t(v.blocks.size()); ++bi) {
+  const int64_t nb = int64_t(v.blocks.size());
+  int64_t bad = nb;
+  RegionGuard guard;
+#pragma omp parallel for num_threads(team()) schedule(dynamic, 1) reduction(min : bad)
+  for (int64_t bi = 0; bi < nb; ++bi)
+    guard.run([&] {
       const BlockInfo& b = v.blocks[size_t(bi)];
-      if (!block_cells(b, &cells, scratch)) {
-#pragma omp critical
-        bad = bad < 0 ? bi : std::min(bad, bi);
-        continue;
-      }
-      // walk the block's rings (a ring's representative is computed when a vector first needs it),
-      // gathering each cell's ring parameters for the batch kernel
+      // walk the block's rings as its cells come (a ring's representative is computed when a vector
+      // first needs it), gathering each cell's ring parameters for the batch kernel, 64 at a time
       uint32_t ring = b.first_ring;
       uint64_t ring_first = b.first_cell, ring_n = ring_cell_count(v.rings, v.width, ring);
       RingRep rep;
       bool have = false;
       alignas(32) double st[64], ct[64], inv[64], jj[64];
-      for (uint64_t k0 = 0; k0 < b.vectors; k0 += 64) {
-        const int len = int(std::min<uint64_t>(64, b.vectors - k0));
-        for (int i = 0; i < len; ++i) {
-          const uint64_t c = cells[size_t(k0) + size_t(i)];
-          while (c >= ring_first + ring_n) {
-            ring_first += ring_n;
-            ring_n = ring_cell_count(v.rings, v.width, ++ring);
-            have = false;
-          }
-          if (!have) {
-            rep = ring_rep(v.rings, ring, ring_n);
-            have = true;
-          }
-          st[i] = rep.sin_t, ct[i] = rep.cos_t, inv[i] = rep.inv_n, jj[i] = double(c - ring_first);
+      int len = 0;
+      uint64_t at = b.first_vector, end = b.first_vector + b.vectors;  // the next file position, the block's end
+      auto flush = [&] {
+        represent_batch(st, ct, inv, jj, len, reinterpret_cast<float*>(out + at * stride), stride);
+        at += uint64_t(len);
+        len = 0;
+      };
+      const bool ok = block_cells(b, [&](uint64_t c, uint64_t repeat) {
+        while (c >= ring_first + ring_n) {
+          ring_first += ring_n;
+          ring_n = ring_cell_count(v.rings, v.width, ++ring);
+          have = false;
         }
-        represent_batch(st, ct, inv, jj, len, reinterpret_cast<float*>(out + (b.first_vector + k0) * stride), stride);
-      }
-    }
-  }
-  if (bad >= 0) return fail(UVC_ERROR_CORRUPT, "DATA: block " + std::to_string(bad) + " does not decode (its streams are inconsistent)");
+        if (!have) {
+          rep = ring_rep(v.rings, ring, ring_n);
+          have = true;
+        }
+        // the checks passed before: the runs add up to the block's vectors (the bound is defence)
+        for (uint64_t i = 0; i < repeat && at + uint64_t(len) < end; ++i) {
+          st[len] = rep.sin_t, ct[len] = rep.cos_t, inv[len] = rep.inv_n, jj[len] = double(c - ring_first);
+          if (++len == 64) flush();
+        }
+      });
+      if (len) flush();
+      if (!ok) bad = std::min(bad, bi);
+    });
+  if (guard.failed()) return fail(UVC_ERROR_MEMORY, "out of memory");
+  if (bad < nb) return fail(UVC_ERROR_CORRUPT, "DATA: block " + std::to_string(bad) + " does not decode (its streams are inconsistent)");
   return Status::success();
 }
 

@@ -1,6 +1,7 @@
 #include "internal/container.hpp"
 
 #include "internal/bytes.hpp"
+#include "internal/parallel.hpp"
 
 #include <xxhash.h>
 
@@ -99,7 +100,7 @@ void write_blocked_body(uint8_t* body, uint64_t payload, int block_log2) {
   body[1] = body[2] = body[3] = 0;
   const uint64_t n = block_count(payload, block_log2), bs = uint64_t(1) << block_log2;
   const uint8_t* p = body + 4 + 4 * n;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for num_threads(team()) schedule(static)
   for (int64_t b = 0; b < int64_t(n); ++b) {
     const uint64_t begin = uint64_t(b) * bs, len = (begin + bs <= payload) ? bs : payload - begin;
     store_le(body + 4 + 4 * b, check32(p + begin, size_t(len)), 4);
@@ -110,7 +111,7 @@ int64_t first_bad_block(const Chunk& c) {
   if (!c.block_checks) return -1;
   const uint64_t n = block_count(c.payload_size, c.block_log2), bs = uint64_t(1) << c.block_log2;
   int64_t bad = int64_t(n);
-#pragma omp parallel for schedule(static) reduction(min : bad)
+#pragma omp parallel for num_threads(team()) schedule(static) reduction(min : bad)
   for (int64_t b = 0; b < int64_t(n); ++b) {
     const uint64_t begin = uint64_t(b) * bs, len = (begin + bs <= c.payload_size) ? bs : c.payload_size - begin;
     if (check32(c.payload + begin, size_t(len)) != uint32_t(load_le(c.block_checks + 4 * b, 4)) && b < bad) bad = b;
@@ -165,6 +166,8 @@ Status parse_file(const uint8_t* d, size_t size, ParsedFile& out) {
       return fail(UVC_ERROR_TRUNCATED, "truncated: the file has " + std::to_string(size) + " bytes, its header declares " + std::to_string(h.file_size));
     return fail(UVC_ERROR_CORRUPT, "the file has " + std::to_string(size - h.file_size) + " bytes after the " + std::to_string(h.file_size) + " its header declares");
   }
+  if (h.count > kMaxFileCount)
+    return fail(UVC_ERROR_CORRUPT, "header: the file declares " + std::to_string(h.count) + " vectors, more than the 4294967295 a file may hold");
   if (h.invalid_count > h.count) return fail(UVC_ERROR_CORRUPT, "header: invalid count exceeds the vector count");
   if (!(h.margin >= 0.0) || !(h.margin <= 1e6)) return fail(UVC_ERROR_CORRUPT, "header: margin out of range");
   if (!(h.max_error_deg >= 0.0) || !(h.max_error_deg <= 180.0)) return fail(UVC_ERROR_CORRUPT, "header: declared max error out of range");

@@ -1,5 +1,6 @@
 #include "internal/kernels.hpp"
 
+#include "internal/parallel.hpp"
 #include "internal/simd.hpp"
 
 #include <cstring>
@@ -154,7 +155,7 @@ void encode_lanes(const SfQuantizer& q, const Normalized& v, const uint32_t* key
 void MappingTable::build(int window_bits, bool mapping, double margin) {
   const size_t n = (size_t(1) << window_bits) + 1;
   windows.assign(n, Entry{});
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for num_threads(team()) schedule(static)
   for (int64_t w = 0; w < int64_t(n); ++w) {
     const WindowMapping m = w + 1 < int64_t(n) ? window_mapping(uint32_t(w), window_bits, mapping, margin) : window_mapping(0, 0, false, 0.0);
     windows[size_t(w)] = Entry{m.centre.px, m.centre.py, m.centre.pz, m.centre.ox, m.centre.oy, m.centre.oz, m.stretch ? m.k : 1.0, m.stretch ? m.inv_k : 1.0};

@@ -1,5 +1,6 @@
 #include "internal/rings.hpp"
 
+#include "internal/parallel.hpp"
 #include "internal/simd.hpp"
 #include "internal/windows.hpp"
 
@@ -95,7 +96,7 @@ Status RingGrid::build(uint32_t rings, double width) {
   offset_.assign(size_t(rings) + 1, 0);
   for (uint32_t i = 0; i < rings; ++i) offset_[i + 1] = offset_[i] + ring_cell_count(rings, width, i);
   rep_.assign(rings, RingRep{});
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for num_threads(team()) schedule(static)
   for (int64_t i = 0; i < int64_t(rings); ++i) rep_[size_t(i)] = ring_rep(rings, uint32_t(i), ring_cells(uint32_t(i)));
   return Status::success();
 }
@@ -182,7 +183,7 @@ Status choose_ring_grid(double radius, uint32_t& best_rings, double& best_width)
     // and n_i = ceil(W s_i) >= n  <=>  W > (n - 1) / s_i. The grid is symmetric.
     double width = 0.0;
     bool ok = true;
-#pragma omp parallel for schedule(dynamic, 256) reduction(max : width) reduction(&& : ok)
+#pragma omp parallel for num_threads(team()) schedule(dynamic, 256) reduction(max : width) reduction(&& : ok)
     for (int64_t ii = 0; ii < int64_t((rings + 1) / 2); ++ii) {
       const uint32_t i = uint32_t(ii);
       const double t0 = i * h, t1 = std::min((i + 1) * h, kPi);

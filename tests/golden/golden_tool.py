@@ -7,6 +7,7 @@ XXH64 is checked against the published test values.
     golden_tool.py sources DIR          write DIR/<source>.f32 for every source set
     golden_tool.py derive V1DIR         write the derived valid goldens (from the CLI-made ones)
     golden_tool.py reject V1DIR REJDIR  write REJDIR/*.uvc and REJDIR/MANIFEST.tsv
+    golden_tool.py hostile DIR          write DIR/*.uvc and DIR/MANIFEST.tsv: tiny files declaring huge counts
 """
 
 import os
@@ -1031,11 +1032,111 @@ def reject(v1, rej):
             fh.write("%s\t%s\t%s\n" % r)
 
 
+# ---- hostile files: tiny, valid checksums, huge declared counts ---------------------------------
+# Made from scratch (not derived), each as small as its kind allows, for the limits of SPEC.md
+# section 18.1: libuvc must refuse or bound each in little time and memory (tests/test_hostile.cpp).
+
+
+def whole_file(codec, quantizer, bits, count, invalid, chunks, max_error_deg=0.0):
+    """A version 1.0 file: the header, then the chunks [(tag, body, blocked)], every checksum valid."""
+    body = b"".join(File.frame(tag, b, blocked) for tag, b, blocked in chunks)
+    h = bytearray(68)
+    h[0:8] = ref.MAGIC
+    h[8], h[9] = 1, 0
+    struct.pack_into("<H", h, 10, 68)
+    h[12], h[13], h[14], h[15], h[16] = 0, codec, quantizer, bits, 0
+    struct.pack_into("<IQQQdd", h, 20, len(chunks), 68 + len(body), count, invalid, 0.0, max_error_deg)
+    struct.pack_into("<I", h, 64, check32(h[:64]))
+    return bytes(h) + body
+
+
+def fixed_file(count, invalid):
+    """Codec 0, oct8, one window holding the count - invalid valid vectors (codes 0)."""
+    valid = count - invalid
+    cw = valid.bit_length()
+    table = bytes([0, cw, 0, 0]) + valid.to_bytes((cw + 7) // 8, "little")
+    return whole_file(0, 0, 8, count, invalid, [(b"WTAB", table, False), (b"DATA", blocked_body(bytes(valid), 16), True)])
+
+
+# One rANS symbol of frequency 4096, k = 0: any number of zero values in 10 bytes (SPEC.md 16.6).
+FREE_ZEROS_RANS = bytes([0, 1]) + varint(4096) + varint(4) + struct.pack(">I", ref.RANS_LOW)
+
+
+def set_file(count, invalid, rings, width, directory, blocks, nblocks=None, max_error_deg=180.0):
+    """Codec 1: the grid (rings, width), the directory [(rings, vectors, bytes)] and the blocks."""
+    nb = len(directory) if nblocks is None else nblocks
+    payload = (varint(rings) + struct.pack("<d", width) + varint(nb) + b"".join(varint(x) for e in directory for x in e) + b"".join(blocks))
+    return whole_file(1, ref.QUANTIZER_RINGS, 0, count, invalid, [(b"DATA", blocked_body(payload, 16), True)], max_error_deg)
+
+
+def one_cell(count, invalid=0):
+    """count - invalid vectors in the one cell of a one-ring grid, in a block of 10 bytes."""
+    block = bytes([ref.MODE_GAPS_RANS]) + FREE_ZEROS_RANS
+    return set_file(count, invalid, 1, 0.0, [(1, count - invalid, len(block))], [block])
+
+
+def hostile(d):
+    os.makedirs(d, exist_ok=True)
+    rows = []
+
+    def add(name, data, inspect_code, decode_code, limited_code, why):
+        """The codes of uvc_inspect, of uvc_decode into 16 vectors, and of a decode with an output
+        limit of 16 vectors, which the reference decoder (decode(data, max_count=16)) must give too:
+        the limit comes before the codec's data, so that even the files it would take hours to
+        read in Python are answered at once."""
+        try:
+            ref.decode(data, max_count=16)
+            got = "UVC_OK"
+        except ref.UvcError as e:
+            got = e.name
+        assert got == limited_code, "%s: the reference decoder says %s, expected %s" % (name, got, limited_code)
+        write(os.path.join(d, name + ".uvc"), data)
+        rows.append((name + ".uvc", inspect_code, decode_code, limited_code, "%d bytes: %s" % (len(data), why)))
+
+    C, OK, SMALL, LIMIT = "UVC_ERROR_CORRUPT", "UVC_OK", "UVC_ERROR_BUFFER_TOO_SMALL", "UVC_ERROR_LIMIT"
+    wrap = 0x5555555555555556  # * 12 + 12 wraps to 20 bytes in 64 bits
+    add("fixed_count_wraps_alloc", fixed_file(wrap, wrap), C, C, C,
+        "codec 0, count = invalid count = 0x5555555555555556 (12 bytes a vector wraps to 20 bytes): more than 2^32 - 1 (C11)")
+    add("fixed_invalid_2p62", fixed_file((1 << 62) + 300, 1 << 62), C, C, C,
+        "codec 0, 300 valid vectors and 2^62 invalid ones: more than 2^32 - 1 (C11)")
+    add("fixed_invalid_2p32m1", fixed_file((1 << 32) - 1, (1 << 32) - 1), OK, SMALL, LIMIT,
+        "codec 0, 2^32 - 1 invalid vectors and no code: valid, 48 GiB of output (the most codec 0 allows)")
+    add("set_count_2p64m1", set_file((1 << 64) - 1, (1 << 64) - 6, 1, 0.0, [(1, 5, 10)], [bytes([0]) + FREE_ZEROS_RANS]), C, C, C,
+        "codec 1, count 2^64 - 1, 5 valid vectors in one cell: more than 2^32 - 1 (C11)")
+    add("set_count_wraps_alloc", set_file(wrap, wrap, 1, 0.0, [(1, 0, 0)], []), C, C, C,
+        "codec 1, count = invalid count = 0x5555555555555556, no valid vector: more than 2^32 - 1 (C11)")
+    add("set_one_cell_2p40", one_cell(1 << 40), C, C, C, "codec 1, 2^40 vectors in one cell, in 10 bytes: more than 2^32 - 1 (C11)")
+    add("set_one_cell_2p62", one_cell(1 << 62), C, C, C, "codec 1, 2^62 vectors in one cell: more than 2^32 - 1 (C11)")
+    add("set_one_cell_2p32m1", one_cell((1 << 32) - 1), OK, SMALL, LIMIT,
+        "codec 1, 2^32 - 1 vectors in one cell, in 10 bytes: valid, 48 GiB of output (the most codec 1 allows)")
+    add("set_one_cell_2p28", one_cell(1 << 28), OK, SMALL, LIMIT, "codec 1, 2^28 vectors in one cell: valid, 3 GiB of output")
+    add("set_one_cell_2p26", one_cell(1 << 26), OK, SMALL, LIMIT, "codec 1, 2^26 vectors in one cell: valid, 768 MiB of output")
+    add("set_invalid_2p32m1", set_file((1 << 32) - 1, (1 << 32) - 1, 1, 0.0, [(1, 0, 0)], []), OK, SMALL, LIMIT,
+        "codec 1, 2^32 - 1 invalid vectors and an empty block: valid, 48 GiB of output")
+    add("set_blocks_2p23_no_directory", set_file(0, 0, 1 << 23, 0.0, [], [], nblocks=1 << 23), C, C, C,
+        "codec 1, 2^23 rings and 2^23 blocks declared, no directory entry (a directory must fit the payload before it is read)")
+    # 2^23 rings of one cell each, one vector in cell 0 (a Golomb block, m = 1: the bit 1).
+    add("set_rings_2p23_one_vector", set_file(1, 0, 1 << 23, 0.0, [(1 << 23, 1, 3)], [golomb_block([0], 1)]), OK, OK, OK,
+        "codec 1, 2^23 rings (the most) and one vector: valid; decoding it keeps nothing per ring")
+    counts_block = bytes([ref.MODE_COUNTS_RANS]) + FREE_ZEROS_RANS
+    cells = int(ref.ring_cells(1 << 23, 32768.0).sum())
+    add("set_counts_free_zeros", set_file(1 << 26, 0, 1 << 23, 32768.0, [(1 << 23, 1 << 26, len(counts_block))], [counts_block]), C, SMALL, LIMIT,
+        "codec 1, per-cell counts over %d cells for 2^26 vectors, in a 10-byte stream of zero counts: they sum to 0 (M16; "
+        "read in O(1), as the zero-cost stream it is)" % cells)
+    with open(os.path.join(d, "MANIFEST.tsv"), "w") as fh:
+        fh.write("# file\tuvc_inspect\tuvc_decode into 16 vectors\tdecoding with max_count 16 (libuvc and the reference decoder)\t"
+                 "what it is (made by golden_tool.py hostile)\n")
+        for r in rows:
+            fh.write("%s\t%s\t%s\t%s\t%s\n" % r)
+
+
 def main():
     if len(sys.argv) >= 3 and sys.argv[1] == "sources":
         write_sources(sys.argv[2])
     elif len(sys.argv) >= 3 and sys.argv[1] == "derive":
         derive(sys.argv[2])
+    elif len(sys.argv) >= 3 and sys.argv[1] == "hostile":
+        hostile(sys.argv[2])
     elif len(sys.argv) >= 4 and sys.argv[1] == "reject":
         reject(sys.argv[2], sys.argv[3])
     else:

@@ -11,6 +11,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <random>
@@ -55,25 +56,63 @@ void refuse_overwrite(const std::string& path, const std::vector<std::string>& i
   }
 }
 
-void write_file_atomic(const std::string& path, const void* data, size_t size, const std::vector<std::string>& inputs) {
-  refuse_overwrite(path, inputs);
+namespace {
+// Writes all of data to an existing node that is not a regular file (a device, a FIFO): through
+// it, as a shell redirection would; a rename would replace the node with a regular file.
+void write_through(const std::string& path, const void* data, size_t size) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+  if (fd < 0) throw Error(path + ": cannot open for writing: " + std::strerror(errno));
+  const char* p = static_cast<const char*>(data);
+  size_t left = size;
+  while (left > 0) {
+    const ssize_t n = ::write(fd, p, left);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const std::string why = n < 0 ? std::strerror(errno) : "no progress";
+      ::close(fd);
+      throw Error(path + ": write failed: " + why);
+    }
+    p += n;
+    left -= size_t(n);
+  }
+  if (::close(fd) != 0) throw Error(path + ": write failed: " + std::strerror(errno));
+}
+}  // namespace
+
+void write_file_atomic(const std::string& path_in, const void* data, size_t size, const std::vector<std::string>& inputs) {
+  refuse_overwrite(path_in, inputs);
+  // A symbolic link is followed: its target is replaced and the link kept (a dangling one is refused).
+  std::string path = path_in;
+  struct stat ls;
+  if (::lstat(path.c_str(), &ls) == 0 && S_ISLNK(ls.st_mode)) {
+    char* real = ::realpath(path.c_str(), nullptr);
+    if (!real) throw Error(path + ": a symbolic link whose target cannot be resolved (" + std::strerror(errno) + "); refusing to replace the link");
+    path = real;
+    std::free(real);
+  }
+  struct stat st;
+  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+    if (S_ISDIR(st.st_mode)) throw Error(path_in + ": is a directory");
+    write_through(path, data, size);
+    return;
+  }
   std::random_device rd;
   char suffix[32];
   std::snprintf(suffix, sizeof suffix, ".tmp-%08x", unsigned(rd()));
   const std::string tmp = path + suffix;
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw Error(path + ": cannot create: " + std::strerror(errno));
+  if (!f) throw Error(path_in + ": cannot create: " + std::strerror(errno));
   const bool ok = (size == 0 || std::fwrite(data, 1, size, f) == size) && std::fflush(f) == 0;
   const bool closed = std::fclose(f) == 0;
   if (!ok || !closed) {
     const std::string why = std::strerror(errno);
     std::remove(tmp.c_str());
-    throw Error(path + ": write failed: " + why);
+    throw Error(path_in + ": write failed: " + why);
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     const std::string why = std::strerror(errno);
     std::remove(tmp.c_str());
-    throw Error(path + ": cannot rename the finished file into place: " + why);
+    throw Error(path_in + ": cannot rename the finished file into place: " + why);
   }
 }
 

@@ -52,7 +52,9 @@ void write_vectors(const std::string& path, const float* xyz, size_t count);
 std::vector<uint8_t> read_file(const std::string& path);
 
 // Writes data to path through path.tmp-XXXX and rename(). Refuses to write onto any of the given
-// input paths (same file, by device and inode, not just by name).
+// input paths (same file, by device and inode, not just by name). A symbolic link is followed (its
+// target is replaced, the link kept; a dangling link is refused); an existing node that is not a
+// regular file (/dev/null, a device, a FIFO) is written through, never replaced.
 void write_file_atomic(const std::string& path, const void* data, size_t size, const std::vector<std::string>& inputs = {});
 
 // Throws if path names the same file as one of the inputs.

@@ -11,6 +11,8 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <new>
+#include <stdexcept>
 #include <vector>
 
 namespace uvc::tools {
@@ -43,17 +45,43 @@ std::string describe_codec(const uvc_info& info) {
          (info.mapping ? "" : " (no mapping)");
 }
 
+// Every failure ends here as one line naming the file; the standard library's own exceptions (an
+// allocation that failed, a size out of range) are named in words, never by their type.
 template <class F>
 int guarded(F&& f) {
   try {
     return f();
+  } catch (const io::Error& e) {
+    std::fprintf(stderr, "uvc: error: %s\n", e.what());
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "uvc: error: out of memory\n");
+  } catch (const std::length_error&) {
+    std::fprintf(stderr, "uvc: error: out of memory (a size too large to allocate)\n");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "uvc: error: %s\n", e.what());
-    return 1;
+  }
+  return 1;
+}
+
+// new float[] for n vectors, or a message naming the file and what it needed.
+std::unique_ptr<float[]> vectors_for(uint64_t n, const std::string& file) {
+  const double gib = double(n) * 12.0 / double(1 << 30);
+  char need[64];
+  std::snprintf(need, sizeof need, "%.3g GiB", gib);
+  if (n > (SIZE_MAX / 12) - 1) throw Failure(file + ": " + std::to_string(n) + " vectors (" + need + ") do not fit this machine's address space");
+  try {
+    return std::unique_ptr<float[]>(new float[size_t(n) * 3 + 3]);
+  } catch (const std::bad_alloc&) {
+    throw Failure(file + ": out of memory for the " + std::to_string(n) + " vectors it declares (" + need + ")");
   }
 }
 
 }  // namespace
+
+uint64_t default_max_count(uint64_t bytes) {
+  const uint64_t floor = uint64_t(1) << 24;
+  return bytes > floor / 64 ? (bytes > UINT64_MAX / 64 ? UINT64_MAX : 64 * bytes) : floor;
+}
 
 int run_encode(const EncodeArgs& a) {
   return guarded([&] {
@@ -115,11 +143,22 @@ int run_decode(const DecodeArgs& a) {
     if (out_kind == io::FileKind::image) (void)io::output_pixel_type(a.output, oo.pixel_type, io::PixelType::unknown);
     if (out_kind == io::FileKind::pointcloud && !io::ends_with(a.output, ".ply")) throw Failure(a.output + ": point clouds are written as .ply only");
     const std::vector<uint8_t> bytes = io::read_file(a.input);
+    uvc_decode_params dp;
+    uvc_decode_params_init(&dp);
+    dp.threads = uint32_t(a.threads);
+    dp.max_count = a.max_count >= 0 ? uint64_t(a.max_count) : default_max_count(bytes.size());
+    uvc_status st;
+    // The declared count against the limit before anything is read or allocated (capacity 0: only
+    // the header and the chunk frames are read; an empty file decodes).
+    const uvc_code first = uvc_decode_with_params(bytes.data(), bytes.size(), nullptr, 12, 0, &dp, &st);
+    if (first == UVC_ERROR_LIMIT)
+      throw Failure(a.input + ": " + st.message + " (" + (a.max_count >= 0 ? "--max-count" : "the default for a file of " + std::to_string(bytes.size()) +
+                    " bytes: 64 vectors a byte, at least 2^24") + "); to decode it anyway, raise --max-count (0: no limit)");
+    if (first != UVC_OK && first != UVC_ERROR_BUFFER_TOO_SMALL) check(first, st, a.input);
     const uvc_info info = inspect(bytes, a.input);
     const size_t n = size_t(info.count);
-    std::unique_ptr<float[]> xyz(new float[n * 3 + 3]);  // uninitialized: the decoder writes it all
-    uvc_status st;
-    check(uvc_decode(bytes.data(), bytes.size(), xyz.get(), 12, n, &st), st, a.input);
+    std::unique_ptr<float[]> xyz = vectors_for(info.count, a.input);  // uninitialized: the decoder writes it all
+    check(uvc_decode_with_params(bytes.data(), bytes.size(), xyz.get(), 12, n, &dp, &st), st, a.input);
     if (a.like.empty() && a.permutation.empty()) {  // file order
       io::write_output(a.output, xyz.get(), nullptr, n, nullptr, oo, inputs);
       return 0;
@@ -175,6 +214,10 @@ int run_stat(const StatArgs& a) {
     j["bits_per_vector"] = info.bits_per_vector;
     j["compression_ratio"] = info.bits_per_vector > 0 ? 96.0 / info.bits_per_vector : 0.0;
     j["declared_max_error_deg"] = info.max_error_deg;
+    if (info.count > default_max_count(info.file_size))
+      std::fprintf(stderr, "uvc: warning: %s declares %llu vectors in %llu bytes, more than uvc decode's default limit (%llu); decoding it needs --max-count\n",
+                   a.input.c_str(), (unsigned long long)info.count, (unsigned long long)info.file_size,
+                   (unsigned long long)default_max_count(info.file_size));
     int rc = 0;
     if (!a.error_image.empty()) {  // --error-image: checked before any work
       if (a.reference.empty()) throw Failure("--error-image needs --reference <the source image>");
@@ -189,9 +232,12 @@ int run_stat(const StatArgs& a) {
         throw Failure(a.reference + ": holds " + std::to_string(ref.count()) + " vectors" +
                       (ref.kind == io::FileKind::image ? " (the pixels of its " + ref.describe() + " that have a normal)" : std::string()) + ", " +
                       a.input + " holds " + std::to_string(info.count));
-      std::vector<float> xyz(size_t(info.count) * 3);
+      std::vector<float> xyz(size_t(info.count) * 3);  // as many as the reference holds
+      uvc_decode_params dp;
+      uvc_decode_params_init(&dp);
+      dp.threads = uint32_t(a.threads);
       uvc_status st;
-      check(uvc_decode(bytes.data(), bytes.size(), xyz.data(), 12, size_t(info.count), &st), st, a.input);
+      check(uvc_decode_with_params(bytes.data(), bytes.size(), xyz.data(), 12, size_t(info.count), &dp, &st), st, a.input);
       std::vector<uint64_t> perm;
       if (!a.permutation.empty()) {
         perm = io::read_indices(a.permutation, info.count);

@@ -31,7 +31,13 @@ struct DecodeArgs {
   std::string permutation, like;
   io::ImageOptions image;     // how --like is read (as encode read it); flip_y also applies to images written
   std::string pixel_type;     // images written: uint8, uint16, half, float ("": like --like, else uint8/float)
+  int64_t max_count = -1;     // the most vectors decoded; -1: default_max_count(file size); 0: no limit
 };
+// uvc decode's default output limit for a file of `bytes` bytes: max(2^24, 64 * bytes) vectors.
+// A file of codec 0 holds at least 8 bits per valid vector and codec 1 about 1 bit or more on real
+// data, so files from an encoder pass; tiny crafted files declaring billions of vectors (codec 1's
+// repeated cells and kept invalid vectors cost no bytes) do not. 2^24 vectors are 192 MiB of output.
+uint64_t default_max_count(uint64_t bytes);
 int run_decode(const DecodeArgs& a);
 
 struct StatArgs {

@@ -43,7 +43,10 @@ int main(int argc, char** argv) {
   auto* dec = app.add_subcommand("decode", "restore the vectors of a .uvc file (in file order, or at their input positions)");
   dec->add_option("input", d.input, "the .uvc file")->required();
   dec->add_option("-o,--output", d.output, "vectors to write: .npy, raw float32 xyz, a normal map (.exr, .png, .tif; needs --like) or .ply")->required();
-  dec->add_option("-j,--threads", d.threads, "threads")->check(CLI::Range(0, 1024));
+  dec->add_option("-j,--threads", d.threads, "threads (default: all; the output does not depend on it)")->check(CLI::Range(0, 1024));
+  dec->add_option("--max-count", d.max_count, "decode at most this many vectors; a file declaring more is refused before anything is "
+                  "allocated (default: 64 per byte of the file, at least 2^24: a fixed-rate file of valid vectors always passes, an "
+                  "order-free one at 1/8 bit a vector or more; 0: no limit)")->check(CLI::Range(int64_t(0), int64_t(INT64_MAX)));
   dec->add_option("-p,--permutation", d.permutation, "the permutation written by encode: put each vector back at its input position");
   dec->add_option("--like", d.like, "the file that was encoded: image size and pixels without a normal, cloud positions; "
                   "without --permutation the input order is recomputed from it");

@@ -50,7 +50,8 @@ typedef enum uvc_code {
   UVC_ERROR_VERSION = 7,         /* a container major version this reader does not know */
   UVC_ERROR_UNSUPPORTED = 8,     /* a codec, quantizer or required chunk this reader does not know */
   UVC_ERROR_BOUND = 9,           /* the requested error bound cannot be met */
-  UVC_ERROR_MEMORY = 10          /* an allocation failed */
+  UVC_ERROR_MEMORY = 10,         /* an allocation failed */
+  UVC_ERROR_LIMIT = 11           /* the file declares more vectors than the caller's max_count */
 } uvc_code;
 
 /* Details of the last failure of a call: its code and a message naming the field, window or vector. */
@@ -104,7 +105,8 @@ void uvc_encode_params_init(uvc_encode_params* params);
 /* ---- encoding ------------------------------------------------------------------------------ */
 
 /* An upper bound on the encoded size of count vectors with these parameters, in bytes.
- * Returns 0 when the parameters are invalid. */
+ * Returns 0 when the parameters are invalid, when count exceeds 4294967295 (what uvc_encode
+ * accepts) or when the bound does not fit a size_t. */
 size_t uvc_encode_bound(size_t count, const uvc_encode_params* params);
 
 /* Encodes count vectors read as three floats (x, y, z) at xyz + i * stride bytes (stride >= 12;
@@ -151,9 +153,30 @@ uvc_code uvc_inspect(const void* src, size_t size, uvc_info* info, uvc_status* s
 /* Decodes the file's vectors (info.count of them, in file order) as unit float triplets at
  * xyz + i * stride bytes (stride >= 12); capacity is the number of vectors xyz can hold.
  * Checks everything uvc_inspect checks first; nothing is written to xyz when the file is damaged.
+ * A file declaring more vectors than capacity fails with UVC_ERROR_BUFFER_TOO_SMALL as soon as
+ * its header and chunk frames are read, before its blocks are.
  * Errors: those of uvc_inspect, UVC_ERROR_BUFFER_TOO_SMALL, UVC_ERROR_MEMORY. */
 uvc_code uvc_decode(const void* src, size_t size, float* xyz, size_t stride, size_t capacity,
                     uvc_status* status);
+
+/* Decoding options, size-tagged like uvc_encode_params: fill them with uvc_decode_params_init. */
+typedef struct uvc_decode_params {
+  uint32_t struct_size; /* sizeof(uvc_decode_params); set by uvc_decode_params_init */
+  uint32_t threads;     /* 0 (default): OpenMP's default; the output does not depend on it */
+  uint64_t max_count;   /* > 0: a file declaring more vectors fails with UVC_ERROR_LIMIT before
+                           anything is allocated or decoded (an output limit for untrusted files:
+                           codec 1 stores identical vectors in no bits, so about 100 bytes may
+                           declare 2^32 - 1 vectors, SPEC.md section 18.1); 0 (default): none */
+} uvc_decode_params;
+
+/* Fills the defaults: OpenMP's thread count, no count limit. */
+void uvc_decode_params_init(uvc_decode_params* params);
+
+/* uvc_decode with options (params may be NULL: the defaults, which is what uvc_decode does).
+ * The declared count is checked against max_count and capacity before any block is read.
+ * Errors: those of uvc_decode, UVC_ERROR_LIMIT, UVC_ERROR_ARGUMENT (struct_size too small). */
+uvc_code uvc_decode_with_params(const void* src, size_t size, float* xyz, size_t stride, size_t capacity,
+                                const uvc_decode_params* params, uvc_status* status);
 
 /* Recomputes the permutation uvc_encode returned for this file, from the very vectors it was
  * encoded from (count must equal info.count): for each vector in file order, its index in xyz.

@@ -22,6 +22,10 @@ constexpr uint8_t kMagic[8] = {0x89, 'U', 'V', 'C', 0x0D, 0x0A, 0x1A, 0x0A};
 constexpr size_t kHeaderSize = 68;      // what this version writes
 constexpr size_t kMaxHeaderSize = 4096; // what a reader accepts (later minors may add fields)
 constexpr size_t kChunkOverhead = 16;   // tag + size + check
+// The most vectors a file may declare (SPEC.md section 6, check C11): what writers can write, and a
+// bound a reader checks before anything else, since invalid vectors and codec 1's repeated cells
+// cost no bytes.
+constexpr uint64_t kMaxFileCount = 0xFFFFFFFFull;
 constexpr uint64_t kChunkBlocked = uint64_t(1) << 63;  // in the size field: the body is blocked
 
 enum : uint8_t { kLayoutSet = 0 };
