@@ -445,21 +445,74 @@ void for_each_cell(const VectorsIn& in, int chunks, const Assigner& as, std::vec
 
 struct Sorted {
   RingGrid grid;
-  Buffer<uint64_t> keys;              // per file position: j << 32 | input index
-  std::vector<uint64_t> ring_start;   // rings + 2: each ring's first file position, the invalid run's, the end
+  Buffer<uint64_t> keys;  // per file position: j << 32 | input index
+  // The rings holding a valid vector, in order, and the first file position of each; a last entry
+  // gives the start of the invalid run (the valid count). Nothing per empty ring.
+  std::vector<uint32_t> used_rings;
+  std::vector<uint64_t> used_start;
   uint64_t invalid = 0, first_invalid = 0;
   double max_error = 0;
 };
 
-// Assigns every vector its cell and sorts: rings by counting sort, cells within a ring by sort.
+// Whether a grid has so many more rings than there are vectors that the vectors are sorted by
+// comparison, without a table per ring (RingGrid's, the counting sort's): the cost of encoding a
+// few vectors on the finest grid, or recomputing a small file's order, then follows the vectors.
+// Either way gives the same order.
+bool sparse_grid(uint32_t rings, uint64_t n) { return uint64_t(rings) > 4 * n + 65536; }
+
+// The sparse way: each vector's (ring, cell), then one sort of the valid ones by (ring, cell,
+// input index).
+Status sort_cells_sparse(const VectorsIn& in, const Assigner& as, int chunks, std::vector<double>& chunk_max, std::vector<uint8_t>& chunk_ok,
+                         Sorted& s) {
+  const size_t n = in.count;
+  constexpr uint64_t kInvalid = ~uint64_t(0);
+  std::vector<uint64_t> cell(n, kInvalid);  // ring << 32 | j (j < 2^32: checked by the callers)
+  for_each_cell(in, chunks, as, chunk_max, chunk_ok, [&](int, size_t i, bool valid, const Assignment& a) {
+    if (valid) cell[i] = uint64_t(a.ring) << 32 | a.j;
+  });
+  for (uint8_t ok : chunk_ok)
+    if (!ok) return fail(UVC_ERROR_BOUND, "internal: a vector found no cell within the bound");
+  std::vector<uint32_t> order;
+  order.reserve(n);
+  for (size_t i = 0; i < n; ++i)
+    if (cell[i] != kInvalid) order.push_back(uint32_t(i));
+  std::stable_sort(order.begin(), order.end(), [&](uint32_t x, uint32_t y) { return cell[x] < cell[y]; });
+  s.keys.allocate(n);
+  size_t p = 0;
+  for (uint32_t i : order) {
+    const uint32_t ring = uint32_t(cell[i] >> 32);
+    if (s.used_rings.empty() || s.used_rings.back() != ring) {
+      s.used_rings.push_back(ring);
+      s.used_start.push_back(p);
+    }
+    s.keys[p++] = (cell[i] & 0xFFFFFFFFull) << 32 | i;
+  }
+  s.used_start.push_back(p);
+  s.invalid = n - p;
+  s.first_invalid = std::numeric_limits<uint64_t>::max();
+  for (size_t i = 0; i < n; ++i)
+    if (cell[i] == kInvalid) {
+      if (s.first_invalid > i) s.first_invalid = i;
+      s.keys[p++] = i;
+    }
+  return Status::success();
+}
+
+// Assigns every vector its cell and sorts: rings by counting sort, cells within a ring by sort
+// (or, on a sparse grid, everything by one comparison sort).
 Status sort_cells(const VectorsIn& in, double bound, Sorted& s) {
   const size_t n = in.count;
   const uint32_t rings = s.grid.rings();
   const Assigner as(s.grid, bound);
   const int chunks = std::max(1, std::min<int>(team(), int(std::max<size_t>(1, n / 65536))));
-  std::vector<std::vector<uint32_t>> cursor(size_t(chunks), std::vector<uint32_t>(size_t(rings) + 1, 0));
   std::vector<double> chunk_max(size_t(chunks), 0.0);
   std::vector<uint8_t> chunk_ok(size_t(chunks), 1);
+  if (!s.grid.has_tables()) {
+    UVC_TRY(sort_cells_sparse(in, as, chunks, chunk_max, chunk_ok, s));
+    s.max_error = *std::max_element(chunk_max.begin(), chunk_max.end());
+    return Status::success();
+  }
+  std::vector<std::vector<uint32_t>> cursor(size_t(chunks), std::vector<uint32_t>(size_t(rings) + 1, 0));
   std::vector<uint64_t> first_invalid(size_t(chunks), std::numeric_limits<uint64_t>::max());
   // pass 1: count per ring (the invalid bucket last)
   for_each_cell(in, chunks, as, chunk_max, chunk_ok, [&](int c, size_t i, bool valid, const Assignment& a) {
@@ -471,18 +524,23 @@ Status sort_cells(const VectorsIn& in, double bound, Sorted& s) {
   s.max_error = *std::max_element(chunk_max.begin(), chunk_max.end());
   s.first_invalid = *std::min_element(first_invalid.begin(), first_invalid.end());
   // counts to cursors (file positions)
-  s.ring_start.assign(size_t(rings) + 2, 0);
+  std::vector<uint64_t> ring_start(size_t(rings) + 2, 0);  // each ring's first file position, the invalid run's, the end
   std::vector<std::vector<uint64_t>> pos(size_t(chunks), std::vector<uint64_t>(size_t(rings) + 1, 0));
   uint64_t run = 0;
   for (uint32_t r = 0; r <= rings; ++r) {
-    s.ring_start[r] = run;
+    ring_start[r] = run;
     for (int c = 0; c < chunks; ++c) {
       pos[size_t(c)][r] = run;
       run += cursor[size_t(c)][r];
     }
+    if (r < rings && run > ring_start[r]) {
+      s.used_rings.push_back(r);
+      s.used_start.push_back(ring_start[r]);
+    }
   }
-  s.ring_start[size_t(rings) + 1] = run;
-  s.invalid = run - s.ring_start[rings];
+  ring_start[size_t(rings) + 1] = run;
+  s.used_start.push_back(ring_start[rings]);
+  s.invalid = run - ring_start[rings];
   cursor.clear();
   try {
     s.keys.allocate(n);
@@ -497,32 +555,35 @@ Status sort_cells(const VectorsIn& in, double bound, Sorted& s) {
   // Within each ring by cell: the pass above placed each ring's vectors in input order, so a
   // stable LSD radix sort on the cell (8 bits a pass, as many passes as the ring's cells need)
   // leaves equal cells in input order: the order of the full keys.
+  RegionGuard guard;
 #pragma omp parallel num_threads(team())
   {
     std::vector<uint64_t> tmp;
 #pragma omp for schedule(dynamic, 16)
-    for (int64_t r = 0; r < int64_t(rings); ++r) {
-      uint64_t* a = s.keys.data() + s.ring_start[size_t(r)];
-      const size_t m = size_t(s.ring_start[size_t(r) + 1] - s.ring_start[size_t(r)]);
-      if (m < 2) continue;
-      if (m < 64) {
-        std::sort(a, a + m);
-        continue;
-      }
-      const int bits = bit_length(s.grid.ring_cells(uint32_t(r)) - 1);
-      tmp.resize(m);
-      uint64_t* src = a;
-      uint64_t* dst = tmp.data();
-      for (int shift = 32; shift < 32 + bits; shift += 8) {
-        size_t count[257] = {0};
-        for (size_t i = 0; i < m; ++i) ++count[((src[i] >> shift) & 0xff) + 1];
-        for (int b = 0; b < 256; ++b) count[b + 1] += count[b];
-        for (size_t i = 0; i < m; ++i) dst[count[(src[i] >> shift) & 0xff]++] = src[i];
-        std::swap(src, dst);
-      }
-      if (src != a) std::memcpy(a, src, m * sizeof(uint64_t));
-    }
+    for (int64_t r = 0; r < int64_t(rings); ++r)
+      guard.run([&] {
+        uint64_t* a = s.keys.data() + ring_start[size_t(r)];
+        const size_t m = size_t(ring_start[size_t(r) + 1] - ring_start[size_t(r)]);
+        if (m < 2) return;
+        if (m < 64) {
+          std::sort(a, a + m);
+          return;
+        }
+        const int bits = bit_length(s.grid.ring_cells(uint32_t(r)) - 1);
+        tmp.resize(m);
+        uint64_t* src = a;
+        uint64_t* dst = tmp.data();
+        for (int shift = 32; shift < 32 + bits; shift += 8) {
+          size_t count[257] = {0};
+          for (size_t i = 0; i < m; ++i) ++count[((src[i] >> shift) & 0xff) + 1];
+          for (int b = 0; b < 256; ++b) count[b + 1] += count[b];
+          for (size_t i = 0; i < m; ++i) dst[count[(src[i] >> shift) & 0xff]++] = src[i];
+          std::swap(src, dst);
+        }
+        if (src != a) std::memcpy(a, src, m * sizeof(uint64_t));
+      });
   }
+  if (guard.failed()) return fail(UVC_ERROR_MEMORY, "out of memory");
   return Status::success();
 }
 
@@ -546,63 +607,87 @@ Status encode_multiset(const VectorsIn& in, const MultisetConfig& cfg, uint8_t* 
   uint32_t rings;
   double width;
   UVC_TRY(choose_ring_grid(std::min(radius, kPi), rings, width));
-  UVC_TRY(s.grid.build(rings, width));
+  UVC_TRY(s.grid.build(rings, width, !sparse_grid(rings, n)));
   UVC_TRY(sort_cells(in, bound, s));
   if (s.invalid > 0 && !cfg.keep_invalid)
     return fail(UVC_ERROR_INPUT, std::to_string(s.invalid) + " of " + std::to_string(n) + " vectors are NaN, infinite or of zero length; the first is at index " +
                                      std::to_string(s.first_invalid) + " (to keep them as \"no vector\": UVC_INVALID_KEEP, or uvc encode --keep-invalid)");
   const uint64_t valid = n - s.invalid;
 
-  // Blocks: whole rings, cut once a block holds kBlockVectors vectors.
+  // Blocks: whole rings, cut after a ring once a block holds kBlockVectors vectors, the last one
+  // running to the last ring. Only a ring that holds vectors can cut, so the used rings decide.
   std::vector<BlockInfo> blocks;
+  std::vector<size_t> block_used;  // each block's first entry in s.used_rings
   {
     BlockInfo b;
-    for (uint32_t r = 0; r < rings; ++r) {
-      if (b.rings == 0) {
-        b.first_ring = r;
-        b.first_vector = s.ring_start[r];
-      }
-      ++b.rings;
-      b.vectors += s.ring_start[r + 1] - s.ring_start[r];
-      if (b.vectors >= kBlockVectors || r + 1 == rings) {
-        blocks.push_back(b);
-        b = BlockInfo{};
-      }
+    size_t first_used = 0;
+    for (size_t u = 0; u < s.used_rings.size(); ++u) {
+      b.vectors += s.used_start[u + 1] - s.used_start[u];
+      if (b.vectors < kBlockVectors) continue;
+      b.rings = s.used_rings[u] + 1 - b.first_ring;
+      blocks.push_back(b);
+      block_used.push_back(first_used);
+      b = BlockInfo{};
+      b.first_ring = s.used_rings[u] + 1;
+      b.first_vector = s.used_start[u + 1];
+      first_used = u + 1;
     }
+    if (b.first_ring < rings) {
+      b.rings = rings - b.first_ring;
+      blocks.push_back(b);
+      block_used.push_back(first_used);
+    }
+  }
+  // The first cell of every used ring and of every block's first and past-the-end ring.
+  std::vector<uint32_t> at_rings = s.used_rings;
+  for (const BlockInfo& b : blocks) {
+    at_rings.push_back(b.first_ring);
+    at_rings.push_back(b.first_ring + uint32_t(b.rings));
+  }
+  std::sort(at_rings.begin(), at_rings.end());
+  at_rings.erase(std::unique(at_rings.begin(), at_rings.end()), at_rings.end());
+  const std::vector<uint64_t> at_offsets = s.grid.offsets_of(at_rings);
+  auto offset_of = [&](uint32_t r) { return at_offsets[size_t(std::lower_bound(at_rings.begin(), at_rings.end(), r) - at_rings.begin())]; };
+  std::vector<uint64_t> used_offset(s.used_rings.size());
+  for (size_t u = 0; u < s.used_rings.size(); ++u) used_offset[u] = offset_of(s.used_rings[u]);
+  for (BlockInfo& b : blocks) {
+    b.first_cell = offset_of(b.first_ring);
+    b.cells = offset_of(b.first_ring + uint32_t(b.rings)) - b.first_cell;
   }
   std::vector<std::vector<uint8_t>> coded(blocks.size());
+  RegionGuard guard;
 #pragma omp parallel for num_threads(team()) schedule(dynamic, 1)
-  for (int64_t bi = 0; bi < int64_t(blocks.size()); ++bi) {
-    BlockInfo& b = blocks[size_t(bi)];
-    b.first_cell = s.grid.ring_offset(b.first_ring);
-    b.cells = s.grid.ring_offset(b.first_ring + uint32_t(b.rings)) - b.first_cell;
-    if (b.vectors == 0) continue;  // an empty block has no bytes
-    std::vector<uint64_t> gaps(size_t(b.vectors));
-    uint64_t prev = b.first_cell;
-    uint32_t ring = b.first_ring;
-    for (uint64_t k = 0; k < b.vectors; ++k) {
-      const uint64_t key = s.keys[b.first_vector + k];
-      // the key holds j; its ring follows from the file position
-      while (s.ring_start[ring + 1] <= b.first_vector + k) ++ring;
-      const uint64_t cell = s.grid.ring_offset(ring) + (key >> 32);
-      gaps[size_t(k)] = cell - prev;
-      prev = cell;
-    }
-    Plan best = plan_values(gaps, kModeGapsRans, true);
-    std::vector<uint64_t> counts;
-    if (b.cells <= 8 * b.vectors + 4096) {
-      counts.assign(size_t(b.cells), 0);
-      uint64_t cell = b.first_cell;
+  for (int64_t bi = 0; bi < int64_t(blocks.size()); ++bi)
+    guard.run([&] {
+      BlockInfo& b = blocks[size_t(bi)];
+      if (b.vectors == 0) return;  // an empty block has no bytes
+      std::vector<uint64_t> gaps(size_t(b.vectors));
+      uint64_t prev = b.first_cell;
+      size_t u = block_used[size_t(bi)];
       for (uint64_t k = 0; k < b.vectors; ++k) {
-        cell += gaps[size_t(k)];
-        ++counts[size_t(cell - b.first_cell)];
+        const uint64_t key = s.keys[b.first_vector + k];
+        // the key holds j; its ring follows from the file position
+        while (s.used_start[u + 1] <= b.first_vector + k) ++u;
+        const uint64_t cell = used_offset[u] + (key >> 32);
+        gaps[size_t(k)] = cell - prev;
+        prev = cell;
       }
-      const Plan pc = plan_values(counts, kModeCountsRans, false);
-      if (pc.bits < best.bits) best = pc;
-    }
-    emit_values(best.mode == kModeCountsRans ? counts : gaps, best, coded[size_t(bi)]);
-    b.bytes = coded[size_t(bi)].size();
-  }
+      Plan best = plan_values(gaps, kModeGapsRans, true);
+      std::vector<uint64_t> counts;
+      if (b.cells <= 8 * b.vectors + 4096) {
+        counts.assign(size_t(b.cells), 0);
+        uint64_t cell = b.first_cell;
+        for (uint64_t k = 0; k < b.vectors; ++k) {
+          cell += gaps[size_t(k)];
+          ++counts[size_t(cell - b.first_cell)];
+        }
+        const Plan pc = plan_values(counts, kModeCountsRans, false);
+        if (pc.bits < best.bits) best = pc;
+      }
+      emit_values(best.mode == kModeCountsRans ? counts : gaps, best, coded[size_t(bi)]);
+      b.bytes = coded[size_t(bi)].size();
+    });
+  if (guard.failed()) return fail(UVC_ERROR_MEMORY, "out of memory");
 
   // Assemble: header, DATA (ring grid, block directory, blocks).
   std::vector<uint8_t> dir;  // the grid, then the block directory
@@ -730,8 +815,12 @@ Status decode_multiset(const ParsedFile& f, float* xyz, size_t stride) {
 Status order_multiset(const ParsedFile& f, const VectorsIn& in, uint64_t* permutation) {
   MultisetView v;
   UVC_TRY(view_multiset(f, v));
+  // The file's order is recomputed with 32-bit cell indices within a ring, as the encoder sorts
+  // them: its grids never have rings of more cells (the widest ring has ceil(W) of them).
+  if (!(v.width < 4294967295.0))
+    return fail(UVC_ERROR_ARGUMENT, "the file's ring grid is wider than any encoder writes (width " + std::to_string(v.width) + "): its order cannot be recomputed");
   Sorted s;
-  UVC_TRY(s.grid.build(v.rings, v.width));
+  UVC_TRY(s.grid.build(v.rings, v.width, !sparse_grid(v.rings, in.count)));
   // the encoder's bound is not stored; the file's declared error is at most it, and the cells the
   // encoder chose are the first within it, so the declared error (rounded up) finds the same ones
   const double bound = f.header.max_error_deg / kDegPerRad * (1.0 + 1e-12);

@@ -88,17 +88,36 @@ RingRep ring_rep(uint32_t rings, uint32_t i, uint64_t n) {
   return r;
 }
 
-Status RingGrid::build(uint32_t rings, double width) {
+Status RingGrid::build(uint32_t rings, double width, bool tables) {
   uint64_t cells;
   UVC_TRY(ring_grid_cells(rings, width, cells));
   rings_ = rings;
   width_ = width;
+  tables_ = tables;
+  offset_.clear();
+  rep_.clear();
+  if (!tables) return Status::success();
   offset_.assign(size_t(rings) + 1, 0);
   for (uint32_t i = 0; i < rings; ++i) offset_[i + 1] = offset_[i] + ring_cell_count(rings, width, i);
   rep_.assign(rings, RingRep{});
 #pragma omp parallel for num_threads(team()) schedule(static)
   for (int64_t i = 0; i < int64_t(rings); ++i) rep_[size_t(i)] = ring_rep(rings, uint32_t(i), ring_cells(uint32_t(i)));
   return Status::success();
+}
+
+std::vector<uint64_t> RingGrid::offsets_of(const std::vector<uint32_t>& sorted_rings) const {
+  std::vector<uint64_t> out(sorted_rings.size());
+  uint32_t r = 0;
+  uint64_t offset = 0;
+  for (size_t k = 0; k < sorted_rings.size(); ++k) {
+    if (tables_) {
+      out[k] = offset_[sorted_rings[k]];
+      continue;
+    }
+    for (; r < sorted_rings[k]; ++r) offset += ring_cell_count(rings_, width_, r);
+    out[k] = offset;
+  }
+  return out;
 }
 
 UVC_CLONES void RingGrid::cells_batch(const double* x, const double* y, const double* z, int n, uint32_t* ring, uint64_t* jout, float* rep,
@@ -116,7 +135,7 @@ UVC_CLONES void RingGrid::cells_batch(const double* x, const double* y, const do
   alignas(32) double sn[64], cs[64], inv[64], cnt[64], fj[64];
   for (int i = 0; i < n; ++i) {  // gather each lane's ring
     ring[i] = uint32_t(fr[i]);
-    const RingRep& r = rep_[ring[i]];
+    const RingRep r = this->rep(ring[i]);
     sn[i] = r.sin_t, cs[i] = r.cos_t, inv[i] = r.inv_n, cnt[i] = r.n;
   }
   for (int i = 0; i < n; ++i) {

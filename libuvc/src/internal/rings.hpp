@@ -69,19 +69,27 @@ inline void represent(const RingRep& r, double j, float out[3]) {
 // float triplets at out + i * stride bytes: the decoder's hot loop, vectorized.
 void represent_batch(const double* sin_t, const double* cos_t, const double* inv_n, const double* j, int n, float* out, size_t stride);
 
-// The encoder's view of a grid: every ring's cell offset and representative in tables.
+// The cells per ring for (rings, width): n_i = max(1, ceil(width * sinpi(e_i))).
+uint64_t ring_cell_count(uint32_t rings, double width, uint32_t i);
+
+// The encoder's view of a grid: every ring's cell offset and representative in tables, or, for a
+// grid of many more rings than vectors (`tables` false), no table at all: each ring's cell count
+// and representative computed when asked (the same values), so that a few vectors on a fine grid
+// cost time and memory in the vectors, not in the rings.
 class RingGrid {
  public:
-  // Validates (rings, width) and builds the tables. Errors: UVC_ERROR_CORRUPT.
-  Status build(uint32_t rings, double width);
+  // Validates (rings, width) and builds the tables if asked. Errors: UVC_ERROR_CORRUPT.
+  Status build(uint32_t rings, double width, bool tables = true);
   uint32_t rings() const { return rings_; }
   double width() const { return width_; }
-  uint64_t cells() const { return offset_.back(); }
-  uint64_t ring_cells(uint32_t i) const { return offset_[i + 1] - offset_[i]; }
-  uint64_t ring_offset(uint32_t i) const { return offset_[i]; }
-  const RingRep& rep(uint32_t i) const { return rep_[i]; }
-  double ring_error(uint32_t i) const { return rep_[i].error; }
-  void representative(uint32_t ring, uint64_t j, float out[3]) const { represent(rep_[ring], double(j), out); }
+  bool has_tables() const { return tables_; }
+  uint64_t ring_cells(uint32_t i) const { return tables_ ? offset_[i + 1] - offset_[i] : ring_cell_count(rings_, width_, i); }
+  RingRep rep(uint32_t i) const { return tables_ ? rep_[i] : ring_rep(rings_, i, ring_cell_count(rings_, width_, i)); }
+  double ring_error(uint32_t i) const { return rep(i).error; }
+  void representative(uint32_t ring, uint64_t j, float out[3]) const { represent(rep(ring), double(j), out); }
+  // The first cell of each of the given rings (sorted, each at most rings()): from the table, or
+  // by one pass over the rings' cell counts.
+  std::vector<uint64_t> offsets_of(const std::vector<uint32_t>& sorted_rings) const;
   // The cell of a unit vector: ring by polar angle, cell by azimuth (exact up to rounding).
   void cell_of(double x, double y, double z, uint32_t& ring, uint64_t& j) const;
   // cell_of and representative for a batch of unit vectors, with the error proxy of each
@@ -92,6 +100,7 @@ class RingGrid {
  private:
   uint32_t rings_ = 0;
   double width_ = 0;
+  bool tables_ = true;
   std::vector<uint64_t> offset_;  // rings + 1
   std::vector<RingRep> rep_;
 };
@@ -102,9 +111,6 @@ Status ring_grid_cells(uint32_t rings, double width, uint64_t& cells);
 // The largest corner distance of a cell theta in [t0, t1] x azimuth half-width `half` from its
 // representative (the grid chooser's cost; ring_rep uses the same rule).
 double cell_radius(double t0, double t1, double half);
-
-// The cells per ring for (rings, width): n_i = max(1, ceil(width * sinpi(e_i))).
-uint64_t ring_cell_count(uint32_t rings, double width, uint32_t i);
 
 // The grid with the fewest cells whose every cell lies within `radius` of its representative.
 // Fails with UVC_ERROR_BOUND if no grid of at most kMaxRings rings achieves it.
