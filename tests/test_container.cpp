@@ -327,13 +327,16 @@ uvc_code inspect(const std::vector<uint8_t>& f, uvc_info* out = nullptr) {
 }
 
 // Both entry points must refuse a damaged file with the same code, and decoding must leave the
-// output untouched. Returns the code.
+// output untouched. Returns the code. The buffer holds the header's count when it is modest (a
+// decoder refuses a smaller buffer before it reads the codec's data: SPEC.md section 18.1).
 uvc_code check_refused(const std::vector<uint8_t>& f, const std::string& what) {
   const uvc_code ci = inspect(f);
   std::vector<float> out;
   uvc_status st;
   std::memset(&st, 0, sizeof st);
-  const uvc_code cd = decode_into(f, out, 1024, &st);
+  uint64_t declared = 0;
+  if (f.size() >= 40) std::memcpy(&declared, f.data() + 32, 8);
+  const uvc_code cd = decode_into(f, out, size_t(std::max<uint64_t>(1024, declared <= (1u << 20) ? declared : 0)), &st);
   EXPECT_NE(cd, UVC_OK) << what << ": accepted";
   EXPECT_EQ(ci, cd) << what << ": uvc_inspect and uvc_decode disagree";
   EXPECT_TRUE(untouched(out)) << what << ": the output buffer was written on failure";
@@ -1771,7 +1774,14 @@ TEST(containerReference, PythonDecoderMatchesLibuvcOnRandomFiles) {
   for (const auto& [p, f] : files) {
     ASSERT_EQ(codes.count(p.string()), 1u) << p;
     std::vector<float> out;
-    const std::string mine = code_name(decode_into(f, out, 1 << 16));
+    // A damaged count above the buffer is refused as such before the codec's data is read (SPEC.md
+    // section 18.1); the file's own verdict is then uvc_inspect's.
+    uint64_t declared = 0;
+    if (f.size() >= 40) std::memcpy(&declared, f.data() + 32, 8);
+    const uvc_code decoded = decode_into(f, out, 1 << 16);
+    const bool over = decoded == UVC_ERROR_BUFFER_TOO_SMALL && declared > (1u << 16);
+    const std::string mine = over ? code_name(inspect(f)) : code_name(decoded);
+    if (over) EXPECT_TRUE(untouched(out)) << p.filename() << ": output written on failure";
     const std::string& theirs = codes.at(p.string());
     EXPECT_EQ(theirs, mine) << p.filename() << ": the reference decoder and libuvc disagree";
     ++seen[p.filename().string().rfind("valid", 0) == 0 ? "valid: " + mine : "damaged: " + mine];

@@ -824,7 +824,11 @@ Status order_multiset(const ParsedFile& f, const VectorsIn& in, uint64_t* permut
   // the encoder's bound is not stored; the file's declared error is at most it, and the cells the
   // encoder chose are the first within it, so the declared error (rounded up) finds the same ones
   const double bound = f.header.max_error_deg / kDegPerRad * (1.0 + 1e-12);
-  UVC_TRY(sort_cells(in, bound, s));
+  const Status sorted = sort_cells(in, bound, s);
+  // a vector farther than the file's bound from every cell was not encoded into it
+  if (sorted.code == UVC_ERROR_BOUND)
+    return fail(UVC_ERROR_ARGUMENT, "a reference vector lies farther than the file's declared bound from every cell: not the file's source");
+  UVC_TRY(sorted);
   if (s.invalid != f.header.invalid_count) return fail(UVC_ERROR_ARGUMENT, "the reference's invalid vectors differ from the file's: not the file's source");
   for (uint64_t p = 0; p < in.count; ++p) permutation[p] = s.keys[p] & 0xFFFFFFFFull;
   return Status::success();

@@ -102,6 +102,12 @@ expect_fail() {  # name pattern command...: exit 1..127, stderr names the patter
 expect_fail missing     "nope.png: cannot open"         "$UVC" encode "$d/nope.png" -o "$d/out.uvc"
 expect_fail unreadable  "text.exr: cannot read"         "$UVC" encode "$d/text.exr" -o "$d/out.uvc"
 expect_fail nonormals   "nonormals.ply: .*no normals"   "$UVC" encode "$d/nonormals.ply" -o "$d/out.uvc"
+# A fake PNG (the signature, then damage): the project's message is the only line (libpng's own
+# "libpng error" line is silenced).
+printf '\211PNG\r\n\032\n' >"$d/fake.png"; head -c 64 /dev/zero | tr '\0' 'x' >>"$d/fake.png"
+expect_fail fakepng     "fake.png: cannot read the image" "$UVC" encode "$d/fake.png" -o "$d/out.uvc"
+[ "$(wc -l <"$d/e.txt")" = 1 ] || fail "fake png: more than the project's one line: $(cat "$d/e.txt")"
+grep -q "^libpng" "$d/e.txt" && fail "fake png: a stray libpng line: $(cat "$d/e.txt")"
 expect_fail likesize    "small.png: a 32x24 image"      "$UVC" decode "$d/n8.uvc" -o "$d/out.png" -p "$d/n8.perm" --like "$d/small.png"
 expect_fail nolike      "out.exr: .*needs --like"       "$UVC" decode "$d/n8.uvc" -o "$d/out.exr" -p "$d/n8.perm"
 expect_fail permnolike  "n8.perm: not a permutation"    "$UVC" decode "$d/n8.uvc" -o "$d/out.f32" -p "$d/n8.perm"

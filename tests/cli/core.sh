@@ -118,4 +118,50 @@ cmp -s "$d/good.f32" "$d/self.f32" || fail "encode onto a link damaged the input
 "$UVC" encode "$d/nan.f32" -o "$d/kept.uvc" --keep-invalid --quiet || fail "--keep-invalid"
 "$UVC" stat "$d/kept.uvc" --json | grep -q '"invalid_count": 1' || fail "--keep-invalid count"
 
+# --- hostile files (tests/golden/hostile): a clear refusal or a bounded answer, never a signal ------
+hd="$UVC_SOURCE_DIR/tests/golden/hostile"
+for f in "$hd"/*.uvc; do
+  b=$(basename "$f" .uvc)
+  [ $b = set_rings_2p23_one_vector ] && continue  # valid, and small: decoded below
+  timeout 60 "$UVC" decode "$f" -o "$d/h.f32" >/dev/null 2>"$d/e.txt"; rc=$?
+  [ $rc -ge 1 ] && [ $rc -lt 124 ] || fail "decode $b: exit $rc (expected a refusal)"
+  [ -e "$d/h.f32" ] && { fail "decode $b left an output"; rm -f "$d/h.f32"; }
+  grep -q "$b.uvc: " "$d/e.txt" || fail "decode $b: the message names no file: $(cat "$d/e.txt")"
+  grep -Eq "std::|bad_alloc|bad_array" "$d/e.txt" && fail "decode $b: a C++ exception name: $(cat "$d/e.txt")"
+  timeout 60 "$UVC" stat "$f" >/dev/null 2>"$d/e.txt"; rc=$?
+  [ $rc -lt 124 ] || fail "stat $b: exit $rc (a signal or a time-out)"
+done
+"$UVC" decode "$hd/set_rings_2p23_one_vector.uvc" -o "$d/one.f32" 2>"$d/e.txt" || fail "a valid file of 2^23 rings: $(cat "$d/e.txt")"
+[ "$(stat -c %s "$d/one.f32" 2>/dev/null)" = 12 ] || fail "a valid file of 2^23 rings: not one vector"
+expect_fail limit "declares 268435456 vectors, more than the limit of 16777216" "$UVC" decode "$hd/set_one_cell_2p28.uvc" -o "$d/out"
+expect_fail limitflag "more than the limit of 1000" "$UVC" decode "$hd/set_one_cell_2p26.uvc" -o "$d/out" --max-count 1000
+"$UVC" stat "$hd/set_one_cell_2p28.uvc" >/dev/null 2>"$d/e.txt" || fail "stat of a valid one-cell file"
+grep -q "decoding it needs --max-count" "$d/e.txt" || fail "stat warns of a count above the decode limit: $(cat "$d/e.txt")"
+expect_fail count "more than the 4294967295 a file may hold" "$UVC" stat "$hd/set_one_cell_2p40.uvc"
+# raising the limit decodes every vector, all in the file's one cell
+"$UVC" decode "$hd/set_one_cell_2p26.uvc" -o "$d/many.f32" --max-count 67108864 2>"$d/e.txt" || fail "--max-count raises the limit: $(cat "$d/e.txt")"
+[ "$(stat -c %s "$d/many.f32" 2>/dev/null)" = 805306368 ] || fail "--max-count: not 2^26 vectors"
+rm -f "$d/many.f32"
+
+# --- outputs onto links and device nodes: followed or written through, never replaced ------------
+ln -s "$d/target.f32" "$d/link.f32"; echo old >"$d/target.f32"
+"$UVC" decode "$d/oct.uvc" -o "$d/link.f32" 2>"$d/e.txt" || fail "decode onto a symlink: $(cat "$d/e.txt")"
+[ -L "$d/link.f32" ] || fail "decode replaced the symlink"
+[ "$(stat -c %s "$d/target.f32")" = 12000 ] || fail "decode onto a symlink: the target was not written"
+ln -s "$d/nowhere/x.f32" "$d/dangling.f32"
+expect_fail dangling "symbolic link" "$UVC" decode "$d/oct.uvc" -o "$d/dangling.f32"
+[ -L "$d/dangling.f32" ] || fail "a dangling link was replaced"
+"$UVC" decode "$d/oct.uvc" -o /dev/null 2>"$d/e.txt" || fail "decode -o /dev/null: $(cat "$d/e.txt")"
+[ -c /dev/null ] || fail "/dev/null is no longer a device"
+[ "$("$UVC" decode "$d/oct.uvc" -o /dev/stdout 2>/dev/null | wc -c)" = 12000 ] || fail "decode -o /dev/stdout writes the vectors through"
+
+# --- empty inputs: a 0-vector file, with a warning ------------------------------------------------
+: >"$d/empty.f32"
+for in in "$d/empty.f32" /dev/null; do
+  "$UVC" encode "$in" -o "$d/e0.uvc" >/dev/null 2>"$d/e.txt" || fail "encode of empty input $in: $(cat "$d/e.txt")"
+  grep -q "holds no vector" "$d/e.txt" || fail "encode of empty input $in: no warning: $(cat "$d/e.txt")"
+  "$UVC" stat "$d/e0.uvc" --json | grep -q '"count": 0' || fail "encode of empty input $in: not a 0-vector file"
+  rm -f "$d/e0.uvc"
+done
+
 finish "cli core"

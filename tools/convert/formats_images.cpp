@@ -6,6 +6,10 @@
 #include <OpenImageIO/imageio.h>
 #include <OpenImageIO/oiioversion.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cstdio>
 #include <exception>
 
 #ifndef UVC_FORMATS_TAG
@@ -59,7 +63,35 @@ OIIO::TypeDesc type_desc(PixelType t) {
   }
 }
 
+// Silences the process's stderr while it lives. OpenImageIO's PNG reader leaves libpng's default
+// error handler in place, which prints "libpng error: ..." before OpenImageIO reports the same
+// problem through geterror(); the caller's message, which includes it, must be the only one. The
+// CLI reads images on one thread, before any other output.
+class QuietStderr {
+ public:
+  QuietStderr() {
+    std::fflush(stderr);
+    saved_ = ::dup(2);
+    const int null = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
+    if (saved_ >= 0 && null >= 0) ::dup2(null, 2);
+    if (null >= 0) ::close(null);
+  }
+  ~QuietStderr() {
+    std::fflush(stderr);
+    if (saved_ >= 0) {
+      ::dup2(saved_, 2);
+      ::close(saved_);
+    }
+  }
+  QuietStderr(const QuietStderr&) = delete;
+  QuietStderr& operator=(const QuietStderr&) = delete;
+
+ private:
+  int saved_ = -1;
+};
+
 bool read_image(const std::string& path, RawImage& out, std::string& error) {
+  const QuietStderr quiet;
   try {
     OIIO::ImageSpec config;
     // PNG and TIFF readers premultiply colour by an unassociated alpha unless told not to; a

@@ -90,6 +90,9 @@ int run_encode(const EncodeArgs& a) {
     // Any input: vector files (memory-mapped), normal maps (pixels without a normal left out), point clouds.
     const io::Source v = io::read_source(a.input, a.image);
     if (v.kind == io::FileKind::image && v.count() == 0 && v.positions_count() > 0) throw Failure(a.input + ": no pixel holds a normal");
+    // An empty input (an empty .f32, /dev/null) is an empty set, which the format stores: it is
+    // encoded, with a warning, since it is more often a mistake upstream than a wish.
+    if (v.count() == 0) std::fprintf(stderr, "uvc: warning: %s holds no vector: writing a file of 0 vectors\n", a.input.c_str());
     uvc_encode_params p;
     uvc_encode_params_init(&p);
     if (a.quantizer == "oct") p.quantizer = UVC_QUANTIZER_OCT;

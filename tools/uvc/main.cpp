@@ -23,7 +23,8 @@ int main(int argc, char** argv) {
   EncodeArgs e;
   auto* enc = app.add_subcommand("encode", "compress a vector file, normal map or point cloud into a .uvc file");
   enc->add_option("input", e.input, "vectors: raw float32 xyz (.f32) or NumPy (N, 3) float32/float64 (.npy); a normal map (.exr, .png, .tif: "
-                  "pixels without a normal are left out); a point cloud's normals (.ply, .pcd)")->required();
+                  "pixels without a normal are left out); a point cloud's normals (.ply, .pcd). An empty input (an empty .f32, /dev/null) "
+                  "gives a valid file of 0 vectors, with a warning")->required();
   enc->add_option("-o,--output", e.output, "the .uvc file to write")->required();
   enc->add_option("-q,--quantizer", e.quantizer, "oct (fastest) or sf (smallest error)")->check(CLI::IsMember({"oct", "sf"}));
   enc->add_option("-b,--bits", e.bits, "bits per vector, 8..32")->check(CLI::Range(8, 32));
