@@ -326,6 +326,20 @@ uvc_code inspect(const std::vector<uint8_t>& f, uvc_info* out = nullptr) {
   return c;
 }
 
+std::string code_name(uvc_code c);
+
+// The code of decoding f into `slots` vectors, as a name. A count above the buffer is refused as
+// such before the codec's data is read (SPEC.md section 18.1): the file's own verdict is then
+// uvc_inspect's, and the output must be untouched.
+std::string decode_verdict(const std::vector<uint8_t>& f, std::vector<float>& out, size_t slots, const std::string& what) {
+  uint64_t declared = 0;
+  if (f.size() >= 40) std::memcpy(&declared, f.data() + 32, 8);
+  const uvc_code decoded = decode_into(f, out, slots);
+  if (decoded != UVC_ERROR_BUFFER_TOO_SMALL || declared <= slots) return code_name(decoded);
+  EXPECT_TRUE(untouched(out)) << what << ": output written on failure";
+  return code_name(inspect(f));
+}
+
 // Both entry points must refuse a damaged file with the same code, and decoding must leave the
 // output untouched. Returns the code. The buffer holds the header's count when it is modest (a
 // decoder refuses a smaller buffer before it reads the codec's data: SPEC.md section 18.1).
@@ -1774,14 +1788,7 @@ TEST(containerReference, PythonDecoderMatchesLibuvcOnRandomFiles) {
   for (const auto& [p, f] : files) {
     ASSERT_EQ(codes.count(p.string()), 1u) << p;
     std::vector<float> out;
-    // A damaged count above the buffer is refused as such before the codec's data is read (SPEC.md
-    // section 18.1); the file's own verdict is then uvc_inspect's.
-    uint64_t declared = 0;
-    if (f.size() >= 40) std::memcpy(&declared, f.data() + 32, 8);
-    const uvc_code decoded = decode_into(f, out, 1 << 16);
-    const bool over = decoded == UVC_ERROR_BUFFER_TOO_SMALL && declared > (1u << 16);
-    const std::string mine = over ? code_name(inspect(f)) : code_name(decoded);
-    if (over) EXPECT_TRUE(untouched(out)) << p.filename() << ": output written on failure";
+    const std::string mine = decode_verdict(f, out, 1 << 16, p.filename().string());
     const std::string& theirs = codes.at(p.string());
     EXPECT_EQ(theirs, mine) << p.filename() << ": the reference decoder and libuvc disagree";
     ++seen[p.filename().string().rfind("valid", 0) == 0 ? "valid: " + mine : "damaged: " + mine];
@@ -1902,7 +1909,7 @@ TEST(containerReference, PythonDecoderMatchesLibuvcOnRandomSetFiles) {
   for (const auto& [p, f] : files) {
     ASSERT_EQ(codes.count(p.string()), 1u) << p;
     std::vector<float> out;
-    const std::string mine = code_name(decode_into(f, out, 1 << 16));
+    const std::string mine = decode_verdict(f, out, 1 << 16, p.filename().string());
     const std::string& theirs = codes.at(p.string());
     EXPECT_EQ(theirs, mine) << p.filename() << ": the reference decoder and libuvc disagree";
     EXPECT_EQ(code_name(inspect(f)), mine) << p.filename() << ": uvc_inspect and uvc_decode disagree";

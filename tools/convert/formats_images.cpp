@@ -19,9 +19,16 @@
 namespace uvc::io {
 namespace {
 
+// OpenImageIO's error text, on one line (it may hold several, one per layer that saw the problem).
 std::string trimmed(std::string s) {
   while (!s.empty() && (s.back() == '\n' || s.back() == ' ' || s.back() == '\r')) s.pop_back();
-  return s;
+  std::string out;
+  for (char c : s) {
+    if (c == '\r') continue;
+    if (c == '\n') out += "; ";
+    else out += c;
+  }
+  return out;
 }
 
 PixelType pixel_type(OIIO::TypeDesc t) {

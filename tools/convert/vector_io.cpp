@@ -81,6 +81,14 @@ void write_through(const std::string& path, const void* data, size_t size) {
 
 void write_file_atomic(const std::string& path_in, const void* data, size_t size, const std::vector<std::string>& inputs) {
   refuse_overwrite(path_in, inputs);
+  // A node that is not a regular file, reached through links or not (/dev/null, /dev/stdout on a
+  // pipe), is written through.
+  struct stat st;
+  if (::stat(path_in.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+    if (S_ISDIR(st.st_mode)) throw Error(path_in + ": is a directory");
+    write_through(path_in, data, size);
+    return;
+  }
   // A symbolic link is followed: its target is replaced and the link kept (a dangling one is refused).
   std::string path = path_in;
   struct stat ls;
@@ -89,12 +97,6 @@ void write_file_atomic(const std::string& path_in, const void* data, size_t size
     if (!real) throw Error(path + ": a symbolic link whose target cannot be resolved (" + std::strerror(errno) + "); refusing to replace the link");
     path = real;
     std::free(real);
-  }
-  struct stat st;
-  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
-    if (S_ISDIR(st.st_mode)) throw Error(path_in + ": is a directory");
-    write_through(path, data, size);
-    return;
   }
   std::random_device rd;
   char suffix[32];

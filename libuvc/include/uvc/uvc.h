@@ -16,7 +16,11 @@
  * Untrusted input: uvc_inspect and uvc_decode validate every count, size, offset, checksum and
  * entropy-coded stream before use and are safe on arbitrary bytes (tests feed them every
  * truncation and every bit flip of valid files, and randomized damage checked against an
- * independent decoder).
+ * independent decoder). Their time and memory follow the file's size and the vectors written, not
+ * the counts it declares: a count above 2^32 - 1 is refused at once, and one above the output
+ * buffer (or uvc_decode_with_params' max_count) before anything is allocated or read. A valid file
+ * of about 100 bytes may still declare 2^32 - 1 vectors (48 GiB of output; format/SPEC.md section
+ * 18.1): size buffers from untrusted files with a limit.
  */
 #ifndef UVC_H
 #define UVC_H
