@@ -306,7 +306,9 @@ struct MultisetView {
 
 // The codec's part of the header and the DATA payload's grid and block directory. Nothing here
 // allocates per ring: a file's cost follows its size and its vectors, not its ring count.
-Status view_multiset(const ParsedFile& f, MultisetView& v) {
+// cells: also each block's first cell and cell count (M14), a pass over every ring: the block
+// count alone does not need it once the file is checked.
+Status view_multiset(const ParsedFile& f, MultisetView& v, bool cells = true) {
   const Header& h = f.header;
   if (h.layout != kLayoutSet) return fail(UVC_ERROR_UNSUPPORTED, "layout " + std::to_string(h.layout) + " is unknown to this reader");
   if (h.quantizer != kQuantizerRings)
@@ -352,6 +354,7 @@ Status view_multiset(const ParsedFile& f, MultisetView& v) {
   if (ring_sum != rings) return fail(UVC_ERROR_CORRUPT, "DATA: the blocks do not cover every ring");
   if (vec_sum != valid) return fail(UVC_ERROR_CORRUPT, "DATA: the blocks hold " + std::to_string(vec_sum) + " vectors, the header declares " + std::to_string(valid));
   if (byte_sum != in.left()) return fail(UVC_ERROR_CORRUPT, "DATA: the blocks' sizes do not add up to the payload");
+  if (!cells) return Status::success();
   // each block's first cell and cell count, ring by ring (the integer structure of the grid)
   const uint8_t* at = in.pos();
   uint64_t cell = 0;
@@ -757,7 +760,7 @@ Status check_multiset(const ParsedFile& f) {
 
 Status multiset_stats(const ParsedFile& f, uint64_t& blocks) {
   MultisetView v;
-  UVC_TRY(view_multiset(f, v));
+  UVC_TRY(view_multiset(f, v, false));  // after check_multiset (uvc_inspect)
   blocks = v.blocks.size();
   return Status::success();
 }

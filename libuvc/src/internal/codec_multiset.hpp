@@ -27,6 +27,7 @@ Status encode_multiset(const VectorsIn& in, const MultisetConfig& cfg, uint8_t* 
 Status check_multiset(const ParsedFile& f);
 Status decode_multiset(const ParsedFile& f, float* xyz, size_t stride);
 Status order_multiset(const ParsedFile& f, const VectorsIn& in, uint64_t* permutation);
+// The block count, for uvc_inspect: call after check_multiset (it skips the per-ring pass).
 Status multiset_stats(const ParsedFile& f, uint64_t& blocks);
 
 }  // namespace uvc::detail
