@@ -51,10 +51,16 @@ namespace {
 struct Best {
   double sin_t, cos_t, chord2;
 };
-Best best_candidate(double t0, double t1, double half) {
-  const double s0 = std::sin(t0), c0 = std::cos(t0), s1 = std::sin(t1), c1 = std::cos(t1);
+// The sines and cosines of a ring's polar bounds and middle, computed once for every cell width
+// the grid chooser tries on that ring.
+struct RingTrig {
+  double s0, c0, s1, c1, sm, cm;
+  RingTrig(double t0, double t1)
+      : s0(std::sin(t0)), c0(std::cos(t0)), s1(std::sin(t1)), c1(std::cos(t1)), sm(std::sin(0.5 * (t0 + t1))), cm(std::cos(0.5 * (t0 + t1))) {}
+};
+Best best_candidate(const RingTrig& r, double half) {
+  const double s0 = r.s0, c0 = r.c0, s1 = r.s1, c1 = r.c1, sm = r.sm, cm = r.cm;
   const double ch = std::cos(half), sh = std::sin(half);
-  const double mid = 0.5 * (t0 + t1), sm = std::sin(mid), cm = std::cos(mid);
   const double cand[5][2] = {{sm, cm * ch}, {s0 * ch, c0}, {s1 * ch, c1}, {0.0, 1.0}, {0.0, -1.0}};
   // the corners seen from azimuth 0: (s ch, s sh, c) for s, c of t0 and t1
   auto chord2 = [&](double st, double ct, double s, double c) {
@@ -75,10 +81,10 @@ double ring_t1(uint32_t rings, uint32_t i) { return i + 1 == rings ? kPi : doubl
 double arc_of_chord2(double c2) { return 2.0 * std::asin(std::min(1.0, 0.5 * std::sqrt(c2))); }
 }  // namespace
 
-double cell_radius(double t0, double t1, double half) { return arc_of_chord2(best_candidate(t0, t1, half).chord2); }
+double cell_radius(double t0, double t1, double half) { return arc_of_chord2(best_candidate(RingTrig(t0, t1), half).chord2); }
 
 RingRep ring_rep(uint32_t rings, uint32_t i, uint64_t n) {
-  const Best b = best_candidate(double(i) * (kPi / rings), ring_t1(rings, i), kPi / double(n));
+  const Best b = best_candidate(RingTrig(double(i) * (kPi / rings), ring_t1(rings, i)), kPi / double(n));
   RingRep r;
   r.sin_t = b.sin_t;
   r.cos_t = b.cos_t;
@@ -206,7 +212,8 @@ Status choose_ring_grid(double radius, uint32_t& best_rings, double& best_width)
     for (int64_t ii = 0; ii < int64_t((rings + 1) / 2); ++ii) {
       const uint32_t i = uint32_t(ii);
       const double t0 = i * h, t1 = std::min((i + 1) * h, kPi);
-      auto fits = [&](double n) { return cell_radius(t0, t1, kPi / n) <= radius; };
+      const RingTrig trig(t0, t1);
+      auto fits = [&](double n) { return arc_of_chord2(best_candidate(trig, kPi / n).chord2) <= radius; };
       // The least n, searched from the flat estimate: usually one or two evaluations.
       const double half_w = std::sqrt(std::max(radius * radius - 0.25 * h * h, 1e-300));
       double hi = std::max(1.0, std::ceil(kPi * std::sin(std::min(t1, 0.5 * kPi)) / half_w));
