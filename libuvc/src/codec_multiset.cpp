@@ -6,6 +6,7 @@
 #include "internal/bytes.hpp"
 #include "internal/entropy.hpp"
 #include "internal/kernels.hpp"
+#include "internal/parallel.hpp"
 #include "internal/rings.hpp"
 
 #include <algorithm>
@@ -13,10 +14,6 @@
 #include <cstring>
 #include <limits>
 #include <new>
-
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace uvc::detail {
 
@@ -30,14 +27,6 @@ enum : uint8_t { kModeGapsRans = 0, kModeCountsRans = 1, kModeGapsGolomb = 2 };
 constexpr int kMaxSplit = 56;  // k: raw remainders of at most 56 bits (one 8-byte read)
 
 inline int bit_length(uint64_t v) { return v ? 64 - __builtin_clzll(v) : 0; }
-
-int threads() {
-#ifdef _OPENMP
-  return omp_get_max_threads();
-#else
-  return 1;
-#endif
-}
 
 // ---- cell assignment, checked by decoding ---------------------------------------------------
 
@@ -231,11 +220,15 @@ void emit_values(const std::vector<uint64_t>& values, const Plan& p, std::vector
   out.insert(out.end(), r.begin(), r.end());
 }
 
-// Reads `count` values of a block (the caller bounds what they mean). False on any damage.
-bool read_values(ByteReader& in, uint64_t count, std::vector<uint64_t>& values, uint8_t& mode) {
-  mode = in.u8();
+// Reads `count` values of a block and hands them to sink(value, repeat) in order, repeat being how
+// many times the value occurs in a row (1, but for the one stream that codes any number of values
+// in no bits: one rANS symbol of frequency 4096 and k = 0, where every value is 0). Nothing is kept
+// per value, so a block costs time in its bytes and its values, and no memory. sink returns false
+// on damage. False on any damage.
+template <class Sink>
+bool read_values(ByteReader& in, uint64_t count, Sink&& sink) {
+  const uint8_t mode = in.u8();
   if (!in.ok()) return false;
-  values.resize(size_t(count));
   if (mode == kModeGapsGolomb) {
     const uint64_t m = in.varint();
     if (!in.ok() || m < 1 || m > (uint64_t(1) << 62)) return false;
@@ -252,7 +245,7 @@ bool read_values(ByteReader& in, uint64_t count, std::vector<uint64_t>& values, 
         if (r >= g.u) r = ((r << 1) | raw.bit()) - g.u;
       }
       if (!raw.ok() || q > ((uint64_t(1) << 62) - r) / m) return false;  // the value stays below 2^62
-      values[size_t(i)] = q * m + r;
+      if (!sink(q * m + r, 1)) return false;
     }
     return raw.at_end();
   }
@@ -276,6 +269,12 @@ bool read_values(ByteReader& in, uint64_t count, std::vector<uint64_t>& values, 
   RansDecoder dec(f, stream, size_t(len));
   if (!dec.ok()) return false;
   BitReader raw(in.pos(), in.left());
+  if (nsym == 1 && k == 0) {
+    // Symbol 0 at frequency 4096 leaves the state as it is and reads no byte, and k = 0 reads no
+    // raw bit: count zeros, checked at once (the same verdict as reading them one by one).
+    dec.next();
+    return sink(0, count) && dec.finished() && raw.at_end();
+  }
   for (uint64_t i = 0; i < count; ++i) {
     uint64_t q = dec.next();
     if (q == uint64_t(kEscape)) {
@@ -284,7 +283,7 @@ bool read_values(ByteReader& in, uint64_t count, std::vector<uint64_t>& values, 
       q += extra;
     }
     if (q >= (uint64_t(1) << (62 - k))) return false;  // the value stays below 2^62
-    values[size_t(i)] = (q << k) | raw.get_fast(k);
+    if (!sink((q << k) | raw.get_fast(k), 1)) return false;
   }
   return dec.finished() && raw.at_end();
 }
@@ -307,7 +306,9 @@ struct MultisetView {
 
 // The codec's part of the header and the DATA payload's grid and block directory. Nothing here
 // allocates per ring: a file's cost follows its size and its vectors, not its ring count.
-Status view_multiset(const ParsedFile& f, MultisetView& v) {
+// cells: also each block's first cell and cell count (M14), a pass over every ring: the block
+// count alone does not need it once the file is checked.
+Status view_multiset(const ParsedFile& f, MultisetView& v, bool cells = true) {
   const Header& h = f.header;
   if (h.layout != kLayoutSet) return fail(UVC_ERROR_UNSUPPORTED, "layout " + std::to_string(h.layout) + " is unknown to this reader");
   if (h.quantizer != kQuantizerRings)
@@ -329,6 +330,10 @@ Status view_multiset(const ParsedFile& f, MultisetView& v) {
   if (!(v.width >= 0.0) || !(v.width <= 1e15)) return fail(UVC_ERROR_CORRUPT, "DATA: ring grid width out of range (0..1e15)");
   const uint64_t valid = h.count - h.invalid_count;
   if (nblocks > rings) return fail(UVC_ERROR_CORRUPT, "DATA: more blocks than rings");
+  // each directory entry takes at least 3 bytes: the count is checked against them before the
+  // directory is allocated
+  if (nblocks > in.left() / 3)
+    return fail(UVC_ERROR_CORRUPT, "DATA: a directory of " + std::to_string(nblocks) + " blocks does not fit the payload's " + std::to_string(in.left()) + " remaining bytes");
   v.blocks.resize(size_t(nblocks));
   uint64_t ring_sum = 0, vec_sum = 0, byte_sum = 0;
   for (BlockInfo& b : v.blocks) {
@@ -349,6 +354,7 @@ Status view_multiset(const ParsedFile& f, MultisetView& v) {
   if (ring_sum != rings) return fail(UVC_ERROR_CORRUPT, "DATA: the blocks do not cover every ring");
   if (vec_sum != valid) return fail(UVC_ERROR_CORRUPT, "DATA: the blocks hold " + std::to_string(vec_sum) + " vectors, the header declares " + std::to_string(valid));
   if (byte_sum != in.left()) return fail(UVC_ERROR_CORRUPT, "DATA: the blocks' sizes do not add up to the payload");
+  if (!cells) return Status::success();
   // each block's first cell and cell count, ring by ring (the integer structure of the grid)
   const uint8_t* at = in.pos();
   uint64_t cell = 0;
@@ -365,40 +371,38 @@ Status view_multiset(const ParsedFile& f, MultisetView& v) {
   return Status::success();
 }
 
-// Decodes block b's sorted cells (global indices) into cells, or only checks them when cells is
-// null. False on damage.
-bool block_cells(const BlockInfo& b, std::vector<uint64_t>* cells, std::vector<uint64_t>& scratch) {
-  if (cells) cells->clear();
+// Streams block b's sorted cells (global indices): emit(cell, repeat) for each run of equal cells,
+// in order, after the checks of SPEC.md 16.6 on the values that give them. False on damage (what
+// was emitted before is then meaningless: check every block before writing any output).
+template <class Emit>
+bool block_cells(const BlockInfo& b, Emit&& emit) {
   if (b.bytes == 0) return b.vectors == 0;
   ByteReader in(b.data, size_t(b.bytes));
   // the mode byte decides how many values follow: n gaps, or one count per cell
   const uint8_t mode = b.data[0];
-  const uint64_t count = mode == kModeCountsRans ? b.cells : b.vectors;
-  // a count per cell for many more cells than vectors: encoders never choose it (and it would cost memory)
-  if (mode == kModeCountsRans && b.cells > (uint64_t(1) << 20) && (b.cells - (uint64_t(1) << 20)) / 64 > b.vectors) return false;
-  uint8_t m;
-  if (!read_values(in, count, scratch, m)) return false;
-  if (cells) cells->reserve(size_t(b.vectors));
-  if (m == kModeCountsRans) {
-    uint64_t total = 0;
-    for (uint64_t c = 0; c < b.cells; ++c) {
-      const uint64_t k = scratch[size_t(c)];
-      if (k > b.vectors - total) return false;
-      total += k;
-      if (cells)
-        for (uint64_t i = 0; i < k; ++i) cells->push_back(b.first_cell + c);
-    }
-    return total == b.vectors;
+  if (mode == kModeCountsRans) {
+    // a count per cell for many more cells than vectors: encoders never choose it
+    if (b.cells > (uint64_t(1) << 20) && (b.cells - (uint64_t(1) << 20)) / 64 > b.vectors) return false;
+    uint64_t total = 0, cell = b.first_cell;
+    const bool ok = read_values(in, b.cells, [&](uint64_t k, uint64_t repeat) {
+      if (k > 0) {  // repeat is 1 unless k is 0
+        if (k > b.vectors - total) return false;
+        total += k;
+        emit(cell, k);
+      }
+      cell += repeat;
+      return true;
+    });
+    return ok && total == b.vectors;
   }
   uint64_t c = b.first_cell;
   const uint64_t end = b.first_cell + b.cells;
-  for (uint64_t i = 0; i < b.vectors; ++i) {
-    const uint64_t g = scratch[size_t(i)];
-    if (g >= end - c) return false;
+  return read_values(in, b.vectors, [&](uint64_t g, uint64_t repeat) {
+    if (g >= end - c) return false;  // repeat is 1 unless g is 0
     c += g;
-    if (cells) cells->push_back(c);
-  }
-  return true;
+    emit(c, repeat);
+    return true;
+  });
 }
 
 // Pass 1/2 driver shared by the encoder and order_multiset: per contiguous input chunk, in input
@@ -406,7 +410,7 @@ bool block_cells(const BlockInfo& b, std::vector<uint64_t>* cells, std::vector<u
 template <class F>
 void for_each_cell(const VectorsIn& in, int chunks, const Assigner& as, std::vector<double>& chunk_max, std::vector<uint8_t>& chunk_ok, F&& f) {
   const size_t n = in.count;
-#pragma omp parallel for schedule(static, 1)
+#pragma omp parallel for num_threads(team()) schedule(static, 1)
   for (int c = 0; c < chunks; ++c) {
     const size_t begin = n * size_t(c) / size_t(chunks), end = n * size_t(c + 1) / size_t(chunks);
     Normalized v;
@@ -444,21 +448,74 @@ void for_each_cell(const VectorsIn& in, int chunks, const Assigner& as, std::vec
 
 struct Sorted {
   RingGrid grid;
-  Buffer<uint64_t> keys;              // per file position: j << 32 | input index
-  std::vector<uint64_t> ring_start;   // rings + 2: each ring's first file position, the invalid run's, the end
+  Buffer<uint64_t> keys;  // per file position: j << 32 | input index
+  // The rings holding a valid vector, in order, and the first file position of each; a last entry
+  // gives the start of the invalid run (the valid count). Nothing per empty ring.
+  std::vector<uint32_t> used_rings;
+  std::vector<uint64_t> used_start;
   uint64_t invalid = 0, first_invalid = 0;
   double max_error = 0;
 };
 
-// Assigns every vector its cell and sorts: rings by counting sort, cells within a ring by sort.
+// Whether a grid has so many more rings than there are vectors that the vectors are sorted by
+// comparison, without a table per ring (RingGrid's, the counting sort's): the cost of encoding a
+// few vectors on the finest grid, or recomputing a small file's order, then follows the vectors.
+// Either way gives the same order.
+bool sparse_grid(uint32_t rings, uint64_t n) { return uint64_t(rings) > 4 * n + 65536; }
+
+// The sparse way: each vector's (ring, cell), then one sort of the valid ones by (ring, cell,
+// input index).
+Status sort_cells_sparse(const VectorsIn& in, const Assigner& as, int chunks, std::vector<double>& chunk_max, std::vector<uint8_t>& chunk_ok,
+                         Sorted& s) {
+  const size_t n = in.count;
+  constexpr uint64_t kInvalid = ~uint64_t(0);
+  std::vector<uint64_t> cell(n, kInvalid);  // ring << 32 | j (j < 2^32: checked by the callers)
+  for_each_cell(in, chunks, as, chunk_max, chunk_ok, [&](int, size_t i, bool valid, const Assignment& a) {
+    if (valid) cell[i] = uint64_t(a.ring) << 32 | a.j;
+  });
+  for (uint8_t ok : chunk_ok)
+    if (!ok) return fail(UVC_ERROR_BOUND, "internal: a vector found no cell within the bound");
+  std::vector<uint32_t> order;
+  order.reserve(n);
+  for (size_t i = 0; i < n; ++i)
+    if (cell[i] != kInvalid) order.push_back(uint32_t(i));
+  std::stable_sort(order.begin(), order.end(), [&](uint32_t x, uint32_t y) { return cell[x] < cell[y]; });
+  s.keys.allocate(n);
+  size_t p = 0;
+  for (uint32_t i : order) {
+    const uint32_t ring = uint32_t(cell[i] >> 32);
+    if (s.used_rings.empty() || s.used_rings.back() != ring) {
+      s.used_rings.push_back(ring);
+      s.used_start.push_back(p);
+    }
+    s.keys[p++] = (cell[i] & 0xFFFFFFFFull) << 32 | i;
+  }
+  s.used_start.push_back(p);
+  s.invalid = n - p;
+  s.first_invalid = std::numeric_limits<uint64_t>::max();
+  for (size_t i = 0; i < n; ++i)
+    if (cell[i] == kInvalid) {
+      if (s.first_invalid > i) s.first_invalid = i;
+      s.keys[p++] = i;
+    }
+  return Status::success();
+}
+
+// Assigns every vector its cell and sorts: rings by counting sort, cells within a ring by sort
+// (or, on a sparse grid, everything by one comparison sort).
 Status sort_cells(const VectorsIn& in, double bound, Sorted& s) {
   const size_t n = in.count;
   const uint32_t rings = s.grid.rings();
   const Assigner as(s.grid, bound);
-  const int chunks = std::max(1, std::min<int>(threads(), int(std::max<size_t>(1, n / 65536))));
-  std::vector<std::vector<uint32_t>> cursor(size_t(chunks), std::vector<uint32_t>(size_t(rings) + 1, 0));
+  const int chunks = std::max(1, std::min<int>(team(), int(std::max<size_t>(1, n / 65536))));
   std::vector<double> chunk_max(size_t(chunks), 0.0);
   std::vector<uint8_t> chunk_ok(size_t(chunks), 1);
+  if (!s.grid.has_tables()) {
+    UVC_TRY(sort_cells_sparse(in, as, chunks, chunk_max, chunk_ok, s));
+    s.max_error = *std::max_element(chunk_max.begin(), chunk_max.end());
+    return Status::success();
+  }
+  std::vector<std::vector<uint32_t>> cursor(size_t(chunks), std::vector<uint32_t>(size_t(rings) + 1, 0));
   std::vector<uint64_t> first_invalid(size_t(chunks), std::numeric_limits<uint64_t>::max());
   // pass 1: count per ring (the invalid bucket last)
   for_each_cell(in, chunks, as, chunk_max, chunk_ok, [&](int c, size_t i, bool valid, const Assignment& a) {
@@ -470,18 +527,23 @@ Status sort_cells(const VectorsIn& in, double bound, Sorted& s) {
   s.max_error = *std::max_element(chunk_max.begin(), chunk_max.end());
   s.first_invalid = *std::min_element(first_invalid.begin(), first_invalid.end());
   // counts to cursors (file positions)
-  s.ring_start.assign(size_t(rings) + 2, 0);
+  std::vector<uint64_t> ring_start(size_t(rings) + 2, 0);  // each ring's first file position, the invalid run's, the end
   std::vector<std::vector<uint64_t>> pos(size_t(chunks), std::vector<uint64_t>(size_t(rings) + 1, 0));
   uint64_t run = 0;
   for (uint32_t r = 0; r <= rings; ++r) {
-    s.ring_start[r] = run;
+    ring_start[r] = run;
     for (int c = 0; c < chunks; ++c) {
       pos[size_t(c)][r] = run;
       run += cursor[size_t(c)][r];
     }
+    if (r < rings && run > ring_start[r]) {
+      s.used_rings.push_back(r);
+      s.used_start.push_back(ring_start[r]);
+    }
   }
-  s.ring_start[size_t(rings) + 1] = run;
-  s.invalid = run - s.ring_start[rings];
+  ring_start[size_t(rings) + 1] = run;
+  s.used_start.push_back(ring_start[rings]);
+  s.invalid = run - ring_start[rings];
   cursor.clear();
   try {
     s.keys.allocate(n);
@@ -496,32 +558,35 @@ Status sort_cells(const VectorsIn& in, double bound, Sorted& s) {
   // Within each ring by cell: the pass above placed each ring's vectors in input order, so a
   // stable LSD radix sort on the cell (8 bits a pass, as many passes as the ring's cells need)
   // leaves equal cells in input order: the order of the full keys.
-#pragma omp parallel
+  RegionGuard guard;
+#pragma omp parallel num_threads(team())
   {
     std::vector<uint64_t> tmp;
 #pragma omp for schedule(dynamic, 16)
-    for (int64_t r = 0; r < int64_t(rings); ++r) {
-      uint64_t* a = s.keys.data() + s.ring_start[size_t(r)];
-      const size_t m = size_t(s.ring_start[size_t(r) + 1] - s.ring_start[size_t(r)]);
-      if (m < 2) continue;
-      if (m < 64) {
-        std::sort(a, a + m);
-        continue;
-      }
-      const int bits = bit_length(s.grid.ring_cells(uint32_t(r)) - 1);
-      tmp.resize(m);
-      uint64_t* src = a;
-      uint64_t* dst = tmp.data();
-      for (int shift = 32; shift < 32 + bits; shift += 8) {
-        size_t count[257] = {0};
-        for (size_t i = 0; i < m; ++i) ++count[((src[i] >> shift) & 0xff) + 1];
-        for (int b = 0; b < 256; ++b) count[b + 1] += count[b];
-        for (size_t i = 0; i < m; ++i) dst[count[(src[i] >> shift) & 0xff]++] = src[i];
-        std::swap(src, dst);
-      }
-      if (src != a) std::memcpy(a, src, m * sizeof(uint64_t));
-    }
+    for (int64_t r = 0; r < int64_t(rings); ++r)
+      guard.run([&] {
+        uint64_t* a = s.keys.data() + ring_start[size_t(r)];
+        const size_t m = size_t(ring_start[size_t(r) + 1] - ring_start[size_t(r)]);
+        if (m < 2) return;
+        if (m < 64) {
+          std::sort(a, a + m);
+          return;
+        }
+        const int bits = bit_length(s.grid.ring_cells(uint32_t(r)) - 1);
+        tmp.resize(m);
+        uint64_t* src = a;
+        uint64_t* dst = tmp.data();
+        for (int shift = 32; shift < 32 + bits; shift += 8) {
+          size_t count[257] = {0};
+          for (size_t i = 0; i < m; ++i) ++count[((src[i] >> shift) & 0xff) + 1];
+          for (int b = 0; b < 256; ++b) count[b + 1] += count[b];
+          for (size_t i = 0; i < m; ++i) dst[count[(src[i] >> shift) & 0xff]++] = src[i];
+          std::swap(src, dst);
+        }
+        if (src != a) std::memcpy(a, src, m * sizeof(uint64_t));
+      });
   }
+  if (guard.failed()) return fail(UVC_ERROR_MEMORY, "out of memory");
   return Status::success();
 }
 
@@ -545,63 +610,87 @@ Status encode_multiset(const VectorsIn& in, const MultisetConfig& cfg, uint8_t* 
   uint32_t rings;
   double width;
   UVC_TRY(choose_ring_grid(std::min(radius, kPi), rings, width));
-  UVC_TRY(s.grid.build(rings, width));
+  UVC_TRY(s.grid.build(rings, width, !sparse_grid(rings, n)));
   UVC_TRY(sort_cells(in, bound, s));
   if (s.invalid > 0 && !cfg.keep_invalid)
     return fail(UVC_ERROR_INPUT, std::to_string(s.invalid) + " of " + std::to_string(n) + " vectors are NaN, infinite or of zero length; the first is at index " +
                                      std::to_string(s.first_invalid) + " (to keep them as \"no vector\": UVC_INVALID_KEEP, or uvc encode --keep-invalid)");
   const uint64_t valid = n - s.invalid;
 
-  // Blocks: whole rings, cut once a block holds kBlockVectors vectors.
+  // Blocks: whole rings, cut after a ring once a block holds kBlockVectors vectors, the last one
+  // running to the last ring. Only a ring that holds vectors can cut, so the used rings decide.
   std::vector<BlockInfo> blocks;
+  std::vector<size_t> block_used;  // each block's first entry in s.used_rings
   {
     BlockInfo b;
-    for (uint32_t r = 0; r < rings; ++r) {
-      if (b.rings == 0) {
-        b.first_ring = r;
-        b.first_vector = s.ring_start[r];
-      }
-      ++b.rings;
-      b.vectors += s.ring_start[r + 1] - s.ring_start[r];
-      if (b.vectors >= kBlockVectors || r + 1 == rings) {
-        blocks.push_back(b);
-        b = BlockInfo{};
-      }
+    size_t first_used = 0;
+    for (size_t u = 0; u < s.used_rings.size(); ++u) {
+      b.vectors += s.used_start[u + 1] - s.used_start[u];
+      if (b.vectors < kBlockVectors) continue;
+      b.rings = s.used_rings[u] + 1 - b.first_ring;
+      blocks.push_back(b);
+      block_used.push_back(first_used);
+      b = BlockInfo{};
+      b.first_ring = s.used_rings[u] + 1;
+      b.first_vector = s.used_start[u + 1];
+      first_used = u + 1;
     }
+    if (b.first_ring < rings) {
+      b.rings = rings - b.first_ring;
+      blocks.push_back(b);
+      block_used.push_back(first_used);
+    }
+  }
+  // The first cell of every used ring and of every block's first and past-the-end ring.
+  std::vector<uint32_t> at_rings = s.used_rings;
+  for (const BlockInfo& b : blocks) {
+    at_rings.push_back(b.first_ring);
+    at_rings.push_back(b.first_ring + uint32_t(b.rings));
+  }
+  std::sort(at_rings.begin(), at_rings.end());
+  at_rings.erase(std::unique(at_rings.begin(), at_rings.end()), at_rings.end());
+  const std::vector<uint64_t> at_offsets = s.grid.offsets_of(at_rings);
+  auto offset_of = [&](uint32_t r) { return at_offsets[size_t(std::lower_bound(at_rings.begin(), at_rings.end(), r) - at_rings.begin())]; };
+  std::vector<uint64_t> used_offset(s.used_rings.size());
+  for (size_t u = 0; u < s.used_rings.size(); ++u) used_offset[u] = offset_of(s.used_rings[u]);
+  for (BlockInfo& b : blocks) {
+    b.first_cell = offset_of(b.first_ring);
+    b.cells = offset_of(b.first_ring + uint32_t(b.rings)) - b.first_cell;
   }
   std::vector<std::vector<uint8_t>> coded(blocks.size());
-#pragma omp parallel for schedule(dynamic, 1)
-  for (int64_t bi = 0; bi < int64_t(blocks.size()); ++bi) {
-    BlockInfo& b = blocks[size_t(bi)];
-    b.first_cell = s.grid.ring_offset(b.first_ring);
-    b.cells = s.grid.ring_offset(b.first_ring + uint32_t(b.rings)) - b.first_cell;
-    if (b.vectors == 0) continue;  // an empty block has no bytes
-    std::vector<uint64_t> gaps(size_t(b.vectors));
-    uint64_t prev = b.first_cell;
-    uint32_t ring = b.first_ring;
-    for (uint64_t k = 0; k < b.vectors; ++k) {
-      const uint64_t key = s.keys[b.first_vector + k];
-      // the key holds j; its ring follows from the file position
-      while (s.ring_start[ring + 1] <= b.first_vector + k) ++ring;
-      const uint64_t cell = s.grid.ring_offset(ring) + (key >> 32);
-      gaps[size_t(k)] = cell - prev;
-      prev = cell;
-    }
-    Plan best = plan_values(gaps, kModeGapsRans, true);
-    std::vector<uint64_t> counts;
-    if (b.cells <= 8 * b.vectors + 4096) {
-      counts.assign(size_t(b.cells), 0);
-      uint64_t cell = b.first_cell;
+  RegionGuard guard;
+#pragma omp parallel for num_threads(team()) schedule(dynamic, 1)
+  for (int64_t bi = 0; bi < int64_t(blocks.size()); ++bi)
+    guard.run([&] {
+      BlockInfo& b = blocks[size_t(bi)];
+      if (b.vectors == 0) return;  // an empty block has no bytes
+      std::vector<uint64_t> gaps(size_t(b.vectors));
+      uint64_t prev = b.first_cell;
+      size_t u = block_used[size_t(bi)];
       for (uint64_t k = 0; k < b.vectors; ++k) {
-        cell += gaps[size_t(k)];
-        ++counts[size_t(cell - b.first_cell)];
+        const uint64_t key = s.keys[b.first_vector + k];
+        // the key holds j; its ring follows from the file position
+        while (s.used_start[u + 1] <= b.first_vector + k) ++u;
+        const uint64_t cell = used_offset[u] + (key >> 32);
+        gaps[size_t(k)] = cell - prev;
+        prev = cell;
       }
-      const Plan pc = plan_values(counts, kModeCountsRans, false);
-      if (pc.bits < best.bits) best = pc;
-    }
-    emit_values(best.mode == kModeCountsRans ? counts : gaps, best, coded[size_t(bi)]);
-    b.bytes = coded[size_t(bi)].size();
-  }
+      Plan best = plan_values(gaps, kModeGapsRans, true);
+      std::vector<uint64_t> counts;
+      if (b.cells <= 8 * b.vectors + 4096) {
+        counts.assign(size_t(b.cells), 0);
+        uint64_t cell = b.first_cell;
+        for (uint64_t k = 0; k < b.vectors; ++k) {
+          cell += gaps[size_t(k)];
+          ++counts[size_t(cell - b.first_cell)];
+        }
+        const Plan pc = plan_values(counts, kModeCountsRans, false);
+        if (pc.bits < best.bits) best = pc;
+      }
+      emit_values(best.mode == kModeCountsRans ? counts : gaps, best, coded[size_t(bi)]);
+      b.bytes = coded[size_t(bi)].size();
+    });
+  if (guard.failed()) return fail(UVC_ERROR_MEMORY, "out of memory");
 
   // Assemble: header, DATA (ring grid, block directory, blocks).
   std::vector<uint8_t> dir;  // the grid, then the block directory
@@ -656,24 +745,22 @@ Status check_multiset(const ParsedFile& f) {
   const int64_t bad = first_bad_block(*f.find(kTagData));
   if (bad >= 0) return fail(UVC_ERROR_CORRUPT, "DATA: checksum mismatch in payload block " + std::to_string(bad));
   // Every block's streams, so that a file is refused before anything is decoded from it.
-  int64_t broken = -1;
-#pragma omp parallel
-  {
-    std::vector<uint64_t> scratch;
-#pragma omp for schedule(dynamic, 1)
-    for (int64_t bi = 0; bi < int64_t(v.blocks.size()); ++bi)
-      if (!block_cells(v.blocks[size_t(bi)], nullptr, scratch)) {
-#pragma omp critical
-        broken = broken < 0 ? bi : std::min(broken, bi);
-      }
-  }
-  if (broken >= 0) return fail(UVC_ERROR_CORRUPT, "DATA: block " + std::to_string(broken) + " does not decode (its streams are inconsistent)");
+  const int64_t nb = int64_t(v.blocks.size());
+  int64_t broken = nb;  // the first block that does not decode
+  RegionGuard guard;
+#pragma omp parallel for num_threads(team()) schedule(dynamic, 1) reduction(min : broken)
+  for (int64_t bi = 0; bi < nb; ++bi)
+    guard.run([&] {
+      if (!block_cells(v.blocks[size_t(bi)], [](uint64_t, uint64_t) {})) broken = std::min(broken, bi);
+    });
+  if (guard.failed()) return fail(UVC_ERROR_MEMORY, "out of memory");
+  if (broken < nb) return fail(UVC_ERROR_CORRUPT, "DATA: block " + std::to_string(broken) + " does not decode (its streams are inconsistent)");
   return Status::success();
 }
 
 Status multiset_stats(const ParsedFile& f, uint64_t& blocks) {
   MultisetView v;
-  UVC_TRY(view_multiset(f, v));
+  UVC_TRY(view_multiset(f, v, false));  // after check_multiset (uvc_inspect)
   blocks = v.blocks.size();
   return Status::success();
 }
@@ -683,57 +770,68 @@ Status decode_multiset(const ParsedFile& f, float* xyz, size_t stride) {
   MultisetView v;
   UVC_TRY(view_multiset(f, v));
   char* out = reinterpret_cast<char*>(xyz);
-  int64_t bad = -1;
-#pragma omp parallel
-  {
-    std::vector<uint64_t> cells, scratch;
-#pragma omp for schedule(dynamic, 1)
-    for (int64_t bi = 0; bi < int64_t(v.blocks.size()); ++bi) {
+  const int64_t nb = int64_t(v.blocks.size());
+  int64_t bad = nb;
+  RegionGuard guard;
+#pragma omp parallel for num_threads(team()) schedule(dynamic, 1) reduction(min : bad)
+  for (int64_t bi = 0; bi < nb; ++bi)
+    guard.run([&] {
       const BlockInfo& b = v.blocks[size_t(bi)];
-      if (!block_cells(b, &cells, scratch)) {
-#pragma omp critical
-        bad = bad < 0 ? bi : std::min(bad, bi);
-        continue;
-      }
-      // walk the block's rings (a ring's representative is computed when a vector first needs it),
-      // gathering each cell's ring parameters for the batch kernel
+      // walk the block's rings as its cells come (a ring's representative is computed when a vector
+      // first needs it), gathering each cell's ring parameters for the batch kernel, 64 at a time
       uint32_t ring = b.first_ring;
       uint64_t ring_first = b.first_cell, ring_n = ring_cell_count(v.rings, v.width, ring);
       RingRep rep;
       bool have = false;
       alignas(32) double st[64], ct[64], inv[64], jj[64];
-      for (uint64_t k0 = 0; k0 < b.vectors; k0 += 64) {
-        const int len = int(std::min<uint64_t>(64, b.vectors - k0));
-        for (int i = 0; i < len; ++i) {
-          const uint64_t c = cells[size_t(k0) + size_t(i)];
-          while (c >= ring_first + ring_n) {
-            ring_first += ring_n;
-            ring_n = ring_cell_count(v.rings, v.width, ++ring);
-            have = false;
-          }
-          if (!have) {
-            rep = ring_rep(v.rings, ring, ring_n);
-            have = true;
-          }
-          st[i] = rep.sin_t, ct[i] = rep.cos_t, inv[i] = rep.inv_n, jj[i] = double(c - ring_first);
+      int len = 0;
+      uint64_t at = b.first_vector, end = b.first_vector + b.vectors;  // the next file position, the block's end
+      auto flush = [&] {
+        represent_batch(st, ct, inv, jj, len, reinterpret_cast<float*>(out + at * stride), stride);
+        at += uint64_t(len);
+        len = 0;
+      };
+      const bool ok = block_cells(b, [&](uint64_t c, uint64_t repeat) {
+        while (c >= ring_first + ring_n) {
+          ring_first += ring_n;
+          ring_n = ring_cell_count(v.rings, v.width, ++ring);
+          have = false;
         }
-        represent_batch(st, ct, inv, jj, len, reinterpret_cast<float*>(out + (b.first_vector + k0) * stride), stride);
-      }
-    }
-  }
-  if (bad >= 0) return fail(UVC_ERROR_CORRUPT, "DATA: block " + std::to_string(bad) + " does not decode (its streams are inconsistent)");
+        if (!have) {
+          rep = ring_rep(v.rings, ring, ring_n);
+          have = true;
+        }
+        // the checks passed before: the runs add up to the block's vectors (the bound is defence)
+        for (uint64_t i = 0; i < repeat && at + uint64_t(len) < end; ++i) {
+          st[len] = rep.sin_t, ct[len] = rep.cos_t, inv[len] = rep.inv_n, jj[len] = double(c - ring_first);
+          if (++len == 64) flush();
+        }
+      });
+      if (len) flush();
+      if (!ok) bad = std::min(bad, bi);
+    });
+  if (guard.failed()) return fail(UVC_ERROR_MEMORY, "out of memory");
+  if (bad < nb) return fail(UVC_ERROR_CORRUPT, "DATA: block " + std::to_string(bad) + " does not decode (its streams are inconsistent)");
   return Status::success();
 }
 
 Status order_multiset(const ParsedFile& f, const VectorsIn& in, uint64_t* permutation) {
   MultisetView v;
   UVC_TRY(view_multiset(f, v));
+  // The file's order is recomputed with 32-bit cell indices within a ring, as the encoder sorts
+  // them: its grids never have rings of more cells (the widest ring has ceil(W) of them).
+  if (!(v.width < 4294967295.0))
+    return fail(UVC_ERROR_ARGUMENT, "the file's ring grid is wider than any encoder writes (width " + std::to_string(v.width) + "): its order cannot be recomputed");
   Sorted s;
-  UVC_TRY(s.grid.build(v.rings, v.width));
+  UVC_TRY(s.grid.build(v.rings, v.width, !sparse_grid(v.rings, in.count)));
   // the encoder's bound is not stored; the file's declared error is at most it, and the cells the
   // encoder chose are the first within it, so the declared error (rounded up) finds the same ones
   const double bound = f.header.max_error_deg / kDegPerRad * (1.0 + 1e-12);
-  UVC_TRY(sort_cells(in, bound, s));
+  const Status sorted = sort_cells(in, bound, s);
+  // a vector farther than the file's bound from every cell was not encoded into it
+  if (sorted.code == UVC_ERROR_BOUND)
+    return fail(UVC_ERROR_ARGUMENT, "a reference vector lies farther than the file's declared bound from every cell: not the file's source");
+  UVC_TRY(sorted);
   if (s.invalid != f.header.invalid_count) return fail(UVC_ERROR_ARGUMENT, "the reference's invalid vectors differ from the file's: not the file's source");
   for (uint64_t p = 0; p < in.count; ++p) permutation[p] = s.keys[p] & 0xFFFFFFFFull;
   return Status::success();

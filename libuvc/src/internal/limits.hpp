@@ -2,6 +2,7 @@
 #pragma once
 
 #include "codec_multiset.hpp"  // kMinMaxErrorDeg
+#include "container.hpp"       // kMaxFileCount
 #include "windows.hpp"         // kMaxWindowBits
 
 #include <cstdint>
@@ -10,6 +11,6 @@ namespace uvc::detail {
 
 constexpr double kMaxMargin = 1e6;
 constexpr double kMaxErrorMaxDeg = 180.0;
-constexpr uint64_t kMaxCount = 0xFFFFFFFFull;  // the header's count field
+constexpr uint64_t kMaxCount = kMaxFileCount;  // the header's count field (SPEC.md check C11)
 
 }  // namespace uvc::detail
