@@ -33,3 +33,5 @@ if(TARGET uvc_tool)
       "UVC=$<TARGET_FILE:uvc_tool>;UVC_DATAGEN=$<$<TARGET_EXISTS:uvc_datagen>:$<TARGET_FILE:uvc_datagen>>;UVC_SOURCE_DIR=${PROJECT_SOURCE_DIR};UVC_BUILD_DIR=${PROJECT_BINARY_DIR}")
   endforeach()
 endif()
+
+add_subdirectory(fuzz)  # fuzz targets: the corpus replay in every test run (fuzz/CMakeLists.txt)

@@ -5,22 +5,14 @@
 // Normal maps and point clouds: image_io.hpp, pointcloud_io.hpp, and sources.hpp for all inputs.
 #pragma once
 
+#include "vector_bytes.hpp"  // Error, Vectors and the parsers of bytes in memory
+
 #include <cstddef>
 #include <cstdint>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace uvc::io {
-
-struct Error : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
-struct Vectors {
-  std::vector<float> xyz;  // count * 3
-  size_t count() const { return xyz.size() / 3; }
-};
 
 // Reads .npy by its magic or extension, normal maps (.exr, .png, .tif) and point clouds (.ply,
 // .pcd) by their extension with the default options of sources.hpp (an image's masked pixels left
