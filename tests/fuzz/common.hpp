@@ -95,34 +95,48 @@ inline bool untouched(const std::vector<float>& v, size_t from) {
 }
 
 // uvc_inspect then uvc_decode of bytes, with what uvc.h promises of them: the same code from both
-// when the file is refused, nothing written then, BUFFER_TOO_SMALL for a short buffer, and for a
+// when the file is refused (or BUFFER_TOO_SMALL when it declares more than the buffer holds),
+// nothing written then, BUFFER_TOO_SMALL for a short buffer, and for a
 // file that inspects clean a decode that succeeds, writes exactly count vectors, unit length
-// (invalid ones (0, 0, 0), last), identical for another stride.
+// (invalid ones (0, 0, 0), last), identical for another stride and thread count; a max_count below
+// the count is UVC_ERROR_LIMIT, whatever the capacity.
 inline void check_decode(const uint8_t* data, size_t size) {
   uvc_info info;
   std::memset(&info, 0, sizeof info);
   info.struct_size = sizeof info;
   uvc_status si, sd;
   const uvc_code ci = uvc_inspect(data, size, &info, &si);
-  const bool fits = ci == UVC_OK && info.count <= kMaxDecode;
-  const size_t cap = fits ? size_t(info.count) : 16;
+  // The capacity follows the header's count field, read here, since uvc_decode refuses a short
+  // buffer as soon as the header and the chunk frames are read, before checking the blocks.
+  const uint64_t declared = size >= 40 ? get_le(data + 32, 8) : 0;
+  const bool fits = declared <= kMaxDecode;
+  const size_t cap = fits ? size_t(declared) : 16;
   std::vector<float> out(cap * 3 + 3, kSentinel);
   const uvc_code cd = uvc_decode(data, size, out.data(), 12, cap, &sd);
   last_code = cd;
   if (cd != UVC_OK) FUZZ_CHECK(std::strlen(sd.message) > 0 && sd.code == cd, "failure without its message");
   if (ci != UVC_OK) {
-    FUZZ_CHECK(cd == ci, "inspect says %s (%s), decode says %s (%s)", uvc_code_string(ci), si.message, uvc_code_string(cd), sd.message);
+    FUZZ_CHECK(cd == ci || (cd == UVC_ERROR_BUFFER_TOO_SMALL && !fits), "inspect says %s (%s), decode says %s (%s)", uvc_code_string(ci),
+               si.message, uvc_code_string(cd), sd.message);
     FUZZ_CHECK(untouched(out, 0), "a refused file wrote to the output");
     return;
   }
   FUZZ_CHECK(info.invalid_count <= info.count, "invalid count %llu above count %llu", (unsigned long long)info.invalid_count,
              (unsigned long long)info.count);
-  FUZZ_CHECK(info.file_size == size, "file size %llu for %zu bytes", (unsigned long long)info.file_size, size);
+  FUZZ_CHECK(info.file_size == size && info.count == declared, "file size %llu for %zu bytes, count %llu", (unsigned long long)info.file_size,
+             size, (unsigned long long)info.count);
   FUZZ_CHECK(info.max_error_deg >= 0 && info.max_error_deg <= 180, "max error %g", info.max_error_deg);
   if (!fits) {
     FUZZ_CHECK(cd == UVC_ERROR_BUFFER_TOO_SMALL || cd == UVC_ERROR_MEMORY, "%llu vectors into 16: %s (%s)",
                (unsigned long long)info.count, uvc_code_string(cd), sd.message);
     FUZZ_CHECK(untouched(out, 0), "a refused decode wrote to the output");
+    uvc_decode_params dp;
+    uvc_decode_params_init(&dp);
+    dp.max_count = cap;
+    const uvc_code cl = uvc_decode_with_params(data, size, out.data(), 12, size_t(-1) / 16, &dp, &sd);
+    FUZZ_CHECK(cl == UVC_ERROR_LIMIT, "%llu vectors with max_count %zu: %s (%s)", (unsigned long long)info.count, cap, uvc_code_string(cl),
+               sd.message);
+    FUZZ_CHECK(untouched(out, 0), "a decode over the limit wrote to the output");
     return;
   }
   FUZZ_CHECK(cd == UVC_OK, "inspects clean, decode says %s (%s)", uvc_code_string(cd), sd.message);
@@ -137,8 +151,13 @@ inline void check_decode(const uint8_t* data, size_t size) {
       FUZZ_CHECK(x == 0 && y == 0 && z == 0, "invalid vector %zu decodes to (%g, %g, %g)", i, x, y, z);
     }
   }
+  // Again with another stride, two threads and the count as the limit: the same vectors.
   std::vector<float> wide(cap * 4 + 1, kSentinel);
-  FUZZ_CHECK(uvc_decode(data, size, wide.data(), 16, cap, nullptr) == UVC_OK, "second decode failed");
+  uvc_decode_params dp;
+  uvc_decode_params_init(&dp);
+  dp.threads = 2;
+  dp.max_count = cap ? cap : 1;
+  FUZZ_CHECK(uvc_decode_with_params(data, size, wide.data(), 16, cap, &dp, &sd) == UVC_OK, "second decode: %s", sd.message);
   for (size_t i = 0; i < cap; ++i)
     FUZZ_CHECK(std::memcmp(&wide[4 * i], &out[3 * i], 12) == 0, "vector %zu differs with stride 16", i);
 }

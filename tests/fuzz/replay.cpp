@@ -37,10 +37,10 @@ int run(const fs::path& p) {
 }
 
 int code_by_name(const std::string& name) {
-  for (int c = UVC_OK; c <= UVC_ERROR_MEMORY; ++c) {
+  for (int c = UVC_OK; c <= UVC_ERROR_LIMIT; ++c) {
     static const char* const names[] = {"UVC_OK", "UVC_ERROR_ARGUMENT", "UVC_ERROR_INPUT", "UVC_ERROR_BUFFER_TOO_SMALL",
                                         "UVC_ERROR_NOT_UVC", "UVC_ERROR_TRUNCATED", "UVC_ERROR_CORRUPT", "UVC_ERROR_VERSION",
-                                        "UVC_ERROR_UNSUPPORTED", "UVC_ERROR_BOUND", "UVC_ERROR_MEMORY"};
+                                        "UVC_ERROR_UNSUPPORTED", "UVC_ERROR_BOUND", "UVC_ERROR_MEMORY", "UVC_ERROR_LIMIT"};
     if (name == names[c]) return c;
   }
   return -1;

@@ -29,7 +29,10 @@ def read(path):
 
 
 goldens = sorted(n[:-4] for n in os.listdir(golden) if n.endswith(".uvc"))
-rejects = sorted(n for n in os.listdir(reject) if n.endswith(".uvc"))
+rejects = sorted(os.path.join(reject, n) for n in os.listdir(reject) if n.endswith(".uvc"))
+hostile = os.path.join(root, "golden", "hostile")  # crafted counts with valid checksums
+if os.path.isdir(hostile):
+    rejects += sorted(os.path.join(hostile, n) for n in os.listdir(hostile) if n.endswith(".uvc"))
 kind = {0: "reseal_oct", 1: "reseal_sf", 2: "reseal_set"}  # by quantizer (2: codec 1's grid)
 for g in goldens:
     data = read(os.path.join(golden, g + ".uvc"))
@@ -47,9 +50,9 @@ for g in goldens:
         params = bytes([mode, 8 + i, 3 + i, 24]) + struct.pack("<H", 4000 * i)
         put("roundtrip", f"{g}.mode{mode}", params + source[: 12 * 200])
 for r in rejects:
-    data = read(os.path.join(reject, r))
+    data = read(r)
     for t in ("inspect", "decode", "reseal_oct", "reseal_sf", "reseal_set"):
-        put(t, "reject_" + r, data)
+        put(t, os.path.basename(os.path.dirname(r)) + "_" + os.path.basename(r), data)
 
 # Index files and .npy variants the golden vectors do not give.
 for version in ((1, 0), (2, 0), (3, 0)):
