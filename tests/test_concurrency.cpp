@@ -3,12 +3,13 @@
 // them also decode one shared file; every result must equal the one the same call gave alone on
 // the main thread. CI runs this test under ThreadSanitizer too (.ci/run).
 //
-// Under ThreadSanitizer (__SANITIZE_THREAD__) every worker sets its own OpenMP thread count to 1,
-// deliberately: libgomp is not instrumented, so TSan cannot see the synchronization inside an
-// OpenMP team and would report its workers' accesses as races (false positives). With one thread
-// per region each call runs on the thread that made it, and what TSan checks is the library's own
-// state shared between calls. The normal build keeps OpenMP's default, so there the eight threads
-// also run the larger jobs' parallel regions side by side.
+// Under ThreadSanitizer (__SANITIZE_THREAD__) every OpenMP region runs on one thread, deliberately:
+// libgomp is not instrumented, so TSan cannot see the synchronization inside an OpenMP team and
+// would report its workers' accesses as races (false positives). So there the encodes ask for
+// threads = 1 and every thread, the main one included, sets its OpenMP default to 1 (what decode
+// and file order use); each call then runs on the thread that made it, and what TSan checks is the
+// library's own state shared between calls. The normal build keeps the thread counts below, so
+// there the eight threads also run the larger jobs' parallel regions side by side.
 #include "support/vectors.hpp"
 
 #include <gtest/gtest.h>
@@ -23,6 +24,11 @@ using namespace uvc::test;
 
 namespace {
 
+#ifdef __SANITIZE_THREAD__
+constexpr bool kOneThreadRegions = true;  // see the top of this file
+#else
+constexpr bool kOneThreadRegions = false;
+#endif
 constexpr int kThreads = 8;
 constexpr int kRounds = 3;
 
@@ -43,7 +49,7 @@ Job make_job(int t) {
   j.params = params(t % 2 ? UVC_QUANTIZER_SF : UVC_QUANTIZER_OCT, 12 + uint32_t(t));
   j.params.invalid_policy = UVC_INVALID_KEEP;
   if (t % 4 >= 2) j.params.max_error_deg = 0.05 * (t + 1);  // order-free
-  j.params.threads = t % 3;  // 0: OpenMP's default
+  j.params.threads = kOneThreadRegions ? 1 : uint32_t(t % 3);  // 0: OpenMP's default
   j.expected = encode(j.xyz, j.params);
   return j;
 }
@@ -69,6 +75,7 @@ std::string work(const Job& j, const Job& shared) {
 }
 
 TEST(concurrency, EightThreadsEncodeInspectDecode) {
+  if (kOneThreadRegions) omp_set_num_threads(1);
   std::vector<Job> jobs;
   for (int t = 0; t < kThreads; ++t) {
     jobs.push_back(make_job(t));
@@ -84,9 +91,7 @@ TEST(concurrency, EightThreadsEncodeInspectDecode) {
   std::vector<std::thread> threads;
   for (int t = 0; t < kThreads; ++t)
     threads.emplace_back([&, t] {
-#ifdef __SANITIZE_THREAD__
-      omp_set_num_threads(1);  // see the top of this file
-#endif
+      if (kOneThreadRegions) omp_set_num_threads(1);
       ready.fetch_add(1);
       while (ready.load() < kThreads) std::this_thread::yield();  // start together
       for (int r = 0; r < kRounds; ++r) failures[size_t(t)] += work(jobs[size_t(t)], jobs[0]);

@@ -1,5 +1,5 @@
-// The corpus replay without libFuzzer: runs a target's LLVMFuzzerTestOneInput on every file under
-// the directories given (ctest runs the committed corpus and findings of each target this way,
+// The corpus replay without libFuzzer: runs a target's LLVMFuzzerTestOneInput on every file given
+// and every file under the directories given (ctest runs the committed corpus and findings of each target this way,
 // under the normal compiler and under ASan + UBSan). With --manifest FILE, each row of FILE
 // (tab-separated: target, file relative to FILE's folder, expected code, what it is) naming this
 // target also checks the target's result code. A directory that does not exist is reported and
@@ -85,6 +85,11 @@ int main(int argc, char** argv) {
       continue;
     }
     const fs::path dir = arg;
+    if (fs::is_regular_file(dir)) {  // one input
+      run(dir);
+      ++total;
+      continue;
+    }
     if (!fs::is_directory(dir)) {
       std::cout << dir.string() << ": none\n";
       continue;
