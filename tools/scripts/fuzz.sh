@@ -39,8 +39,9 @@ mapfile -t targets <"$build/tests/fuzz/targets.txt"
 cmake --build "$build" --target "${targets[@]/#/fuzz_}"
 
 export ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-# Findings a timeout or a memory limit: a 16 KiB input must not take seconds or gigabytes.
-limits=(-timeout=10 -rss_limit_mb=2560 -malloc_limit_mb=2048)
+# A timeout or a memory limit is a finding too. The timeout is wall-clock time on a shared machine,
+# under ASan: the slowest legitimate inputs (2^23 rings, 114 bytes) take about 4 s of CPU there.
+limits=(-timeout=30 -rss_limit_mb=2560 -malloc_limit_mb=2048)
 
 if [ "$mode" = "--corpus" ]; then
   rm -rf "$build/seeds"
