@@ -23,8 +23,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const uvc_code ci = uvc_inspect(file.data(), file.size(), &info, nullptr);
   if (c != UVC_OK) {
     FUZZ_CHECK(st.code == c && std::strlen(st.message) > 0, "refused without a message");
-    FUZZ_CHECK(ci != UVC_OK ? c == ci : c == UVC_ERROR_ARGUMENT, "file_order says %s (%s), inspect %s", uvc_code_string(c), st.message,
-               uvc_code_string(ci));
+    // A count that differs from the header's is refused before the file is checked further.
+    const bool other_count = file.size() < 40 || uvc_fuzz::get_le(file.data() + 32, 8) != count;
+    FUZZ_CHECK(c == (ci != UVC_OK ? ci : UVC_ERROR_ARGUMENT) || (c == UVC_ERROR_ARGUMENT && other_count), "file_order says %s (%s), inspect %s",
+               uvc_code_string(c), st.message, uvc_code_string(ci));
     return 0;
   }
   FUZZ_CHECK(ci == UVC_OK && info.count == count, "an order for %zu vectors of a file of %llu", count, (unsigned long long)info.count);

@@ -36,6 +36,7 @@ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=None -DCMAKE_C_COMPILER
   -DUVC_FUZZ=ON -DUVC_BUILD_TOOLS=OFF -DUVC_BUILD_DATAGEN=OFF -DUVC_BUILD_TESTS=ON >"$build/configure.log" 2>&1 ||
   { cat "$build/configure.log"; exit 1; }
 mapfile -t targets <"$build/tests/fuzz/targets.txt"
+[ -n "${FUZZ_TARGETS:-}" ] && read -r -a targets <<<"$FUZZ_TARGETS"  # a subset, e.g. FUZZ_TARGETS="npy f32"
 cmake --build "$build" --target "${targets[@]/#/fuzz_}"
 
 export ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
