@@ -56,3 +56,5 @@ foreach(script ${UVC_CLI_TESTS})
       "UVC=$<$<TARGET_EXISTS:uvc_tool>:$<TARGET_FILE:uvc_tool>>;UVC_DATAGEN=$<$<TARGET_EXISTS:uvc_datagen>:$<TARGET_FILE:uvc_datagen>>;UVC_SOURCE_DIR=${PROJECT_SOURCE_DIR};UVC_BUILD_DIR=${PROJECT_BINARY_DIR}")
   endif()
 endforeach()
+
+add_subdirectory(fuzz)  # fuzz targets: the corpus replay in every test run (fuzz/CMakeLists.txt)
