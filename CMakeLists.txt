@@ -11,6 +11,7 @@ option(UVC_BUILD_TOOLS "Build the uvc command line tool and the converters" ${UV
 option(UVC_BUILD_DATAGEN "Build uvc-datagen, the seeded test-data generator" ${UVC_TOP_LEVEL})
 option(UVC_BUILD_TESTS "Build the tests (ctest)" ${UVC_TOP_LEVEL})
 option(UVC_WERROR "Treat compiler warnings as errors" OFF)
+option(UVC_BUILD_PYTHON "Build the Python module uvcodec (nanobind; what pip install . turns on)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -42,6 +43,9 @@ if(UVC_BUILD_DATAGEN OR UVC_BUILD_TOOLS)  # uvc bench generates its sets with da
 endif()
 if(UVC_BUILD_TOOLS)
   add_subdirectory(tools/uvc)
+endif()
+if(UVC_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 if(UVC_BUILD_TESTS)
   enable_testing()

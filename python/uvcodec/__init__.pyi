@@ -1,0 +1,29 @@
+# Typing of uvcodec's public API (the docstrings in __init__.py say what each does). Angles in degrees.
+from typing import Any, Dict, Literal, Optional, Tuple, Union, overload
+
+import numpy as np
+import numpy.typing as npt
+
+from ._errors import Code as Code, Error as Error
+
+__version__: str
+FORMAT_VERSION: str
+
+@overload
+def encode(vectors: npt.ArrayLike, *, max_error: Optional[float] = ..., quantizer: Literal["oct", "sf"] = ..., bits: int = ...,
+           window_bits: Optional[int] = ..., mapping: bool = ..., precise: bool = ..., margin: Optional[float] = ...,
+           keep_invalid: bool = ..., threads: int = ..., return_permutation: Literal[False] = ...) -> bytes: ...
+@overload
+def encode(vectors: npt.ArrayLike, *, max_error: Optional[float] = ..., quantizer: Literal["oct", "sf"] = ..., bits: int = ...,
+           window_bits: Optional[int] = ..., mapping: bool = ..., precise: bool = ..., margin: Optional[float] = ...,
+           keep_invalid: bool = ..., threads: int = ...,
+           return_permutation: Literal[True]) -> Tuple[bytes, npt.NDArray[np.uint64]]: ...
+def decode(data: Any, *, threads: int = ...) -> npt.NDArray[np.float32]: ...
+def info(data: Any) -> Dict[str, Union[str, int, float, bool]]: ...
+def file_order(data: Any, vectors: npt.ArrayLike, *, threads: int = ...) -> npt.NDArray[np.uint64]: ...
+def encode_image(normals: npt.ArrayLike, *, mask: Optional[npt.ArrayLike] = ..., max_error: Optional[float] = ...,
+                 threads: int = ...) -> bytes: ...
+def decode_image(data: Any, *, threads: int = ...) -> Tuple[npt.NDArray[np.float32], npt.NDArray[np.bool_]]: ...
+def encode_cloud(positions: npt.ArrayLike, normals: npt.ArrayLike, *, attributes: Optional[Dict[str, npt.ArrayLike]] = ...,
+                 max_error: Optional[float] = ..., keep_order: bool = ..., threads: int = ...) -> bytes: ...
+def decode_cloud(data: Any, *, threads: int = ...) -> Dict[str, npt.NDArray[Any]]: ...
