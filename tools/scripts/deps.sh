@@ -7,6 +7,7 @@ pkgs=(
   libopenimageio-dev openimageio-tools libopencv-dev libopenexr-dev libopen3d-dev
   libmeshoptimizer-dev libdraco-dev libzfp-dev liblz4-dev libzstd-dev
   python3 python3-numpy python3-matplotlib
+  python3-venv python3-dev  # the Python package: pip install . builds its extension in a virtual environment
 )
 missing=()
 for p in "${pkgs[@]}"; do

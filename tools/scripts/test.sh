@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Every test: install what is missing, build everything, run ctest. With --sanitize, the same in a
+# Every test: install what is missing, build everything, run ctest, then the Python package's pytest
+# suite (pip install . into a virtual environment). With --sanitize, ctest only, in a
 # separate build with AddressSanitizer and UndefinedBehaviorSanitizer.
 set -eu
 root=$(cd "$(dirname "$0")/../.." && pwd)
@@ -14,3 +15,12 @@ else
 fi
 cmake --build "$build"
 ctest --test-dir "$build" --output-on-failure -j2
+# The Python package (not under the sanitizers: the interpreter is not instrumented): pip install . into
+# a virtual environment kept in the build folder, then its pytest suite against the CLI just built.
+if [ "${1:-}" != "--sanitize" ]; then
+  venv=$build/python-venv
+  [ -x "$venv/bin/python" ] || /usr/bin/python3 -m venv "$venv"
+  "$venv/bin/pip" install -q numpy pytest OpenEXR
+  "$venv/bin/pip" install -q "$root" --config-settings=build-dir="$build/python-wheel"
+  UVC_CLI=$build/tools/uvc/uvc "$venv/bin/python" -m pytest -q -rs "$root/tests/python"
+fi
