@@ -143,16 +143,28 @@ nb::dict info(const Bytes& src) {
   return d;
 }
 
-void decode(const Bytes& src, VectorsOut& out, uint32_t threads) {
-  if (out.shape(1) != 3) raise(UVC_ERROR_ARGUMENT, "the output must have shape (N, 3)");
+// The file's vectors in a new numpy array (which owns its memory): uvc_inspect for the count, then
+// uvc_decode, as a C caller of a file of unknown size does.
+nb::object decode(const Bytes& src, uint32_t threads) {
+  uvc_info i;
+  i.struct_size = sizeof i;
   uvc_status st;
   uvc_code code;
   {
     nb::gil_scoped_release unlocked;
     ThreadCount t(threads);
-    code = uvc_decode(src.data(), src.shape(0), out.data(), 3 * sizeof(float), out.shape(0), &st);
+    code = uvc_inspect(src.data(), src.shape(0), &i, &st);
   }
   check(code, st);
+  nb::object out = nb::module_::import_("numpy").attr("empty")(nb::make_tuple(i.count, 3), "float32");
+  VectorsOut xyz = nb::cast<VectorsOut>(out);
+  {
+    nb::gil_scoped_release unlocked;
+    ThreadCount t(threads);
+    code = uvc_decode(src.data(), src.shape(0), xyz.data(), 3 * sizeof(float), xyz.shape(0), &st);
+  }
+  check(code, st);
+  return out;
 }
 
 void file_order(const Bytes& src, const Vectors& xyz, Indices& permutation, uint32_t threads) {
@@ -168,7 +180,7 @@ void file_order(const Bytes& src, const Vectors& xyz, Indices& permutation, uint
   check(code, st);
 }
 
-// ---- the benchmark's C side (python/bench_overhead.py) ---------------------------------------
+// ---- the benchmark's C side (python/bench/overhead.py) ---------------------------------------
 // The same C calls as encode() and decode() above, with the same allocations, timed here in C++:
 // what a C++ caller pays. The difference from the same calls timed in Python is the module's cost.
 
@@ -248,7 +260,7 @@ NB_MODULE(_core, m) {
   m.def("code_string", [](int code) { return std::string(uvc_code_string(uvc_code(code))); }, nb::arg("code"));
   m.def("encode", &encode, nb::arg("xyz").noconvert(), nb::arg("options"), nb::arg("permutation").noconvert().none());
   m.def("info", &info, nb::arg("data").noconvert());
-  m.def("decode", &decode, nb::arg("data").noconvert(), nb::arg("out").noconvert(), nb::arg("threads"));
+  m.def("decode", &decode, nb::arg("data").noconvert(), nb::arg("threads"));
   m.def("file_order", &file_order, nb::arg("data").noconvert(), nb::arg("xyz").noconvert(), nb::arg("permutation").noconvert(),
         nb::arg("threads"));
   m.def("_time_encode", &time_encode, nb::arg("xyz").noconvert(), nb::arg("options"), nb::arg("runs"));

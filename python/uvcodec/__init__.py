@@ -150,10 +150,7 @@ def decode(data: Any, *, threads: int = 0) -> np.ndarray:
     memory. data: bytes-like; the file is checked before anything is written. Raises
     :class:`Error` (``Code.TRUNCATED``, ``CORRUPT``, ``VERSION``, ``NOT_UVC``...) on bad bytes.
     """
-    buf = _as_bytes(data)
-    out = np.empty((_core.info(buf)["count"], 3), dtype=np.float32)
-    _core.decode(buf, out, _count(threads, "threads"))
-    return out
+    return _core.decode(_as_bytes(data), _count(threads, "threads"))
 
 
 def file_order(data: Any, vectors: Any, *, threads: int = 0) -> np.ndarray:

@@ -3,8 +3,8 @@ import enum
 
 from . import _core
 
-#: libuvc's result codes (uvc.h's ``uvc_code``, ``UVC_ERROR_`` dropped).
 Code = enum.IntEnum("Code", _core.CODES)
+Code.__doc__ = "libuvc's result codes: uvc.h's uvc_code, UVC_ERROR_ dropped (Error.code is one)."
 
 
 class Error(ValueError):

@@ -2,7 +2,7 @@
 module and as the same C calls, with the same allocations, timed in C++ inside the extension
 (uvcodec._core._time_encode / _time_decode). Runs alternate, medians are reported.
 
-    python python/bench_overhead.py --count 1000000 --runs 21
+    python python/bench/overhead.py --count 1000000 --runs 51
 """
 import argparse
 import statistics
@@ -17,7 +17,7 @@ from uvcodec import _core
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--count", type=int, default=1_000_000, help="vectors (default 10^6)")
-    ap.add_argument("--runs", type=int, default=21, help="timed runs of each; the median is reported")
+    ap.add_argument("--runs", type=int, default=51, help="timed runs of each; the median is reported")
     ap.add_argument("--threads", type=int, default=1, help="OpenMP threads of each call (default 1; 0: all)")
     ap.add_argument("--max-error", type=float, default=None, help="the order-free codec at this bound (degrees) instead of oct16")
     a = ap.parse_args()
@@ -42,7 +42,8 @@ def main():
     print(f"{a.count} vectors, {codec}, {a.threads or 'all'} thread(s), medians of {a.runs} alternating runs")
     for name, py, c in (("encode", py_enc, c_enc), ("decode", py_dec, c_dec)):
         mp, mc = statistics.median(py), statistics.median(c)
-        print(f"{name}: python {mp * 1e3:.3f} ms, C {mc * 1e3:.3f} ms, ratio {mp / mc:.4f} (overhead {100 * (mp / mc - 1):+.2f}%)")
+        print(f"{name}: median python {mp * 1e3:.3f} ms, C {mc * 1e3:.3f} ms, ratio {mp / mc:.4f} (overhead {100 * (mp / mc - 1):+.2f}%); "
+              f"fastest python {min(py) * 1e3:.3f} ms, C {min(c) * 1e3:.3f} ms, ratio {min(py) / min(c):.4f}")
 
 
 if __name__ == "__main__":
