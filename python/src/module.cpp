@@ -10,7 +10,9 @@
 #include <nanobind/stl/optional.h>
 #include <nanobind/stl/string.h>
 #include <omp.h>
+#include <pthread.h>
 
+#include <atomic>
 #include <chrono>
 #include <memory>
 #include <optional>
@@ -47,12 +49,24 @@ size_t row_stride(const Vectors& v) {
   return size_t(v.stride(0)) * sizeof(float);
 }
 
-// SEAM (decode threads): today's uvc_decode and uvc_file_order run with OpenMP's default team size,
-// which belongs to the calling thread; set it for the call, as libuvc's encoder does with its
-// params.threads. Becomes the decode params' thread count when that entry point lands.
+// libgomp cannot start threads in a process forked after it started some (a multiprocessing "fork"
+// pool): such a child hangs at its first parallel region. So a child forked after a call that may
+// have run threads runs every call on one thread.
+std::atomic<bool> g_threads_used{false}, g_forked_child{false};
+
+uint32_t effective_threads(uint32_t threads) {
+  if (g_forked_child.load()) return 1;
+  if (threads != 1) g_threads_used.store(true);
+  return threads;
+}
+
+// SEAM (decode threads): today's uvc_inspect, uvc_decode and uvc_file_order run with OpenMP's
+// default team size, which belongs to the calling thread; set it for the call, as libuvc's encoder
+// does with params.threads. Becomes the decode params' thread count when that entry point lands.
 struct ThreadCount {
   int saved;
   explicit ThreadCount(uint32_t threads) : saved(omp_get_max_threads()) {
+    threads = effective_threads(threads);
     if (threads > 0) omp_set_num_threads(int(threads));
   }
   ~ThreadCount() { omp_set_num_threads(saved); }
@@ -69,7 +83,7 @@ uvc_encode_params params_from(const nb::dict& o) {
   p.precise = nb::cast<bool>(o["precise"]) ? 1 : 0;
   p.margin = nb::cast<double>(o["margin"]);
   p.invalid_policy = nb::cast<bool>(o["keep_invalid"]) ? UVC_INVALID_KEEP : UVC_INVALID_REJECT;
-  p.threads = nb::cast<uint32_t>(o["threads"]);
+  p.threads = effective_threads(nb::cast<uint32_t>(o["threads"]));
   p.max_error_deg = nb::cast<double>(o["max_error"]);
   return p;
 }
@@ -108,6 +122,7 @@ uvc_info inspect(const Bytes& src) {
   uvc_code code;
   {
     nb::gil_scoped_release unlocked;
+    ThreadCount t(0);
     code = uvc_inspect(src.data(), src.shape(0), &info, &st);
   }
   check(code, st);
@@ -236,6 +251,9 @@ nb::list time_decode(const Bytes& src, uint32_t threads, int runs) {
 
 NB_MODULE(_core, m) {
   m.doc() = "libuvc's C API, as used by the uvcodec package (call uvcodec's functions, not these)";
+  pthread_atfork(nullptr, nullptr, [] {
+    if (g_threads_used.load()) g_forked_child.store(true);
+  });
   // SEAM (version): from the header's macros until the library exports its version string.
   m.attr("__version__") = std::to_string(UVC_VERSION_MAJOR) + "." + std::to_string(UVC_VERSION_MINOR) + "." + std::to_string(UVC_VERSION_PATCH);
   m.attr("FORMAT_VERSION") = std::to_string(UVC_FORMAT_MAJOR) + "." + std::to_string(UVC_FORMAT_MINOR);

@@ -124,3 +124,10 @@ def test_image_and_cloud_functions_name_the_missing_layout(call):
 def test_versions():
     assert uvcodec.__version__.count(".") == 2
     assert uvcodec.FORMAT_VERSION == uvcodec.info(uvcodec.encode(unit_vectors(10)))["format_version"]
+
+
+def test_empty_set():
+    for options in (dict(), dict(max_error=0.1)):
+        data, perm = uvcodec.encode(np.empty((0, 3), np.float32), return_permutation=True, **options)
+        assert uvcodec.info(data)["count"] == 0 and perm.shape == (0,)
+        assert uvcodec.decode(data).shape == (0, 3)

@@ -1,5 +1,6 @@
 """Python threads: the GIL is released while the library works, and 8 threads calling at once get what
 one thread gets."""
+import multiprocessing
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -51,3 +52,21 @@ def test_the_gil_is_released_during_encode_and_decode():
         inside = np.array([s for s in samples if t0 <= s <= t1])
         gaps = np.diff(np.concatenate([[t0], inside, [t1]]))
         assert gaps.max() < 0.5 * (t1 - t0), f"the main thread stalled {gaps.max():.3f} s of a {t1 - t0:.3f} s call"
+
+
+def child_calls(args):
+    v, data = args
+    return uvcodec.encode(v), uvcodec.decode(data), uvcodec.info(data), uvcodec.file_order(data, v)
+
+
+def test_children_forked_after_threaded_calls():
+    # libgomp cannot start threads in a child forked after it ran some: the module runs such a child's
+    # calls on one thread instead of hanging.
+    v = unit_vectors(200000, seed=50)
+    data = uvcodec.encode(v, threads=2)
+    uvcodec.decode(data, threads=2)
+    with multiprocessing.get_context("fork").Pool(2) as pool:
+        got = pool.map_async(child_calls, [(v, data)] * 2).get(timeout=120)
+    for d, back, inf, order in got:
+        assert d == data and np.array_equal(back, uvcodec.decode(data)) and inf == uvcodec.info(data)
+        assert np.array_equal(order, uvcodec.file_order(data, v))
