@@ -17,6 +17,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace nb = nanobind;
@@ -72,6 +73,16 @@ struct ThreadCount {
   ~ThreadCount() { omp_set_num_threads(saved); }
 };
 
+// Releases the GIL for a C call, and adds the call's time to this thread's total: the benchmark
+// (python/bench/overhead.py) reads it to tell the module's own time from the library's.
+thread_local double t_c_seconds = 0;
+
+struct CCall {
+  nb::gil_scoped_release unlocked;
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+  ~CCall() { t_c_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
+};
+
 // The encoder's parameters from the options dict built by uvcodec.encode (names as in the CLI).
 uvc_encode_params params_from(const nb::dict& o) {
   uvc_encode_params p;
@@ -106,7 +117,7 @@ nb::bytes encode(const Vectors& xyz, const nb::dict& options, std::optional<Indi
   nb::object keep = nb::steal(out);
   uvc_code code;
   {
-    nb::gil_scoped_release unlocked;
+    CCall call;
     code = uvc_encode(xyz.data(), n, stride, &p, PyBytes_AS_STRING(out), bound, &written, permutation ? permutation->data() : nullptr, &st);
   }
   check(code, st);
@@ -121,7 +132,7 @@ uvc_info inspect(const Bytes& src) {
   uvc_status st;
   uvc_code code;
   {
-    nb::gil_scoped_release unlocked;
+    CCall call;
     ThreadCount t(0);
     code = uvc_inspect(src.data(), src.shape(0), &info, &st);
   }
@@ -166,7 +177,7 @@ nb::object decode(const Bytes& src, uint32_t threads) {
   uvc_status st;
   uvc_code code;
   {
-    nb::gil_scoped_release unlocked;
+    CCall call;
     ThreadCount t(threads);
     code = uvc_inspect(src.data(), src.shape(0), &i, &st);
   }
@@ -174,7 +185,7 @@ nb::object decode(const Bytes& src, uint32_t threads) {
   nb::object out = nb::module_::import_("numpy").attr("empty")(nb::make_tuple(i.count, 3), "float32");
   VectorsOut xyz = nb::cast<VectorsOut>(out);
   {
-    nb::gil_scoped_release unlocked;
+    CCall call;
     ThreadCount t(threads);
     code = uvc_decode(src.data(), src.shape(0), xyz.data(), 3 * sizeof(float), xyz.shape(0), &st);
   }
@@ -188,7 +199,7 @@ void file_order(const Bytes& src, const Vectors& xyz, Indices& permutation, uint
   uvc_status st;
   uvc_code code;
   {
-    nb::gil_scoped_release unlocked;
+    CCall call;
     ThreadCount t(threads);
     code = uvc_file_order(src.data(), src.shape(0), xyz.data(), n, stride, permutation.data(), &st);
   }
@@ -281,6 +292,7 @@ NB_MODULE(_core, m) {
   m.def("decode", &decode, nb::arg("data").noconvert(), nb::arg("threads"));
   m.def("file_order", &file_order, nb::arg("data").noconvert(), nb::arg("xyz").noconvert(), nb::arg("permutation").noconvert(),
         nb::arg("threads"));
+  m.def("_c_seconds", [] { return std::exchange(t_c_seconds, 0.0); }, "seconds this thread spent in libuvc calls since the last call");
   m.def("_time_encode", &time_encode, nb::arg("xyz").noconvert(), nb::arg("options"), nb::arg("runs"));
   m.def("_time_decode", &time_decode, nb::arg("data").noconvert(), nb::arg("threads"), nb::arg("runs"));
 }
