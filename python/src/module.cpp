@@ -126,14 +126,14 @@ nb::bytes encode(const Vectors& xyz, const nb::dict& options, std::optional<Indi
   return nb::steal<nb::bytes>(out);
 }
 
-uvc_info inspect(const Bytes& src) {
+uvc_info inspect(const Bytes& src, uint32_t threads) {
   uvc_info info;
   info.struct_size = sizeof info;
   uvc_status st;
   uvc_code code;
   {
     CCall call;
-    ThreadCount t(0);
+    ThreadCount t(threads);
     code = uvc_inspect(src.data(), src.shape(0), &info, &st);
   }
   check(code, st);
@@ -148,7 +148,7 @@ const char* layout_name(uint32_t l) { return l == 0 ? "set" : "unknown"; }
 
 // What `uvc stat --json` prints about a file, same keys, same order, same values ("file" aside).
 nb::dict info(const Bytes& src) {
-  const uvc_info i = inspect(src);
+  const uvc_info i = inspect(src, 0);
   nb::dict d;
   d["format_version"] = std::to_string(i.format_major) + "." + std::to_string(i.format_minor);
   d["layout"] = layout_name(i.layout);
@@ -172,18 +172,11 @@ nb::dict info(const Bytes& src) {
 // The file's vectors in a new numpy array (which owns its memory): uvc_inspect for the count, then
 // uvc_decode, as a C caller of a file of unknown size does.
 nb::object decode(const Bytes& src, uint32_t threads) {
-  uvc_info i;
-  i.struct_size = sizeof i;
-  uvc_status st;
-  uvc_code code;
-  {
-    CCall call;
-    ThreadCount t(threads);
-    code = uvc_inspect(src.data(), src.shape(0), &i, &st);
-  }
-  check(code, st);
+  const uvc_info i = inspect(src, threads);
   nb::object out = nb::module_::import_("numpy").attr("empty")(nb::make_tuple(i.count, 3), "float32");
   VectorsOut xyz = nb::cast<VectorsOut>(out);
+  uvc_status st;
+  uvc_code code;
   {
     CCall call;
     ThreadCount t(threads);
