@@ -1,7 +1,7 @@
-# uvcodec._core: the nanobind extension over libuvc's public C API (uvc.h), linked to the static
-# libuvc of this tree. nanobind rather than pybind11: its ndarray type states dtype, shape and
-# contiguity in the signature and never copies when told not to convert, and its calls cost
-# several times less, which is what keeps the module's overhead small next to the codec.
+# uvcodec._core: the pybind11 extension over libuvc's public C API (uvc.h), linked to the static
+# libuvc of this tree. pybind11 rather than nanobind: Debian ships it (pybind11-dev), so the module
+# builds and is tested (tools/scripts/test.sh) with no package index; nanobind would need PyPI.
+# pip install . gets pybind11 from PyPI instead (pyproject.toml), for this same code.
 get_target_property(UVC_LIBRARY_TYPE uvc TYPE)
 if(NOT UVC_LIBRARY_TYPE STREQUAL "STATIC_LIBRARY")
   message(FATAL_ERROR "UVC_BUILD_PYTHON links libuvc statically: configure with BUILD_SHARED_LIBS=OFF")
@@ -9,14 +9,18 @@ endif()
 
 find_package(OpenMP REQUIRED COMPONENTS CXX)  # the thread count of one decode call
 find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
-execute_process(COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
-                OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE nanobind_ROOT RESULT_VARIABLE UVC_NANOBIND_FOUND)
-if(NOT UVC_NANOBIND_FOUND EQUAL 0)
-  message(FATAL_ERROR "UVC_BUILD_PYTHON needs nanobind for ${Python_EXECUTABLE} (pip install nanobind), or use pip install .")
+# Debian's /usr/lib/cmake/pybind11, or PyPI's in pip's build environment; else ask the interpreter.
+find_package(pybind11 2.10 CONFIG QUIET)
+if(NOT pybind11_FOUND)
+  execute_process(COMMAND "${Python_EXECUTABLE}" -m pybind11 --cmakedir
+                  OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE pybind11_DIR ERROR_QUIET)
+  find_package(pybind11 2.10 CONFIG)
+  if(NOT pybind11_FOUND)
+    message(FATAL_ERROR "UVC_BUILD_PYTHON needs pybind11 >= 2.10 for ${Python_EXECUTABLE} (Debian: pybind11-dev), or use pip install .")
+  endif()
 endif()
-find_package(nanobind CONFIG REQUIRED)
 
-nanobind_add_module(_core NB_STATIC src/module.cpp)
+pybind11_add_module(_core MODULE src/module.cpp)
 target_link_libraries(_core PRIVATE uvc::uvc OpenMP::OpenMP_CXX uvc_warnings)
 install(TARGETS _core LIBRARY DESTINATION uvcodec COMPONENT python)
 

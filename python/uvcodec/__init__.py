@@ -133,8 +133,8 @@ def info(data: Any) -> Dict[str, Any]:
 
     format_version ("1.0"), layout ("set"), codec ("fixed-rate" or "order-free"), count (vectors,
     invalid ones included), invalid_count, quantizer ("oct", "sf" or "rings"), bits, mapping,
-    margin, window_bits, windows (fixed rate: windows; order-free: blocks), nonempty_windows,
-    file_bytes, bits_per_vector (everything in the file included), compression_ratio (against 96
+    margin, window_bits, windows (fixed rate: windows; order-free: 0), nonempty_windows, blocks
+    (order-free only: the payload's blocks), file_bytes, bits_per_vector (everything in the file included), compression_ratio (against 96
     bits), declared_max_error_deg (the bound every valid vector is within, degrees).
 
     data: bytes-like. Checks every checksum; raises :class:`Error` on damaged or foreign bytes.

@@ -1,6 +1,7 @@
 """Python threads: the GIL is released while the library works, and 8 threads calling at once get what
 one thread gets."""
 import multiprocessing
+import sys
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -30,28 +31,53 @@ def test_eight_threads_at_once():
         assert np.array_equal(back, uvcodec.decode(data)) and inf == uvcodec.info(data)
 
 
+def steps_during(call):
+    """How many loop steps a second Python thread made while call() ran in this test's worker thread.
+
+    The switch interval is set far beyond any call, so the interpreter never takes the GIL from a
+    thread: threads trade it only where one gives it up (the counter at each sleep(0), the module
+    around its C calls). A call that keeps the GIL leaves the counter no step at all, exactly."""
+    count, steps = [0], []
+    go, stop = threading.Event(), threading.Event()
+
+    def counter():
+        go.wait()
+        while not stop.is_set():
+            count[0] += 1
+            time.sleep(0)  # gives the GIL up, so the worker gets it back when its call returns
+
+    def worker():
+        go.set()
+        before = count[0]
+        call()
+        steps.append(count[0] - before)
+        stop.set()
+
+    interval = sys.getswitchinterval()
+    sys.setswitchinterval(1e6)
+    try:
+        threads = [threading.Thread(target=counter), threading.Thread(target=worker)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+    finally:
+        sys.setswitchinterval(interval)
+    return steps[0]
+
+
 def test_the_gil_is_released_during_encode_and_decode():
     v = unit_vectors(400000, seed=49)
     data = uvcodec.encode(v, quantizer="sf", bits=22)
-    for call in (lambda: uvcodec.encode(v, quantizer="sf", bits=22, precise=True, threads=1),
-                 lambda: [uvcodec.decode(data, threads=1) for _ in range(5)]):
-        span = []
+    assert steps_during(lambda: uvcodec.encode(v, quantizer="sf", bits=22, precise=True, threads=1)) > 0
+    assert steps_during(lambda: [uvcodec.decode(data, threads=1) for _ in range(5)]) > 0
+    assert steps_during(lambda: uvcodec.file_order(data, v, threads=1)) > 0
 
-        def worker():
-            t0 = time.perf_counter()
-            call()
-            span.extend([t0, time.perf_counter()])
 
-        t = threading.Thread(target=worker)
-        samples = []
-        t.start()
-        while t.is_alive():  # this thread runs Python code: it can only while the worker does not hold the GIL
-            samples.append(time.perf_counter())
-        t.join()
-        t0, t1 = span
-        inside = np.array([s for s in samples if t0 <= s <= t1])
-        gaps = np.diff(np.concatenate([[t0], inside, [t1]]))
-        assert gaps.max() < 0.5 * (t1 - t0), f"the main thread stalled {gaps.max():.3f} s of a {t1 - t0:.3f} s call"
+def test_the_step_count_sees_a_call_that_keeps_the_gil():
+    # The measure above can fail: sorting a list is a C call that keeps the GIL.
+    items = list(np.random.default_rng(48).permutation(1_000_000).tolist())
+    assert steps_during(lambda: sorted(items)) == 0
 
 
 def child_calls(args):
