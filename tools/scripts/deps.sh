@@ -9,6 +9,7 @@ pkgs=(
   libmeshoptimizer-dev libdraco-dev libzfp-dev liblz4-dev libzstd-dev
   python3 python3-numpy python3-matplotlib
   python3-pytest python3-dev pybind11-dev  # the Python package uvcodec: built and tested with Debian's python3
+  python3-venv  # .ci/run's pip install . of the package
   "$@"
 )
 missing=()
