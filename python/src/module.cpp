@@ -46,7 +46,8 @@ Vectors vectors_of(const py::array& a) {
   if (!py::isinstance<py::array_t<float>>(a) || a.ndim() != 2 || a.shape(1) != 3)
     raise(UVC_ERROR_ARGUMENT, "vectors must be a float32 array of shape (N, 3)");
   const size_t n = size_t(a.shape(0));
-  const bool packed = a.strides(1) == py::ssize_t(sizeof(float)) && a.strides(0) >= py::ssize_t(3 * sizeof(float)) && a.strides(0) % py::ssize_t(sizeof(float)) == 0;
+  const py::ssize_t f = sizeof(float);
+  const bool packed = a.strides(1) == f && a.strides(0) >= 3 * f && a.strides(0) % f == 0;
   const bool aligned = reinterpret_cast<uintptr_t>(a.data()) % alignof(float) == 0;
   if (n >= 2 && !(packed && aligned))
     raise(UVC_ERROR_ARGUMENT, "each row of the vectors must hold 3 packed float32 values");

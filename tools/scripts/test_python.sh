@@ -5,5 +5,8 @@
 set -eu
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build=${1:?usage: test_python.sh <build folder>}
-[ -d "$build/python/uvcodec" ] || { echo "test_python.sh: no $build/python/uvcodec: configure with -DUVC_BUILD_PYTHON=ON" >&2; exit 1; }
+if [ ! -d "$build/python/uvcodec" ]; then
+  echo "test_python.sh: no $build/python/uvcodec: configure with -DUVC_BUILD_PYTHON=ON" >&2
+  exit 1
+fi
 PYTHONPATH=$build/python UVC_CLI=$build/tools/uvc/uvc /usr/bin/python3 -m pytest -q -rs -p no:cacheprovider "$root/tests/python"
