@@ -17,6 +17,7 @@ option(UVC_BUILD_DATAGEN "Build uvc-datagen, the seeded test-data generator" ${U
 option(UVC_BUILD_TESTS "Build the tests (ctest)" ${UVC_TOP_LEVEL})
 option(UVC_WERROR "Treat compiler warnings as errors" OFF)
 option(UVC_OPENMP "Encode and decode on several threads with OpenMP (off: one thread, same bytes)" ON)
+option(UVC_BUILD_PYTHON "Build the Python module uvcodec (pybind11; what pip install . turns on)" OFF)
 
 # Release by default, but only when uvc is the top-level project: a parent's choice is its own.
 if(UVC_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -68,6 +69,9 @@ if(UVC_BUILD_TOOLS)
   add_subdirectory(tools/bench)  # uvc bench, a library the command links
   add_subdirectory(tools/uvc)
   add_subdirectory(tools/experiments)
+endif()
+if(UVC_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 if(UVC_BUILD_TESTS)
   enable_testing()

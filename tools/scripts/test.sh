@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Every test: install what is missing, build everything, run ctest.
+# Every test: install what is missing, build everything, run ctest, then (default mode only) the
+# Python package's pytest suite (tools/scripts/test_python.sh).
 #   --sanitize      the same in a separate build with AddressSanitizer and UndefinedBehaviorSanitizer
 #   --library-only  libuvc and its tests only (no command line, converters or data-gen), without
 #                   OpenMP: what a project embedding the library builds
@@ -21,7 +22,7 @@ case $mode in
   full)
     bash "$root/tools/scripts/deps.sh"
     build=${UVC_BUILD:-$root/build}
-    opts=(-DCMAKE_BUILD_TYPE=Release) ;;
+    opts=(-DCMAKE_BUILD_TYPE=Release -DUVC_BUILD_PYTHON=ON -DPython_EXECUTABLE=/usr/bin/python3) ;;
   sanitize)
     bash "$root/tools/scripts/deps.sh"
     build=${UVC_BUILD:-$root/build-sanitize}
@@ -39,3 +40,6 @@ esac
 cmake -S "$root" -B "$build" -G Ninja "${opts[@]}" -DUVC_WERROR=$werror >/dev/null
 cmake --build "$build"
 ctest --test-dir "$build" --output-on-failure -j2
+# The Python package, built above into $build/python (not under the sanitizers, whose runtime the
+# interpreter does not load, nor in the lean builds).
+[ "$mode" != full ] || bash "$root/tools/scripts/test_python.sh" "$build"
