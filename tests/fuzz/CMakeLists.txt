@@ -6,6 +6,7 @@
 option(UVC_FUZZ "Build the libFuzzer targets (clang) instead of the corpus replay tests" OFF)
 
 set(fuzz_dir ${CMAKE_CURRENT_SOURCE_DIR})
+include(${PROJECT_SOURCE_DIR}/cmake/uvcXxhash.cmake)  # uvc::xxhash: the targets reseal files
 
 # uvc_fuzz_target(name SOURCES files... [DEFINES definitions...])
 function(uvc_fuzz_target name)
