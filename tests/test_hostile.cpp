@@ -71,8 +71,12 @@ ChildRun in_child(const std::function<std::vector<int>()>& f) {
   const pid_t pid = fork();
   if (pid == 0) {
     close(fds[0]);
+    // AddressSanitizer reserves terabytes of address space for its shadow, so under it the limit
+    // is left out; the peak resident memory below is still checked.
+#if !defined(__SANITIZE_ADDRESS__)
     const rlimit lim{kAddressSpace, kAddressSpace};
     setrlimit(RLIMIT_AS, &lim);
+#endif
     const std::vector<int> codes = f();
     for (int c : codes)
       if (write(fds[1], &c, sizeof c) != ssize_t(sizeof c)) _exit(2);

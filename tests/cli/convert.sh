@@ -105,7 +105,10 @@ expect_fail nonormals   "nonormals.ply: .*no normals"   "$UVC" encode "$d/nonorm
 # A fake PNG (the signature, then damage): the project's message is the only line (libpng's own
 # "libpng error" line is silenced).
 printf '\211PNG\r\n\032\n' >"$d/fake.png"; head -c 64 /dev/zero | tr '\0' 'x' >>"$d/fake.png"
-expect_fail fakepng     "fake.png: cannot read the image" "$UVC" encode "$d/fake.png" -o "$d/out.uvc"
+# Under ASan, LeakSanitizer would add its report: OpenImageIO's PNG reader leaks a string when
+# libpng longjmps out of a failed read (its code, not ours), so leak checking is off for this one run.
+ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0 \
+  expect_fail fakepng "fake.png: cannot read the image" "$UVC" encode "$d/fake.png" -o "$d/out.uvc"
 [ "$(wc -l <"$d/e.txt")" = 1 ] || fail "fake png: more than the project's one line: $(cat "$d/e.txt")"
 grep -q "^libpng" "$d/e.txt" && fail "fake png: a stray libpng line: $(cat "$d/e.txt")"
 expect_fail likesize    "small.png: a 32x24 image"      "$UVC" decode "$d/n8.uvc" -o "$d/out.png" -p "$d/n8.perm" --like "$d/small.png"
