@@ -127,6 +127,7 @@ Status encode_stripes(const Source& s, Header& h, const Candidates& c, double ta
   const uint32_t n = (h.height + h.rows - 1) / h.rows;
   std::vector<StripeOut> outs(n);
   std::atomic<bool> no_memory{false};
+  (void)threads;  // read by the pragma only, which a build without OpenMP ignores
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
   for (int64_t k = 0; k < int64_t(n); ++k) {
     try {
