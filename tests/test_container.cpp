@@ -15,6 +15,8 @@
 // Suites are named container* so that `ctest -R container` (a case-sensitive regex) selects them.
 #include <uvc/uvc.h>
 
+#include "support/manifest.hpp"
+
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
@@ -244,28 +246,6 @@ double angle_deg(const float* a, const float* b) {
   return std::atan2(std::sqrt(cx * cx + cy * cy + cz * cz), ax * bx + ay * by + az * bz) * (180.0 / 3.14159265358979323846);
 }
 
-uvc_code code_from_name(const std::string& s) {
-  static const std::map<std::string, uvc_code> m = {
-      {"UVC_OK", UVC_OK},
-      {"UVC_ERROR_ARGUMENT", UVC_ERROR_ARGUMENT},
-      {"UVC_ERROR_INPUT", UVC_ERROR_INPUT},
-      {"UVC_ERROR_BUFFER_TOO_SMALL", UVC_ERROR_BUFFER_TOO_SMALL},
-      {"UVC_ERROR_NOT_UVC", UVC_ERROR_NOT_UVC},
-      {"UVC_ERROR_TRUNCATED", UVC_ERROR_TRUNCATED},
-      {"UVC_ERROR_CORRUPT", UVC_ERROR_CORRUPT},
-      {"UVC_ERROR_VERSION", UVC_ERROR_VERSION},
-      {"UVC_ERROR_UNSUPPORTED", UVC_ERROR_UNSUPPORTED},
-      {"UVC_ERROR_BOUND", UVC_ERROR_BOUND},
-      {"UVC_ERROR_MEMORY", UVC_ERROR_MEMORY},
-  };
-  const auto it = m.find(s);
-  if (it == m.end()) {
-    ADD_FAILURE() << "unknown code name " << s;
-    return UVC_OK;
-  }
-  return it->second;
-}
-
 struct Rejected {
   std::string file;
   uvc_code code;
@@ -273,18 +253,8 @@ struct Rejected {
 };
 std::vector<Rejected> read_manifest() {
   std::vector<Rejected> out;
-  std::ifstream in(kRejectDir / "MANIFEST.tsv");
-  EXPECT_TRUE(in.good()) << "missing " << kRejectDir / "MANIFEST.tsv";
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream ss(line);
-    std::string file, code, why;
-    std::getline(ss, file, '\t');
-    std::getline(ss, code, '\t');
-    std::getline(ss, why);
-    out.push_back({file, code_from_name(code), why});
-  }
+  for (const auto& r : uvc::test::read_manifest_rows(kRejectDir / "MANIFEST.tsv", 3))
+    out.push_back({r[0], uvc::test::code_from_name(r[1]), r[2]});
   return out;
 }
 

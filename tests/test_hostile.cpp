@@ -8,6 +8,7 @@
 // minutes a declared count used to cost.
 #include <uvc/uvc.h>
 
+#include "support/manifest.hpp"
 #include "support/vectors.hpp"
 
 #include <gtest/gtest.h>
@@ -41,15 +42,6 @@ std::vector<uint8_t> read_bytes(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   EXPECT_TRUE(in.good()) << "cannot open " << p;
   return std::vector<uint8_t>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
-uvc_code code_from_name(const std::string& s) {
-  static const std::map<std::string, uvc_code> m = {
-      {"UVC_OK", UVC_OK}, {"UVC_ERROR_CORRUPT", UVC_ERROR_CORRUPT}, {"UVC_ERROR_BUFFER_TOO_SMALL", UVC_ERROR_BUFFER_TOO_SMALL},
-      {"UVC_ERROR_LIMIT", UVC_ERROR_LIMIT}, {"UVC_ERROR_ARGUMENT", UVC_ERROR_ARGUMENT}, {"UVC_ERROR_MEMORY", UVC_ERROR_MEMORY}};
-  const auto it = m.find(s);
-  EXPECT_NE(it, m.end()) << "unknown code name " << s;
-  return it == m.end() ? UVC_OK : it->second;
 }
 
 struct ChildRun {
@@ -109,19 +101,8 @@ struct Entry {
 
 std::vector<Entry> manifest() {
   std::vector<Entry> out;
-  std::ifstream in(kHostileDir / "MANIFEST.tsv");
-  EXPECT_TRUE(in.good()) << "missing " << kHostileDir / "MANIFEST.tsv";
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream ss(line);
-    std::string file, a, b, c;
-    std::getline(ss, file, '\t');
-    std::getline(ss, a, '\t');
-    std::getline(ss, b, '\t');
-    std::getline(ss, c, '\t');
-    out.push_back({file, code_from_name(a), code_from_name(b), code_from_name(c)});
-  }
+  for (const auto& r : uvc::test::read_manifest_rows(kHostileDir / "MANIFEST.tsv", 5))
+    out.push_back({r[0], uvc::test::code_from_name(r[1]), uvc::test::code_from_name(r[2]), uvc::test::code_from_name(r[3])});
   return out;
 }
 
