@@ -102,10 +102,21 @@ typedef enum uvc_quantizer {
 /* uvc_info.quantizer of an order-free file: its ring grid, which the encoder chooses. Not a
  * parameter (uvc_encode refuses it); an enum constant of its own, with the value 0.1.0 gave it. */
 enum { UVC_QUANTIZER_RINGS = 2 };
+/* uvc_info.quantizer of the predictive image and cloud codecs: their residual grids (format 1.1). */
+enum { UVC_QUANTIZER_IMAGE_GRID = 3, UVC_QUANTIZER_CLOUD_GRID = 4 };
+
+/* uvc_info.layout: what the vectors of a file are (format 1.1 adds images and clouds). */
+typedef enum uvc_layout {
+  UVC_LAYOUT_SET = 0,   /* an unordered set of vectors */
+  UVC_LAYOUT_IMAGE = 1, /* a W x H image of normals with a mask of pixels without one */
+  UVC_LAYOUT_CLOUD = 2  /* points: positions, normals and named per-point properties */
+} uvc_layout;
 
 typedef enum uvc_codec {
   UVC_CODEC_FIXED_RATE = 0, /* the paper's codec: windows, uniform mapping, fixed-width codes */
-  UVC_CODEC_ORDER_FREE = 1  /* error-bounded: sorted cells of the coarsest grid within the bound */
+  UVC_CODEC_ORDER_FREE = 1, /* error-bounded: sorted cells of the coarsest grid within the bound */
+  UVC_CODEC_IMAGE = 2,      /* error-bounded, predictive: each pixel from its decoded neighbours (layout 1) */
+  UVC_CODEC_CLOUD = 3       /* error-bounded, predictive: each normal from its decoded neighbours' positions (layout 2) */
 } uvc_codec;
 
 typedef enum uvc_invalid_policy {
