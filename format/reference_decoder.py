@@ -216,7 +216,7 @@ def padding_bits_zero(buf, n, width):
 
 def parse(data):
     """Validates the header and the chunk framing (C1-C24); returns (header dict, critical chunks by
-    tag, blocked ancillary chunks). The codec's checks follow (check_fixed, check_multiset), then
+    tag, blocked ancillary chunks). The codec's checks follow (check_fixed, check_orderfree), then
     the payload blocks of the blocked ancillary chunks (check_ancillary, C41). Raises UvcError."""
     size = len(data)
     # C1-C2: magic
@@ -861,7 +861,7 @@ def block_values(buf, count, what):
     return mode, param, values
 
 
-def check_multiset(h, chunks):
+def check_orderfree(h, chunks):
     """Codec 1 (SPEC.md section 16.7, M1-M16): returns the view of the DATA payload (the grid, the
     block directory and each block's sorted cells)."""
     # M1-M3
@@ -1003,10 +1003,10 @@ def representatives(view, cells):
     return np.stack([(st * c).astype(np.float32), (st * s).astype(np.float32), ct.astype(np.float32)], axis=1)
 
 
-def decode_multiset(h, view):
+def decode_orderfree(h, view):
     n = h["count"]
     out = np.zeros((n, 3), dtype=np.float32)  # invalid vectors (the last ones) stay (0, 0, 0)
-    for b in view["blocks"]:  # every block was read by check_multiset (M16)
+    for b in view["blocks"]:  # every block was read by check_orderfree (M16)
         f = b["first_vector"]
         out[f:f + b["vectors"]] = representatives(view, b.pop("cell_list"))
     return out
@@ -1023,9 +1023,9 @@ def decode(data, max_count=0):
     if max_count > 0 and h["count"] > max_count:
         raise UvcError("UVC_ERROR_LIMIT", "the file declares %d vectors, more than the limit of %d" % (h["count"], max_count))
     if h["codec"] == CODEC_SET:
-        view = check_multiset(h, chunks)
+        view = check_orderfree(h, chunks)
         check_ancillary(blocked_ancillary)
-        return h, decode_multiset(h, view)
+        return h, decode_orderfree(h, view)
     counts, payload = check_fixed(h, chunks)
     check_ancillary(blocked_ancillary)
     n = h["count"]

@@ -16,8 +16,9 @@ endif()
 # probe, which reach the private headers and hidden functions (never installed).
 add_library(uvc_objects OBJECT
   src/api.cpp
+  src/codecs.cpp      # the codec table: (layout, codec) -> a codec's check, stats and operations
   src/codec_fixed.cpp
-  src/codec_multiset.cpp
+  src/codec_orderfree.cpp
   src/describe.cpp    # names, parameter ranges and version for callers (uvc_quantizer_name, ...)
   src/entropy.cpp
   src/measure.cpp     # uvc_angular_errors: the encoder's own error measure, for callers

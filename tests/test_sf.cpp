@@ -30,6 +30,10 @@ using uvc::detail::SfQuantizer;
 using uvc::detail::squared_length;
 
 constexpr double kPhi = 1.61803398874989484820458683436563811772;
+// Files use the registry's widths (SfQuantizer::kMinBits..kMaxBits); the arithmetic holds below
+// them too and is tested from 2 bits, where few points make the caps wide.
+constexpr int kLeastBits = 2;
+static_assert(kLeastBits < SfQuantizer::kMinBits, "the small depths below are below the file range");
 constexpr int kDepths[] = {8, 12, 16, 20, 22, 23, 24, 26, 28, 30, 32};
 
 // ---- sampling: std::mt19937_64 and our own uniform numbers (the std distributions differ
@@ -206,7 +210,7 @@ class SfDepth : public ::testing::TestWithParam<int> {};
 
 TEST(SfDecode, IsBitIdenticalToTheFormatDefinition) {
   std::mt19937_64 rng(11);
-  for (int bits = SfQuantizer::kMinBits; bits <= SfQuantizer::kMaxBits; ++bits) {
+  for (int bits = kLeastBits; bits <= SfQuantizer::kMaxBits; ++bits) {
     const SfQuantizer q(bits);
     const uint64_t n = uint64_t(1) << bits;
     ASSERT_EQ(q.size(), n);
@@ -261,7 +265,7 @@ INSTANTIATE_TEST_SUITE_P(Depths, SfDepth, ::testing::ValuesIn(kDepths), depth_na
 TEST(SfEncode, EveryDecodedPointEncodesToItsCode) {
   // decode(encode(decode(i))) == decode(i) and encode(decode(i)) == i, at every depth, for both
   // ends of the spiral, the polar caps and random codes.
-  for (int bits = SfQuantizer::kMinBits; bits <= SfQuantizer::kMaxBits; ++bits) {
+  for (int bits = kLeastBits; bits <= SfQuantizer::kMaxBits; ++bits) {
     const SfQuantizer q(bits);
     const uint64_t n = q.size();
     std::mt19937_64 rng(0xC0DEu + uint64_t(bits));
@@ -280,7 +284,7 @@ TEST(SfEncode, EveryDecodedPointEncodesToItsCode) {
 TEST(SfEncode, SmallDepthsAreExactEverywhere) {
   // Few points: the caps are wide and the general enumeration and the polar scan are taken often.
   std::mt19937_64 rng(7);
-  for (int bits = SfQuantizer::kMinBits; bits < 8; ++bits) {
+  for (int bits = kLeastBits; bits < SfQuantizer::kMinBits; ++bits) {
     const SfQuantizer q(bits);
     std::vector<dvec3> vs = adversarial(q, rng);
     for (int k = 0; k < 5000; ++k) vs.push_back(random_unit(rng));
@@ -426,7 +430,7 @@ TEST(SfClosedForm, WhereItMissesTheNearestPoint) {
 TEST(SfClosedForm, IsTheNearestPointOrATieOnRandomVectors) {
   // The listing, in double, at every depth: never farther than encode() on these vectors (it
   // keeps the first of tied corners, so the index may differ on an exact tie).
-  for (int bits = SfQuantizer::kMinBits; bits <= SfQuantizer::kMaxBits; ++bits) {
+  for (int bits = kLeastBits; bits <= SfQuantizer::kMaxBits; ++bits) {
     const SfQuantizer q(bits);
     std::mt19937_64 rng(0xCF10u + uint64_t(bits));
     for (int k = 0; k < 4000; ++k) {
@@ -444,7 +448,7 @@ TEST(SfClosedForm, IsTheNearestPointOrATieOnRandomVectors) {
 
 TEST(SfNeighbours, AreValidDistinctAndHoldTheNearestOtherPoint) {
   std::mt19937_64 rng(3);
-  for (int bits = SfQuantizer::kMinBits; bits <= SfQuantizer::kMaxBits; ++bits) {
+  for (int bits = kLeastBits; bits <= SfQuantizer::kMaxBits; ++bits) {
     const SfQuantizer q(bits);
     const uint64_t n = q.size();
     std::vector<uint64_t> ids;

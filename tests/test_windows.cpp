@@ -23,10 +23,10 @@ TEST(Windows, FastAtanMatchesLibm) {
   double worst = 0;
   for (int i = 0; i < 200000; ++i) {
     const double a = r.uniform(), b = r.uniform();
-    worst = std::max(worst, std::abs(WindowKeyer::atan2_positive(a, b) - std::atan2(a, b)));
+    worst = std::max(worst, std::abs(atan2_positive(a, b) - std::atan2(a, b)));
   }
   for (double a : {0.0, 1e-300, 1e-20, 0.41421356237309503, 0.41421356237309506, 1.0})
-    worst = std::max(worst, std::abs(WindowKeyer::atan2_positive(a, 1.0) - std::atan2(a, 1.0)));
+    worst = std::max(worst, std::abs(atan2_positive(a, 1.0) - std::atan2(a, 1.0)));
   EXPECT_LT(worst, 3e-14);
 }
 

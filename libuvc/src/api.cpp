@@ -2,7 +2,6 @@
 #include "uvc/uvc.h"
 
 #include "internal/codec.hpp"
-#include "internal/codec_multiset.hpp"
 #include "internal/container.hpp"
 #include "internal/limits.hpp"
 #include "internal/parallel.hpp"
@@ -44,35 +43,13 @@ Status with_threads(uint32_t threads, uint64_t work, F&& f) noexcept {
   }
 }
 
-Status make_config(const uvc_encode_params* p, uint64_t count, FixedConfig& cfg) {
+// What every set codec's parameters share; each codec checks the rest (SetCodec::bound, encode).
+Status check_params(const uvc_encode_params* p) {
   if (!p) return fail(UVC_ERROR_ARGUMENT, "params is NULL");
   if (p->struct_size < sizeof(uvc_encode_params)) return fail(UVC_ERROR_ARGUMENT, "params->struct_size is too small: call uvc_encode_params_init");
   if (p->invalid_policy > UVC_INVALID_KEEP) return fail(UVC_ERROR_ARGUMENT, "unknown invalid-vector policy");
   if (!(p->max_error_deg >= 0.0 && p->max_error_deg <= kMaxErrorMaxDeg)) return fail(UVC_ERROR_ARGUMENT, "max_error_deg out of range (0 for fixed rate, or (0, 180] degrees)");
-  cfg.keep_invalid = p->invalid_policy == UVC_INVALID_KEEP;
-  if (p->max_error_deg > 0) return Status::success();  // error-bounded: the encoder chooses the rest
-  if (!quantizer_known(int(p->quantizer))) return fail(UVC_ERROR_ARGUMENT, "unknown quantizer " + std::to_string(p->quantizer) + " (0: oct, 1: sf)");
-  const int q = int(p->quantizer);
-  if (p->bits < uint32_t(quantizer_min_bits(q)) || p->bits > uint32_t(quantizer_max_bits(q)))
-    return fail(UVC_ERROR_ARGUMENT, std::to_string(p->bits) + " bits is out of range for " + quantizer_name(q) + " (" + std::to_string(quantizer_min_bits(q)) + ".." +
-                                        std::to_string(quantizer_max_bits(q)) + ")");
-  if (p->window_bits < -1 || p->window_bits > kMaxWindowBits) return fail(UVC_ERROR_ARGUMENT, "window bits " + std::to_string(p->window_bits) + " out of range (0..20, or -1 for automatic)");
-  if (!(p->margin < 0.0) && !(p->margin >= 0.0 && p->margin <= kMaxMargin)) return fail(UVC_ERROR_ARGUMENT, "margin out of range (0..1e6, or negative for the default)");
-  cfg.quantizer = q;
-  cfg.bits = int(p->bits);
-  cfg.window_bits = p->window_bits < 0 ? default_window_bits(count) : p->window_bits;
-  cfg.mapping = p->mapping != 0;
-  cfg.precise = p->precise != 0;
-  cfg.margin = p->margin < 0.0 ? default_margin(q, cfg.bits) : p->margin;
   return Status::success();
-}
-
-Status check_codec(const ParsedFile& f) {
-  switch (f.header.codec) {
-    case kCodecFixedRate: return check_fixed(f);
-    case kCodecMultiset: return check_multiset(f);
-  }
-  return fail(UVC_ERROR_UNSUPPORTED, "codec " + std::to_string(f.header.codec) + " is unknown to this reader (written by a newer uvc?)");
 }
 
 Status parse(const void* src, size_t size, ParsedFile& f) {
@@ -81,8 +58,9 @@ Status parse(const void* src, size_t size, ParsedFile& f) {
 }
 
 // The codec's checks and the payload blocks of ancillary chunks, after parse().
-Status check_parsed(const ParsedFile& f) {
-  UVC_TRY(check_codec(f));
+Status check_parsed(const ParsedFile& f, const Codec*& codec) {
+  UVC_TRY(find_codec(f.header, codec));
+  UVC_TRY(codec->check(f));
   // Blocked chunks the codec does not read (ancillary ones) are verified too: damage anywhere fails.
   for (const Chunk& c : f.chunks)
     if (c.block_checks && c.tag != kTagData) {
@@ -92,16 +70,16 @@ Status check_parsed(const ParsedFile& f) {
   return Status::success();
 }
 
-Status parse_and_check(const void* src, size_t size, ParsedFile& f) {
+Status parse_and_check(const void* src, size_t size, ParsedFile& f, const Codec*& codec) {
   UVC_TRY(parse(src, size, f));
-  return check_parsed(f);
+  return check_parsed(f, codec);
 }
 
-MultisetConfig multiset_config(const uvc_encode_params* p) {
-  MultisetConfig m;
-  m.max_error_deg = p->max_error_deg;
-  m.keep_invalid = p->invalid_policy == UVC_INVALID_KEEP;
-  return m;
+// The set operations of a checked file's codec (uvc_decode and uvc_file_order read sets only).
+Status set_ops(const Codec& codec, const SetCodec*& set) {
+  set = codec.set;
+  if (!set) return fail(UVC_ERROR_UNSUPPORTED, "layout " + std::to_string(codec.layout) + " is not a set of vectors: this call reads sets (layout 0)");
+  return Status::success();
 }
 
 }  // namespace
@@ -147,9 +125,9 @@ size_t uvc_encode_bound(size_t count, const uvc_encode_params* params) {
   if (uint64_t(count) > kMaxCount) return 0;
   size_t bound = 0;
   const Status s = with_threads(1, 0, [&]() -> Status {
-    FixedConfig cfg;
-    UVC_TRY(make_config(params, count, cfg));
-    const uint64_t b = params->max_error_deg > 0 ? multiset_encode_bound(count) : fixed_encode_bound(count, cfg);
+    UVC_TRY(check_params(params));
+    uint64_t b = 0;
+    UVC_TRY(set_codec_for(*params).set->bound(*params, count, b));
     if (b <= std::numeric_limits<size_t>::max()) bound = size_t(b);
     return Status::success();
   });
@@ -163,11 +141,8 @@ uvc_code uvc_encode(const float* xyz, size_t count, size_t stride, const uvc_enc
     if (!dst || !written) return fail(UVC_ERROR_ARGUMENT, "dst or written is NULL");
     if (stride < 3 * sizeof(float)) return fail(UVC_ERROR_ARGUMENT, "stride " + std::to_string(stride) + " is below 12 bytes");
     if (uint64_t(count) > kMaxCount) return fail(UVC_ERROR_ARGUMENT, "at most 4294967295 vectors per file");
-    FixedConfig cfg;
-    UVC_TRY(make_config(params, count, cfg));
-    if (params->max_error_deg > 0)
-      return encode_multiset(VectorsIn{xyz, count, stride}, multiset_config(params), static_cast<uint8_t*>(dst), capacity, written, permutation);
-    return encode_fixed(VectorsIn{xyz, count, stride}, cfg, static_cast<uint8_t*>(dst), capacity, written, permutation);
+    UVC_TRY(check_params(params));
+    return set_codec_for(*params).set->encode(VectorsIn{xyz, count, stride}, *params, static_cast<uint8_t*>(dst), capacity, written, permutation);
   });
   return report(s, status);
 }
@@ -176,7 +151,8 @@ uvc_code uvc_inspect(const void* src, size_t size, uvc_info* info, uvc_status* s
   const Status s = with_threads(0, size / 2, [&]() -> Status {
     if (!info || info->struct_size < UVC_INFO_SIZE_0_1) return fail(UVC_ERROR_ARGUMENT, "info is NULL or info->struct_size is too small");
     ParsedFile f;
-    UVC_TRY(parse_and_check(src, size, f));
+    const Codec* codec = nullptr;
+    UVC_TRY(parse_and_check(src, size, f, codec));
     const Header& h = f.header;
     const uint32_t struct_size = info->struct_size;
     const bool v0_1 = struct_size < sizeof(uvc_info);  // a caller built against 0.1.0: no blocks field
@@ -192,13 +168,13 @@ uvc_code uvc_inspect(const void* src, size_t size, uvc_info* info, uvc_status* s
     info->mapping = (h.required_flags & kFlagMapping) ? 1 : 0;
     info->count = h.count;
     info->invalid_count = h.invalid_count;
-    if (h.codec == kCodecMultiset) {
-      uint64_t blocks = 0;
-      UVC_TRY(multiset_stats(f, blocks));
-      if (v0_1) info->windows = info->nonempty_windows = blocks;  // where 0.1.0 reported them
-      else info->blocks = blocks;
-    } else {
-      UVC_TRY(fixed_window_stats(f, info->windows, info->nonempty_windows));
+    CodecStats st;
+    UVC_TRY(codec->stats(f, st));
+    info->windows = st.windows;
+    info->nonempty_windows = st.nonempty_windows;
+    if (st.has_blocks) {
+      if (v0_1) info->windows = info->nonempty_windows = st.blocks;  // where 0.1.0 reported them
+      else info->blocks = st.blocks;
     }
     info->file_size = h.file_size;
     info->bits_per_vector = h.count ? double(h.file_size) * 8.0 / double(h.count) : 0.0;
@@ -233,9 +209,12 @@ uvc_code uvc_decode_with_params(const void* src, size_t size, float* xyz, size_t
     if (p.max_count > 0 && n > p.max_count)
       return fail(UVC_ERROR_LIMIT, "the file declares " + std::to_string(n) + " vectors, more than the limit of " + std::to_string(p.max_count));
     if (n > capacity) return fail(UVC_ERROR_BUFFER_TOO_SMALL, "the file holds " + std::to_string(n) + " vectors, the buffer " + std::to_string(capacity));
-    UVC_TRY(check_parsed(f));
+    const Codec* codec = nullptr;
+    const SetCodec* set = nullptr;
+    UVC_TRY(check_parsed(f, codec));
+    UVC_TRY(set_ops(*codec, set));
     if (!xyz && n) return fail(UVC_ERROR_ARGUMENT, "xyz is NULL");
-    UVC_TRY(f.header.codec == kCodecMultiset ? decode_multiset(f, xyz, stride) : decode_fixed(f, xyz, stride));
+    UVC_TRY(set->decode(f, xyz, stride));
     // Invalid vectors ("no vector") come last in file order, as (0, 0, 0).
     char* out = reinterpret_cast<char*>(xyz);
     for (uint64_t j = n - f.header.invalid_count; j < n; ++j) {
@@ -261,9 +240,11 @@ uvc_code uvc_file_order(const void* src, size_t size, const float* xyz, size_t c
     UVC_TRY(parse(src, size, f));
     if (count != f.header.count)
       return fail(UVC_ERROR_ARGUMENT, "the reference holds " + std::to_string(count) + " vectors, the file " + std::to_string(f.header.count));
-    UVC_TRY(check_parsed(f));
-    const VectorsIn in{xyz, count, stride};
-    return f.header.codec == kCodecMultiset ? order_multiset(f, in, permutation) : order_fixed(f, in, permutation);
+    const Codec* codec = nullptr;
+    const SetCodec* set = nullptr;
+    UVC_TRY(check_parsed(f, codec));
+    UVC_TRY(set_ops(*codec, set));
+    return set->order(f, VectorsIn{xyz, count, stride}, permutation);
   });
   return report(s, status);
 }

@@ -1,9 +1,12 @@
-#include "internal/codec.hpp"
+// Codec 0, the fixed-rate set codec (internal/codec_fixed.hpp; format/SPEC.md sections 10-15).
+#include "internal/codec_fixed.hpp"
 
 #include "internal/bitpack.hpp"
 #include "internal/buffer.hpp"
 #include "internal/bytes.hpp"
+#include "internal/grouping.hpp"
 #include "internal/kernels.hpp"
+#include "internal/limits.hpp"
 #include "internal/mapping.hpp"
 #include "internal/parallel.hpp"
 #include "internal/quantizer.hpp"
@@ -17,27 +20,6 @@
 #include <vector>
 
 namespace uvc::detail {
-
-// ---- quantizer registry ---------------------------------------------------------------------
-
-bool quantizer_known(int q) { return q == UVC_QUANTIZER_OCT || q == UVC_QUANTIZER_SF; }
-int quantizer_min_bits(int) { return 8; }
-int quantizer_max_bits(int) { return 32; }
-const char* quantizer_name(int q) { return q == UVC_QUANTIZER_OCT ? "oct" : q == UVC_QUANTIZER_SF ? "sf" : "unknown"; }
-
-// Measured on 10^7 uniform vectors at 13 window bits (README, "Choosing the margin"): the max error
-// is flat within 3% for margins 0.5..1 (the cap's rim maps to the antipode, where precision
-// collapses, below that; code space is wasted above), and the mean grows with the margin.
-// 0.75 keeps the max within 2% of its minimum for oct and sf at 16 and 22 bits.
-double default_margin(int, int) { return 0.75; }
-
-int default_window_bits(uint64_t count) {
-  // About 64 vectors per window at least (paper Sec. 3.2: fewer window bits for smaller sets),
-  // never more than the paper's 13.
-  int n = 0;
-  while (n < 13 && (count >> (n + 1)) >= 64) ++n;
-  return n;
-}
 
 namespace {
 
@@ -73,18 +55,57 @@ void refine(const Q& q, const MappingTable& t, uint32_t w, const Normalized& v, 
   }
 }
 
-}  // namespace
+// The parameters of codec 0, checked (uvc_encode_params has been checked for what the set codecs
+// share) and defaults filled in.
+struct FixedConfig {
+  int quantizer = UVC_QUANTIZER_OCT;
+  int bits = 16;
+  int window_bits = 13;
+  bool mapping = true;
+  bool precise = false;
+  double margin = 0.75;
+  bool keep_invalid = false;
+};
+
+int default_window_bits(uint64_t count) {
+  // About 64 vectors per window at least (paper Sec. 3.2: fewer window bits for smaller sets),
+  // never more than the paper's 13.
+  int n = 0;
+  while (n < 13 && (count >> (n + 1)) >= 64) ++n;
+  return n;
+}
+
+Status fixed_config(const uvc_encode_params& p, uint64_t count, FixedConfig& cfg) {
+  cfg.keep_invalid = p.invalid_policy == UVC_INVALID_KEEP;
+  if (!quantizer_known(p.quantizer)) return fail(UVC_ERROR_ARGUMENT, "unknown quantizer " + std::to_string(p.quantizer) + " (0: oct, 1: sf)");
+  const int q = int(p.quantizer);
+  if (p.bits < uint32_t(quantizer_min_bits(q)) || p.bits > uint32_t(quantizer_max_bits(q)))
+    return fail(UVC_ERROR_ARGUMENT, std::to_string(p.bits) + " bits is out of range for " + quantizer_name(q) + " (" + std::to_string(quantizer_min_bits(q)) + ".." +
+                                        std::to_string(quantizer_max_bits(q)) + ")");
+  if (p.window_bits < -1 || p.window_bits > kMaxWindowBits) return fail(UVC_ERROR_ARGUMENT, "window bits " + std::to_string(p.window_bits) + " out of range (0..20, or -1 for automatic)");
+  if (!(p.margin < 0.0) && !(p.margin >= 0.0 && p.margin <= kMaxMargin)) return fail(UVC_ERROR_ARGUMENT, "margin out of range (0..1e6, or negative for the default)");
+  cfg.quantizer = q;
+  cfg.bits = int(p.bits);
+  cfg.window_bits = p.window_bits < 0 ? default_window_bits(count) : p.window_bits;
+  cfg.mapping = p.mapping != 0;
+  cfg.precise = p.precise != 0;
+  cfg.margin = p.margin < 0.0 ? default_margin(q, cfg.bits) : p.margin;
+  return Status::success();
+}
+
+// The file order groups the vectors by window key (grouping.hpp), invalid vectors last.
+struct WindowGroups : Grouping {
+  int window_bits = 0;
+  uint64_t invalid = 0;
+};
 
 // Runs f(chunk, first index, length, normalized vectors, keys) over the input in batches, each
 // chunk in input order on one thread.
 template <class F>
-void for_each_batch(const VectorsIn& in, const WindowCounts& wc, bool normalize_vectors, F&& f) {
-  const size_t n = in.count;
-  const WindowKeyer keyer(wc.window_bits);
-  const uint32_t invalid_bucket = uint32_t(1) << wc.window_bits;
-#pragma omp parallel for num_threads(team()) schedule(static, 1)
-  for (int c = 0; c < wc.chunks; ++c) {
-    const size_t begin = n * size_t(c) / size_t(wc.chunks), end = n * size_t(c + 1) / size_t(wc.chunks);
+void for_each_batch(const VectorsIn& in, const WindowGroups& g, bool normalize_vectors, F&& f) {
+  const WindowKeyer keyer(g.window_bits);
+  const uint32_t invalid_bucket = uint32_t(1) << g.window_bits;
+  for_each_chunk(in.count, g.chunks, [&](int c, size_t begin, size_t end) {
     Normalized v;
     uint32_t keys[kBatch];
     for (size_t i0 = begin; i0 < end; i0 += kBatch) {
@@ -94,75 +115,52 @@ void for_each_batch(const VectorsIn& in, const WindowCounts& wc, bool normalize_
       if (normalize_vectors) normalize(v, len);
       f(c, i0, len, v, keys);
     }
-  }
+  });
 }
 
-size_t fixed_encode_bound(uint64_t count, const FixedConfig& cfg) {
+// Pass 1: the counts of every (chunk, window), made cursors. Nothing of the size of the input is
+// allocated.
+void count_windows(const VectorsIn& in, int wb, WindowGroups& g) {
+  const uint32_t windows = uint32_t(1) << wb;
+  g.window_bits = wb;
+  g.init(input_chunks(in.count), size_t(windows) + 1);
+  for_each_batch(in, g, false, [&](int c, size_t i0, int len, const Normalized& v, const uint32_t* keys) {
+    uint64_t* h = g.cursor[size_t(c)].data();
+    for (int i = 0; i < len; ++i) {
+      ++h[keys[i]];
+      if (!v.valid[i]) g.note_invalid(c, i0 + size_t(i));
+    }
+  });
+  g.counts_to_cursors();
+  g.invalid = g.bucket_size(windows);
+}
+
+uint64_t fixed_bound(uint64_t count, const FixedConfig& cfg) {
   const uint64_t windows = uint64_t(1) << cfg.window_bits;
   const uint64_t table = 4 + packed_bytes(windows, 64);
   const uint64_t payload = packed_bytes(count, cfg.bits);
-  return size_t(kHeaderSize + 2 * kChunkOverhead + table + 4 + 4 * block_count(payload, kBlockLog2) + payload);
+  return kHeaderSize + 2 * kChunkOverhead + table + 4 + 4 * block_count(payload, kBlockLog2) + payload;
 }
 
-// ---- grouping --------------------------------------------------------------------------------
-//
-// The file order is a stable counting sort of the vectors by window key (invalid vectors last), so
-// it is the same for any thread count. Pass 1 counts the windows of contiguous input chunks; the
-// counts give every (chunk, window) its first file position; pass 2 walks each chunk in input
-// order again, recomputing the keys (cheaper than storing them), and places each vector's code at
-// its window's cursor. Nothing of the size of the input is allocated but the codes.
-
-Status count_windows(const VectorsIn& in, int wb, WindowCounts& wc) {
-  const size_t n = in.count;
-  const uint32_t windows = uint32_t(1) << wb;
-  wc.window_bits = wb;
-  wc.chunks = std::max(1, std::min<int>(team(), int(std::max<size_t>(1, n / 65536))));
-  wc.cursor.assign(size_t(wc.chunks), std::vector<uint64_t>(size_t(windows) + 1, 0));
-  std::vector<uint64_t> first_invalid(size_t(wc.chunks), std::numeric_limits<uint64_t>::max());
-  std::vector<uint64_t> invalid_in(size_t(wc.chunks), 0);
-  for_each_batch(in, wc, false, [&](int c, size_t i0, int len, const Normalized& v, const uint32_t* keys) {
-    uint64_t* h = wc.cursor[size_t(c)].data();
-    for (int i = 0; i < len; ++i) {
-      ++h[keys[i]];
-      if (!v.valid[i] && invalid_in[size_t(c)]++ == 0) first_invalid[size_t(c)] = i0 + size_t(i);
-    }
-  });
-  wc.invalid = 0;
-  wc.first_invalid = std::numeric_limits<uint64_t>::max();
-  for (int c = 0; c < wc.chunks; ++c) {
-    wc.invalid += invalid_in[size_t(c)];
-    wc.first_invalid = std::min(wc.first_invalid, first_invalid[size_t(c)]);
-  }
-  // Counts to cursors: per window, chunk by chunk.
-  wc.window_start.assign(size_t(windows) + 2, 0);
-  uint64_t run = 0;
-  for (uint32_t w = 0; w <= windows; ++w) {
-    wc.window_start[w] = run;
-    for (int c = 0; c < wc.chunks; ++c) {
-      const uint64_t h = wc.cursor[size_t(c)][w];
-      wc.cursor[size_t(c)][w] = run;
-      run += h;
-    }
-  }
-  wc.window_start[size_t(windows) + 1] = run;
+Status bound_fixed(const uvc_encode_params& p, uint64_t count, uint64_t& bytes) {
+  FixedConfig cfg;
+  UVC_TRY(fixed_config(p, count, cfg));
+  bytes = fixed_bound(count, cfg);
   return Status::success();
 }
 
-Status encode_fixed(const VectorsIn& in, const FixedConfig& cfg, uint8_t* dst, size_t capacity, size_t* written,
-                    uint64_t* permutation) {
+Status encode_fixed(const VectorsIn& in, const uvc_encode_params& p, uint8_t* dst, size_t capacity, size_t* written, uint64_t* permutation) {
+  FixedConfig cfg;
+  UVC_TRY(fixed_config(p, in.count, cfg));
   const size_t n = in.count;
   const int wb = cfg.window_bits;
   const uint32_t windows = uint32_t(1) << wb;
-  WindowCounts wc;
-  UVC_TRY(count_windows(in, wb, wc));
-  const uint64_t invalid = wc.invalid;
-  if (invalid > 0 && !cfg.keep_invalid)
-    return fail(UVC_ERROR_INPUT, std::to_string(invalid) + " of " + std::to_string(n) +
-                                     " vectors are NaN, infinite or of zero length; the first is at index " + std::to_string(wc.first_invalid) +
-                                     " (to keep them as \"no vector\": UVC_INVALID_KEEP, or uvc encode --keep-invalid)");
-  const std::vector<uint64_t>& window_start = wc.window_start;
+  WindowGroups g;
+  count_windows(in, wb, g);
+  const uint64_t invalid = g.invalid;
+  if (invalid > 0 && !cfg.keep_invalid) return invalid_input(invalid, n, g.least_invalid());
   std::vector<uint64_t> window_count(windows);
-  for (uint32_t w = 0; w < windows; ++w) window_count[w] = window_start[w + 1] - window_start[w];
+  for (uint32_t w = 0; w < windows; ++w) window_count[w] = g.bucket_size(w);
 
   const uint64_t valid = n - invalid;
   const int cbits = count_bits_for(*std::max_element(window_count.begin(), window_count.end()));
@@ -186,13 +184,13 @@ Status encode_fixed(const VectorsIn& in, const FixedConfig& cfg, uint8_t* dst, s
   // Pass 2: map, quantize, decode again to measure the error, and place the code. The error of
   // every vector is screened with a cheap proxy (sin^2 of the angle) and computed exactly, with
   // atan2 as uvc stat does, only where it may beat the thread's running maximum.
-  std::vector<double> chunk_max(size_t(wc.chunks), 0.0);
+  std::vector<double> chunk_max(size_t(g.chunks), 0.0);
   with_quantizer(cfg.quantizer, cfg.bits, [&](const auto q) {
-    std::vector<double> threshold(size_t(wc.chunks), 0.0);  // proxy ratio of each chunk's running maximum
-    for_each_batch(in, wc, true, [&](int c, size_t i0, int len, const Normalized& v, const uint32_t* keys) {
+    std::vector<double> threshold(size_t(g.chunks), 0.0);  // proxy ratio of each chunk's running maximum
+    for_each_batch(in, g, true, [&](int c, size_t i0, int len, const Normalized& v, const uint32_t* keys) {
       EncodedBatch e;
       encode_lanes(q, v, keys, len, table, e);
-      uint64_t* cur = wc.cursor[size_t(c)].data();
+      uint64_t* cur = g.cursor[size_t(c)].data();
       double& local_max = chunk_max[size_t(c)];
       double& thr = threshold[size_t(c)];
       for (int i = 0; i < len; ++i) {
@@ -230,34 +228,33 @@ Status encode_fixed(const VectorsIn& in, const FixedConfig& cfg, uint8_t* dst, s
   h.max_error_deg = max_err * kDegPerRad;
   write_header(h, dst);
 
-  uint8_t* const t = dst + kHeaderSize;
-  uint8_t* const tb = t + 12;
-  tb[0] = 0;  // entry format 0: element counts only
-  tb[1] = uint8_t(cbits);
+  // The window table chunk, then the data chunk (each chunk's body begins 12 bytes in).
+  uint8_t* const table_chunk = dst + kHeaderSize;
+  uint8_t* const table_body = table_chunk + 12;
+  table_body[0] = 0;  // entry format 0: element counts only
+  table_body[1] = uint8_t(cbits);
   uint64_t pos = 0;  // counts are packed LSB-first like the codes, cbits each
   for (uint64_t c : window_count)
     for (int b = 0; b < cbits; ++b, ++pos)
-      if ((c >> b) & 1) tb[4 + (pos >> 3)] |= uint8_t(1u << (pos & 7));
-  finish_chunk(t, kTagWindows, table_bytes);
+      if ((c >> b) & 1) table_body[4 + (pos >> 3)] |= uint8_t(1u << (pos & 7));
+  finish_chunk(table_chunk, kTagWindows, table_bytes);
 
-  uint8_t* const dc = t + kChunkOverhead + table_bytes;
-  uint8_t* const db = dc + 12;
-  uint8_t* const pl = blocked_payload(db, payload, kBlockLog2);
+  uint8_t* const data_chunk = table_chunk + kChunkOverhead + table_bytes;
+  uint8_t* const data_body = data_chunk + 12;
+  uint8_t* const codes_out = blocked_payload(data_body, payload, kBlockLog2);
   const int64_t runs = int64_t((valid + 63) / 64);
 #pragma omp parallel for num_threads(team()) schedule(static)
   for (int64_t r = 0; r < runs; ++r) {
     const uint64_t first = uint64_t(r) * 64;
-    pack_codes(codes.data() + first, size_t(std::min<uint64_t>(64, valid - first)), cfg.bits, pl + (first * uint64_t(cfg.bits)) / 8);
+    pack_codes(codes.data() + first, size_t(std::min<uint64_t>(64, valid - first)), cfg.bits, codes_out + (first * uint64_t(cfg.bits)) / 8);
   }
-  write_blocked_body(db, payload, kBlockLog2);
-  finish_blocked_chunk(dc, kTagData, data_bytes);
+  write_blocked_body(data_body, payload, kBlockLog2);
+  finish_blocked_chunk(data_chunk, kTagData, data_bytes);
   *written = size_t(total);
   return Status::success();
 }
 
 // ---- decoding -------------------------------------------------------------------------------
-
-namespace {
 
 struct FixedView {
   const uint8_t* table = nullptr;  // packed counts
@@ -279,8 +276,7 @@ uint64_t table_count(const FixedView& v, uint64_t w) {
 
 Status view_fixed(const ParsedFile& f, FixedView& v) {
   const Header& h = f.header;
-  if (h.layout != kLayoutSet) return fail(UVC_ERROR_UNSUPPORTED, "layout " + std::to_string(h.layout) + " is unknown to this reader");
-  if (h.codec != kCodecFixedRate) return fail(UVC_ERROR_UNSUPPORTED, "codec " + std::to_string(h.codec) + " is unknown to this reader");
+  // layout and codec: matched by the dispatcher (codecs.cpp)
   if (!quantizer_known(h.quantizer)) return fail(UVC_ERROR_UNSUPPORTED, "quantizer " + std::to_string(h.quantizer) + " is unknown to this reader");
   if (h.bits < quantizer_min_bits(h.quantizer) || h.bits > quantizer_max_bits(h.quantizer))
     return fail(UVC_ERROR_CORRUPT, "header: " + std::to_string(h.bits) + " bits is out of range for " + quantizer_name(h.quantizer));
@@ -332,28 +328,30 @@ Status check_fixed(const ParsedFile& f) {
   return Status::success();
 }
 
-Status fixed_window_stats(const ParsedFile& f, uint64_t& windows, uint64_t& nonempty) {
+Status fixed_stats(const ParsedFile& f, CodecStats& out) {
   FixedView v;
   UVC_TRY(view_fixed(f, v));
-  windows = uint64_t(1) << f.header.window_bits;
-  nonempty = 0;
-  for (uint64_t w = 0; w < windows; ++w) nonempty += table_count(v, w) != 0;
+  out.windows = uint64_t(1) << f.header.window_bits;
+  out.nonempty_windows = 0;
+  for (uint64_t w = 0; w < out.windows; ++w) out.nonempty_windows += table_count(v, w) != 0;
   return Status::success();
 }
+
+namespace {
 
 Status order_fixed(const ParsedFile& f, const VectorsIn& in, uint64_t* permutation) {
   FixedView v;
   UVC_TRY(view_fixed(f, v));
-  WindowCounts wc;
-  UVC_TRY(count_windows(in, f.header.window_bits, wc));
-  if (wc.invalid != f.header.invalid_count)
-    return fail(UVC_ERROR_ARGUMENT, "the reference has " + std::to_string(wc.invalid) + " invalid vectors, the file " + std::to_string(f.header.invalid_count) + ": not the file's source");
+  WindowGroups g;
+  count_windows(in, f.header.window_bits, g);
+  if (g.invalid != f.header.invalid_count)
+    return fail(UVC_ERROR_ARGUMENT, "the reference has " + std::to_string(g.invalid) + " invalid vectors, the file " + std::to_string(f.header.invalid_count) + ": not the file's source");
   const uint64_t windows = uint64_t(1) << f.header.window_bits;
   for (uint64_t w = 0; w < windows; ++w)
-    if (wc.window_start[size_t(w) + 1] - wc.window_start[size_t(w)] != table_count(v, w))
+    if (g.bucket_size(size_t(w)) != table_count(v, w))
       return fail(UVC_ERROR_ARGUMENT, "the reference's vectors fall into other windows than the file's (window " + std::to_string(w) + "): not the file's source");
-  for_each_batch(in, wc, false, [&](int c, size_t i0, int len, const Normalized&, const uint32_t* keys) {
-    uint64_t* cur = wc.cursor[size_t(c)].data();
+  for_each_batch(in, g, false, [&](int c, size_t i0, int len, const Normalized&, const uint32_t* keys) {
+    uint64_t* cur = g.cursor[size_t(c)].data();
     for (int i = 0; i < len; ++i) permutation[cur[keys[i]]++] = i0 + size_t(i);
   });
   return Status::success();
@@ -390,5 +388,9 @@ Status decode_fixed(const ParsedFile& f, float* xyz, size_t stride) {
   });
   return Status::success();
 }
+
+}  // namespace
+
+const SetCodec kFixedRateSet = {bound_fixed, encode_fixed, decode_fixed, order_fixed};
 
 }  // namespace uvc::detail

@@ -3,18 +3,14 @@
 #include "uvc/uvc.h"
 
 #include "internal/codec.hpp"
-#include "internal/codec_multiset.hpp"
 #include "internal/container.hpp"
 #include "internal/limits.hpp"
+#include "internal/quantizer_registry.hpp"
 
 using namespace uvc::detail;
 
 #define UVC_STR2(x) #x
 #define UVC_STR(x) UVC_STR2(x)
-
-namespace {
-bool known(uint32_t q) { return q <= 0xFF && quantizer_known(int(q)); }
-}  // namespace
 
 extern "C" {
 
@@ -27,7 +23,7 @@ uvc_code uvc_get_limits(uvc_limits* l) {
   *l = uvc_limits{};
   l->struct_size = size;
   uint32_t n = 0;
-  while (known(n)) ++n;
+  while (quantizer_known(n)) ++n;
   l->quantizers = n;
   l->window_bits_min = 0;
   l->window_bits_max = kMaxWindowBits;
@@ -38,21 +34,12 @@ uvc_code uvc_get_limits(uvc_limits* l) {
   return UVC_OK;
 }
 
-uint32_t uvc_quantizer_min_bits(uint32_t q) { return known(q) ? uint32_t(quantizer_min_bits(int(q))) : 0; }
-uint32_t uvc_quantizer_max_bits(uint32_t q) { return known(q) ? uint32_t(quantizer_max_bits(int(q))) : 0; }
+uint32_t uvc_quantizer_min_bits(uint32_t q) { return uint32_t(quantizer_min_bits(q)); }
+uint32_t uvc_quantizer_max_bits(uint32_t q) { return uint32_t(quantizer_max_bits(q)); }
 
-const char* uvc_quantizer_name(uint32_t q) {
-  if (q == UVC_QUANTIZER_RINGS) return "rings";
-  return known(q) ? quantizer_name(int(q)) : nullptr;
-}
+const char* uvc_quantizer_name(uint32_t q) { return find_quantizer(q) ? find_quantizer(q)->name : nullptr; }
 
-const char* uvc_codec_name(uint32_t codec) {
-  switch (codec) {
-    case kCodecFixedRate: return "fixed-rate";
-    case kCodecMultiset: return "order-free";
-  }
-  return nullptr;
-}
+const char* uvc_codec_name(uint32_t codec) { return codec_name(codec); }
 
 const char* uvc_layout_name(uint32_t layout) { return layout == kLayoutSet ? "set" : nullptr; }
 

@@ -131,11 +131,8 @@ UVC_CLONES void RingGrid::cells_batch(const double* x, const double* y, const do
   alignas(32) double phi[64], fr[64];
   const double rings = double(rings_);
   for (int i = 0; i < n; ++i) {  // polar angle -> ring, azimuth
-    const double t0 = WindowKeyer::atan2_positive(std::sqrt(x[i] * x[i] + y[i] * y[i]), std::abs(z[i]));
-    const double theta = select(z[i] < 0.0, kPi - t0, t0);
-    const double p0 = WindowKeyer::atan2_positive(std::abs(y[i]), std::abs(x[i]));
-    const double p1 = select(x[i] < 0.0, kPi - p0, p0);
-    phi[i] = select(y[i] < 0.0, -p1, p1);
+    const double theta = polar_angle_fast(std::sqrt(x[i] * x[i] + y[i] * y[i]), z[i]);
+    phi[i] = azimuth_fast(x[i], y[i]);
     fr[i] = std::min(std::max(std::floor(theta * (rings / kPi)), 0.0), rings - 1.0);
   }
   alignas(32) double sn[64], cs[64], inv[64], cnt[64], fj[64];
@@ -175,13 +172,10 @@ UVC_CLONES void represent_batch(const double* sin_t, const double* cos_t, const 
 }
 
 void RingGrid::cell_of(double x, double y, double z, uint32_t& ring, uint64_t& j) const {
-  // atan2 to 2e-14 rad by the keyer's polynomial; a vector this close to a boundary may land in
+  // atan2 to 2e-14 rad by sphere.hpp's polynomial; a vector this close to a boundary may land in
   // the neighbouring cell, which the encoder's check then corrects.
-  const double t0 = WindowKeyer::atan2_positive(std::sqrt(x * x + y * y), std::abs(z));
-  const double theta = select(z < 0.0, kPi - t0, t0);
-  const double p0 = WindowKeyer::atan2_positive(std::abs(y), std::abs(x));
-  const double p1 = select(x < 0.0, kPi - p0, p0);
-  const double phi = select(y < 0.0, -p1, p1);
+  const double theta = polar_angle_fast(std::sqrt(x * x + y * y), z);
+  const double phi = azimuth_fast(x, y);
   const double fi = std::floor(theta * (double(rings_) / kPi));
   ring = uint32_t(std::min(std::max(fi, 0.0), double(rings_ - 1)));
   const uint64_t n = ring_cells(ring);

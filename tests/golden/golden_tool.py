@@ -366,7 +366,7 @@ def set_view(data):
     """The reference decoder's view of a valid codec-1 file, with each block's sorted cells
     (cell_list) and its mode's parameter (k or m)."""
     h, chunks, _ = ref.parse(data)
-    view = ref.check_multiset(h, chunks)
+    view = ref.check_orderfree(h, chunks)
     return h, view
 
 

@@ -1,27 +1,23 @@
-// The fixed-rate set codec (paper Sec. 2): windows by Morton key, uniform mapping, quantizer,
-// bit-packed codes. encode_fixed/decode_fixed implement uvc_encode/uvc_decode for codec 0.
+// The codec seam: what every codec implements, and the table (codecs.cpp) that picks one by the
+// header's (layout, codec). The container (container.hpp) has already checked what all files
+// share: header, chunk frames and checks, block tables. A codec owns everything after: its header
+// fields, which chunks it needs and what they hold, their payload blocks, and its output.
+//
+// Entries are plain function pointers, called once per C API call; each codec's per-vector loops
+// stay templates inside its own file.
 #pragma once
 
 #include "container.hpp"
-#include "sphere.hpp"
 #include "status.hpp"
+
+#include "uvc/uvc.h"
 
 #include <cstddef>
 #include <cstdint>
-#include <vector>
 
 namespace uvc::detail {
 
-struct FixedConfig {
-  int quantizer = UVC_QUANTIZER_OCT;
-  int bits = 16;
-  int window_bits = 13;
-  bool mapping = true;
-  bool precise = false;
-  double margin = 0.75;
-  bool keep_invalid = false;
-};
-
+// Strided float xyz input: vector i at xyz + i * stride bytes.
 struct VectorsIn {
   const float* xyz;
   size_t count;
@@ -29,38 +25,45 @@ struct VectorsIn {
   const float* at(size_t i) const { return reinterpret_cast<const float*>(reinterpret_cast<const char*>(xyz) + i * stride); }
 };
 
-// Bits per quantizer limits and the default margin per quantizer and depth (measured, see SPEC).
-bool quantizer_known(int quantizer);
-int quantizer_min_bits(int quantizer);
-int quantizer_max_bits(int quantizer);
-const char* quantizer_name(int quantizer);
-double default_margin(int quantizer, int bits);
-int default_window_bits(uint64_t count);
-
-// Pass 1 of the encoder's stable counting sort (codec_fixed.cpp): per input chunk and window,
-// the first file position; invalid vectors form the last bucket.
-struct WindowCounts {
-  int window_bits = 0;
-  int chunks = 1;
-  std::vector<std::vector<uint64_t>> cursor;  // [chunk][bucket]
-  std::vector<uint64_t> window_start;         // windows + 2: each window's start, the invalid run's, the end
-  uint64_t invalid = 0, first_invalid = 0;
+// What uvc_inspect reports beyond the header.
+struct CodecStats {
+  uint64_t windows = 0, nonempty_windows = 0;  // a window table's windows, and those holding vectors
+  uint64_t blocks = 0;                         // a blocked payload's coding blocks
+  bool has_blocks = false;                     // 0.1.0 callers, without uvc_info.blocks, get them as windows
 };
-Status count_windows(const VectorsIn& in, int window_bits, WindowCounts& wc);
 
-size_t fixed_encode_bound(uint64_t count, const FixedConfig& cfg);
+// The set layout (0): a set of float vectors in, an xyz array in file order out. The C API has
+// checked the arguments and what every set codec's parameters share (struct size, invalid policy,
+// the range of max_error_deg); each codec checks the rest of its parameters in bound and encode.
+struct SetCodec {
+  Status (*bound)(const uvc_encode_params& p, uint64_t count, uint64_t& bytes);
+  Status (*encode)(const VectorsIn& in, const uvc_encode_params& p, uint8_t* dst, size_t capacity, size_t* written, uint64_t* permutation);
+  // After Codec::check accepted the file: the valid vectors in file order (the caller writes the
+  // invalid ones, last, as zeros), and the encoder's permutation recomputed from the source.
+  Status (*decode)(const ParsedFile& f, float* xyz, size_t stride);
+  Status (*order)(const ParsedFile& f, const VectorsIn& in, uint64_t* permutation);
+};
 
-Status encode_fixed(const VectorsIn& in, const FixedConfig& cfg, uint8_t* dst, size_t capacity, size_t* written,
-                    uint64_t* permutation);
+// One (layout, codec) pairing of the table.
+struct Codec {
+  uint8_t layout;
+  uint8_t id;
+  const char* name;  // uvc_codec_name
+  // Every check of the file that the container leaves to the codec, in SPEC.md's order, before
+  // anything is decoded: its header fields, its chunks (present, well-formed, consistent), the
+  // payload block checks of the chunks it reads. The dispatcher has matched layout and codec.
+  Status (*check)(const ParsedFile& f);
+  Status (*stats)(const ParsedFile& f, CodecStats& out);  // after check
+  // The layout's own operations (their inputs and outputs differ by layout): exactly one is set.
+  const SetCodec* set;
+};
 
-// Validates the codec-specific part of a parsed file (window table, payload size, block checksums).
-Status check_fixed(const ParsedFile& f);
-// Recomputes the permutation the encoder produced, from the original vectors.
-Status order_fixed(const ParsedFile& f, const VectorsIn& in, uint64_t* permutation);
-// Decodes a file that check_fixed accepted.
-Status decode_fixed(const ParsedFile& f, float* xyz, size_t stride);
-
-// Counts of the window table, for uvc_inspect (nonempty windows).
-Status fixed_window_stats(const ParsedFile& f, uint64_t& windows, uint64_t& nonempty);
+// The entry for a parsed header, or the error a reader reports (SPEC.md section 18: C24, then the
+// codec's layout check).
+Status find_codec(const Header& h, const Codec*& out);
+// The set codec that uvc_encode_params asks for (max_error_deg > 0: order-free, else fixed-rate).
+const Codec& set_codec_for(const uvc_encode_params& p);
+// The name of a codec id (any layout), or nullptr.
+const char* codec_name(uint32_t codec);
 
 }  // namespace uvc::detail

@@ -1,7 +1,7 @@
 // The parameter ranges uvc_encode accepts: api.cpp checks them, uvc_get_limits reports them.
 #pragma once
 
-#include "codec_multiset.hpp"  // kMinMaxErrorDeg
+#include "codec_orderfree.hpp" // kMinMaxErrorDeg
 #include "container.hpp"       // kMaxFileCount
 #include "windows.hpp"         // kMaxWindowBits
 

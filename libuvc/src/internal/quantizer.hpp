@@ -1,6 +1,6 @@
 // Quantizers of the unit sphere: bits -> code, code -> vector. Each has the same small interface,
 // used as a template parameter by the codec so the per-vector loop has no virtual calls:
-//     explicit Q(int bits);                       // bits in [min_bits, max_bits]
+//     explicit Q(int bits);                       // bits in [kMinBits, kMaxBits]: the registry's range
 //     uint32_t encode(const dvec3& unit) const;   // the code of the cell holding the vector
 //     dvec3 decode(uint32_t code) const;          // the cell's representative, unit, in double
 //     int neighbours(uint32_t code, uint32_t* out) const;
@@ -9,6 +9,7 @@
 // Codes are < 2^bits. The decoders are specified in format/SPEC.md.
 #pragma once
 
+#include "quantizer_registry.hpp"
 #include "sphere.hpp"
 
 #include <algorithm>
@@ -25,8 +26,8 @@ constexpr int kMaxNeighbours = 16;
 // the folds cost nothing and the codes are used in full (no snorm level is wasted).
 class OctQuantizer {
  public:
-  static constexpr int kMinBits = 2;
-  static constexpr int kMaxBits = 32;
+  static constexpr int kMinBits = quantizer_min_bits(UVC_QUANTIZER_OCT);
+  static constexpr int kMaxBits = quantizer_max_bits(UVC_QUANTIZER_OCT);
   explicit OctQuantizer(int bits)
       : nx_(1u << ((bits + 1) / 2)), ny_(1u << (bits / 2)), x_bits_((bits + 1) / 2), sx_(0.5 * nx_), sy_(0.5 * ny_), rx_(2.0 / nx_), ry_(2.0 / ny_) {}
   uint32_t encode(const dvec3& v) const { return encode_xyz(v.x, v.y, v.z); }
@@ -91,8 +92,8 @@ class OctQuantizer {
 // tests/test_sf.cpp checks it against an exhaustive search.
 class SfQuantizer {
  public:
-  static constexpr int kMinBits = 2;
-  static constexpr int kMaxBits = 32;
+  static constexpr int kMinBits = quantizer_min_bits(UVC_QUANTIZER_SF);
+  static constexpr int kMaxBits = quantizer_max_bits(UVC_QUANTIZER_SF);
   explicit SfQuantizer(int bits);
   uint32_t encode(const dvec3& v) const;
   dvec3 decode(uint32_t code) const;

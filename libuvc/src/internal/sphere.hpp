@@ -1,4 +1,4 @@
-// Double-precision sphere math shared by the windows, the mapping and the quantizers.
+// Double-precision sphere math shared by the windows, the mapping, the quantizers and the ring grid.
 // Everything that could cancel is written through chord lengths: for unit a and b,
 // 1 - <a,b> = |a - b|^2 / 2 exactly in real arithmetic and without cancellation in floating point.
 #pragma once
@@ -6,6 +6,7 @@
 #include <glm/vec3.hpp>
 #include <glm/geometric.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -48,6 +49,34 @@ inline double select(bool c, double a, double b) {
   double d;
   std::memcpy(&d, &r, 8);
   return d;
+}
+
+// atan2(a, b) for a, b >= 0 (not both 0), within 2e-14 rad, branch-free and table-free so that
+// batch loops over it vectorize: atan of t = min/max on [0, 1], reduced to |t| <= tan(pi/8) by
+// atan(t) = pi/4 + atan((t-1)/(t+1)), then t + t^3 P(t^2). It works on ratios, so the vector
+// need not be normalized.
+inline double atan2_positive(double a, double b) {
+  const bool swap = a > b;
+  const double hi = std::max(std::max(a, b), 1e-300), lo = std::min(a, b);
+  const bool big = lo > 0.41421356237309504880 * hi;
+  const double t = select(big, lo - hi, lo) / select(big, lo + hi, hi);
+  const double s = t * t;
+  const double p = -0.33333333332366744 + s * (0.19999999754937542 + s * (-0.14285695880886667 + s * (0.11110481168723599 +
+                   s * (-0.09079288555110329 + s * (0.0756813771521207 + s * (-0.058850576144577255 + s * 0.030748607171787425))))));
+  const double r = select(big, 0.25 * kPi, 0.0) + (t + t * s * p);
+  return select(swap, 0.5 * kPi - r, r);
+}
+
+// atan2(rho, z) in [0, pi] for rho >= 0 (the polar angle from +z) and atan2(y, x) in [-pi, pi]
+// (the azimuth), by atan2_positive: the fast forms the windows and the ring grid share.
+inline double polar_angle_fast(double rho, double z) {
+  const double t0 = atan2_positive(rho, std::abs(z));
+  return select(z < 0.0, kPi - t0, t0);
+}
+inline double azimuth_fast(double x, double y) {
+  const double p0 = atan2_positive(std::abs(y), std::abs(x));
+  const double p1 = select(x < 0.0, kPi - p0, p0);
+  return select(y < 0.0, -p1, p1);
 }
 
 // A unit vector orthogonal to unit n, chosen deterministically (Duff et al. 2017, branchless basis).

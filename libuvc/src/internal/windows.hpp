@@ -32,8 +32,8 @@ struct WindowCap {
 // double (atan2, floor): the reference that WindowKeyer must agree with.
 uint32_t window_key(const dvec3& v, int window_bits);
 
-// The same key, fast: branch-free and table-free so batches vectorize. atan2 is replaced by a
-// range-reduced polynomial accurate to 2e-14 rad, so a bin differs from window_key()'s only for
+// The same key, fast: branch-free and table-free so batches vectorize. atan2 is replaced by
+// atan2_positive (sphere.hpp), a range-reduced polynomial accurate to 2e-14 rad, so a bin differs from window_key()'s only for
 // vectors within ~1e-14 rad of a boundary, which both neighbouring caps contain anyway (decoders
 // never compute keys: any window whose cap holds the vector is a valid choice). The polynomial
 // works on ratios, so the vector need not be normalized.
@@ -46,13 +46,9 @@ class WindowKeyer {
 
   // The polar bin u (floor(N/2) bits) and azimuth bin w (ceil(N/2) bits) of a non-zero vector.
   void bins(double x, double y, double z, int& u, int& w) const {
-    const double rho = std::sqrt(x * x + y * y);
-    const double t0 = atan2_positive(rho, std::abs(z));
-    const double theta = select(z < 0.0, kPi - t0, t0);  // atan2(rho, z) in [0, pi]
+    const double theta = polar_angle_fast(std::sqrt(x * x + y * y), z);
     u = std::min((1 << u_bits_) - 1, std::max(0, int(theta * u_scale_)));
-    const double p0 = atan2_positive(std::abs(y), std::abs(x));
-    const double p1 = select(x < 0.0, kPi - p0, p0);
-    const double phi = select(y < 0.0, -p1, p1);  // atan2(y, x) in [-pi, pi]
+    const double phi = azimuth_fast(x, y);
     w = std::min((1 << v_bits_) - 1, std::max(0, int((phi + kPi) * v_scale_)));
   }
   // The key of the bins: spread to the top of 16-bit coordinates and interleaved, as window_key().
@@ -62,20 +58,6 @@ class WindowKeyer {
     int u, w;
     bins(v.x, v.y, v.z, u, w);
     return key(u, w) >> (32 - bits_);
-  }
-
-  // atan2(a, b) for a, b >= 0 (not both 0), within 2e-14 rad: atan of t = min/max on [0, 1],
-  // reduced to |t| <= tan(pi/8) by atan(t) = pi/4 + atan((t-1)/(t+1)), then t + t^3 P(t^2).
-  static double atan2_positive(double a, double b) {
-    const bool swap = a > b;
-    const double hi = std::max(std::max(a, b), 1e-300), lo = std::min(a, b);
-    const bool big = lo > 0.41421356237309504880 * hi;
-    const double t = select(big, lo - hi, lo) / select(big, lo + hi, hi);
-    const double s = t * t;
-    const double p = -0.33333333332366744 + s * (0.19999999754937542 + s * (-0.14285695880886667 + s * (0.11110481168723599 +
-                     s * (-0.09079288555110329 + s * (0.0756813771521207 + s * (-0.058850576144577255 + s * 0.030748607171787425))))));
-    const double r = select(big, 0.25 * kPi, 0.0) + (t + t * s * p);
-    return select(swap, 0.5 * kPi - r, r);
   }
 
  private:

@@ -3,9 +3,9 @@
 
 #include <uvc/uvc.h>
 
-#include "internal/codec.hpp"
 #include "internal/mapping.hpp"
 #include "internal/quantizer.hpp"
+#include "internal/quantizer_registry.hpp"
 #include "internal/windows.hpp"
 
 #include <algorithm>

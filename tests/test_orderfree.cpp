@@ -49,7 +49,7 @@ std::vector<float> cluster(size_t n, double spread, uint64_t seed) {
 
 }  // namespace
 
-TEST(Multiset, BoundHoldsOnEverySetAndBound) {
+TEST(OrderFree, BoundHoldsOnEverySetAndBound) {
   std::vector<std::pair<std::string, std::vector<float>>> sets;
   sets.push_back({"uniform", uniform_vectors(20000, 1)});
   sets.push_back({"one", {0.6f, 0.8f, 0.f}});
@@ -72,7 +72,7 @@ TEST(Multiset, BoundHoldsOnEverySetAndBound) {
     for (double deg : {10.0, 1.0, 0.1, 0.01, 0.001, 0.0001}) round_trip(s.second, deg, s.first + " @ " + std::to_string(deg));
 }
 
-TEST(Multiset, RingBordersAndCellCorners) {
+TEST(OrderFree, RingBordersAndCellCorners) {
   // Vectors exactly on ring and cell boundaries of the grid the encoder picks for 0.05 degrees,
   // and one ulp either side.
   uint32_t rings;
@@ -93,7 +93,7 @@ TEST(Multiset, RingBordersAndCellCorners) {
   round_trip(v, 0.05, "borders");
 }
 
-TEST(Multiset, SizesAreNearTheMultisetBound) {
+TEST(OrderFree, SizesAreNearTheMultisetBound) {
   // 10^5 uniform vectors within 1 degree: ~4e4 square cells of radius 1 degree hold ~2.4 vectors
   // each; coding the counts costs about 1.9 bits per vector.
   const Encoded e = round_trip(uniform_vectors(100000, 5), 1.0, "sizes");
@@ -103,7 +103,7 @@ TEST(Multiset, SizesAreNearTheMultisetBound) {
   EXPECT_LT(s.info.bits_per_vector, 13.5);
 }
 
-TEST(Multiset, RefusesBoundsItCannotMeet) {
+TEST(OrderFree, RefusesBoundsItCannotMeet) {
   const Encoded e = encode(uniform_vectors(10, 1), bounded(1e-6));
   EXPECT_EQ(e.code, UVC_ERROR_BOUND);
   EXPECT_NE(e.message.find("cannot be met"), std::string::npos) << e.message;
@@ -115,7 +115,7 @@ TEST(Multiset, RefusesBoundsItCannotMeet) {
   EXPECT_EQ(uvc_encode(nullptr, 0, 12, &p, out.data(), out.size(), &written, nullptr, nullptr), UVC_ERROR_ARGUMENT);
 }
 
-TEST(Multiset, InvalidVectors) {
+TEST(OrderFree, InvalidVectors) {
   std::vector<float> v = uniform_vectors(500, 7);
   v[3 * 10] = std::numeric_limits<float>::quiet_NaN();
   EXPECT_EQ(encode(v, bounded(0.1)).code, UVC_ERROR_INPUT);
@@ -130,7 +130,7 @@ TEST(Multiset, InvalidVectors) {
   EXPECT_LE(max_error_deg(v, dec, e.perm), 0.1);
 }
 
-TEST(Multiset, DeterministicAndReorderable) {
+TEST(OrderFree, DeterministicAndReorderable) {
   const std::vector<float> src = uniform_vectors(200000, 8);
   uvc_encode_params p = bounded(0.05);
   p.threads = 1;
@@ -147,7 +147,7 @@ TEST(Multiset, DeterministicAndReorderable) {
   EXPECT_EQ(perm, a.perm);
 }
 
-TEST(Multiset, EveryDamageIsRefused) {
+TEST(OrderFree, EveryDamageIsRefused) {
   const Encoded e = encode(uniform_vectors(300, 9), bounded(0.5));
   ASSERT_EQ(e.code, UVC_OK);
   for (size_t len = 0; len < e.bytes.size(); ++len) {
@@ -164,7 +164,7 @@ TEST(Multiset, EveryDamageIsRefused) {
   }
 }
 
-TEST(Multiset, SmallSparseSetsUseGolombGaps) {
+TEST(OrderFree, SmallSparseSetsUseGolombGaps) {
   // 1000 vectors in ~2e6 cells: geometric gaps, where Golomb coding is within 0.03 bits of their
   // entropy (block mode 2, read from the block's first byte after the directory).
   const Encoded e = round_trip(uniform_vectors(1000, 4), 0.1, "golomb");
@@ -183,7 +183,7 @@ TEST(Multiset, SmallSparseSetsUseGolombGaps) {
   EXPECT_EQ(e.bytes[at], 2) << "block mode";
 }
 
-TEST(Multiset, EmptySet) {
+TEST(OrderFree, EmptySet) {
   const Encoded e = encode({}, bounded(0.1));
   ASSERT_EQ(e.code, UVC_OK) << e.message;
   uvc_code c;

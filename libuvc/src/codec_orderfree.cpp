@@ -1,10 +1,11 @@
-// Codec 1: order-free, error-bounded coding of sets (see internal/codec_multiset.hpp and
+// Codec 1: order-free, error-bounded coding of sets (see internal/codec_orderfree.hpp and
 // format/SPEC.md, "Codec 1").
-#include "internal/codec_multiset.hpp"
+#include "internal/codec_orderfree.hpp"
 
 #include "internal/buffer.hpp"
 #include "internal/bytes.hpp"
 #include "internal/entropy.hpp"
+#include "internal/grouping.hpp"
 #include "internal/kernels.hpp"
 #include "internal/parallel.hpp"
 #include "internal/rings.hpp"
@@ -54,9 +55,7 @@ class Assigner {
     if (a.error <= bound_) return true;
     // Rounding at a boundary put it just outside: take the best of the 3 x 3 neighbourhood
     // (azimuth wraps around each ring).
-    const double t0 = WindowKeyer::atan2_positive(std::abs(y), std::abs(x));
-    const double t1 = select(x < 0.0, kPi - t0, t0);
-    const double phi = select(y < 0.0, -t1, t1);
+    const double phi = azimuth_fast(x, y);
     bool found = false;
     const uint32_t ring0 = a.ring;
     for (int dr = -1; dr <= 1; ++dr) {
@@ -298,7 +297,7 @@ struct BlockInfo {
   const uint8_t* data = nullptr;
 };
 
-struct MultisetView {
+struct OrderFreeView {
   uint32_t rings = 0;
   double width = 0;
   std::vector<BlockInfo> blocks;
@@ -308,10 +307,10 @@ struct MultisetView {
 // allocates per ring: a file's cost follows its size and its vectors, not its ring count.
 // cells: also each block's first cell and cell count (M14), a pass over every ring: the block
 // count alone does not need it once the file is checked.
-Status view_multiset(const ParsedFile& f, MultisetView& v, bool cells = true) {
+Status view_orderfree(const ParsedFile& f, OrderFreeView& v, bool cells = true) {
   const Header& h = f.header;
-  if (h.layout != kLayoutSet) return fail(UVC_ERROR_UNSUPPORTED, "layout " + std::to_string(h.layout) + " is unknown to this reader");
-  if (h.quantizer != kQuantizerRings)
+  // layout and codec: matched by the dispatcher (codecs.cpp)
+  if (h.quantizer != UVC_QUANTIZER_RINGS)
     return fail(UVC_ERROR_UNSUPPORTED, "quantizer " + std::to_string(h.quantizer) + " is unknown to this reader for codec 1 (written by a newer uvc?)");
   if (h.bits != 0 || h.window_bits != 0 || h.required_flags != 0 || h.margin != 0.0)
     return fail(UVC_ERROR_CORRUPT, "header: codec 1 needs bits 0, window bits 0, no required flags and margin 0");
@@ -405,14 +404,11 @@ bool block_cells(const BlockInfo& b, Emit&& emit) {
   });
 }
 
-// Pass 1/2 driver shared by the encoder and order_multiset: per contiguous input chunk, in input
+// Pass 1/2 driver shared by the encoder and order_orderfree: per contiguous input chunk, in input
 // order, each valid vector's checked cell.
 template <class F>
 void for_each_cell(const VectorsIn& in, int chunks, const Assigner& as, std::vector<double>& chunk_max, std::vector<uint8_t>& chunk_ok, F&& f) {
-  const size_t n = in.count;
-#pragma omp parallel for num_threads(team()) schedule(static, 1)
-  for (int c = 0; c < chunks; ++c) {
-    const size_t begin = n * size_t(c) / size_t(chunks), end = n * size_t(c + 1) / size_t(chunks);
+  for_each_chunk(in.count, chunks, [&](int c, size_t begin, size_t end) {
     Normalized v;
     uint32_t ring[kBatch];
     uint64_t jj[kBatch];
@@ -443,7 +439,7 @@ void for_each_cell(const VectorsIn& in, int chunks, const Assigner& as, std::vec
       }
     }
     chunk_max[size_t(c)] = local_max;
-  }
+  });
 }
 
 struct Sorted {
@@ -507,7 +503,7 @@ Status sort_cells(const VectorsIn& in, double bound, Sorted& s) {
   const size_t n = in.count;
   const uint32_t rings = s.grid.rings();
   const Assigner as(s.grid, bound);
-  const int chunks = std::max(1, std::min<int>(team(), int(std::max<size_t>(1, n / 65536))));
+  const int chunks = input_chunks(n);
   std::vector<double> chunk_max(size_t(chunks), 0.0);
   std::vector<uint8_t> chunk_ok(size_t(chunks), 1);
   if (!s.grid.has_tables()) {
@@ -515,36 +511,27 @@ Status sort_cells(const VectorsIn& in, double bound, Sorted& s) {
     s.max_error = *std::max_element(chunk_max.begin(), chunk_max.end());
     return Status::success();
   }
-  std::vector<std::vector<uint32_t>> cursor(size_t(chunks), std::vector<uint32_t>(size_t(rings) + 1, 0));
-  std::vector<uint64_t> first_invalid(size_t(chunks), std::numeric_limits<uint64_t>::max());
-  // pass 1: count per ring (the invalid bucket last)
+  // The rings are the buckets (grouping.hpp), the invalid vectors the last one.
+  Grouping g;
+  g.init(chunks, size_t(rings) + 1);
+  // pass 1: count per ring
   for_each_cell(in, chunks, as, chunk_max, chunk_ok, [&](int c, size_t i, bool valid, const Assignment& a) {
-    ++cursor[size_t(c)][valid ? a.ring : rings];
-    if (!valid && first_invalid[size_t(c)] > i) first_invalid[size_t(c)] = i;
+    ++g.cursor[size_t(c)][valid ? a.ring : rings];
+    if (!valid) g.note_invalid(c, i);
   });
   for (uint8_t ok : chunk_ok)
     if (!ok) return fail(UVC_ERROR_BOUND, "internal: a vector found no cell within the bound");
   s.max_error = *std::max_element(chunk_max.begin(), chunk_max.end());
-  s.first_invalid = *std::min_element(first_invalid.begin(), first_invalid.end());
-  // counts to cursors (file positions)
-  std::vector<uint64_t> ring_start(size_t(rings) + 2, 0);  // each ring's first file position, the invalid run's, the end
-  std::vector<std::vector<uint64_t>> pos(size_t(chunks), std::vector<uint64_t>(size_t(rings) + 1, 0));
-  uint64_t run = 0;
-  for (uint32_t r = 0; r <= rings; ++r) {
-    ring_start[r] = run;
-    for (int c = 0; c < chunks; ++c) {
-      pos[size_t(c)][r] = run;
-      run += cursor[size_t(c)][r];
-    }
-    if (r < rings && run > ring_start[r]) {
+  s.first_invalid = g.least_invalid();
+  g.counts_to_cursors();
+  const std::vector<uint64_t>& ring_start = g.start;  // each ring's first file position, the invalid run's, the end
+  for (uint32_t r = 0; r < rings; ++r)
+    if (g.bucket_size(r) > 0) {
       s.used_rings.push_back(r);
       s.used_start.push_back(ring_start[r]);
     }
-  }
-  ring_start[size_t(rings) + 1] = run;
   s.used_start.push_back(ring_start[rings]);
-  s.invalid = run - ring_start[rings];
-  cursor.clear();
+  s.invalid = g.bucket_size(rings);
   try {
     s.keys.allocate(n);
   } catch (const std::bad_alloc&) {
@@ -552,7 +539,7 @@ Status sort_cells(const VectorsIn& in, double bound, Sorted& s) {
   }
   // pass 2: the same decisions again, placed
   for_each_cell(in, chunks, as, chunk_max, chunk_ok, [&](int c, size_t i, bool valid, const Assignment& a) {
-    const uint64_t p = pos[size_t(c)][valid ? a.ring : rings]++;
+    const uint64_t p = g.cursor[size_t(c)][valid ? a.ring : rings]++;
     s.keys[p] = (valid ? a.j << 32 : 0) | uint64_t(i);
   });
   // Within each ring by cell: the pass above placed each ring's vectors in input order, so a
@@ -590,31 +577,31 @@ Status sort_cells(const VectorsIn& in, double bound, Sorted& s) {
   return Status::success();
 }
 
-}  // namespace
-
-size_t multiset_encode_bound(uint64_t count) {
+// The codec's only parameters are the bound and the invalid policy, which the C API has checked.
+Status bound_orderfree(const uvc_encode_params&, uint64_t count, uint64_t& bytes) {
   // A value costs at most a 12-bit symbol, an Elias gamma code of its quotient and k raw bits:
   // under 16 bytes, whatever the data.
   const uint64_t payload = 16 + (count / 1024 + 2) * 40 + count * 16 + 4096;
-  return size_t(kHeaderSize + kChunkOverhead + blocked_body_size(payload, kBlockLog2));
+  bytes = kHeaderSize + kChunkOverhead + blocked_body_size(payload, kBlockLog2);
+  return Status::success();
 }
 
-Status encode_multiset(const VectorsIn& in, const MultisetConfig& cfg, uint8_t* dst, size_t capacity, size_t* written, uint64_t* permutation) {
+Status encode_orderfree(const VectorsIn& in, const uvc_encode_params& p, uint8_t* dst, size_t capacity, size_t* written, uint64_t* permutation) {
   const size_t n = in.count;
-  const double bound = cfg.max_error_deg / kDegPerRad;
+  const double max_error_deg = p.max_error_deg;
+  const bool keep_invalid = p.invalid_policy == UVC_INVALID_KEEP;
+  const double bound = max_error_deg / kDegPerRad;
   // cells must lie within the bound less what float32 output rounding can add
   const double radius = bound - kOutputSlackRad - 1e-12 * bound;
-  if (!(cfg.max_error_deg >= kMinMaxErrorDeg))
-    return fail(UVC_ERROR_BOUND, "a bound of " + std::to_string(cfg.max_error_deg) + " degrees cannot be met: the finest ring grid has cells of 1.7e-5 degrees and float32 output errs by up to 3e-6 (the least bound is 2.5e-5)");
+  if (!(max_error_deg >= kMinMaxErrorDeg))
+    return fail(UVC_ERROR_BOUND, "a bound of " + std::to_string(max_error_deg) + " degrees cannot be met: the finest ring grid has cells of 1.7e-5 degrees and float32 output errs by up to 3e-6 (the least bound is 2.5e-5)");
   Sorted s;
   uint32_t rings;
   double width;
   UVC_TRY(choose_ring_grid(std::min(radius, kPi), rings, width));
   UVC_TRY(s.grid.build(rings, width, !sparse_grid(rings, n)));
   UVC_TRY(sort_cells(in, bound, s));
-  if (s.invalid > 0 && !cfg.keep_invalid)
-    return fail(UVC_ERROR_INPUT, std::to_string(s.invalid) + " of " + std::to_string(n) + " vectors are NaN, infinite or of zero length; the first is at index " +
-                                     std::to_string(s.first_invalid) + " (to keep them as \"no vector\": UVC_INVALID_KEEP, or uvc encode --keep-invalid)");
+  if (s.invalid > 0 && !keep_invalid) return invalid_input(s.invalid, n, s.first_invalid);
   const uint64_t valid = n - s.invalid;
 
   // Blocks: whole rings, cut after a ring once a block holds kBlockVectors vectors, the last one
@@ -710,8 +697,8 @@ Status encode_multiset(const VectorsIn& in, const MultisetConfig& cfg, uint8_t* 
   if (total > capacity)
     return fail(UVC_ERROR_BUFFER_TOO_SMALL, "the output needs " + std::to_string(total) + " bytes, the buffer holds " + std::to_string(capacity));
   Header h;
-  h.codec = kCodecMultiset;
-  h.quantizer = kQuantizerRings;
+  h.codec = kCodecOrderFree;
+  h.quantizer = UVC_QUANTIZER_RINGS;
   h.bits = 0;
   h.window_bits = 0;
   h.chunk_count = 1;
@@ -733,15 +720,17 @@ Status encode_multiset(const VectorsIn& in, const MultisetConfig& cfg, uint8_t* 
   write_blocked_body(chunk + 12, payload, kBlockLog2);
   finish_blocked_chunk(chunk, kTagData, body);
   if (permutation)
-    for (uint64_t p = 0; p < n; ++p) permutation[p] = s.keys[p] & 0xFFFFFFFFull;
+    for (uint64_t i = 0; i < n; ++i) permutation[i] = s.keys[i] & 0xFFFFFFFFull;
   (void)valid;
   *written = size_t(total);
   return Status::success();
 }
 
-Status check_multiset(const ParsedFile& f) {
-  MultisetView v;
-  UVC_TRY(view_multiset(f, v));
+}  // namespace
+
+Status check_orderfree(const ParsedFile& f) {
+  OrderFreeView v;
+  UVC_TRY(view_orderfree(f, v));
   const int64_t bad = first_bad_block(*f.find(kTagData));
   if (bad >= 0) return fail(UVC_ERROR_CORRUPT, "DATA: checksum mismatch in payload block " + std::to_string(bad));
   // Every block's streams, so that a file is refused before anything is decoded from it.
@@ -758,17 +747,20 @@ Status check_multiset(const ParsedFile& f) {
   return Status::success();
 }
 
-Status multiset_stats(const ParsedFile& f, uint64_t& blocks) {
-  MultisetView v;
-  UVC_TRY(view_multiset(f, v, false));  // after check_multiset (uvc_inspect)
-  blocks = v.blocks.size();
+Status orderfree_stats(const ParsedFile& f, CodecStats& out) {
+  OrderFreeView v;
+  UVC_TRY(view_orderfree(f, v, false));  // after check_orderfree (uvc_inspect)
+  out.blocks = v.blocks.size();
+  out.has_blocks = true;
   return Status::success();
 }
 
-// Called after check_multiset: the streams are known to decode.
-Status decode_multiset(const ParsedFile& f, float* xyz, size_t stride) {
-  MultisetView v;
-  UVC_TRY(view_multiset(f, v));
+namespace {
+
+// Called after check_orderfree: the streams are known to decode.
+Status decode_orderfree(const ParsedFile& f, float* xyz, size_t stride) {
+  OrderFreeView v;
+  UVC_TRY(view_orderfree(f, v));
   char* out = reinterpret_cast<char*>(xyz);
   const int64_t nb = int64_t(v.blocks.size());
   int64_t bad = nb;
@@ -815,9 +807,9 @@ Status decode_multiset(const ParsedFile& f, float* xyz, size_t stride) {
   return Status::success();
 }
 
-Status order_multiset(const ParsedFile& f, const VectorsIn& in, uint64_t* permutation) {
-  MultisetView v;
-  UVC_TRY(view_multiset(f, v));
+Status order_orderfree(const ParsedFile& f, const VectorsIn& in, uint64_t* permutation) {
+  OrderFreeView v;
+  UVC_TRY(view_orderfree(f, v));
   // The file's order is recomputed with 32-bit cell indices within a ring, as the encoder sorts
   // them: its grids never have rings of more cells (the widest ring has ceil(W) of them).
   if (!(v.width < 4294967295.0))
@@ -836,5 +828,9 @@ Status order_multiset(const ParsedFile& f, const VectorsIn& in, uint64_t* permut
   for (uint64_t p = 0; p < in.count; ++p) permutation[p] = s.keys[p] & 0xFFFFFFFFull;
   return Status::success();
 }
+
+}  // namespace
+
+const SetCodec kOrderFreeSet = {bound_orderfree, encode_orderfree, decode_orderfree, order_orderfree};
 
 }  // namespace uvc::detail

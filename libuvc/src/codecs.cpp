@@ -1,0 +1,56 @@
+// The codec table: every (layout, codec) pairing a file may declare, and the dispatch on it.
+// Adding a codec is its own file or folder plus one entry here (internal/codec.hpp says what an
+// entry holds).
+#include "internal/codec.hpp"
+
+#include "internal/codec_fixed.hpp"
+#include "internal/codec_orderfree.hpp"
+
+#include <string>
+
+namespace uvc::detail {
+
+namespace {
+
+const Codec kCodecs[] = {
+    // layout, codec, name, check, stats, layout operations
+    {UVC_LAYOUT_SET, UVC_CODEC_FIXED_RATE, "fixed-rate", check_fixed, fixed_stats, &kFixedRateSet},
+    {UVC_LAYOUT_SET, UVC_CODEC_ORDER_FREE, "order-free", check_orderfree, orderfree_stats, &kOrderFreeSet},
+    // To come (format 1.1, SPEC.md sections 23 and 24): each is one entry here, its check parsing
+    // its own chunks, and its own layout operations (a pointer beside `set` in Codec, null in the
+    // entries above), which the layout's C API functions reach through find_codec:
+    //   {UVC_LAYOUT_IMAGE, UVC_CODEC_IMAGE, "image", image::check, image::stats, nullptr, &image::kOps},  // libuvc/src/image/
+    //   {UVC_LAYOUT_CLOUD, UVC_CODEC_CLOUD, "cloud", cloud::check, cloud::stats, nullptr, &cloud::kOps},  // libuvc/src/cloud/
+};
+
+}  // namespace
+
+Status find_codec(const Header& h, const Codec*& out) {
+  bool codec_known = false;
+  for (const Codec& c : kCodecs) {
+    if (c.id != h.codec) continue;
+    codec_known = true;
+    if (c.layout == h.layout) {
+      out = &c;
+      return Status::success();
+    }
+  }
+  // SPEC.md section 18: the codec first (C24), then its layout (C25, M1).
+  if (!codec_known) return fail(UVC_ERROR_UNSUPPORTED, "codec " + std::to_string(h.codec) + " is unknown to this reader (written by a newer uvc?)");
+  return fail(UVC_ERROR_UNSUPPORTED, "layout " + std::to_string(h.layout) + " is unknown to this reader");
+}
+
+const Codec& set_codec_for(const uvc_encode_params& p) {
+  const uint8_t id = p.max_error_deg > 0 ? UVC_CODEC_ORDER_FREE : UVC_CODEC_FIXED_RATE;
+  for (const Codec& c : kCodecs)
+    if (c.layout == UVC_LAYOUT_SET && c.id == id) return c;
+  return kCodecs[0];  // not reached: both are in the table
+}
+
+const char* codec_name(uint32_t codec) {
+  for (const Codec& c : kCodecs)
+    if (c.id == codec) return c.name;
+  return nullptr;
+}
+
+}  // namespace uvc::detail
