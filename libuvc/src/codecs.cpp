@@ -16,11 +16,12 @@ const Codec kCodecs[] = {
     // layout, codec, name, check, stats, layout operations
     {UVC_LAYOUT_SET, UVC_CODEC_FIXED_RATE, "fixed-rate", check_fixed, fixed_stats, &kFixedRateSet},
     {UVC_LAYOUT_SET, UVC_CODEC_ORDER_FREE, "order-free", check_orderfree, orderfree_stats, &kOrderFreeSet},
-    // To come (format 1.1, SPEC.md sections 23 and 24): each is one entry here, its check parsing
-    // its own chunks, and its own layout operations (a pointer beside `set` in Codec, null in the
-    // entries above), which the layout's C API functions reach through find_codec:
-    //   {UVC_LAYOUT_IMAGE, UVC_CODEC_IMAGE, "image", image::check, image::stats, nullptr, &image::kOps},  // libuvc/src/image/
-    //   {UVC_LAYOUT_CLOUD, UVC_CODEC_CLOUD, "cloud", cloud::check, cloud::stats, nullptr, &cloud::kOps},  // libuvc/src/cloud/
+    // To come (format 1.1, SPEC.md sections 23 and 24), one entry each. Its check parses its own
+    // chunks; its layout operations hang off a pointer of their own, added to Codec after `set`
+    // (null by default, so the entries above stay as they are), and the layout's C API functions
+    // reach them through find_codec:
+    //   {UVC_LAYOUT_IMAGE, UVC_CODEC_IMAGE, "image", image::check, image::stats, nullptr, &image::kOps},           // libuvc/src/image/
+    //   {UVC_LAYOUT_CLOUD, UVC_CODEC_CLOUD, "cloud", cloud::check, cloud::stats, nullptr, nullptr, &cloud::kOps},  // libuvc/src/cloud/
 };
 
 }  // namespace
@@ -35,7 +36,8 @@ Status find_codec(const Header& h, const Codec*& out) {
       return Status::success();
     }
   }
-  // SPEC.md section 18: the codec first (C24), then its layout (C25, M1).
+  // SPEC.md section 18: the codec first (C24), then its layout (C25, M1). Once a second layout
+  // joins, a known codec on another known layout wants its own message and code (its section's).
   if (!codec_known) return fail(UVC_ERROR_UNSUPPORTED, "codec " + std::to_string(h.codec) + " is unknown to this reader (written by a newer uvc?)");
   return fail(UVC_ERROR_UNSUPPORTED, "layout " + std::to_string(h.layout) + " is unknown to this reader");
 }

@@ -55,7 +55,8 @@ struct Codec {
   Status (*check)(const ParsedFile& f);
   Status (*stats)(const ParsedFile& f, CodecStats& out);  // after check
   // The layout's own operations (their inputs and outputs differ by layout): exactly one is set.
-  const SetCodec* set;
+  // A layout that joins adds its pointer here, defaulted to null so that no other entry changes.
+  const SetCodec* set = nullptr;
 };
 
 // The entry for a parsed header, or the error a reader reports (SPEC.md section 18: C24, then the

@@ -33,10 +33,10 @@ struct WindowCap {
 uint32_t window_key(const dvec3& v, int window_bits);
 
 // The same key, fast: branch-free and table-free so batches vectorize. atan2 is replaced by
-// atan2_positive (sphere.hpp), a range-reduced polynomial accurate to 2e-14 rad, so a bin differs from window_key()'s only for
-// vectors within ~1e-14 rad of a boundary, which both neighbouring caps contain anyway (decoders
-// never compute keys: any window whose cap holds the vector is a valid choice). The polynomial
-// works on ratios, so the vector need not be normalized.
+// atan2_positive (sphere.hpp), a range-reduced polynomial accurate to 2e-14 rad, so a bin differs
+// from window_key()'s only for vectors within ~1e-14 rad of a boundary, which both neighbouring
+// caps contain anyway (decoders never compute keys: any window whose cap holds the vector is a
+// valid choice). The polynomial works on ratios, so the vector need not be normalized.
 class WindowKeyer {
  public:
   explicit WindowKeyer(int window_bits)
