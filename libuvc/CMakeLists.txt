@@ -28,7 +28,9 @@ add_library(uvc_objects OBJECT
   src/quant_oct.cpp
   src/quant_sf.cpp
   src/windows.cpp
+  src/image/image_api.cpp    # the C API of layout 1
   src/image/image_codec.cpp
+  src/image/image_file.cpp   # layout 1 in the container
   src/image/lattice.cpp
   src/image/tangent.cpp
 )

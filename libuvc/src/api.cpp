@@ -6,6 +6,7 @@
 #include "internal/container.hpp"
 #include "internal/limits.hpp"
 #include "internal/parallel.hpp"
+#include "image/image_file.hpp"  // layout hook: image
 
 #include <cmath>
 #include <cstdio>
@@ -71,6 +72,7 @@ Status check_codec(const ParsedFile& f) {
   switch (f.header.codec) {
     case kCodecFixedRate: return check_fixed(f);
     case kCodecMultiset: return check_multiset(f);
+    case image::kCodecImage: return image::check_file(f);  // layout hook: image
   }
   return fail(UVC_ERROR_UNSUPPORTED, "codec " + std::to_string(f.header.codec) + " is unknown to this reader (written by a newer uvc?)");
 }
@@ -179,8 +181,8 @@ uvc_code uvc_inspect(const void* src, size_t size, uvc_info* info, uvc_status* s
     UVC_TRY(parse_and_check(src, size, f));
     const Header& h = f.header;
     const uint32_t struct_size = info->struct_size;
-    const bool v0_1 = struct_size < sizeof(uvc_info);  // a caller built against 0.1.0: no blocks field
-    std::memset(info, 0, v0_1 ? UVC_INFO_SIZE_0_1 : sizeof *info);
+    const bool v0_1 = struct_size < UVC_INFO_SIZE_1_0;  // a caller built against 0.1.0: no blocks field
+    std::memset(info, 0, std::min<size_t>(struct_size, sizeof *info) / 4 * 4);
     info->struct_size = struct_size;
     info->format_major = h.major;
     info->format_minor = h.minor;
@@ -192,7 +194,11 @@ uvc_code uvc_inspect(const void* src, size_t size, uvc_info* info, uvc_status* s
     info->mapping = (h.required_flags & kFlagMapping) ? 1 : 0;
     info->count = h.count;
     info->invalid_count = h.invalid_count;
-    if (h.codec == kCodecMultiset) {
+    if (h.codec == image::kCodecImage) {  // layout hook: image (every stripe decoded, as codec 1 reads every block)
+      image::DecodedFile df;
+      UVC_TRY(image::decode_file(f, team(), df));
+      if (struct_size >= sizeof *info) info->image_width = df.desc.d.width, info->image_height = df.desc.d.height;
+    } else if (h.codec == kCodecMultiset) {
       uint64_t blocks = 0;
       UVC_TRY(multiset_stats(f, blocks));
       if (v0_1) info->windows = info->nonempty_windows = blocks;  // where 0.1.0 reported them
@@ -235,6 +241,7 @@ uvc_code uvc_decode_with_params(const void* src, size_t size, float* xyz, size_t
     if (n > capacity) return fail(UVC_ERROR_BUFFER_TOO_SMALL, "the file holds " + std::to_string(n) + " vectors, the buffer " + std::to_string(capacity));
     UVC_TRY(check_parsed(f));
     if (!xyz && n) return fail(UVC_ERROR_ARGUMENT, "xyz is NULL");
+    if (f.header.codec == image::kCodecImage) return image::decode_vectors(f, xyz, stride);  // layout hook: image (row-major pixels)
     UVC_TRY(f.header.codec == kCodecMultiset ? decode_multiset(f, xyz, stride) : decode_fixed(f, xyz, stride));
     // Invalid vectors ("no vector") come last in file order, as (0, 0, 0).
     char* out = reinterpret_cast<char*>(xyz);
@@ -262,6 +269,10 @@ uvc_code uvc_file_order(const void* src, size_t size, const float* xyz, size_t c
     if (count != f.header.count)
       return fail(UVC_ERROR_ARGUMENT, "the reference holds " + std::to_string(count) + " vectors, the file " + std::to_string(f.header.count));
     UVC_TRY(check_parsed(f));
+    if (f.header.codec == image::kCodecImage) {  // layout hook: image (file order is pixel order)
+      for (size_t i = 0; i < count; ++i) permutation[i] = i;
+      return Status::success();
+    }
     const VectorsIn in{xyz, count, stride};
     return f.header.codec == kCodecMultiset ? order_multiset(f, in, permutation) : order_fixed(f, in, permutation);
   });

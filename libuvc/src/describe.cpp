@@ -43,6 +43,7 @@ uint32_t uvc_quantizer_max_bits(uint32_t q) { return known(q) ? uint32_t(quantiz
 
 const char* uvc_quantizer_name(uint32_t q) {
   if (q == UVC_QUANTIZER_RINGS) return "rings";
+  if (q == UVC_QUANTIZER_IMAGE_GRID) return "image-grid";  // layout hook: image
   return known(q) ? quantizer_name(int(q)) : nullptr;
 }
 
@@ -50,10 +51,14 @@ const char* uvc_codec_name(uint32_t codec) {
   switch (codec) {
     case kCodecFixedRate: return "fixed-rate";
     case kCodecMultiset: return "order-free";
+    case UVC_CODEC_IMAGE: return "predictive-image";  // layout hook: image
   }
   return nullptr;
 }
 
-const char* uvc_layout_name(uint32_t layout) { return layout == kLayoutSet ? "set" : nullptr; }
+const char* uvc_layout_name(uint32_t layout) {
+  if (layout == UVC_LAYOUT_IMAGE) return "image";  // layout hook: image
+  return layout == kLayoutSet ? "set" : nullptr;
+}
 
 }  // extern "C"

@@ -22,6 +22,13 @@ namespace uvc::io {
 enum class PixelType : uint8_t { unknown = 0, uint8, uint16, half, float32, other_unsigned, other_signed };
 const char* pixel_type_name(PixelType t);
 
+// A header attribute (EXR attribute, PNG text, TIFF tag) as OpenImageIO names it: its name, its
+// type's name ("string", "int", "float[2]", "matrix", ...) and its value: a string's text, else the
+// values' little-endian bytes. Only single values of plain types travel (no string arrays).
+struct ImageAttribute {
+  std::string name, type, value;
+};
+
 // An image as its file holds it: every channel of the first subimage, as float.
 struct RawImage {
   int width = 0, height = 0;                               // the data window
@@ -32,6 +39,9 @@ struct RawImage {
   PixelType type = PixelType::unknown;                     // the widest channel type
   int alpha_channel = -1;                                  // the reader's alpha channel, or -1
   std::string format;                                      // "openexr", "png", "tiff", ...
+  std::vector<PixelType> channel_types;                    // per channel, in file order
+  std::vector<ImageAttribute> attributes;                  // the header's, but OpenImageIO's own ("oiio:*")
+  int tile_width = 0, tile_height = 0;                     // 0: scanlines
 };
 
 // A request to write an image into memory.
@@ -43,6 +53,9 @@ struct ImageWrite {
   PixelType file_type = PixelType::float32;  // the pixel type stored in the file
   const float* pixels = nullptr;             // width * height * channels.size(); integer types are given as
                                              // exact values v / (2^bits - 1)
+  int alpha_channel = -1;                    // -1: the channel named "A", if any
+  std::vector<ImageAttribute> attributes;    // written after the writer's own ("Software": uvc)
+  int tile_width = 0, tile_height = 0;       // 0: scanlines
 };
 
 struct RawCloud {
@@ -69,7 +82,7 @@ struct CloudFormatsApi {
   bool (*read_cloud)(const std::string& path, const std::string& format, RawCloud& out, std::string& error);
 };
 
-constexpr uint32_t kFormatsApiVersion = 1;
+constexpr uint32_t kFormatsApiVersion = 2;  // 2: attributes, channel types, tiles
 
 }  // namespace uvc::io
 

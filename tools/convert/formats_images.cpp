@@ -97,6 +97,26 @@ class QuietStderr {
   int saved_ = -1;
 };
 
+// A header attribute as text (strings) or bytes (plain values); OpenImageIO's own and string
+// arrays are left out (ImageAttribute).
+void out_attribute(const OIIO::ParamValue& p, std::vector<ImageAttribute>& out) {
+  const std::string name = p.name().string();
+  if (name.rfind("oiio:", 0) == 0 || p.nvalues() != 1) return;
+  const OIIO::TypeDesc t = p.type();
+  ImageAttribute a;
+  a.name = name;
+  a.type = t.c_str();
+  if (t == OIIO::TypeDesc::STRING) {
+    a.value = p.get_ustring().string();
+  } else if (t.basetype == OIIO::TypeDesc::STRING || t.basetype == OIIO::TypeDesc::PTR || t.basetype == OIIO::TypeDesc::UNKNOWN ||
+             t.basetype == OIIO::TypeDesc::NONE) {
+    return;
+  } else {
+    a.value.assign(static_cast<const char*>(p.data()), t.size());
+  }
+  out.push_back(std::move(a));
+}
+
 bool read_image(const std::string& path, RawImage& out, std::string& error) {
   const QuietStderr quiet;
   try {
@@ -142,8 +162,12 @@ bool read_image(const std::string& path, RawImage& out, std::string& error) {
     for (int c = 0; c < s.nchannels; ++c) {
       out.channels.push_back(s.channel_name(c));
       const PixelType t = pixel_type(s.channelformat(c));
+      out.channel_types.push_back(t);
       if (rank(t) > rank(out.type)) out.type = t;
     }
+    out.tile_width = s.tile_width;
+    out.tile_height = s.tile_height;
+    for (const OIIO::ParamValue& p : s.extra_attribs) out_attribute(p, out.attributes);
     out.pixels.resize(size_t(values));
     if (!in->read_image(0, 0, 0, s.nchannels, OIIO::TypeDesc::FLOAT, out.pixels.data())) {
       error = trimmed(in->geterror());
@@ -181,11 +205,21 @@ bool write_image(const ImageWrite& r, std::vector<uint8_t>& bytes, std::string& 
     spec.full_width = r.full_width > 0 ? r.full_width : r.width;
     spec.full_height = r.full_height > 0 ? r.full_height : r.height;
     spec.channelnames = r.channels;
-    spec.alpha_channel = -1;
-    for (size_t c = 0; c < r.channels.size(); ++c)
+    spec.alpha_channel = r.alpha_channel;
+    for (size_t c = 0; c < r.channels.size() && r.alpha_channel < 0; ++c)
       if (r.channels[c] == "A") spec.alpha_channel = int(c);
+    if (r.tile_width > 0 && r.tile_height > 0 && out->supports("tiles")) {
+      spec.tile_width = r.tile_width;
+      spec.tile_height = r.tile_height;
+    }
     if (spec.alpha_channel >= 0) spec.attribute("oiio:UnassociatedAlpha", 1);  // colour as given, not divided by alpha
     spec.attribute("Software", "uvc");
+    for (const ImageAttribute& a : r.attributes) {
+      const OIIO::TypeDesc t(a.type);
+      if (t == OIIO::TypeDesc::STRING) spec.attribute(a.name, a.value);
+      else if (t.basetype != OIIO::TypeDesc::UNKNOWN && t.basetype != OIIO::TypeDesc::STRING && t.size() == a.value.size())
+        spec.attribute(a.name, t, a.value.data());
+    }
     const std::string name = "uvc-output." + r.format;
     // Success is what the calls return, not a pending message: OpenImageIO 2.4's TIFF writer records
     // "failed TIFFWriteCustomDirectory() of the Exif data" on close() for files without EXIF

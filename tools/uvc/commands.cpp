@@ -1,5 +1,7 @@
 #include "commands.hpp"
 
+#include "image_commands.hpp"  // layout hook: image
+
 #include "sources.hpp"
 #include "vector_io.hpp"
 
@@ -109,6 +111,10 @@ uint64_t default_max_count(uint64_t bytes) {
 
 int run_encode(const EncodeArgs& a) {
   return guarded([&] {
+    std::string why;  // layout hook: image
+    if (encode_as_image(a, why)) return run_encode_image(a);
+    if (a.lossless) throw Failure(a.input + ": --lossless is for an image input stored as an image (" + why + ")");
+    if (a.verbose && io::is_image_path(a.input)) std::printf("uvc: %s: set layout (%s)\n", a.input.c_str(), why.c_str());
     io::refuse_overwrite(a.output, {a.input});
     if (!a.permutation.empty()) io::refuse_overwrite(a.permutation, {a.input, a.output});
     // Any input: vector files (memory-mapped), normal maps (pixels without a normal left out), point clouds.
@@ -159,6 +165,10 @@ int run_decode(const DecodeArgs& a) {
     if (!a.like.empty()) inputs.push_back(a.like);
     if (!a.permutation.empty()) inputs.push_back(a.permutation);
     io::refuse_overwrite(a.output, inputs);
+    if (a.like.empty() && a.permutation.empty()) {  // layout hook: image (an image file decodes alone)
+      const std::vector<uint8_t> head = io::read_file(a.input);
+      if (is_image_file(head)) return run_decode_image(a, head);
+    }
     io::OutputOptions oo;
     oo.flip_y = a.image.flip_y;
     if (!a.pixel_type.empty()) oo.pixel_type = io::parse_pixel_type(a.pixel_type);
@@ -220,6 +230,8 @@ int run_decode(const DecodeArgs& a) {
 int run_stat(const StatArgs& a) {
   return guarded([&] {
     const std::vector<uint8_t> bytes = io::read_file(a.input);
+    if (is_image_file(bytes)) return run_stat_image(a, bytes);  // layout hook: image
+    if (!a.heatmap.empty()) throw Failure("--heatmap is for image files (" + a.input + " is not one)");
     const uvc_info info = inspect(bytes, a.input);
     nlohmann::ordered_json j;
     j["file"] = a.input;

@@ -21,6 +21,7 @@ struct EncodeArgs {
   int bits = 16;
   int window_bits = -1;
   bool no_mapping = false, precise = false, keep_invalid = false, quiet = false;
+  bool as_set = false, lossless = false, verbose = false;  // image inputs: the set layout; bit for bit; say what was picked
   double margin = -1.0;
   double max_error_deg = 0.0;
   int permutation_width = 0;  // 0: 32 bits when the count allows, else 64
@@ -38,6 +39,7 @@ struct DecodeArgs {
   io::ImageOptions image;     // how --like is read (as encode read it); flip_y also applies to images written
   std::string pixel_type;     // images written: uint8, uint16, half, float ("": like --like, else uint8/float)
   int64_t max_count = -1;     // the most vectors decoded; -1: default_max_count(file size); 0: no limit
+  bool verbose = false;       // image files: say what was written
 };
 // uvc decode's default output limit for a file of `bytes` bytes: max(2^24, 64 * bytes) vectors.
 // A file of codec 0 holds at least 8 bits per valid vector and codec 1 about 1 bit or more on real
@@ -53,6 +55,7 @@ struct StatArgs {
   io::ImageOptions image;     // an image reference is read as encode read it
   std::string error_image;    // per-pixel error: .exr (degrees) or .png (heat map); needs an image reference
   double error_scale = 0.0;   // the heat map's full scale in degrees; 0: the file's declared bound
+  std::string heatmap;        // image files: a false-colour .png with its scale drawn in
 };
 int run_stat(const StatArgs& a);
 

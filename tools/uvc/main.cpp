@@ -57,6 +57,9 @@ int main(int argc, char** argv) {
   enc->add_flag("--keep-invalid", e.keep_invalid, "keep NaN/Inf/zero vectors as \"no vector\" instead of failing");
   enc->add_option("-j,--threads", e.threads, "threads (default: all; the output does not depend on it)")->check(CLI::Range(0, 1024));
   enc->add_flag("--quiet", e.quiet, "print nothing on success");
+  enc->add_flag("--as-set", e.as_set, "an image input: store its normals as a set (layout 0), as before format 1.1; decoding it needs --like");
+  enc->add_flag("--lossless", e.lossless, "an 8- or 16-bit image input: the image layout, restoring the source's values bit for bit");
+  enc->add_flag("-v,--verbose", e.verbose, "say which layout, channels, pixel type and conventions were picked");
   add_image_options(enc, e.image, "a normal-map input");
 
   DecodeArgs d;
@@ -73,6 +76,7 @@ int main(int argc, char** argv) {
   dec->add_option("--pixel-type", d.pixel_type, "images written: uint8 or uint16 (PNG, TIFF), half or float (EXR, TIFF float); default: as --like")
       ->check(CLI::IsMember({"uint8", "uint16", "half", "float"}));
   add_image_options(dec, d.image, "--like");
+  dec->add_flag("-v,--verbose", d.verbose, "image files: say what was written (pixel type, channels, background, attributes)");
 
   StatArgs s;
   auto* st = app.add_subcommand("stat", "what a .uvc file holds; with --reference, its angular error");
@@ -86,6 +90,7 @@ int main(int argc, char** argv) {
                  "or .png (8-bit heat map: black 0, red 1/3, yellow 2/3, white >= the scale)");
   st->add_option("--error-scale", s.error_scale, "the heat map's full scale in degrees (default: the file's declared bound)")->check(CLI::PositiveNumber);
   add_image_options(st, s.image, "an image reference");
+  st->add_option("--heatmap", s.heatmap, "image files with --reference: a false-colour .png of the per-pixel error with its scale drawn in");
 
   // ---- uvc bench (bench*.cpp) ----
   PaperArgs pb;

@@ -58,7 +58,7 @@ extern "C" {
 
 /* Newest container version this library writes and reads (format/SPEC.md). */
 #define UVC_FORMAT_MAJOR 1
-#define UVC_FORMAT_MINOR 0
+#define UVC_FORMAT_MINOR 1
 
 /* ---- results ------------------------------------------------------------------------------- */
 
@@ -214,10 +214,16 @@ typedef struct uvc_info {
   double max_error_deg;      /* the bound the encoder guarantees for every valid vector, degrees */
   /* added after 0.1.0: filled when struct_size covers them */
   uint64_t blocks;           /* order-free: blocks of the payload, each coded on its own; fixed rate: 0 */
+  /* added with format 1.1: filled when struct_size covers them, else left alone */
+  uint32_t image_width;      /* layout 1 (image): the data window's size in pixels (count = width *
+                                height); other layouts: 0 */
+  uint32_t image_height;
 } uvc_info;
 
 /* sizeof(uvc_info) in 0.1.0, before blocks: uvc_inspect accepts it and fills the fields it had. */
 #define UVC_INFO_SIZE_0_1 ((uint32_t)offsetof(uvc_info, blocks))
+/* sizeof(uvc_info) before the format-1.1 fields (image_width, image_height): accepted too. */
+#define UVC_INFO_SIZE_1_0 ((uint32_t)offsetof(uvc_info, image_width))
 
 /* Reads and checks the header, the window table and every checksum of a file held in memory.
  * Errors: UVC_ERROR_ARGUMENT, UVC_ERROR_NOT_UVC, UVC_ERROR_TRUNCATED, UVC_ERROR_CORRUPT,
@@ -286,6 +292,109 @@ UVC_API uvc_code uvc_angular_errors(const float* decoded, size_t decoded_stride,
                                     size_t reference_stride, size_t count, const uint64_t* permutation,
                                     uint32_t threads, double* errors_deg, uvc_error_stats* stats,
                                     uvc_status* status);
+
+
+/* ---- Images (layout 1) ---------------------------------------------------------------------- */
+/*
+ * A normal map as one self-contained file (format/SPEC.md section 23): layout 1, codec 2 (the
+ * predictive image codec), quantizer 3. Arrays in, bytes out; no image file formats here. Every
+ * valid pixel, as written in the file's pixel type, is within the file's declared max_error_deg
+ * of its source (the source normalized in double); pixels without a normal (the mask) come back
+ * exactly as the source held them. uvc_inspect reports such a file (layout 1, codec 2, count =
+ * width * height, image_width/height); uvc_decode gives one vector per pixel in row-major order
+ * (see uvc_image_decode for what they hold).
+ */
+
+/* Pixel types: what the source's components are, and what the file restores. */
+typedef enum uvc_pixel_type {
+  UVC_PIXEL_F32 = 0, /* float components, the normal itself */
+  UVC_PIXEL_F16 = 1, /* IEEE half components (given and returned as uint16_t bit patterns) */
+  UVC_PIXEL_U8 = 2,  /* 8-bit codes v, n = 2 v / 255 - 1 */
+  UVC_PIXEL_U16 = 3  /* 16-bit codes v, n = 2 v / 65535 - 1 */
+} uvc_pixel_type;
+
+/* uvc_image_desc.space */
+enum { UVC_SPACE_UNKNOWN = 0, UVC_SPACE_TANGENT = 1, UVC_SPACE_WORLD = 2 };
+/* uvc_image_desc.flags: conventions a writer of the image file applies; the library stores them */
+enum {
+  UVC_IMAGE_FLIP_Y = 1,        /* the source's y pointed down (DirectX): the stored normals are y-up,
+                                  a writer negates y (codes: M - v) on the way out */
+  UVC_IMAGE_COLOR_ENCODED = 2  /* float source held (n + 1) / 2 as colour */
+};
+#define UVC_IMAGE_NAME_MAX 64   /* channel names: at most 63 bytes and a NUL */
+#define UVC_IMAGE_LAYER_MAX 256 /* the layer or part name: at most 255 bytes and a NUL */
+
+/* What an image file describes: given to uvc_image_encode, filled by uvc_image_inspect. */
+typedef struct uvc_image_desc {
+  uint32_t struct_size;   /* sizeof(uvc_image_desc); set by uvc_image_desc_init */
+  uint32_t width, height; /* the data window, 1 .. 2^24 each, width * height <= 2^32 - 1 */
+  int32_t x, y;           /* the data window's origin */
+  int32_t full_x, full_y; /* the display window */
+  uint32_t full_width, full_height; /* 0 on encode: the data window */
+  uint32_t pixel_type;    /* uvc_pixel_type of the values given and restored */
+  uint32_t space;         /* UVC_SPACE_* */
+  uint32_t flags;         /* UVC_IMAGE_* */
+  uint32_t part;          /* the part (subimage) of the source the normals came from */
+  uint32_t alpha;         /* 1: each pixel has a 4th component, alpha, carried exactly (its value over
+                             the valid pixels must be one constant; invalid pixels' as held) */
+  uint32_t background;    /* filled by inspect: 0 every pixel without a normal held the same values
+                             (background_value), 1 they are stored pixel by pixel */
+  float background_value[4]; /* filled by inspect when background is 0, in the pixel type's units */
+  float alpha_value;      /* filled by inspect when alpha is 1: the valid pixels' alpha */
+  uint64_t valid_count;   /* filled by inspect: pixels holding a normal */
+  double max_error_deg;   /* filled by inspect: the declared bound */
+  uint32_t lossless;      /* filled by inspect: 1 when the values are restored bit for bit */
+  char layer[UVC_IMAGE_LAYER_MAX];        /* "" or the layer / part name */
+  char channels[4][UVC_IMAGE_NAME_MAX];   /* x, y, z names (and alpha's when alpha is 1) */
+} uvc_image_desc;
+
+/* Zeroes *desc and sets struct_size, pixel type F32, channels "R", "G", "B" (and "A"). */
+UVC_API void uvc_image_desc_init(uvc_image_desc* desc);
+
+typedef struct uvc_image_params {
+  uint32_t struct_size;  /* sizeof(uvc_image_params); set by uvc_image_params_init */
+  uint32_t lossless;     /* 1: U8 and U16 codes restored bit for bit (max_error_deg ignored) */
+  double max_error_deg;  /* the bound, in (0, 90) degrees */
+  uint32_t threads;      /* 0 (default): OpenMP's default; the bytes do not depend on it */
+} uvc_image_params;
+
+/* Defaults: not lossless, max_error_deg 0.5, threads 0. */
+UVC_API void uvc_image_params_init(uvc_image_params* params);
+
+/* Encodes an image. Pixel (x, y) component c is read at pixels + y * row_stride + x * pixel_stride
+ * + c * (size of one value of desc->pixel_type) bytes, components x, y, z (and alpha); strides in
+ * bytes, row_stride 0: width * pixel_stride. mask (optional, width * height bytes, row-major):
+ * nonzero where a pixel holds a normal; NULL: every pixel does. A pixel without a normal keeps
+ * whatever values it holds (0, NaN, a background colour), restored exactly on decode. metadata
+ * (optional, metadata_size bytes) is stored as it is in the ancillary chunk `imta` (the command
+ * line puts the source's attributes there, SPEC.md section 23.5).
+ * When capacity is too small (or dst is NULL) the call fails with UVC_ERROR_BUFFER_TOO_SMALL and
+ * *written holds the size needed. Errors: UVC_ERROR_ARGUMENT (NULL pointers, sizes, strides,
+ * struct sizes, names, types, bound), UVC_ERROR_INPUT (a valid pixel with NaN, Inf or zero length,
+ * a code above its type's range, or an alpha that is not constant over the valid pixels),
+ * UVC_ERROR_BUFFER_TOO_SMALL, UVC_ERROR_MEMORY. */
+UVC_API uvc_code uvc_image_encode(const uvc_image_desc* desc, const void* pixels, size_t pixel_stride, size_t row_stride,
+                                  const uint8_t* mask, const uvc_image_params* params, const void* metadata,
+                                  size_t metadata_size, void* dst, size_t capacity, size_t* written, uvc_status* status);
+
+/* Checks an image file completely (as uvc_inspect does) and fills *desc. metadata (optional)
+ * receives the `imta` chunk's bytes when metadata_capacity holds them; *metadata_size (optional)
+ * their size (0 without the chunk). Errors: those of uvc_inspect, UVC_ERROR_UNSUPPORTED for a
+ * file that is not an image (layout 0 or 2), UVC_ERROR_BUFFER_TOO_SMALL (metadata). */
+UVC_API uvc_code uvc_image_inspect(const void* src, size_t size, uvc_image_desc* desc, void* metadata,
+                                   size_t metadata_capacity, size_t* metadata_size, uvc_status* status);
+
+/* Decodes an image file into caller arrays, each optional, each row-major and packed, each of
+ * capacity pixels (at least width * height, else UVC_ERROR_BUFFER_TOO_SMALL before anything is
+ * decoded):
+ *   xyz:    3 floats per pixel: the value written, as float (U8/U16: 2 v / M - 1, not normalized);
+ *           (0, 0, 0) where the pixel has no normal;
+ *   values: 3 (4 with alpha) components per pixel in the pixel type (F16 as uint16_t bits):
+ *           the decoded codes or values, and at pixels without a normal their values as held;
+ *   mask:   1 where the pixel holds a normal, else 0.
+ * Nothing is written when the file is damaged. Errors: those of uvc_image_inspect. */
+UVC_API uvc_code uvc_image_decode(const void* src, size_t size, float* xyz, void* values, uint8_t* mask, size_t capacity,
+                                  uint32_t threads, uvc_status* status);
 
 #ifdef __cplusplus
 }

@@ -1,0 +1,148 @@
+// The C API of the image layout (uvc.h, "Images (layout 1)"): argument checks and status
+// plumbing around image_file.cpp.
+#include "image/image_file.hpp"
+
+#include "internal/parallel.hpp"
+
+#include <cstdio>
+#include <cstring>
+#include <new>
+#include <stdexcept>
+
+using namespace uvc::detail;
+using namespace uvc::detail::image;
+
+namespace {
+
+// As api.cpp's report and with_threads (the codec table will share them): a code and a message,
+// no exception out of the C API, the call's thread count fixed once.
+uvc_code report_image(const Status& s, uvc_status* status) {
+  if (status) {
+    status->code = s.code;
+    std::snprintf(status->message, sizeof status->message, "%s", s.message.c_str());
+  }
+  return s.code;
+}
+
+template <class F>
+uvc_code guarded_call(uint32_t threads, uint64_t work, uvc_status* status, F&& f) noexcept {
+  Status s;
+  try {
+    const ThreadScope scope(threads, work);
+    s = f();
+  } catch (const std::bad_alloc&) {
+    s = fail(UVC_ERROR_MEMORY, "out of memory");
+  } catch (...) {
+    s = fail(UVC_ERROR_MEMORY, "internal error");
+  }
+  return report_image(s, status);
+}
+
+Status parse_image(const void* src, size_t size, ParsedFile& f) {
+  if (!src && size) return fail(UVC_ERROR_ARGUMENT, "src is NULL");
+  UVC_TRY(parse_file(static_cast<const uint8_t*>(src), size, f));
+  if (f.header.layout != kLayoutImage)
+    return fail(UVC_ERROR_UNSUPPORTED, "layout " + std::to_string(f.header.layout) + ": not an image file (layout 1)");
+  if (f.header.codec != kCodecImage) return fail(UVC_ERROR_UNSUPPORTED, "codec " + std::to_string(f.header.codec) + " is not the image codec (2)");
+  UVC_TRY(check_file(f));
+  for (const Chunk& c : f.chunks)  // C41: the payload blocks of the chunks this reader skips
+    if (c.block_checks && c.tag != kTagData && first_bad_block(c) >= 0)
+      return fail(UVC_ERROR_CORRUPT, "checksum mismatch in a payload block of chunk '" + tag_name(c.tag) + "'");
+  return Status::success();
+}
+
+}  // namespace
+
+extern "C" {
+
+void uvc_image_desc_init(uvc_image_desc* d) {
+  if (!d) return;
+  std::memset(d, 0, sizeof *d);
+  d->struct_size = sizeof *d;
+  d->pixel_type = UVC_PIXEL_F32;
+  const char* names[4] = {"R", "G", "B", "A"};
+  for (int c = 0; c < 4; ++c) std::snprintf(d->channels[c], UVC_IMAGE_NAME_MAX, "%s", names[c]);
+}
+
+void uvc_image_params_init(uvc_image_params* p) {
+  if (!p) return;
+  std::memset(p, 0, sizeof *p);
+  p->struct_size = sizeof *p;
+  p->max_error_deg = 0.5;
+}
+
+uvc_code uvc_image_encode(const uvc_image_desc* desc, const void* pixels, size_t pixel_stride, size_t row_stride, const uint8_t* mask,
+                          const uvc_image_params* params, const void* metadata, size_t metadata_size, void* dst, size_t capacity,
+                          size_t* written, uvc_status* status) {
+  const uint64_t work = desc ? uint64_t(desc->width) * desc->height : 0;
+  return guarded_call(params ? params->threads : 0, work, status, [&]() -> Status {
+    if (!written) return fail(UVC_ERROR_ARGUMENT, "written is NULL");
+    *written = 0;
+    if (!params || params->struct_size < sizeof(uvc_image_params)) return fail(UVC_ERROR_ARGUMENT, "params is NULL or params->struct_size is too small: call uvc_image_params_init");
+    if (!metadata && metadata_size) return fail(UVC_ERROR_ARGUMENT, "metadata is NULL but metadata_size is not 0");
+    uvc_image_desc d;
+    UVC_TRY(check_desc(desc, d));
+    std::vector<uint8_t> file;
+    UVC_TRY(encode_file(d, static_cast<const uint8_t*>(pixels), pixel_stride, row_stride, mask, *params,
+                        static_cast<const uint8_t*>(metadata), metadata_size, team(), file));
+    *written = file.size();
+    if (!dst || capacity < file.size())
+      return fail(UVC_ERROR_BUFFER_TOO_SMALL, "the file needs " + std::to_string(file.size()) + " bytes, the buffer holds " + std::to_string(dst ? capacity : 0));
+    std::memcpy(dst, file.data(), file.size());
+    return Status::success();
+  });
+}
+
+uvc_code uvc_image_inspect(const void* src, size_t size, uvc_image_desc* desc, void* metadata, size_t metadata_capacity, size_t* metadata_size,
+                           uvc_status* status) {
+  return guarded_call(0, size / 2, status, [&]() -> Status {
+    if (!desc || desc->struct_size < sizeof(uvc_image_desc)) return fail(UVC_ERROR_ARGUMENT, "desc is NULL or desc->struct_size is too small");
+    ParsedFile f;
+    UVC_TRY(parse_image(src, size, f));
+    DecodedFile df;
+    UVC_TRY(decode_file(f, team(), df));
+    const uint64_t msize = df.meta ? df.meta->size : 0;
+    if (metadata_size) *metadata_size = size_t(msize);
+    if (metadata && msize > metadata_capacity)
+      return fail(UVC_ERROR_BUFFER_TOO_SMALL, "the metadata has " + std::to_string(msize) + " bytes, the buffer " + std::to_string(metadata_capacity));
+    if (metadata && msize) std::memcpy(metadata, df.meta->body, size_t(msize));
+    *desc = df.desc.d;
+    return Status::success();
+  });
+}
+
+uvc_code uvc_image_decode(const void* src, size_t size, float* xyz, void* values, uint8_t* mask, size_t capacity, uint32_t threads,
+                          uvc_status* status) {
+  return guarded_call(threads, size / 2 > capacity ? size / 2 : capacity, status, [&]() -> Status {
+    ParsedFile f;
+    UVC_TRY(parse_image(src, size, f));
+    if (f.header.count > capacity)
+      return fail(UVC_ERROR_BUFFER_TOO_SMALL, "the image has " + std::to_string(f.header.count) + " pixels, the buffers " + std::to_string(capacity));
+    DecodedFile df;
+    UVC_TRY(decode_file(f, team(), df));
+    const uvc_image_desc& d = df.desc.d;
+    const size_t n = df.img.mask.size();
+    if (xyz) std::memcpy(xyz, df.img.xyz.data(), n * 12);
+    if (mask) std::memcpy(mask, df.img.mask.data(), n);
+    if (values) {
+      const int nb = df.desc.components();
+      const size_t vb = size_t(pixel_bytes(PixelType(d.pixel_type)));
+      uint8_t* o = static_cast<uint8_t*>(values);
+      size_t k = 0;  // the next per-pixel background value
+      for (size_t p = 0; p < n; ++p, o += vb * size_t(nb)) {
+        if (df.img.mask[p]) {
+          std::memcpy(o, df.img.typed.data() + p * 3 * vb, 3 * vb);
+          if (d.alpha) store_value(o + 3 * vb, d.alpha_value, d.pixel_type);
+          continue;
+        }
+        for (int c = 0; c < nb; ++c) {
+          const float v = d.background ? df.desc.background[k++] : d.background_value[c];
+          store_value(o + size_t(c) * vb, v, d.pixel_type);
+        }
+      }
+    }
+    return Status::success();
+  });
+}
+
+}  // extern "C"

@@ -1,0 +1,611 @@
+#include "image_commands.hpp"
+
+#include "heatmap.hpp"
+#include "image_io.hpp"
+#include "sources.hpp"
+#include "vector_io.hpp"
+
+#include <uvc/uvc.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <iostream>
+#include <limits>
+
+namespace uvc::tools {
+
+namespace {
+
+using io::Error;
+
+// --- pixel types -----------------------------------------------------------------------------
+
+uint32_t file_type_of(io::PixelType t) {
+  switch (t) {
+    case io::PixelType::uint8: return UVC_PIXEL_U8;
+    case io::PixelType::uint16: return UVC_PIXEL_U16;
+    case io::PixelType::half: return UVC_PIXEL_F16;
+    default: return UVC_PIXEL_F32;  // float, and wider or signed integers read as float
+  }
+}
+
+io::PixelType io_type_of(uint32_t t) {
+  switch (t) {
+    case UVC_PIXEL_U8: return io::PixelType::uint8;
+    case UVC_PIXEL_U16: return io::PixelType::uint16;
+    case UVC_PIXEL_F16: return io::PixelType::half;
+    default: return io::PixelType::float32;
+  }
+}
+
+bool is_code(uint32_t t) { return t == UVC_PIXEL_U8 || t == UVC_PIXEL_U16; }
+double code_max(uint32_t t) { return t == UVC_PIXEL_U8 ? 255.0 : 65535.0; }
+size_t value_size(uint32_t t) { return t == UVC_PIXEL_F32 ? 4 : t == UVC_PIXEL_U8 ? 1 : 2; }
+const char* type_name(uint32_t t) { return io::pixel_type_name(io_type_of(t)); }
+
+// IEEE half through the compiler's _Float16 (round to nearest even; exact both ways for the
+// values of a half channel).
+uint16_t to_half(float f) {
+  const _Float16 h = static_cast<_Float16>(f);
+  uint16_t b;
+  std::memcpy(&b, &h, 2);
+  return b;
+}
+float from_half(uint16_t b) {
+  _Float16 h;
+  std::memcpy(&h, &b, 2);
+  return static_cast<float>(h);
+}
+
+// One value of the file's pixel type from what OpenImageIO gave (codes scaled to [0, 1]), and back.
+void put_value(uint8_t* o, double v, uint32_t t) {
+  switch (t) {
+    case UVC_PIXEL_U8: o[0] = uint8_t(std::nearbyint(std::min(1.0, std::max(0.0, v)) * 255.0)); break;
+    case UVC_PIXEL_U16: {
+      const uint16_t c = uint16_t(std::nearbyint(std::min(1.0, std::max(0.0, v)) * 65535.0));
+      std::memcpy(o, &c, 2);
+      break;
+    }
+    case UVC_PIXEL_F16: {
+      const uint16_t h = to_half(float(v));
+      std::memcpy(o, &h, 2);
+      break;
+    }
+    default: {
+      const float f = float(v);
+      std::memcpy(o, &f, 4);
+    }
+  }
+}
+// The raw value: a code (0..M), or the float.
+double get_value(const uint8_t* p, uint32_t t) {
+  switch (t) {
+    case UVC_PIXEL_U8: return p[0];
+    case UVC_PIXEL_U16: {
+      uint16_t c;
+      std::memcpy(&c, p, 2);
+      return c;
+    }
+    case UVC_PIXEL_F16: {
+      uint16_t h;
+      std::memcpy(&h, p, 2);
+      return from_half(h);
+    }
+    default: {
+      float f;
+      std::memcpy(&f, p, 4);
+      return f;
+    }
+  }
+}
+// A component of the normal from a stored value: n = 2 v / M - 1 for codes, the value itself else.
+double component(const uint8_t* p, uint32_t t) {
+  const double v = get_value(p, t);
+  return is_code(t) ? (2.0 * v - code_max(t)) / code_max(t) : v;
+}
+// The value that negates a component: M - v for codes, -v (the sign bit) for floats.
+void negate_value(uint8_t* p, uint32_t t) {
+  switch (t) {
+    case UVC_PIXEL_U8: p[0] = uint8_t(255 - p[0]); break;
+    case UVC_PIXEL_U16: {
+      uint16_t c;
+      std::memcpy(&c, p, 2);
+      c = uint16_t(65535 - c);
+      std::memcpy(p, &c, 2);
+      break;
+    }
+    case UVC_PIXEL_F16: p[1] ^= 0x80; break;
+    default: p[3] ^= 0x80;
+  }
+}
+
+// --- the source image as the image layout reads it ------------------------------------------
+
+struct ImageInput {
+  io::RawImage raw;
+  uvc_image_desc desc;
+  std::vector<uint8_t> values;  // components() values of desc.pixel_type per pixel
+  std::vector<uint8_t> mask;    // 1: holds a normal
+  size_t invalid = 0;
+  std::vector<std::string> notes;  // what was picked, for -v
+  int components() const { return 3 + int(desc.alpha); }
+};
+
+std::string layer_of(const std::string& channel) {
+  const size_t dot = channel.find_last_of('.');
+  return dot == std::string::npos ? "" : channel.substr(0, dot);
+}
+
+void copy_name(char* dst, size_t cap, const std::string& s, const std::string& what) {
+  if (s.empty() || s.size() >= cap) throw Error(what + ": the name '" + s + "' is empty or longer than " + std::to_string(cap - 1) + " bytes");
+  std::memcpy(dst, s.data(), s.size());
+  dst[s.size()] = 0;
+}
+
+// Pixels without a normal follow image_io.hpp's rule: alpha 0, a component not finite, or all
+// three 0 (float images). They keep their values as held; the others take the conventions
+// (--flip-y) so that the codec sees y-up normals.
+ImageInput read_image_input(const std::string& path, const io::ImageOptions& o) {
+  ImageInput in;
+  in.raw = io::read_raw_image(path);
+  const io::RawImage& raw = in.raw;
+  const io::ChannelChoice ch = io::choose_channels(raw.channels, o, path);
+  if (ch.z < 0) throw Error(path + ": a two-channel map is stored as a set (--as-set)");
+  const int idx[4] = {ch.x, ch.y, ch.z, ch.alpha};
+  io::PixelType widest = io::PixelType::unknown;
+  for (int k = 0; k < 3; ++k) {
+    const io::PixelType t = size_t(idx[k]) < raw.channel_types.size() ? raw.channel_types[size_t(idx[k])] : raw.type;
+    if (widest == io::PixelType::unknown || int(t) > int(widest)) widest = t;  // the enum runs from narrow to wide
+  }
+  uvc_image_desc& d = in.desc;
+  uvc_image_desc_init(&d);
+  d.pixel_type = file_type_of(widest);
+  if (widest == io::PixelType::other_signed || widest == io::PixelType::other_unsigned)
+    in.notes.push_back(std::string("its ") + io::pixel_type_name(widest) + " channels are stored as float");
+  d.width = uint32_t(raw.width);
+  d.height = uint32_t(raw.height);
+  d.x = raw.x;
+  d.y = raw.y;
+  d.full_x = raw.full_x;
+  d.full_y = raw.full_y;
+  d.full_width = uint32_t(raw.full_width > 0 ? raw.full_width : raw.width);
+  d.full_height = uint32_t(raw.full_height > 0 ? raw.full_height : raw.height);
+  d.space = is_code(d.pixel_type) ? UVC_SPACE_TANGENT : UVC_SPACE_UNKNOWN;
+  d.flags = o.flip_y ? UVC_IMAGE_FLIP_Y : 0;
+  d.alpha = ch.alpha >= 0 ? 1 : 0;
+  for (int k = 0; k < 3 + int(d.alpha); ++k) copy_name(d.channels[k], UVC_IMAGE_NAME_MAX, raw.channels[size_t(idx[k])], path);
+  const std::string layer = layer_of(raw.channels[size_t(ch.x)]);
+  if (layer.size() < UVC_IMAGE_LAYER_MAX) std::memcpy(d.layer, layer.c_str(), layer.size() + 1);
+
+  const size_t n = size_t(raw.width) * size_t(raw.height), nc = raw.channels.size();
+  const uint32_t t = d.pixel_type;
+  const size_t vb = value_size(t);
+  auto fill = [&](int nb) {
+    in.values.assign(n * size_t(nb) * vb, 0);
+    in.mask.assign(n, 1);
+    in.invalid = 0;
+    for (size_t p = 0; p < n; ++p) {
+      const float* px = raw.pixels.data() + p * nc;
+      uint8_t* o8 = in.values.data() + p * size_t(nb) * vb;
+      // Codes: OpenImageIO gives v / M; floats as they are.
+      for (int k = 0; k < nb; ++k) put_value(o8 + size_t(k) * vb, px[idx[k]], t);
+      bool valid = !(ch.alpha >= 0 && px[ch.alpha] == 0.0f);
+      double v[3];
+      for (int k = 0; k < 3 && valid; ++k) {
+        v[k] = component(o8 + size_t(k) * vb, t);
+        valid = std::isfinite(v[k]);
+      }
+      if (valid && !is_code(t) && v[0] == 0 && v[1] == 0 && v[2] == 0) valid = false;
+      if (!valid) {
+        in.mask[p] = 0;
+        ++in.invalid;
+        continue;
+      }
+      if (o.flip_y) negate_value(o8 + vb, t);
+    }
+  };
+  fill(3 + int(d.alpha));
+  if (d.alpha) {  // a constant alpha over the pixels with a normal travels; any other is dropped
+    const size_t step = 4 * vb;
+    const uint8_t* first = nullptr;
+    bool constant = true;
+    for (size_t p = 0; p < n && constant; ++p)
+      if (in.mask[p]) {
+        const uint8_t* a = in.values.data() + p * step + 3 * vb;
+        if (!first) first = a;
+        else constant = std::memcmp(a, first, vb) == 0;
+      }
+    if (!constant) {
+      std::fprintf(stderr, "uvc: warning: %s: alpha channel %s varies over the pixels with a normal: it is not stored (only the mask it makes)\n",
+                   path.c_str(), d.channels[3]);
+      // The mask stays alpha's (fill reads it); the values are read again without it.
+      d.alpha = 0;
+      d.channels[3][0] = 0;
+      fill(3);
+    }
+  }
+  return in;
+}
+
+uvc_image_desc inspect_image(const std::vector<uint8_t>& bytes, const std::string& file, std::vector<uint8_t>* meta) {
+  uvc_image_desc d;
+  uvc_image_desc_init(&d);
+  uvc_status st;
+  size_t msize = 0;
+  if (uvc_image_inspect(bytes.data(), bytes.size(), &d, nullptr, 0, &msize, &st) != UVC_OK) throw Error(file + ": " + st.message);
+  if (meta) {
+    meta->resize(msize);
+    if (msize && uvc_image_inspect(bytes.data(), bytes.size(), &d, meta->data(), msize, &msize, &st) != UVC_OK) throw Error(file + ": " + st.message);
+  }
+  return d;
+}
+
+struct DecodedImage {
+  std::vector<float> xyz;
+  std::vector<uint8_t> values, mask;
+};
+
+DecodedImage decode_image(const std::vector<uint8_t>& bytes, const uvc_image_desc& d, int threads, const std::string& file) {
+  DecodedImage r;
+  const size_t n = size_t(d.width) * d.height;
+  r.xyz.resize(n * 3);
+  r.values.resize(n * (3 + d.alpha) * value_size(d.pixel_type));
+  r.mask.resize(n);
+  uvc_status st;
+  if (uvc_image_decode(bytes.data(), bytes.size(), r.xyz.data(), r.values.data(), r.mask.data(), n, uint32_t(threads), &st) != UVC_OK)
+    throw Error(file + ": " + st.message);
+  return r;
+}
+
+std::string window_text(const uvc_image_desc& d) {
+  std::string s = std::to_string(d.width) + "x" + std::to_string(d.height);
+  if (d.x || d.y || d.full_width != d.width || d.full_height != d.height || d.full_x != d.x || d.full_y != d.y)
+    s += " at " + std::to_string(d.x) + "," + std::to_string(d.y) + " (display " + std::to_string(d.full_width) + "x" + std::to_string(d.full_height) +
+         " at " + std::to_string(d.full_x) + "," + std::to_string(d.full_y) + ")";
+  return s;
+}
+
+std::string channels_text(const uvc_image_desc& d) {
+  std::string s;
+  for (uint32_t k = 0; k < 3 + d.alpha; ++k) s += std::string(k ? "," : "") + d.channels[k];
+  return s;
+}
+
+std::string format_of_extension(const std::string& path) {
+  std::string e = path.substr(path.find_last_of('.') == std::string::npos ? path.size() : path.find_last_of('.') + 1);
+  for (char& c : e) c = char(std::tolower((unsigned char)c));
+  if (e == "exr") return "openexr";
+  if (e == "tif") return "tiff";
+  return e;
+}
+
+void put32(std::vector<uint8_t>& o, size_t v) {
+  for (int i = 0; i < 4; ++i) o.push_back(uint8_t(v >> (8 * i)));
+}
+
+}  // namespace
+
+std::vector<uint8_t> pack_attributes(const std::vector<io::ImageAttribute>& attributes) {
+  std::vector<uint8_t> o;
+  put32(o, attributes.size());
+  for (const io::ImageAttribute& a : attributes)
+    for (const std::string* s : {&a.name, &a.type, &a.value}) {
+      put32(o, s->size());
+      o.insert(o.end(), s->begin(), s->end());
+    }
+  return o;
+}
+
+bool unpack_attributes(const uint8_t* p, size_t size, std::vector<io::ImageAttribute>& out) {
+  out.clear();
+  size_t pos = 0;
+  auto u32 = [&](uint64_t& v) {
+    if (size - pos < 4) return false;
+    v = uint64_t(p[pos]) | uint64_t(p[pos + 1]) << 8 | uint64_t(p[pos + 2]) << 16 | uint64_t(p[pos + 3]) << 24;
+    pos += 4;
+    return true;
+  };
+  uint64_t count = 0;
+  if (!u32(count) || count > (size - pos) / 12) return false;
+  for (uint64_t i = 0; i < count; ++i) {
+    io::ImageAttribute a;
+    for (std::string* s : {&a.name, &a.type, &a.value}) {
+      uint64_t len = 0;
+      if (!u32(len) || len > size - pos) return false;
+      s->assign(reinterpret_cast<const char*>(p + pos), size_t(len));
+      pos += size_t(len);
+    }
+    out.push_back(std::move(a));
+  }
+  return pos == size;
+}
+
+bool encode_as_image(const EncodeArgs& a, std::string& why) {
+  if (!io::is_image_path(a.input)) return why = "not an image input", false;
+  if (a.as_set) return why = "--as-set", false;
+  if (!a.permutation.empty()) return why = "--permutation asks for a set", false;
+  if (a.image.reconstruct_z) return why = "a two-channel (--reconstruct-z) map is stored as a set", false;
+  if (!(a.max_error_deg > 0) && !a.lossless) return why = "fixed rate (no --max-error or --lossless) is the set codec's", false;
+  why = "an image input, error-bounded";
+  return true;
+}
+
+int run_encode_image(const EncodeArgs& a) {
+  io::refuse_overwrite(a.output, {a.input});
+  ImageInput in = read_image_input(a.input, a.image);
+  const uvc_image_desc& d = in.desc;
+  if (a.lossless && !is_code(d.pixel_type))
+    throw Error(a.input + ": --lossless is for 8- and 16-bit sources; its pixels are " + type_name(d.pixel_type) + " (use --max-error)");
+  std::vector<io::ImageAttribute> attrs = in.raw.attributes;
+  attrs.push_back({"uvc:format", "string", in.raw.format});
+  if (in.raw.tile_width > 0 && in.raw.tile_height > 0) {
+    const int32_t tiles[2] = {in.raw.tile_width, in.raw.tile_height};
+    attrs.push_back({"uvc:tiles", "int[2]", std::string(reinterpret_cast<const char*>(tiles), 8)});
+  }
+  const std::vector<uint8_t> meta = pack_attributes(attrs);
+  uvc_image_params p;
+  uvc_image_params_init(&p);
+  p.lossless = a.lossless ? 1 : 0;
+  p.max_error_deg = a.max_error_deg;
+  p.threads = uint32_t(a.threads);
+  const size_t nb = size_t(in.components()), vb = value_size(d.pixel_type);
+  std::vector<uint8_t> out(in.values.size() + meta.size() + 65536);
+  size_t written = 0;
+  uvc_status st;
+  uvc_code rc = UVC_OK;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    rc = uvc_image_encode(&d, in.values.data(), nb * vb, 0, in.mask.data(), &p, meta.data(), meta.size(), out.data(), out.size(), &written, &st);
+    if (rc != UVC_ERROR_BUFFER_TOO_SMALL) break;
+    out.resize(written);
+  }
+  if (rc != UVC_OK) throw Error(a.input + ": " + st.message);
+  io::write_file_atomic(a.output, out.data(), written, {a.input});
+  if (!a.quiet) {
+    uvc_info info;
+    info.struct_size = sizeof info;
+    if (uvc_inspect(out.data(), written, &info, &st) != UVC_OK) throw Error(a.output + ": " + st.message);
+    if (a.verbose) {
+      std::printf("uvc: %s: image layout (%s; --as-set stores a set)\n", a.input.c_str(), "an image input, error-bounded");
+      std::printf("uvc:   %s %s image, channels %s%s%s, %zu attributes kept\n", in.raw.format.c_str(), window_text(d).c_str(), channels_text(d).c_str(),
+                  d.flags & UVC_IMAGE_FLIP_Y ? ", y flipped" : "", d.alpha ? " (alpha constant over the normals)" : "", in.raw.attributes.size());
+      for (const std::string& n : in.notes) std::printf("uvc:   %s\n", n.c_str());
+    }
+    std::printf("%s: %s image %s, %s, %llu pixels without a normal, %s, %.4f bits/pixel, max error %.6g deg\n", a.output.c_str(), type_name(d.pixel_type),
+                window_text(d).c_str(), channels_text(d).c_str(), (unsigned long long)in.invalid, a.lossless ? "lossless" : "predictive image codec",
+                info.bits_per_vector, info.max_error_deg);
+  }
+  return 0;
+}
+
+bool is_image_file(const std::vector<uint8_t>& bytes) {
+  static const uint8_t magic[8] = {0x89, 'U', 'V', 'C', 0x0D, 0x0A, 0x1A, 0x0A};
+  return bytes.size() >= 14 && std::memcmp(bytes.data(), magic, 8) == 0 && bytes[8] == 1 && bytes[12] == UVC_LAYOUT_IMAGE;
+}
+
+int run_decode_image(const DecodeArgs& a, const std::vector<uint8_t>& bytes) {
+  if (!a.like.empty() || !a.permutation.empty())
+    throw Error(a.input + ": an image file decodes alone: --like and --permutation are for sets");
+  std::vector<std::string> inputs = {a.input};
+  io::refuse_overwrite(a.output, inputs);
+  std::vector<uint8_t> meta;
+  const uvc_image_desc d = inspect_image(bytes, a.input, &meta);
+  std::vector<io::ImageAttribute> attrs;
+  if (!meta.empty() && !unpack_attributes(meta.data(), meta.size(), attrs)) {
+    std::fprintf(stderr, "uvc: warning: %s: its attribute chunk (imta) is malformed: attributes not restored\n", a.input.c_str());
+    attrs.clear();
+  }
+  const io::FileKind kind = io::file_kind(a.output);
+  if (kind == io::FileKind::pointcloud) throw Error(a.output + ": an image file decodes to an image or to vectors, not to a point cloud");
+  const size_t n = size_t(d.width) * d.height;
+  const DecodedImage img = decode_image(bytes, d, a.threads, a.input);
+  if (kind == io::FileKind::vectors) {  // one vector per pixel, row-major, (0, 0, 0) without a normal
+    io::write_vectors(a.output, img.xyz.data(), n);
+    if (a.verbose) std::printf("uvc: %s: %zu vectors, one per pixel, row-major\n", a.output.c_str(), n);
+    return 0;
+  }
+  io::OutputOptions oo;
+  if (!a.pixel_type.empty()) oo.pixel_type = io::parse_pixel_type(a.pixel_type);
+  const io::PixelType out_type = io::output_pixel_type(a.output, oo.pixel_type, io_type_of(d.pixel_type));
+  const bool same = file_type_of(out_type) == d.pixel_type && out_type != io::PixelType::unknown;
+  const uint32_t t = d.pixel_type;
+  const size_t vb = value_size(t), nb = 3 + d.alpha;
+  const bool flip = (d.flags & UVC_IMAGE_FLIP_Y) != 0;
+  std::vector<float> px(n * nb);
+  for (size_t p = 0; p < n; ++p) {
+    uint8_t v[16];
+    std::memcpy(v, img.values.data() + p * nb * vb, nb * vb);
+    if (img.mask[p] && flip) negate_value(v + vb, t);  // back to the source's convention
+    for (size_t k = 0; k < nb; ++k) {
+      double x = get_value(v + k * vb, t);
+      if (same) {
+        px[p * nb + k] = float(is_code(t) ? x / code_max(t) : x);  // codes as v / M: written back exactly
+        continue;
+      }
+      // Another pixel type: the normal converted (the bound is the file's own type's).
+      if (!img.mask[p]) {
+        px[p * nb + k] = 0.0f;
+        continue;
+      }
+      if (k == 3) {
+        px[p * nb + k] = float(is_code(t) ? x / code_max(t) : x);
+        if (is_code(t) != (out_type == io::PixelType::uint8 || out_type == io::PixelType::uint16)) px[p * nb + k] = 1.0f;
+        continue;
+      }
+      const double c = component(v + k * vb, t);
+      px[p * nb + k] = float(out_type == io::PixelType::uint8 || out_type == io::PixelType::uint16 ? (c + 1.0) * 0.5 : c);
+    }
+  }
+  io::ImageWrite w;
+  w.format = a.output.substr(a.output.find_last_of('.') + 1);
+  w.width = int(d.width);
+  w.height = int(d.height);
+  w.x = d.x;
+  w.y = d.y;
+  w.full_x = d.full_x;
+  w.full_y = d.full_y;
+  w.full_width = int(d.full_width);
+  w.full_height = int(d.full_height);
+  for (size_t k = 0; k < nb; ++k) w.channels.push_back(d.channels[k]);
+  w.alpha_channel = d.alpha ? 3 : -1;
+  w.file_type = out_type;
+  w.pixels = px.data();
+  std::string source_format;
+  for (const io::ImageAttribute& at : attrs) {
+    if (at.name == "uvc:format") source_format = at.value;
+    if (at.name == "uvc:tiles" && at.value.size() == 8) {
+      int32_t tiles[2];
+      std::memcpy(tiles, at.value.data(), 8);
+      w.tile_width = tiles[0];
+      w.tile_height = tiles[1];
+    }
+  }
+  const bool same_format = source_format == format_of_extension(a.output);
+  if (same_format)
+    for (const io::ImageAttribute& at : attrs)
+      if (at.name.rfind("uvc:", 0) != 0) w.attributes.push_back(at);
+  if (!same_format) w.tile_width = w.tile_height = 0;
+  io::write_raw_image(a.output, w, inputs);
+  if (a.verbose) {
+    std::printf("uvc: %s: %s image %s, channels %s, %s%s\n", a.output.c_str(), io::pixel_type_name(out_type), window_text(d).c_str(), channels_text(d).c_str(),
+                same ? "the file's own pixel type (the bound holds for what is written)" : "converted from the file's pixel type (the bound is the file's: add this type's rounding)",
+                flip ? ", y flipped back" : "");
+    std::printf("uvc:   %llu pixels without a normal, %s; %zu attributes %s\n", (unsigned long long)(n - d.valid_count),
+                d.background ? "restored pixel by pixel" : "restored as one background value", same_format ? w.attributes.size() : size_t(0),
+                same_format ? "restored" : ("left out (the source was " + (source_format.empty() ? std::string("unknown") : source_format) + ")").c_str());
+  }
+  return 0;
+}
+
+int run_stat_image(const StatArgs& a, const std::vector<uint8_t>& bytes) {
+  uvc_info info;
+  info.struct_size = sizeof info;
+  uvc_status st;
+  if (uvc_inspect(bytes.data(), bytes.size(), &info, &st) != UVC_OK) throw Error(a.input + ": " + st.message);
+  const uvc_image_desc d = inspect_image(bytes, a.input, nullptr);
+  nlohmann::ordered_json j;
+  j["file"] = a.input;
+  j["format_version"] = std::to_string(info.format_major) + "." + std::to_string(info.format_minor);
+  j["layout"] = uvc_layout_name(info.layout) ? uvc_layout_name(info.layout) : "unknown";
+  j["codec"] = uvc_codec_name(info.codec) ? uvc_codec_name(info.codec) : "unknown";
+  j["quantizer"] = uvc_quantizer_name(info.quantizer) ? uvc_quantizer_name(info.quantizer) : "unknown";
+  j["count"] = info.count;
+  j["invalid_count"] = info.invalid_count;
+  j["width"] = d.width;
+  j["height"] = d.height;
+  j["data_window"] = {d.x, d.y, d.width, d.height};
+  j["display_window"] = {d.full_x, d.full_y, d.full_width, d.full_height};
+  j["pixel_type"] = type_name(d.pixel_type);
+  j["channels"] = channels_text(d);
+  j["lossless"] = bool(d.lossless);
+  j["file_bytes"] = info.file_size;
+  j["bits_per_vector"] = info.bits_per_vector;
+  j["bits_per_pixel"] = info.bits_per_vector;
+  j["declared_max_error_deg"] = info.max_error_deg;
+  j["max_error_deg"] = info.max_error_deg;  // the declared bound; with --reference, the measured maximum
+  int rc = 0;
+  const bool want_images = !a.error_image.empty() || !a.heatmap.empty();
+  if (want_images && a.reference.empty()) throw Error("--error-image and --heatmap need --reference <the source image>");
+  if (!a.error_image.empty() && !io::is_error_image_path(a.error_image)) throw Error(a.error_image + ": the error image must be .exr (degrees) or .png (heat map)");
+  if (!a.heatmap.empty() && !io::ends_with(a.heatmap, ".png")) throw Error(a.heatmap + ": the heat map is a .png");
+  if (!a.error_image.empty()) io::refuse_overwrite(a.error_image, {a.input, a.reference});
+  if (!a.heatmap.empty()) io::refuse_overwrite(a.heatmap, {a.input, a.reference, a.error_image});
+  if (a.check && a.reference.empty()) throw Error("--check needs --reference");
+  if (!a.reference.empty()) {
+    io::ImageOptions o = a.image;  // the file's channels and conventions unless the command line names others
+    if (o.channels.empty()) o.channels = std::string(d.channels[0]) + "," + d.channels[1] + "," + d.channels[2];
+    if (d.flags & UVC_IMAGE_FLIP_Y) o.flip_y = true;
+    const ImageInput ref = read_image_input(a.reference, o);
+    if (ref.desc.width != d.width || ref.desc.height != d.height)
+      throw Error(a.reference + ": a " + std::to_string(ref.desc.width) + "x" + std::to_string(ref.desc.height) + " image, " + a.input + " holds " +
+                  std::to_string(d.width) + "x" + std::to_string(d.height));
+    const DecodedImage img = decode_image(bytes, d, a.threads, a.input);
+    const size_t n = size_t(d.width) * d.height;
+    const uint32_t rt = ref.desc.pixel_type, ft = d.pixel_type;
+    const size_t rstep = size_t(ref.components()) * value_size(rt), fstep = (3 + d.alpha) * value_size(ft);
+    std::vector<double> err(n, -1.0), sorted;
+    uint64_t mismatch = 0, over = 0;
+    double sum = 0, sum2 = 0, mx = 0;
+    nlohmann::json worst = nlohmann::json::array();
+    for (size_t p = 0; p < n; ++p) {
+      if (img.mask[p] != ref.mask[p]) ++mismatch;
+      if (!img.mask[p] || !ref.mask[p]) continue;
+      double r[3], g[3];
+      for (int k = 0; k < 3; ++k) {
+        r[k] = component(ref.values.data() + p * rstep + size_t(k) * value_size(rt), rt);
+        g[k] = component(img.values.data() + p * fstep + size_t(k) * value_size(ft), ft);
+      }
+      const double rl = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+      for (double& c : r) c /= rl;
+      const double cx = r[1] * g[2] - r[2] * g[1], cy = r[2] * g[0] - r[0] * g[2], cz = r[0] * g[1] - r[1] * g[0];
+      const double e = std::atan2(std::sqrt(cx * cx + cy * cy + cz * cz), r[0] * g[0] + r[1] * g[1] + r[2] * g[2]) * (180.0 / M_PI);
+      err[p] = e;
+      sorted.push_back(e);
+      sum += e;
+      sum2 += e * e;
+      mx = std::max(mx, e);
+      if (e > info.max_error_deg && over++ < 10) worst.push_back({{"x", p % d.width}, {"y", p / d.width}, {"error_deg", e}});
+    }
+    const size_t m = sorted.size();
+    double p99 = 0;
+    if (m) {
+      const size_t rank = size_t(std::ceil(0.99 * double(m)));
+      std::nth_element(sorted.begin(), sorted.begin() + (rank ? rank - 1 : 0), sorted.end());
+      p99 = sorted[rank ? rank - 1 : 0];
+    }
+    j["reference"] = a.reference;
+    j["compared"] = m;
+    j["pixels_mask_differs"] = mismatch;
+    j["mean_error_deg"] = m ? sum / double(m) : 0.0;
+    j["rms_error_deg"] = m ? std::sqrt(sum2 / double(m)) : 0.0;
+    j["p99_error_deg"] = p99;
+    j["max_error_deg"] = mx;
+    if (a.check) {
+      const bool pass = over == 0 && mismatch == 0;
+      j["check"] = pass ? "pass" : "fail";
+      j["pixels_over_bound"] = over;
+      if (over) j["first_over_bound"] = worst;
+      if (!pass) {
+        rc = 3;
+        if (over) std::fprintf(stderr, "uvc: check failed: %llu pixels exceed the declared bound of %.9g deg\n", (unsigned long long)over, info.max_error_deg);
+        if (mismatch)
+          std::fprintf(stderr, "uvc: check failed: %llu pixels hold a normal in one of %s and %s but not in the other\n", (unsigned long long)mismatch,
+                       a.input.c_str(), a.reference.c_str());
+      }
+    }
+    double scale = a.error_scale > 0 ? a.error_scale : info.max_error_deg;
+    if (!(scale > 0)) scale = mx > 0 ? mx : 1.0;
+    if (!a.error_image.empty()) {
+      io::ImageLayout L;
+      L.width = int(d.width);
+      L.height = int(d.height);
+      L.x = d.x;
+      L.y = d.y;
+      L.full_x = d.full_x;
+      L.full_y = d.full_y;
+      L.full_width = int(d.full_width);
+      L.full_height = int(d.full_height);
+      io::write_error_image(a.error_image, L, err.data(), scale, {a.input, a.reference});
+      j["error_image"] = a.error_image;
+    }
+    if (!a.heatmap.empty()) {
+      io::write_heatmap(a.heatmap, int(d.width), int(d.height), err.data(), scale, {a.input, a.reference, a.error_image});
+      j["heatmap"] = a.heatmap;
+    }
+    if (want_images) j["error_scale_deg"] = scale;
+  }
+  if (a.json) {
+    std::cout << j.dump(2) << "\n";
+  } else {
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      const std::string v = it.value().is_string() ? it.value().get<std::string>() : it.value().dump();
+      std::printf("%-24s %s\n", it.key().c_str(), v.c_str());
+    }
+  }
+  return rc;
+}
+
+}  // namespace uvc::tools
