@@ -105,7 +105,7 @@ double get_value(const uint8_t* p, uint32_t t) {
 // A component of the normal from a stored value: n = 2 v / M - 1 for codes, the value itself else.
 double component(const uint8_t* p, uint32_t t) {
   const double v = get_value(p, t);
-  return is_code(t) ? (2.0 * v - code_max(t)) / code_max(t) : v;
+  return is_code(t) ? 2.0 * v / code_max(t) - 1.0 : v;  // as the codec computes it
 }
 // The value that negates a component: M - v for codes, -v (the sign bit) for floats.
 void negate_value(uint8_t* p, uint32_t t) {
@@ -121,6 +121,18 @@ void negate_value(uint8_t* p, uint32_t t) {
     case UVC_PIXEL_F16: p[1] ^= 0x80; break;
     default: p[3] ^= 0x80;
   }
+}
+
+// The angle between a reference and a decoded value, degrees, computed as the encoder measures
+// its bound (the reference normalized in double, atan of |a x b| / <a, b>), so that the largest of
+// them equals the declared maximum bit for bit but for its 4e-12 headroom.
+double angle_deg(double a[3], const double b[3]) {
+  const double l = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+  for (int k = 0; k < 3; ++k) a[k] /= l;
+  const double d = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+  const double cx = a[1] * b[2] - b[1] * a[2], cy = a[2] * b[0] - b[2] * a[0], cz = a[0] * b[1] - b[0] * a[1];
+  const double c = std::sqrt(cx * cx + cy * cy + cz * cz);
+  return (d > 0 ? std::atan(c / d) : std::atan2(c, d)) * (180.0 / M_PI);  // 90 degrees or more: beyond any bound
 }
 
 // --- the source image as the image layout reads it ------------------------------------------
@@ -538,10 +550,7 @@ int run_stat_image(const StatArgs& a, const std::vector<uint8_t>& bytes) {
         r[k] = component(ref.values.data() + p * rstep + size_t(k) * value_size(rt), rt);
         g[k] = component(img.values.data() + p * fstep + size_t(k) * value_size(ft), ft);
       }
-      const double rl = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
-      for (double& c : r) c /= rl;
-      const double cx = r[1] * g[2] - r[2] * g[1], cy = r[2] * g[0] - r[0] * g[2], cz = r[0] * g[1] - r[1] * g[0];
-      const double e = std::atan2(std::sqrt(cx * cx + cy * cy + cz * cz), r[0] * g[0] + r[1] * g[1] + r[2] * g[2]) * (180.0 / M_PI);
+      const double e = angle_deg(r, g);
       err[p] = e;
       sorted.push_back(e);
       sum += e;
