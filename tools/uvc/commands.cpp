@@ -165,7 +165,7 @@ int run_decode(const DecodeArgs& a) {
     if (!a.like.empty()) inputs.push_back(a.like);
     if (!a.permutation.empty()) inputs.push_back(a.permutation);
     io::refuse_overwrite(a.output, inputs);
-    if (a.like.empty() && a.permutation.empty()) {  // layout hook: image (an image file decodes alone)
+    {  // layout hook: image (an image file decodes alone)
       const std::vector<uint8_t> head = io::read_file(a.input);
       if (is_image_file(head)) return run_decode_image(a, head);
     }

@@ -1,0 +1,344 @@
+// uvc encode / decode / stat on normal maps stored with the image layout (format/SPEC.md section
+// 23), in-process: a PNG with alpha, a half EXR with a data window, attributes and NaN and zero
+// background, 16-bit lossless, flip-y, tiles; each decoded alone to the source's size, window,
+// channel names, pixel type and attributes, its background as held and every written pixel within
+// the declared bound; stat --check, --json, --error-image and --heatmap; --as-set; refusals.
+#include "commands.hpp"
+#include "image_io.hpp"
+#include "vector_io.hpp"
+
+#include <uvc/uvc.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace uvc;
+using io::PixelType;
+
+class ImageCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::path(::testing::TempDir()) / (std::string("uvc_image_cli_") + info->name() + "_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  fs::path dir_;
+};
+
+// Runs f with stdout and stderr captured into text; returns f's exit code.
+template <class F>
+int captured(std::string& text, F&& f) {
+  std::fflush(stdout);
+  std::fflush(stderr);
+  char tmpl[] = "/tmp/uvc_image_cli_XXXXXX";
+  const int fd = ::mkstemp(tmpl);
+  const int so = ::dup(1), se = ::dup(2);
+  ::dup2(fd, 1);
+  ::dup2(fd, 2);
+  const int rc = f();
+  std::fflush(stdout);
+  std::fflush(stderr);
+  ::dup2(so, 1);
+  ::dup2(se, 2);
+  ::close(so);
+  ::close(se);
+  ::close(fd);
+  std::ifstream in(tmpl);
+  text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  ::unlink(tmpl);
+  return rc;
+}
+
+int encode(const std::string& in, const std::string& out, double bound, bool lossless = false, io::ImageOptions o = {}, bool as_set = false) {
+  tools::EncodeArgs a;
+  a.input = in;
+  a.output = out;
+  a.max_error_deg = bound;
+  a.lossless = lossless;
+  a.as_set = as_set;
+  a.image = o;
+  a.quiet = true;
+  return tools::run_encode(a);
+}
+
+int decode(const std::string& in, const std::string& out) {
+  tools::DecodeArgs a;
+  a.input = in;
+  a.output = out;
+  return tools::run_decode(a);
+}
+
+// A smooth normal field over w x h: components in [-1, 1].
+void normal_at(int x, int y, double n[3]) {
+  n[0] = 0.5 * std::sin(0.21 * x + 0.1 * y);
+  n[1] = 0.4 * std::cos(0.17 * y - 0.05 * x);
+  n[2] = 1.0;
+  const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  for (int c = 0; c < 3; ++c) n[c] /= l;
+}
+
+double angle_deg(const double a[3], const double b[3]) {
+  const double la = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]), lb = std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2]);
+  const double cx = a[1] * b[2] - a[2] * b[1], cy = a[2] * b[0] - a[0] * b[2], cz = a[0] * b[1] - a[1] * b[0];
+  return std::atan2(std::sqrt(cx * cx + cy * cy + cz * cz) / (la * lb), (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) / (la * lb)) * 180.0 / M_PI;
+}
+
+uvc_info inspect(const std::string& file) {
+  const std::vector<uint8_t> b = io::read_file(file);
+  uvc_info info;
+  info.struct_size = sizeof info;
+  EXPECT_EQ(uvc_inspect(b.data(), b.size(), &info, nullptr), UVC_OK);
+  return info;
+}
+
+double code(float v, double m) { return std::nearbyint(double(v) * m); }
+
+}  // namespace
+
+TEST_F(ImageCli, PngWithAlphaDecodesAloneWithinTheBound) {
+  const int w = 23, h = 17;
+  std::vector<float> px(size_t(w) * h * 4);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      float* o = px.data() + (size_t(y) * w + x) * 4;
+      double n[3];
+      normal_at(x, y, n);
+      for (int c = 0; c < 3; ++c) o[c] = float(std::nearbyint((n[c] + 1) * 0.5 * 255) / 255.0);
+      o[3] = 1.0f;
+      if ((x * 7 + y * 3) % 11 == 0) o[0] = float(13 / 255.0), o[1] = float(200 / 255.0), o[2] = 0.0f, o[3] = 0.0f;  // no normal, a colour kept
+    }
+  io::ImageWrite req;
+  req.format = "png";
+  req.width = w;
+  req.height = h;
+  req.channels = {"R", "G", "B", "A"};
+  req.file_type = PixelType::uint8;
+  req.pixels = px.data();
+  io::write_raw_image(path("n.png"), req);
+  ASSERT_EQ(encode(path("n.png"), path("n.uvc"), 0.5), 0);
+  const uvc_info info = inspect(path("n.uvc"));
+  EXPECT_EQ(info.layout, uint32_t(UVC_LAYOUT_IMAGE));
+  EXPECT_EQ(info.count, uint64_t(w) * h);
+  EXPECT_LE(info.max_error_deg, 0.5);
+  fs::create_directories(path("alone"));
+  fs::rename(path("n.uvc"), path("alone/n.uvc"));
+  ASSERT_EQ(decode(path("alone/n.uvc"), path("back.png")), 0);
+  const io::RawImage src = io::read_raw_image(path("n.png")), back = io::read_raw_image(path("back.png"));
+  ASSERT_EQ(back.width, w);
+  ASSERT_EQ(back.height, h);
+  ASSERT_EQ(back.channels.size(), 4u);
+  EXPECT_EQ(back.type, PixelType::uint8);
+  double worst = 0;
+  for (size_t p = 0; p < size_t(w) * h; ++p) {
+    const float* s = src.pixels.data() + 4 * p;
+    const float* b = back.pixels.data() + 4 * p;
+    if (s[3] == 0.0f) {
+      for (int c = 0; c < 4; ++c) EXPECT_EQ(code(b[c], 255), code(s[c], 255)) << "background pixel " << p;
+      continue;
+    }
+    EXPECT_EQ(b[3], 1.0f);
+    double a[3], g[3];
+    for (int c = 0; c < 3; ++c) a[c] = 2 * code(s[c], 255) / 255 - 1, g[c] = 2 * code(b[c], 255) / 255 - 1;
+    worst = std::max(worst, angle_deg(a, g));
+  }
+  EXPECT_LE(worst, info.max_error_deg + 1e-9);
+  EXPECT_GT(worst, 0.0);  // lossy: a test that could not fail on a lossless path otherwise
+  // stat --check --json, the error image and the heat map.
+  tools::StatArgs s;
+  s.input = path("alone/n.uvc");
+  s.reference = path("n.png");
+  s.check = true;
+  s.json = true;
+  s.error_image = path("err.exr");
+  s.heatmap = path("heat.png");
+  std::string out;
+  ASSERT_EQ(captured(out, [&] { return tools::run_stat(s); }), 0) << out;
+  const nlohmann::json j = nlohmann::json::parse(out);
+  EXPECT_EQ(j["check"], "pass");
+  EXPECT_EQ(j["count"], uint64_t(w) * h);
+  EXPECT_EQ(j["width"], w);
+  EXPECT_EQ(j["height"], h);
+  EXPECT_NEAR(j["max_error_deg"].get<double>(), worst, 1e-9);
+  EXPECT_DOUBLE_EQ(j["bits_per_vector"].get<double>(), info.bits_per_vector);
+  const io::RawImage err = io::read_raw_image(path("err.exr")), heat = io::read_raw_image(path("heat.png"));
+  ASSERT_EQ(err.width, w);
+  EXPECT_TRUE(std::isnan(err.pixels[0]));  // pixel 0 has no normal
+  EXPECT_EQ(heat.height, h + 4 + 10 + 4 + 10 + 4);  // the scale band below the map
+  EXPECT_GE(heat.width, 96);
+}
+
+TEST_F(ImageCli, HalfExrKeepsWindowNamesTypeAttributesAndBackground) {
+  const int w = 19, h = 11;
+  std::vector<float> px(size_t(w) * h * 4);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      float* o = px.data() + (size_t(y) * w + x) * 4;
+      double n[3];
+      normal_at(x, y, n);
+      for (int c = 0; c < 3; ++c) o[c] = float(n[c]);
+      o[3] = float(x + y);  // another channel: not carried
+      if (x < 3) o[0] = o[1] = o[2] = 0.0f;
+      if (y == 5 && x > 10) o[0] = o[1] = o[2] = nan;
+    }
+  io::ImageWrite req;
+  req.format = "exr";
+  req.width = w;
+  req.height = h;
+  req.x = 4;
+  req.y = -2;
+  req.full_x = 0;
+  req.full_y = 0;
+  req.full_width = 40;
+  req.full_height = 30;
+  req.channels = {"N.x", "N.y", "N.z", "depth.Z"};
+  req.file_type = PixelType::half;
+  req.pixels = px.data();
+  req.attributes = {{"uvcTest", "string", "uvc tests"}, {"compression", "string", "piz"}};
+  io::write_raw_image(path("r.exr"), req);
+  ASSERT_EQ(encode(path("r.exr"), path("r.uvc"), 0.06), 0);
+  ASSERT_EQ(decode(path("r.uvc"), path("back.exr")), 0);
+  const io::RawImage src = io::read_raw_image(path("r.exr")), back = io::read_raw_image(path("back.exr"));
+  EXPECT_EQ(back.width, w);
+  EXPECT_EQ(back.x, 4);
+  EXPECT_EQ(back.y, -2);
+  EXPECT_EQ(back.full_width, 40);
+  EXPECT_EQ(back.full_height, 30);
+  ASSERT_EQ(back.channels.size(), 3u);
+  int ix[3];
+  for (int c = 0; c < 3; ++c) {
+    const auto it = std::find(back.channels.begin(), back.channels.end(), std::string("N.") + "xyz"[c]);
+    ASSERT_NE(it, back.channels.end());
+    ix[c] = int(it - back.channels.begin());
+    EXPECT_EQ(back.channel_types[size_t(ix[c])], PixelType::half);
+  }
+  auto attr = [](const io::RawImage& r, const std::string& name) {
+    for (const io::ImageAttribute& a : r.attributes)
+      if (a.name == name) return a.value;
+    return std::string("(none)");
+  };
+  EXPECT_EQ(attr(back, "uvcTest"), "uvc tests");
+  EXPECT_EQ(attr(back, "compression"), "piz");
+  const uvc_info info = inspect(path("r.uvc"));
+  double worst = 0;
+  for (size_t p = 0; p < size_t(w) * h; ++p) {
+    const float* s = src.pixels.data() + 4 * p;  // N.x N.y N.z depth.Z in the source's order
+    double a[3], g[3];
+    bool hole = false;
+    for (int c = 0; c < 3; ++c) a[c] = s[c], g[c] = back.pixels[3 * p + size_t(ix[c])], hole = hole || !std::isfinite(a[c]);
+    hole = hole || (a[0] == 0 && a[1] == 0 && a[2] == 0);
+    if (hole) {
+      for (int c = 0; c < 3; ++c) {
+        if (std::isnan(a[c])) EXPECT_TRUE(std::isnan(g[c])) << p;
+        else EXPECT_EQ(std::memcmp(&s[c], &back.pixels[3 * p + size_t(ix[c])], 4), 0) << p;
+      }
+      continue;
+    }
+    worst = std::max(worst, angle_deg(a, g));
+  }
+  EXPECT_LE(worst, info.max_error_deg + 1e-9);
+  EXPECT_LE(info.max_error_deg, 0.06);
+  EXPECT_GT(info.invalid_count, 0u);
+}
+
+TEST_F(ImageCli, LosslessSixteenBitFlipYAndTiles) {
+  const int w = 16, h = 9;
+  std::vector<float> px(size_t(w) * h * 3);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      double n[3];
+      normal_at(x, y, n);
+      for (int c = 0; c < 3; ++c) px[(size_t(y) * w + x) * 3 + size_t(c)] = float(std::nearbyint((n[c] + 1) * 0.5 * 65535) / 65535.0);
+    }
+  io::ImageWrite req;
+  req.format = "tif";
+  req.width = w;
+  req.height = h;
+  req.channels = {"R", "G", "B"};
+  req.file_type = PixelType::uint16;
+  req.pixels = px.data();
+  req.tile_width = req.tile_height = 16;
+  io::write_raw_image(path("m.tif"), req);
+  io::ImageOptions flip;
+  flip.flip_y = true;
+  ASSERT_EQ(encode(path("m.tif"), path("m.uvc"), 0, true, flip), 0);
+  ASSERT_EQ(decode(path("m.uvc"), path("back.tif")), 0);
+  const io::RawImage src = io::read_raw_image(path("m.tif")), back = io::read_raw_image(path("back.tif"));
+  EXPECT_EQ(back.type, PixelType::uint16);
+  EXPECT_EQ(back.tile_width, 16);
+  ASSERT_EQ(back.pixels.size(), src.pixels.size());
+  for (size_t i = 0; i < src.pixels.size(); ++i) ASSERT_EQ(code(back.pixels[i], 65535), code(src.pixels[i], 65535)) << i;
+  // The flip is in the file: the vectors uvc_decode gives are y-up, the negated green.
+  std::vector<float> v(size_t(w) * h * 3);
+  const std::vector<uint8_t> b = io::read_file(path("m.uvc"));
+  ASSERT_EQ(uvc_decode(b.data(), b.size(), v.data(), 12, v.size() / 3, nullptr), UVC_OK);
+  EXPECT_NEAR(v[1], -(2 * code(src.pixels[1], 65535) / 65535 - 1), 1e-6);
+  // --lossless needs codes; a failed encode leaves nothing behind.
+  std::vector<float> f(size_t(w) * h * 3, 0.5f);
+  req.format = "exr";
+  req.file_type = PixelType::float32;
+  req.tile_width = req.tile_height = 0;
+  req.pixels = f.data();
+  io::write_raw_image(path("f.exr"), req);
+  std::string err;
+  EXPECT_NE(captured(err, [&] { return encode(path("f.exr"), path("f.uvc"), 0, true); }), 0);
+  EXPECT_NE(err.find("--lossless is for 8- and 16-bit sources"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(path("f.uvc")));
+}
+
+TEST_F(ImageCli, AsSetVectorsAndRefusals) {
+  const int w = 8, h = 8;
+  std::vector<float> px(size_t(w) * h * 3);
+  for (size_t p = 0; p < px.size() / 3; ++p) {
+    double n[3];
+    normal_at(int(p % w), int(p / w), n);
+    for (int c = 0; c < 3; ++c) px[3 * p + size_t(c)] = float(n[c]);
+  }
+  io::ImageWrite req;
+  req.format = "exr";
+  req.width = w;
+  req.height = h;
+  req.channels = {"R", "G", "B"};
+  req.file_type = PixelType::float32;
+  req.pixels = px.data();
+  io::write_raw_image(path("s.exr"), req);
+  ASSERT_EQ(encode(path("s.exr"), path("set.uvc"), 0.1, false, {}, true), 0);
+  EXPECT_EQ(inspect(path("set.uvc")).layout, uint32_t(UVC_LAYOUT_SET));
+  ASSERT_EQ(encode(path("s.exr"), path("img.uvc"), 0.1), 0);
+  ASSERT_EQ(decode(path("img.uvc"), path("v.npy")), 0);  // one vector per pixel
+  EXPECT_EQ(io::read_vectors(path("v.npy")).count(), size_t(w) * h);
+  std::string err;
+  tools::DecodeArgs a;
+  a.input = path("img.uvc");
+  a.output = path("img.uvc");
+  EXPECT_NE(captured(err, [&] { return tools::run_decode(a); }), 0);  // never onto its input
+  EXPECT_GT(fs::file_size(path("img.uvc")), 0u);
+  a.output = path("x.exr");
+  a.like = path("s.exr");
+  EXPECT_NE(captured(err, [&] { return tools::run_decode(a); }), 0);
+  EXPECT_NE(err.find("decodes alone"), std::string::npos) << err;
+  tools::StatArgs s;
+  s.input = path("img.uvc");
+  s.heatmap = path("h.png");
+  EXPECT_NE(captured(err, [&] { return tools::run_stat(s); }), 0);
+  EXPECT_NE(err.find("need --reference"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(path("h.png")));
+}
