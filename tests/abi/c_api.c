@@ -61,6 +61,31 @@ int main(void) {
   CHECK(es.count == N && es.max_deg == info.max_error_deg && errors[es.max_index] == es.max_deg);
   CHECK(uvc_decode(file, size / 2, back, 12, N, &st) == UVC_ERROR_TRUNCATED && st.code == UVC_ERROR_TRUNCATED);
   free(file);
+
+  { /* an image (layout 1): 3 x 2 float pixels, one without a normal (NaN, kept as held) */
+    uvc_image_desc d, got;
+    uvc_image_params ip;
+    float px[6 * 3], vxyz[6 * 3], vals[6 * 3];
+    uint8_t mask[6] = {1, 1, 1, 0, 1, 1}, gmask[6];
+    unsigned char img[4096];
+    size_t written = 0, k;
+    for (k = 0; k < 18; ++k) px[k] = (k % 3 == 2) ? 1.0f : 0.05f * (float)k;
+    px[9] = px[10] = px[11] = 0.0f / 0.0f;
+    uvc_image_desc_init(&d);
+    d.width = 3;
+    d.height = 2;
+    uvc_image_params_init(&ip);
+    ip.max_error_deg = 0.1;
+    CHECK(uvc_image_encode(&d, px, 12, 0, mask, &ip, "m", 1, img, sizeof img, &written, &st) == UVC_OK);
+    info.struct_size = sizeof info;
+    CHECK(uvc_inspect(img, written, &info, &st) == UVC_OK && info.layout == UVC_LAYOUT_IMAGE && info.codec == UVC_CODEC_IMAGE &&
+          info.image_width == 3 && info.image_height == 2 && info.count == 6 && info.invalid_count == 1);
+    CHECK(strcmp(uvc_layout_name(UVC_LAYOUT_IMAGE), "image") == 0);
+    uvc_image_desc_init(&got);
+    CHECK(uvc_image_inspect(img, written, &got, NULL, 0, &k, &st) == UVC_OK && k == 1 && got.pixel_type == UVC_PIXEL_F32);
+    CHECK(uvc_image_decode(img, written, vxyz, vals, gmask, 6, 0, &st) == UVC_OK && gmask[3] == 0 && vals[9] != vals[9]);
+    CHECK(uvc_image_decode(img, written, vxyz, NULL, NULL, 5, 0, &st) == UVC_ERROR_BUFFER_TOO_SMALL);
+  }
   if (failures) fprintf(stderr, "%d checks failed\n", failures);
   else printf("the C API works from C (uvc %s, container %s)\n", uvc_version(), uvc_format_version());
   return failures ? 1 : 0;

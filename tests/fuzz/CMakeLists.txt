@@ -37,6 +37,7 @@ uvc_fuzz_target(reseal_sf SOURCES decode.cpp DEFINES UVC_FUZZ_CODEC=0 UVC_FUZZ_Q
 uvc_fuzz_target(reseal_set SOURCES decode.cpp DEFINES UVC_FUZZ_CODEC=1 UVC_FUZZ_QUANTIZER=2)
 uvc_fuzz_target(file_order SOURCES file_order.cpp)
 uvc_fuzz_target(roundtrip SOURCES roundtrip.cpp)
+uvc_fuzz_target(image SOURCES image.cpp)
 uvc_fuzz_target(npy SOURCES npy.cpp ${vector_bytes})
 uvc_fuzz_target(f32 SOURCES f32.cpp ${vector_bytes})
 

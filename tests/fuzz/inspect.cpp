@@ -13,8 +13,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     FUZZ_CHECK(st.code == c && std::strlen(st.message) > 0, "refused without a message");
     return 0;
   }
-  FUZZ_CHECK(info.format_major == UVC_FORMAT_MAJOR && info.layout == 0, "major %u layout %u", info.format_major, info.layout);
-  FUZZ_CHECK(info.codec <= UVC_CODEC_ORDER_FREE, "codec %u", info.codec);
+  // A set (codecs 0 and 1) or an image (layout 1, codec 2, format 1.1).
+  const bool set = info.layout == UVC_LAYOUT_SET && info.codec <= UVC_CODEC_ORDER_FREE;
+  const bool image = info.layout == UVC_LAYOUT_IMAGE && info.codec == UVC_CODEC_IMAGE && info.format_minor >= 1 &&
+                     info.count == uint64_t(info.image_width) * info.image_height;
+  FUZZ_CHECK(info.format_major == UVC_FORMAT_MAJOR && (set || image), "major %u layout %u codec %u", info.format_major, info.layout, info.codec);
   FUZZ_CHECK(info.invalid_count <= info.count && info.file_size == size, "counts or size");
   FUZZ_CHECK(info.nonempty_windows <= info.windows, "%llu non-empty of %llu windows", (unsigned long long)info.nonempty_windows,
              (unsigned long long)info.windows);

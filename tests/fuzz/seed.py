@@ -67,3 +67,9 @@ for shape in ((0, 3), (4, 4), (12,), (2, 3, 1)):
 put("f32", "index_u32", struct.pack("<10I", *range(10)))
 put("f32", "index_u64", struct.pack("<10Q", *range(10)))
 put("f32", "empty", b"")
+
+# The image layout (format 1.1): its golden files seed its own target.
+images = os.path.join(root, "golden", "1.1")
+for name in sorted(os.listdir(images)):
+    if name.endswith(".uvc"):
+        put("image", name, read(os.path.join(images, name)))
