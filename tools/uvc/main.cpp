@@ -40,8 +40,8 @@ int main(int argc, char** argv) {
 
   EncodeArgs e;
   auto* enc = app.add_subcommand("encode", "compress a vector file, normal map or point cloud into a .uvc file");
-  enc->add_option("input", e.input, "vectors: raw float32 xyz (.f32) or NumPy (N, 3) float32/float64 (.npy); a normal map (.exr, .png, .tif: "
-                  "pixels without a normal are left out); a point cloud's normals (.ply, .pcd). An empty input (an empty .f32, /dev/null) "
+  enc->add_option("input", e.input, "vectors: raw float32 xyz (.f32) or NumPy (N, 3) float32/float64 (.npy); a normal map (.exr, .png, .tif: with "
+                  "--max-error or --lossless one self-contained image file, else a set of the pixels with a normal); a point cloud's normals (.ply, .pcd). An empty input (an empty .f32, /dev/null) "
                   "gives a valid file of 0 vectors, with a warning")->required();
   enc->add_option("-o,--output", e.output, "the .uvc file to write")->required();
   enc->add_option("-q,--quantizer", e.quantizer, "oct (fastest) or sf (smallest error)")->check(CLI::IsMember(quantizer_names()));
@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
   DecodeArgs d;
   auto* dec = app.add_subcommand("decode", "restore the vectors of a .uvc file (in file order, or at their input positions)");
   dec->add_option("input", d.input, "the .uvc file")->required();
-  dec->add_option("-o,--output", d.output, "vectors to write: .npy, raw float32 xyz, a normal map (.exr, .png, .tif; needs --like) or .ply")->required();
+  dec->add_option("-o,--output", d.output, "vectors to write: .npy, raw float32 xyz, a normal map (.exr, .png, .tif: an image file needs nothing else, a set needs --like) or .ply")->required();
   dec->add_option("-j,--threads", d.threads, "threads (default: all; the output does not depend on it)")->check(CLI::Range(0, 1024));
   dec->add_option("--max-count", d.max_count, "decode at most this many vectors; a file declaring more is refused before anything is "
                   "allocated (default: 64 per byte of the file, at least 2^24: a fixed-rate file of valid vectors always passes, an "

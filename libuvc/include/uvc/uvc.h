@@ -234,7 +234,9 @@ UVC_API uvc_code uvc_inspect(const void* src, size_t size, uvc_info* info, uvc_s
  * xyz + i * stride bytes (stride >= 12); capacity is the number of vectors xyz can hold.
  * Checks everything uvc_inspect checks first; nothing is written to xyz when the file is damaged.
  * A file declaring more vectors than capacity fails with UVC_ERROR_BUFFER_TOO_SMALL as soon as
- * its header and chunk frames are read, before its blocks are.
+ * its header and chunk frames are read, before its blocks are. An image file (layout 1) gives one
+ * vector per pixel, row-major, as uvc_image_decode's xyz (not normalized for 8/16-bit codes;
+ * (0, 0, 0) where a pixel has no normal).
  * Errors: those of uvc_inspect, UVC_ERROR_BUFFER_TOO_SMALL, UVC_ERROR_MEMORY. */
 UVC_API uvc_code uvc_decode(const void* src, size_t size, float* xyz, size_t stride, size_t capacity,
                             uvc_status* status);
