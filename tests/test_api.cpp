@@ -41,13 +41,16 @@ TEST(Api, NamesOfEveryValueAndNoneForOthers) {
   EXPECT_STREQ(uvc_quantizer_name(UVC_QUANTIZER_OCT), "oct");
   EXPECT_STREQ(uvc_quantizer_name(UVC_QUANTIZER_SF), "sf");
   EXPECT_STREQ(uvc_quantizer_name(UVC_QUANTIZER_RINGS), "rings");
-  EXPECT_EQ(uvc_quantizer_name(3), nullptr);
+  EXPECT_STREQ(uvc_quantizer_name(UVC_QUANTIZER_IMAGE_GRID), "image-grid");
+  EXPECT_EQ(uvc_quantizer_name(99), nullptr);
   EXPECT_EQ(uvc_quantizer_name(0xFFFFFFFFu), nullptr);
   EXPECT_STREQ(uvc_codec_name(UVC_CODEC_FIXED_RATE), "fixed-rate");
   EXPECT_STREQ(uvc_codec_name(UVC_CODEC_ORDER_FREE), "order-free");
-  EXPECT_EQ(uvc_codec_name(2), nullptr);
+  EXPECT_STREQ(uvc_codec_name(UVC_CODEC_IMAGE), "predictive-image");
+  EXPECT_EQ(uvc_codec_name(99), nullptr);
   EXPECT_STREQ(uvc_layout_name(0), "set");
-  EXPECT_EQ(uvc_layout_name(1), nullptr);
+  EXPECT_STREQ(uvc_layout_name(UVC_LAYOUT_IMAGE), "image");
+  EXPECT_EQ(uvc_layout_name(99), nullptr);
 }
 
 TEST(Api, LimitsAreWhatTheEncoderAccepts) {

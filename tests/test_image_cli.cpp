@@ -111,6 +111,18 @@ uvc_info inspect(const std::string& file) {
 
 double code(float v, double m) { return std::nearbyint(double(v) * m); }
 
+// A request for an image of the data window w x h at (0, 0).
+io::ImageWrite request(const char* format, int w, int h, std::vector<std::string> channels, PixelType type, const std::vector<float>& px) {
+  io::ImageWrite r;
+  r.format = format;
+  r.width = w;
+  r.height = h;
+  r.channels = std::move(channels);
+  r.file_type = type;
+  r.pixels = px.data();
+  return r;
+}
+
 }  // namespace
 
 TEST_F(ImageCli, PngWithAlphaDecodesAloneWithinTheBound) {
@@ -125,13 +137,7 @@ TEST_F(ImageCli, PngWithAlphaDecodesAloneWithinTheBound) {
       o[3] = 1.0f;
       if ((x * 7 + y * 3) % 11 == 0) o[0] = float(13 / 255.0), o[1] = float(200 / 255.0), o[2] = 0.0f, o[3] = 0.0f;  // no normal, a colour kept
     }
-  io::ImageWrite req;
-  req.format = "png";
-  req.width = w;
-  req.height = h;
-  req.channels = {"R", "G", "B", "A"};
-  req.file_type = PixelType::uint8;
-  req.pixels = px.data();
+  io::ImageWrite req = request("png", w, h, {"R", "G", "B", "A"}, PixelType::uint8, px);
   io::write_raw_image(path("n.png"), req);
   ASSERT_EQ(encode(path("n.png"), path("n.uvc"), 0.5), 0);
   const uvc_info info = inspect(path("n.uvc"));
@@ -199,19 +205,13 @@ TEST_F(ImageCli, HalfExrKeepsWindowNamesTypeAttributesAndBackground) {
       if (x < 3) o[0] = o[1] = o[2] = 0.0f;
       if (y == 5 && x > 10) o[0] = o[1] = o[2] = nan;
     }
-  io::ImageWrite req;
-  req.format = "exr";
-  req.width = w;
-  req.height = h;
+  io::ImageWrite req = request("exr", w, h, {"N.x", "N.y", "N.z", "depth.Z"}, PixelType::half, px);
   req.x = 4;
   req.y = -2;
   req.full_x = 0;
   req.full_y = 0;
   req.full_width = 40;
   req.full_height = 30;
-  req.channels = {"N.x", "N.y", "N.z", "depth.Z"};
-  req.file_type = PixelType::half;
-  req.pixels = px.data();
   req.attributes = {{"uvcTest", "string", "uvc tests"}, {"compression", "string", "piz"}};
   io::write_raw_image(path("r.exr"), req);
   ASSERT_EQ(encode(path("r.exr"), path("r.uvc"), 0.06), 0);
@@ -268,13 +268,7 @@ TEST_F(ImageCli, LosslessSixteenBitFlipYAndTiles) {
       normal_at(x, y, n);
       for (int c = 0; c < 3; ++c) px[(size_t(y) * w + x) * 3 + size_t(c)] = float(std::nearbyint((n[c] + 1) * 0.5 * 65535) / 65535.0);
     }
-  io::ImageWrite req;
-  req.format = "tif";
-  req.width = w;
-  req.height = h;
-  req.channels = {"R", "G", "B"};
-  req.file_type = PixelType::uint16;
-  req.pixels = px.data();
+  io::ImageWrite req = request("tif", w, h, {"R", "G", "B"}, PixelType::uint16, px);
   req.tile_width = req.tile_height = 16;
   io::write_raw_image(path("m.tif"), req);
   io::ImageOptions flip;
@@ -312,13 +306,7 @@ TEST_F(ImageCli, AsSetVectorsAndRefusals) {
     normal_at(int(p % w), int(p / w), n);
     for (int c = 0; c < 3; ++c) px[3 * p + size_t(c)] = float(n[c]);
   }
-  io::ImageWrite req;
-  req.format = "exr";
-  req.width = w;
-  req.height = h;
-  req.channels = {"R", "G", "B"};
-  req.file_type = PixelType::float32;
-  req.pixels = px.data();
+  const io::ImageWrite req = request("exr", w, h, {"R", "G", "B"}, PixelType::float32, px);
   io::write_raw_image(path("s.exr"), req);
   ASSERT_EQ(encode(path("s.exr"), path("set.uvc"), 0.1, false, {}, true), 0);
   EXPECT_EQ(inspect(path("set.uvc")).layout, uint32_t(UVC_LAYOUT_SET));

@@ -123,7 +123,9 @@ def test_image_and_cloud_functions_name_the_missing_layout(call):
 
 def test_versions():
     assert uvcodec.__version__.count(".") == 2
-    assert uvcodec.FORMAT_VERSION == uvcodec.info(uvcodec.encode(unit_vectors(10)))["format_version"]
+    # The newest container version the library writes (1.1 adds images); a set is still a 1.0 file.
+    assert uvcodec.FORMAT_VERSION == "1.1"
+    assert uvcodec.info(uvcodec.encode(unit_vectors(10)))["format_version"] == "1.0"
 
 
 def test_empty_set():

@@ -273,6 +273,19 @@ DecodedImage decode_image(const std::vector<uint8_t>& bytes, const uvc_image_des
   return r;
 }
 
+// The data and display windows of a description, into an ImageWrite or an ImageLayout.
+template <class T>
+void set_windows(T& o, const uvc_image_desc& d) {
+  o.width = int(d.width);
+  o.height = int(d.height);
+  o.x = d.x;
+  o.y = d.y;
+  o.full_x = d.full_x;
+  o.full_y = d.full_y;
+  o.full_width = int(d.full_width);
+  o.full_height = int(d.full_height);
+}
+
 std::string window_text(const uvc_image_desc& d) {
   std::string s = std::to_string(d.width) + "x" + std::to_string(d.height);
   if (d.x || d.y || d.full_width != d.width || d.full_height != d.height || d.full_x != d.x || d.full_y != d.y)
@@ -403,6 +416,15 @@ int run_decode_image(const DecodeArgs& a, const std::vector<uint8_t>& bytes) {
     throw Error(a.input + ": an image file decodes alone: --like and --permutation are for sets");
   std::vector<std::string> inputs = {a.input};
   io::refuse_overwrite(a.output, inputs);
+  // The output limit before anything is decoded, as for sets (--max-count): capacity 0 reads the
+  // header and the chunk frames only. A stripe's bytes bound its pixels, so the default passes
+  // every file an encoder writes.
+  uvc_decode_params dp;
+  uvc_decode_params_init(&dp);
+  dp.max_count = a.max_count >= 0 ? uint64_t(a.max_count) : default_max_count(bytes.size());
+  uvc_status lst;
+  if (uvc_decode_with_params(bytes.data(), bytes.size(), nullptr, 12, 0, &dp, &lst) == UVC_ERROR_LIMIT)
+    throw Error(a.input + ": " + lst.message + "; to decode it anyway, raise --max-count (0: no limit)");
   std::vector<uint8_t> meta;
   const uvc_image_desc d = inspect_image(bytes, a.input, &meta);
   std::vector<io::ImageAttribute> attrs;
@@ -453,14 +475,7 @@ int run_decode_image(const DecodeArgs& a, const std::vector<uint8_t>& bytes) {
   }
   io::ImageWrite w;
   w.format = a.output.substr(a.output.find_last_of('.') + 1);
-  w.width = int(d.width);
-  w.height = int(d.height);
-  w.x = d.x;
-  w.y = d.y;
-  w.full_x = d.full_x;
-  w.full_y = d.full_y;
-  w.full_width = int(d.full_width);
-  w.full_height = int(d.full_height);
+  set_windows(w, d);
   for (size_t k = 0; k < nb; ++k) w.channels.push_back(d.channels[k]);
   w.alpha_channel = d.alpha ? 3 : -1;
   w.file_type = out_type;
@@ -589,14 +604,7 @@ int run_stat_image(const StatArgs& a, const std::vector<uint8_t>& bytes) {
     if (!(scale > 0)) scale = mx > 0 ? mx : 1.0;
     if (!a.error_image.empty()) {
       io::ImageLayout L;
-      L.width = int(d.width);
-      L.height = int(d.height);
-      L.x = d.x;
-      L.y = d.y;
-      L.full_x = d.full_x;
-      L.full_y = d.full_y;
-      L.full_width = int(d.full_width);
-      L.full_height = int(d.full_height);
+      set_windows(L, d);
       io::write_error_image(a.error_image, L, err.data(), scale, {a.input, a.reference});
       j["error_image"] = a.error_image;
     }
