@@ -4,12 +4,14 @@
 // 1, 2 and 7 threads, argument errors, unknown layout ids, and the golden files of tests/golden/1.1.
 #include "image/half.hpp"
 #include "internal/bytes.hpp"
+#include "image/image_file.hpp"
 #include "internal/container.hpp"
 
 #include <uvc/uvc.h>
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -546,4 +548,33 @@ TEST(ImageFileGolden, DecodeAsStoredAndWriterUnchanged) {
     EXPECT_EQ(bytes, stored) << "the writer's bytes changed: a change to bytes written needs a new minor version";
     EXPECT_GE(check_round_trip(g.img, s), 0.0);
   }
+}
+
+TEST(ImageFile, LargeImagesAreInspectedFromThePayloadHeader) {
+  // Above kInspectDecodeMax pixels inspect checks the payload's header, not its stripes (a small
+  // file may declare a huge image); here the limit is lowered to 0 on a small file whose last
+  // stripe size is damaged and every checksum resealed: inspect passes, decode refuses.
+  const std::vector<uint8_t> f = encode(make(40, 30, UVC_PIXEL_F16, 80), params(0.06));
+  uvc::detail::ParsedFile pf;
+  ASSERT_TRUE(uvc::detail::parse_file(f.data(), f.size(), pf).ok());
+  const uvc::detail::Chunk* data = pf.find(uvc::detail::kTagData);
+  ASSERT_NE(data, nullptr);
+  std::vector<uint8_t> g = f;
+  const size_t payload = size_t(data->payload - f.data()), end = payload + size_t(data->payload_size);
+  ASSERT_EQ(g[payload + 15] & 0x80, 0x80);  // the first stripe's size: a varint of two bytes or more (after 4 + 3 + 8 header bytes)
+  g[payload + 15] = 0x01;                    // now 1 byte, and bytes left over
+  const size_t block_end = std::min(end, payload + (size_t(1) << data->block_log2));
+  uvc::detail::store_le(g.data() + (data->block_checks - f.data()), uvc::detail::check32(g.data() + payload, block_end - payload), 4);
+  const size_t chunk = size_t(data->offset), table = size_t(data->payload - data->body);
+  uvc::detail::store_le(g.data() + chunk + 12 + data->size, uvc::detail::check32(g.data() + chunk, 12 + table), 4);
+  uvc::detail::ParsedFile pg;
+  ASSERT_TRUE(uvc::detail::parse_file(g.data(), g.size(), pg).ok());
+  ASSERT_TRUE(uvc::detail::image::check_file(pg).ok());
+  uvc::detail::image::FileDesc fd;
+  const uvc::detail::Chunk* meta = nullptr;
+  EXPECT_TRUE(uvc::detail::image::inspect_file(pg, 1, fd, meta, 0).ok());
+  EXPECT_EQ(fd.d.width, 40u);
+  EXPECT_FALSE(uvc::detail::image::inspect_file(pg, 1, fd, meta).ok());  // below the limit: decoded, refused
+  Dec d;
+  EXPECT_EQ(decode(g, d), UVC_ERROR_CORRUPT);
 }

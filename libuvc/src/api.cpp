@@ -194,10 +194,11 @@ uvc_code uvc_inspect(const void* src, size_t size, uvc_info* info, uvc_status* s
     info->mapping = (h.required_flags & kFlagMapping) ? 1 : 0;
     info->count = h.count;
     info->invalid_count = h.invalid_count;
-    if (h.codec == image::kCodecImage) {  // layout hook: image (every stripe decoded, as codec 1 reads every block)
-      image::DecodedFile df;
-      UVC_TRY(image::decode_file(f, team(), df));
-      if (struct_size >= sizeof *info) info->image_width = df.desc.d.width, info->image_height = df.desc.d.height;
+    if (h.codec == image::kCodecImage) {  // layout hook: image (its stripes decoded up to 2^24 pixels)
+      image::FileDesc fd;
+      const Chunk* meta = nullptr;
+      UVC_TRY(image::inspect_file(f, team(), fd, meta));
+      if (struct_size >= sizeof *info) info->image_width = fd.d.width, info->image_height = fd.d.height;
     } else if (h.codec == kCodecMultiset) {
       uint64_t blocks = 0;
       UVC_TRY(multiset_stats(f, blocks));

@@ -99,14 +99,15 @@ uvc_code uvc_image_inspect(const void* src, size_t size, uvc_image_desc* desc, v
     if (!desc || desc->struct_size < sizeof(uvc_image_desc)) return fail(UVC_ERROR_ARGUMENT, "desc is NULL or desc->struct_size is too small");
     ParsedFile f;
     UVC_TRY(parse_image(src, size, f));
-    DecodedFile df;
-    UVC_TRY(decode_file(f, team(), df));
-    const uint64_t msize = df.meta ? df.meta->size : 0;
+    FileDesc fd;
+    const Chunk* meta = nullptr;
+    UVC_TRY(inspect_file(f, team(), fd, meta));
+    const uint64_t msize = meta ? meta->size : 0;
     if (metadata_size) *metadata_size = size_t(msize);
     if (metadata && msize > metadata_capacity)
       return fail(UVC_ERROR_BUFFER_TOO_SMALL, "the metadata has " + std::to_string(msize) + " bytes, the buffer " + std::to_string(metadata_capacity));
-    if (metadata && msize) std::memcpy(metadata, df.meta->body, size_t(msize));
-    *desc = df.desc.d;
+    if (metadata && msize) std::memcpy(metadata, meta->body, size_t(msize));
+    *desc = fd.d;
     return Status::success();
   });
 }

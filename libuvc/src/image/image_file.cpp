@@ -352,6 +352,31 @@ Status decode_file(const ParsedFile& f, int threads, DecodedFile& out) {
   return Status::success();
 }
 
+Status inspect_file(const ParsedFile& f, int threads, FileDesc& out, const Chunk*& meta, uint64_t decode_max) {
+  meta = f.find(kTagImageMeta);
+  if (f.header.count <= decode_max) {
+    DecodedFile df;
+    UVC_TRY(decode_file(f, threads, df));
+    out = std::move(df.desc);
+    return Status::success();
+  }
+  // A large image: the payload's header against IMAG's (docs/image-codec.md, "Payload"); the
+  // stripes are checked by the decoder, before it writes anything.
+  UVC_TRY(parse_desc(f, out));
+  const Chunk* data = f.find(kTagData);
+  ByteReader r(data->payload, size_t(data->payload_size));
+  const uint8_t version = r.u8(), type = r.u8(), mode = r.u8(), flags = r.u8();
+  const uint64_t w = r.varint(), h = r.varint(), rows = r.varint();
+  const uint8_t* me = r.take(8);
+  if (!r.ok() || !me) return corrupt("the DATA payload ends inside its header");
+  if (version != 1) return fail(UVC_ERROR_UNSUPPORTED, "image payload: version " + std::to_string(version) + " is not 1");
+  if (w != out.d.width || h != out.d.height || type != out.d.pixel_type || rows == 0 || rows > h || flags > 3 || mode > 1)
+    return corrupt("the DATA payload's header does not match IMAG's");
+  if (!(load_f64(me) == f.header.max_error_deg)) return corrupt("the payload's declared max error differs from the header's");
+  out.d.lossless = (flags & 2) ? 1 : 0;
+  return Status::success();
+}
+
 Status decode_vectors(const ParsedFile& f, float* xyz, size_t stride) {
   DecodedFile df;
   UVC_TRY(decode_file(f, team(), df));

@@ -52,6 +52,13 @@ struct DecodedFile {
 };
 Status decode_file(const ParsedFile& f, int threads, DecodedFile& out);
 
+// What uvc_inspect and uvc_image_inspect check after check_file: I9 and I10 for images of up to
+// kInspectDecodeMax pixels (their decode takes up to 25 bytes a pixel); above it the payload's
+// header only, so that inspecting a small file declaring a huge image costs no more than its
+// bytes (SPEC.md 23.6). meta: the imta chunk or null.
+constexpr uint64_t kInspectDecodeMax = uint64_t(1) << 24;
+Status inspect_file(const ParsedFile& f, int threads, FileDesc& out, const Chunk*& meta, uint64_t decode_max = kInspectDecodeMax);
+
 // uvc_decode of an image file: one vector per pixel, row-major, as uvc_image_decode's xyz.
 Status decode_vectors(const ParsedFile& f, float* xyz, size_t stride);
 
