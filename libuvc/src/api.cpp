@@ -78,7 +78,7 @@ Status parse_and_check(const void* src, size_t size, ParsedFile& f, const Codec*
 // The set operations of a checked file's codec (uvc_decode and uvc_file_order read sets only).
 Status set_ops(const Codec& codec, const SetCodec*& set) {
   set = codec.set;
-  if (!set) return fail(UVC_ERROR_UNSUPPORTED, "layout " + std::to_string(codec.layout) + " is not a set of vectors: this call reads sets (layout 0)");
+  if (!set) return fail(UVC_ERROR_UNSUPPORTED, "layout " + std::to_string(codec.layout) + " is not a set of vectors: this call reads sets (layout 0) and the normals of images and clouds");
   return Status::success();
 }
 
@@ -155,8 +155,8 @@ uvc_code uvc_inspect(const void* src, size_t size, uvc_info* info, uvc_status* s
     UVC_TRY(parse_and_check(src, size, f, codec));
     const Header& h = f.header;
     const uint32_t struct_size = info->struct_size;
-    const bool v0_1 = struct_size < sizeof(uvc_info);  // a caller built against 0.1.0: no blocks field
-    std::memset(info, 0, v0_1 ? UVC_INFO_SIZE_0_1 : sizeof *info);
+    const bool v0_1 = struct_size < UVC_INFO_SIZE_1_0;  // a caller built against 0.1.0: no blocks field
+    std::memset(info, 0, std::min<size_t>(struct_size, sizeof *info) / 4 * 4);
     info->struct_size = struct_size;
     info->format_major = h.major;
     info->format_minor = h.minor;
@@ -176,6 +176,7 @@ uvc_code uvc_inspect(const void* src, size_t size, uvc_info* info, uvc_status* s
       if (v0_1) info->windows = info->nonempty_windows = st.blocks;  // where 0.1.0 reported them
       else info->blocks = st.blocks;
     }
+    if (struct_size >= sizeof *info) info->image_width = st.image_width, info->image_height = st.image_height;
     info->file_size = h.file_size;
     info->bits_per_vector = h.count ? double(h.file_size) * 8.0 / double(h.count) : 0.0;
     info->margin = h.margin;
@@ -212,6 +213,10 @@ uvc_code uvc_decode_with_params(const void* src, size_t size, float* xyz, size_t
     const Codec* codec = nullptr;
     const SetCodec* set = nullptr;
     UVC_TRY(check_parsed(f, codec));
+    if (codec->vectors) {  // another layout's normals, all `count` of them in file order
+      if (!xyz && n) return fail(UVC_ERROR_ARGUMENT, "xyz is NULL");
+      return codec->vectors(f, xyz, stride);
+    }
     UVC_TRY(set_ops(*codec, set));
     if (!xyz && n) return fail(UVC_ERROR_ARGUMENT, "xyz is NULL");
     UVC_TRY(set->decode(f, xyz, stride));
@@ -243,6 +248,7 @@ uvc_code uvc_file_order(const void* src, size_t size, const float* xyz, size_t c
     const Codec* codec = nullptr;
     const SetCodec* set = nullptr;
     UVC_TRY(check_parsed(f, codec));
+    if (codec->vectors_order) return codec->vectors_order(f, VectorsIn{xyz, count, stride}, permutation);
     UVC_TRY(set_ops(*codec, set));
     return set->order(f, VectorsIn{xyz, count, stride}, permutation);
   });

@@ -5,6 +5,7 @@
 
 #include "internal/codec_fixed.hpp"
 #include "internal/codec_orderfree.hpp"
+#include "image/image_file.hpp"
 
 #include <string>
 
@@ -16,12 +17,7 @@ const Codec kCodecs[] = {
     // layout, codec, name, check, stats, layout operations
     {UVC_LAYOUT_SET, UVC_CODEC_FIXED_RATE, "fixed-rate", check_fixed, fixed_stats, &kFixedRateSet},
     {UVC_LAYOUT_SET, UVC_CODEC_ORDER_FREE, "order-free", check_orderfree, orderfree_stats, &kOrderFreeSet},
-    // To come (format 1.1, SPEC.md sections 23 and 24), one entry each. Its check parses its own
-    // chunks; its layout operations hang off a pointer of their own, added to Codec after `set`
-    // (null by default, so the entries above stay as they are), and the layout's C API functions
-    // reach them through find_codec:
-    //   {UVC_LAYOUT_IMAGE, UVC_CODEC_IMAGE, "image", image::check, image::stats, nullptr, &image::kOps},           // libuvc/src/image/
-    //   {UVC_LAYOUT_CLOUD, UVC_CODEC_CLOUD, "cloud", cloud::check, cloud::stats, nullptr, nullptr, &cloud::kOps},  // libuvc/src/cloud/
+    {UVC_LAYOUT_IMAGE, UVC_CODEC_IMAGE, "predictive-image", image::check_file, image::stats, nullptr, image::decode_vectors, image::file_order},
 };
 
 }  // namespace
@@ -36,9 +32,10 @@ Status find_codec(const Header& h, const Codec*& out) {
       return Status::success();
     }
   }
-  // SPEC.md section 18: the codec first (C24), then its layout (C25, M1). Once a second layout
-  // joins, a known codec on another known layout wants its own message and code (its section's).
+  // SPEC.md section 18: the codec first (C24), then its layout (C25, M1, I1, P1): a pairing not
+  // in the table is UNSUPPORTED, whether or not the layout is known.
   if (!codec_known) return fail(UVC_ERROR_UNSUPPORTED, "codec " + std::to_string(h.codec) + " is unknown to this reader (written by a newer uvc?)");
+  if (layout_name(h.layout)) return fail(UVC_ERROR_UNSUPPORTED, "codec " + std::to_string(h.codec) + " (" + codec_name(h.codec) + ") does not code layout " + std::to_string(h.layout) + " (" + layout_name(h.layout) + ")");
   return fail(UVC_ERROR_UNSUPPORTED, "layout " + std::to_string(h.layout) + " is unknown to this reader");
 }
 
@@ -47,6 +44,11 @@ const Codec& set_codec_for(const uvc_encode_params& p) {
   for (const Codec& c : kCodecs)
     if (c.layout == UVC_LAYOUT_SET && c.id == id) return c;
   return kCodecs[0];  // not reached: both are in the table
+}
+
+const char* layout_name(uint32_t layout) {
+  static const char* const kNames[] = {"set", "image", "cloud"};  // uvc_layout values
+  return layout < sizeof kNames / sizeof kNames[0] ? kNames[layout] : nullptr;
 }
 
 const char* codec_name(uint32_t codec) {

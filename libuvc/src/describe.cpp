@@ -41,6 +41,6 @@ const char* uvc_quantizer_name(uint32_t q) { return find_quantizer(q) ? find_qua
 
 const char* uvc_codec_name(uint32_t codec) { return codec_name(codec); }
 
-const char* uvc_layout_name(uint32_t layout) { return layout == kLayoutSet ? "set" : nullptr; }
+const char* uvc_layout_name(uint32_t layout) { return layout_name(layout); }
 
 }  // extern "C"

@@ -40,8 +40,8 @@ int main(int argc, char** argv) {
 
   EncodeArgs e;
   auto* enc = app.add_subcommand("encode", "compress a vector file, normal map or point cloud into a .uvc file");
-  enc->add_option("input", e.input, "vectors: raw float32 xyz (.f32) or NumPy (N, 3) float32/float64 (.npy); a normal map (.exr, .png, .tif: "
-                  "pixels without a normal are left out); a point cloud's normals (.ply, .pcd). An empty input (an empty .f32, /dev/null) "
+  enc->add_option("input", e.input, "vectors: raw float32 xyz (.f32) or NumPy (N, 3) float32/float64 (.npy); a normal map (.exr, .png, .tif: with "
+                  "--max-error or --lossless one self-contained image file, else a set of the pixels with a normal); a point cloud's normals (.ply, .pcd). An empty input (an empty .f32, /dev/null) "
                   "gives a valid file of 0 vectors, with a warning")->required();
   enc->add_option("-o,--output", e.output, "the .uvc file to write")->required();
   enc->add_option("-q,--quantizer", e.quantizer, "oct (fastest) or sf (smallest error)")->check(CLI::IsMember(quantizer_names()));
@@ -57,12 +57,15 @@ int main(int argc, char** argv) {
   enc->add_flag("--keep-invalid", e.keep_invalid, "keep NaN/Inf/zero vectors as \"no vector\" instead of failing");
   enc->add_option("-j,--threads", e.threads, "threads (default: all; the output does not depend on it)")->check(CLI::Range(0, 1024));
   enc->add_flag("--quiet", e.quiet, "print nothing on success");
+  enc->add_flag("--as-set", e.as_set, "an image input: store its normals as a set (layout 0), as before format 1.1; decoding it needs --like");
+  enc->add_flag("--lossless", e.lossless, "an 8- or 16-bit image input: the image layout, restoring the source's values bit for bit");
+  enc->add_flag("-v,--verbose", e.verbose, "say which layout, channels, pixel type and conventions were picked");
   add_image_options(enc, e.image, "a normal-map input");
 
   DecodeArgs d;
   auto* dec = app.add_subcommand("decode", "restore the vectors of a .uvc file (in file order, or at their input positions)");
   dec->add_option("input", d.input, "the .uvc file")->required();
-  dec->add_option("-o,--output", d.output, "vectors to write: .npy, raw float32 xyz, a normal map (.exr, .png, .tif; needs --like) or .ply")->required();
+  dec->add_option("-o,--output", d.output, "vectors to write: .npy, raw float32 xyz, a normal map (.exr, .png, .tif: an image file needs nothing else, a set needs --like) or .ply")->required();
   dec->add_option("-j,--threads", d.threads, "threads (default: all; the output does not depend on it)")->check(CLI::Range(0, 1024));
   dec->add_option("--max-count", d.max_count, "decode at most this many vectors; a file declaring more is refused before anything is "
                   "allocated (default: 64 per byte of the file, at least 2^24: a fixed-rate file of valid vectors always passes, an "
@@ -73,6 +76,7 @@ int main(int argc, char** argv) {
   dec->add_option("--pixel-type", d.pixel_type, "images written: uint8 or uint16 (PNG, TIFF), half or float (EXR, TIFF float); default: as --like")
       ->check(CLI::IsMember({"uint8", "uint16", "half", "float"}));
   add_image_options(dec, d.image, "--like");
+  dec->add_flag("-v,--verbose", d.verbose, "image files: say what was written (pixel type, channels, background, attributes)");
 
   StatArgs s;
   auto* st = app.add_subcommand("stat", "what a .uvc file holds; with --reference, its angular error");
@@ -86,6 +90,7 @@ int main(int argc, char** argv) {
                  "or .png (8-bit heat map: black 0, red 1/3, yellow 2/3, white >= the scale)");
   st->add_option("--error-scale", s.error_scale, "the heat map's full scale in degrees (default: the file's declared bound)")->check(CLI::PositiveNumber);
   add_image_options(st, s.image, "an image reference");
+  st->add_option("--heatmap", s.heatmap, "image files with --reference: a false-colour .png of the per-pixel error with its scale drawn in");
 
   // ---- uvc bench (bench*.cpp) ----
   PaperArgs pb;

@@ -30,6 +30,7 @@ struct CodecStats {
   uint64_t windows = 0, nonempty_windows = 0;  // a window table's windows, and those holding vectors
   uint64_t blocks = 0;                         // a blocked payload's coding blocks
   bool has_blocks = false;                     // 0.1.0 callers, without uvc_info.blocks, get them as windows
+  uint32_t image_width = 0, image_height = 0;  // layout 1
 };
 
 // The set layout (0): a set of float vectors in, an xyz array in file order out. The C API has
@@ -57,6 +58,11 @@ struct Codec {
   // The layout's own operations (their inputs and outputs differ by layout): exactly one is set.
   // A layout that joins adds its pointer here, defaulted to null so that no other entry changes.
   const SetCodec* set = nullptr;
+  // The other layouts' normals as plain vectors, for uvc_decode and uvc_file_order (null:
+  // UNSUPPORTED): every one of the file's `count` vectors in file order, and the order that
+  // ties a reference to them.
+  Status (*vectors)(const ParsedFile& f, float* xyz, size_t stride) = nullptr;
+  Status (*vectors_order)(const ParsedFile& f, const VectorsIn& in, uint64_t* permutation) = nullptr;
 };
 
 // The entry for a parsed header, or the error a reader reports (SPEC.md section 18: C24, then the
@@ -66,5 +72,7 @@ Status find_codec(const Header& h, const Codec*& out);
 const Codec& set_codec_for(const uvc_encode_params& p);
 // The name of a codec id (any layout), or nullptr.
 const char* codec_name(uint32_t codec);
+// The name of a layout id, or nullptr.
+const char* layout_name(uint32_t layout);
 
 }  // namespace uvc::detail

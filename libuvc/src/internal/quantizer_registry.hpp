@@ -17,15 +17,18 @@ struct QuantizerEntry {
 };
 
 // Indexed by id. Codec 0 takes the ones with a width (a parameter of uvc_encode; SPEC.md check
-// C27); the rings are codec 1's, chosen from the error bound.
+// C27); the others are codecs 1, 2 and 3's, chosen from the error bound.
 constexpr QuantizerEntry kQuantizers[] = {
     {UVC_QUANTIZER_OCT, "oct", 8, 32},
     {UVC_QUANTIZER_SF, "sf", 8, 32},
     {UVC_QUANTIZER_RINGS, "rings", 0, 0},
+    {UVC_QUANTIZER_IMAGE_GRID, "image-grid", 0, 0},  // codec 2's residual grid, from the bound (SPEC.md section 23)
+    {UVC_QUANTIZER_CLOUD_GRID, "cloud-grid", 0, 0},  // codec 3's (section 24)
 };
 constexpr uint32_t kQuantizerCount = sizeof kQuantizers / sizeof kQuantizers[0];
 static_assert(kQuantizers[UVC_QUANTIZER_OCT].id == UVC_QUANTIZER_OCT && kQuantizers[UVC_QUANTIZER_SF].id == UVC_QUANTIZER_SF &&
-                  kQuantizers[UVC_QUANTIZER_RINGS].id == UVC_QUANTIZER_RINGS,
+                  kQuantizers[UVC_QUANTIZER_RINGS].id == UVC_QUANTIZER_RINGS && kQuantizers[UVC_QUANTIZER_IMAGE_GRID].id == UVC_QUANTIZER_IMAGE_GRID &&
+                  kQuantizers[UVC_QUANTIZER_CLOUD_GRID].id == UVC_QUANTIZER_CLOUD_GRID,
               "kQuantizers is indexed by id");
 
 constexpr const QuantizerEntry* find_quantizer(uint32_t id) { return id < kQuantizerCount ? &kQuantizers[id] : nullptr; }
