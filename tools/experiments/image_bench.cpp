@@ -4,6 +4,7 @@
 //
 //   uvc_image_bench W H XYZ.f32 BOUND_DEG TYPE [key=value ...]
 //   keys: mask=FILE.u8 ints=FILE.u16 lossless=1 predictor=0..5 step=F rows=N delta=N hex=1 threads=N repeat=N
+//         decode_repeat=N (decode N times instead of repeat: to profile the decoder)
 #include "image/image_codec.hpp"
 #include "internal/sphere.hpp"
 
@@ -58,7 +59,7 @@ int main(int argc, char** argv) {
   if (ti == 4) return std::fprintf(stderr, "unknown type %s\n", argv[5]), 2;
   prm.type = image::PixelType(ti);
   std::string mask_path, ints_path;
-  int repeat = 3;
+  int repeat = 3, decode_repeat = 0;
   for (int i = 6; i < argc; ++i) {
     const std::string a = argv[i];
     const size_t eq = a.find('=');
@@ -74,6 +75,7 @@ int main(int argc, char** argv) {
     else if (k == "threads") prm.threads = std::atoi(v.c_str());
     else if (k == "hex") prm.hex_grid = v == "1";
     else if (k == "repeat") repeat = std::max(1, std::atoi(v.c_str()));
+    else if (k == "decode_repeat") decode_repeat = std::max(1, std::atoi(v.c_str()));
     else return std::fprintf(stderr, "unknown key %s\n", k.c_str()), 2;
   }
   std::vector<float> xyz;
@@ -101,7 +103,7 @@ int main(int argc, char** argv) {
     if (!st.ok()) return std::fprintf(stderr, "encode: %s\n", st.message.c_str()), 1;
   }
   image::Decoded dec;
-  for (int r = 0; r < repeat; ++r) {
+  for (int r = 0; r < (decode_repeat ? decode_repeat : repeat); ++r) {
     const auto t0 = std::chrono::steady_clock::now();
     const double c0 = cpu_now();
     const Status st = image::decode(enc.payload.data(), enc.payload.size(), prm.threads, dec);

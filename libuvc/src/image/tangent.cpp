@@ -74,27 +74,45 @@ struct Parts {
   bool has[kSub];
 };
 
+// The wide prediction with predict()'s fallbacks, from the neighbours' pointers (null: missing).
+inline dvec3 wide_part(const Px* w, const Px* n, const Px* nw, const Px* ne, const Px* ww, const Px* nn) {
+  if (w && n) {
+    dvec3 q;
+    if (nw && ne && ww && nn)
+      q = 0.5 * w->n + 0.25 * n->n - 0.125 * nw->n + 0.625 * ne->n + 0.125 * ww->n - 0.375 * nn->n;
+    else if (nw && ne)
+      q = w->n + 0.5 * (ne->n - nw->n);
+    else
+      q = w->n + n->n;
+    const double len = glm::length(q);
+    if (len > 1e-3) return q / len;
+  }
+  if (w) return w->n;
+  if (n) return n->n;
+  if (ne) return ne->n;
+  if (nw) return nw->n;
+  return dvec3(0, 0, 1);
+}
+
 dvec3 predict_adaptive(const Px* cur, const Px* prev, const Px* prev2, uint32_t x, uint32_t width, double eps, Parts& parts) {
   const Px* w = x > 0 && cur[x - 1].valid ? &cur[x - 1] : nullptr;
   const Px* n = prev && prev[x].valid ? &prev[x] : nullptr;
   const Px* nw = prev && x > 0 && prev[x - 1].valid ? &prev[x - 1] : nullptr;
   const Px* ne = prev && x + 1 < width && prev[x + 1].valid ? &prev[x + 1] : nullptr;
-  parts.sub[0] = predict(cur, prev, prev2, x, width, Predictor::wide);
+  const Px* ww = x > 1 && cur[x - 2].valid ? &cur[x - 2] : nullptr;
+  const Px* nn = prev2 && prev2[x].valid ? &prev2[x] : nullptr;
+  parts.sub[0] = wide_part(w, n, nw, ne, ww, nn);
   parts.has[0] = true;
   const Px* single[3] = {w, n, ne};
   for (int k = 1; k < kSub; ++k) {
     parts.has[k] = single[k - 1] != nullptr;
     if (parts.has[k]) parts.sub[k] = single[k - 1]->n;
   }
-  const Px* around[4] = {w, n, nw, ne};
+  if (!(w || n || nw || ne)) return parts.sub[0];
   double score[kSub] = {0, 0, 0, 0};
-  int seen = 0;
-  for (const Px* q : around)
-    if (q) {
-      ++seen;
+  for (const Px* q : {w, n, nw, ne})
+    if (q)
       for (int k = 0; k < kSub; ++k) score[k] += q->err[k];
-    }
-  if (!seen) return parts.sub[0];
   dvec3 sum(0, 0, 0);
   for (int k = 0; k < kSub; ++k)
     if (parts.has[k]) {
@@ -204,6 +222,7 @@ void encode_tangent(const Source& s, const StripeParams& p, StripeOut& out) {
       float o[3];
       uint16_t h[3];
       double ratio = 0;
+      dvec3 rec;  // the reconstruction before output rounding: what later predictions use
       if (den > 1e-9) {
         const double u = 2.0 * glm::dot(t, f.e1) / den, v = 2.0 * glm::dot(t, f.e2) / den;
         b0 = clamp_cell(p.hex ? v / (p.step * kHexRow) : v / p.step);
@@ -215,11 +234,13 @@ void encode_tangent(const Source& s, const StripeParams& p, StripeOut& out) {
             const int64_t a = a0 + ring[k][0], b = b0 + ring[k][1];
             float oo[3];
             uint16_t hh[3];
-            round_out(f.from_cell(p.step, p.hex, a, b), p.type, oo, hh);
+            const dvec3 c = f.from_cell(p.step, p.hex, a, b);
+            round_out(c, p.type, oo, hh);
             const int64_t cost = std::abs(a) + std::abs(b);
             if (cost < best_cost && within(as_dvec(oo), t, p.tan_bound)) {
               best_cost = cost, best_a = a, best_b = b, found = true, ratio = angle_ratio(as_dvec(oo), t);
               std::memcpy(o, oo, 12), std::memcpy(h, hh, 6);
+              rec = c;
             }
           }
         }
@@ -265,9 +286,10 @@ void encode_tangent(const Source& s, const StripeParams& p, StripeOut& out) {
           }
         }
         mc[x] = kEscapeMag;
+        rec = glm::normalize(as_dvec(o));
       }
       out.max_ratio = std::max(out.max_ratio, ratio);
-      cur[x].n = glm::normalize(as_dvec(o));
+      cur[x].n = rec;
       if (p.predictor == Predictor::adaptive) record_errors(cur[x], parts);
     }
   }
@@ -307,13 +329,15 @@ bool decode_tangent(const uint8_t* data, size_t n, const StripeParams& sp, Decod
                                                             : predict(cur, prev, prev2, x, W, p.predictor);
       const int ba = bucket(act);
       const bool zero_cell = !rd.decode(m->zero_cell[ba]);
+      dvec3 rec;  // the reconstruction before output rounding: what later predictions use
       if (zero_cell || !rd.decode(m->escape[escaped_near])) {
         int64_t a = 0, b = 0;
         if (!zero_cell) {
           decode_int(rd, m->a[ba], a);
           decode_int(rd, m->b[ba][std::min<int64_t>(std::abs(a), 2)], b, a == 0);
         }
-        round_out(zero_cell ? pred : Frame(pred).from_cell(p.step, p.hex, a, b), p.type, o, h);
+        rec = zero_cell ? pred : Frame(pred).from_cell(p.step, p.hex, a, b);
+        round_out(rec, p.type, o, h);
         mc[x] = uint32_t(std::min<int64_t>(std::abs(a) + std::abs(b), kEscapeMag - 1));
       } else {
         for (int k = 0; k < 3; ++k) {
@@ -328,10 +352,11 @@ bool decode_tangent(const uint8_t* data, size_t n, const StripeParams& sp, Decod
         if (!std::isfinite(o[0]) || !std::isfinite(o[1]) || !std::isfinite(o[2])) return false;
         if (o[0] == 0 && o[1] == 0 && o[2] == 0) return false;
         mc[x] = kEscapeMag;
+        rec = glm::normalize(as_dvec(o));
       }
       if (!rd.ok()) return false;
       store(out, p.type, i, o, h);
-      cur[x].n = glm::normalize(as_dvec(o));
+      cur[x].n = rec;
       if (p.predictor == Predictor::adaptive) record_errors(cur[x], parts);
     }
   }
