@@ -79,8 +79,8 @@ inline dvec3 wide_part(const Px* w, const Px* n, const Px* nw, const Px* ne, con
   if (w && n) {
     dvec3 q;
     if (nw && ne && ww && nn)
-      q = 0.5 * w->n + 0.25 * n->n - 0.125 * nw->n + 0.625 * ne->n + 0.125 * ww->n - 0.375 * nn->n;
-    else if (nw && ne)
+      return 0.5 * w->n + 0.25 * n->n - 0.125 * nw->n + 0.625 * ne->n + 0.125 * ww->n - 0.375 * nn->n;
+    if (nw && ne)
       q = w->n + 0.5 * (ne->n - nw->n);
     else
       q = w->n + n->n;
