@@ -4,7 +4,7 @@
 //
 //   uvc_image_bench W H XYZ.f32 BOUND_DEG TYPE [key=value ...]
 //   keys: mask=FILE.u8 ints=FILE.u16 lossless=1 predictor=0..5 step=F rows=N delta=N hex=1 threads=N repeat=N
-//         decode_repeat=N (decode N times instead of repeat: to profile the decoder)
+//         decode_repeat=N (decode N times instead of repeat: to profile the decoder) payload=FILE (write it)
 #include "image/image_codec.hpp"
 #include "internal/sphere.hpp"
 
@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
   const int ti = int(std::find(types, types + 4, std::string(argv[5])) - types);
   if (ti == 4) return std::fprintf(stderr, "unknown type %s\n", argv[5]), 2;
   prm.type = image::PixelType(ti);
-  std::string mask_path, ints_path;
+  std::string mask_path, ints_path, payload_path;
   int repeat = 3, decode_repeat = 0;
   for (int i = 6; i < argc; ++i) {
     const std::string a = argv[i];
@@ -67,6 +67,7 @@ int main(int argc, char** argv) {
     const std::string k = a.substr(0, eq), v = a.substr(eq + 1);
     if (k == "mask") mask_path = v;
     else if (k == "ints") ints_path = v;
+    else if (k == "payload") payload_path = v;
     else if (k == "lossless") prm.lossless = v == "1";
     else if (k == "predictor") prm.predictor = std::atoi(v.c_str());
     else if (k == "step") prm.step_factor = std::atof(v.c_str());
@@ -92,7 +93,8 @@ int main(int argc, char** argv) {
   s.ints = ints.empty() ? nullptr : ints.data();
 
   image::Encoded enc;
-  // Wall time and process CPU time (all threads): on a shared machine CPU time is the steadier figure.
+  // Wall time and process CPU time (all threads): on a shared machine CPU time is the steadier figure;
+  // the fastest wall time (decode_best) is the one least disturbed by other jobs.
   std::vector<double> te, td, ce, cd;
   for (int r = 0; r < repeat; ++r) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -101,6 +103,11 @@ int main(int argc, char** argv) {
     te.push_back(seconds_since(t0));
     ce.push_back(cpu_now() - c0);
     if (!st.ok()) return std::fprintf(stderr, "encode: %s\n", st.message.c_str()), 1;
+  }
+  if (!payload_path.empty()) {
+    std::ofstream f(payload_path, std::ios::binary);
+    f.write(reinterpret_cast<const char*>(enc.payload.data()), std::streamsize(enc.payload.size()));
+    if (!f) return std::fprintf(stderr, "%s: cannot write the payload\n", payload_path.c_str()), 1;
   }
   image::Decoded dec;
   for (int r = 0; r < (decode_repeat ? decode_repeat : repeat); ++r) {
@@ -140,9 +147,10 @@ int main(int argc, char** argv) {
   std::printf(
       "{\"bytes\": %zu, \"bpp\": %.5f, \"declared_max_deg\": %.6g, \"measured_max_deg\": %.6g, \"mean_deg\": %.6g, "
       "\"valid\": %zu, \"mask_errors\": %zu, \"values_changed\": %zu, \"encode_s\": %.6f, \"decode_s\": %.6f, "
-      "\"encode_mpx_s\": %.3f, \"decode_mpx_s\": %.3f, \"encode_cpu_mpx_s\": %.3f, \"decode_cpu_mpx_s\": %.3f}\n",
+      "\"encode_mpx_s\": %.3f, \"decode_mpx_s\": %.3f, \"encode_cpu_mpx_s\": %.3f, \"decode_cpu_mpx_s\": %.3f, "
+      "\"decode_best_mpx_s\": %.3f}\n",
       enc.payload.size(), enc.payload.size() * 8.0 / double(px), enc.max_error_deg, max_deg, valid ? sum_deg / valid : 0.0,
       valid, mask_errors, lattice_diff, median(te), median(td), px / median(te) / 1e6, px / median(td) / 1e6,
-      px / median(ce) / 1e6, px / median(cd) / 1e6);
+      px / median(ce) / 1e6, px / median(cd) / 1e6, px / *std::min_element(td.begin(), td.end()) / 1e6);
   return max_deg <= enc.max_error_deg && mask_errors == 0 ? 0 : 3;
 }
