@@ -41,41 +41,68 @@ void predict(const Px* cur, const Px* prev, const Px* prev2, uint32_t x, uint32_
   const Px* n = prev && prev[x].valid ? &prev[x] : nullptr;
   const Px* nw = prev && x > 0 && prev[x - 1].valid ? &prev[x - 1] : nullptr;
   const Px* ne = prev && x + 1 < width && prev[x + 1].valid ? &prev[x + 1] : nullptr;
-  for (int c = 0; c < 3; ++c) {
-    int32_t q;
-    if (w && n && pr != Predictor::west) {
-      q = (w->v[c] + n->v[c] + 1) >> 1;
-      if (nw && (pr == Predictor::planar || (pr == Predictor::smooth && !ne)))
-        q = std::min(M, std::max(0, w->v[c] + n->v[c] - nw->v[c]));
-      if (nw && ne && (pr == Predictor::smooth || pr == Predictor::wide))
-        q = std::min(M, std::max(0, (2 * w->v[c] + ne->v[c] - nw->v[c] + 1) >> 1));
-      if (nw && ne && pr == Predictor::wide && x > 1 && cur[x - 2].valid && prev2 && prev2[x].valid) {
-        const int32_t sum = 4 * w->v[c] + 2 * n->v[c] - nw->v[c] + 5 * ne->v[c] + cur[x - 2].v[c] - 3 * prev2[x].v[c];
-        q = std::min(M, std::max(0, (sum + 4) >> 3));
-      }
-      if (nw && pr == Predictor::med) q = med(w->v[c], n->v[c], nw->v[c]);
-    } else if (w) {
-      q = w->v[c];
-    } else if (n) {
-      q = n->v[c];
-    } else if (ne) {
-      q = ne->v[c];
-    } else if (nw) {
-      q = nw->v[c];
+  const auto clamp = [M](int32_t v) { return std::min(M, std::max(0, v)); };
+  if (w && n && pr != Predictor::west) {
+    const Px* ww = x > 1 && cur[x - 2].valid ? &cur[x - 2] : nullptr;
+    const Px* nn = prev2 && prev2[x].valid ? &prev2[x] : nullptr;
+    if (nw && pr == Predictor::med) {
+      for (int c = 0; c < 3; ++c) out[c] = med(w->v[c], n->v[c], nw->v[c]);
+    } else if (nw && ne && ww && nn && pr == Predictor::wide) {
+      for (int c = 0; c < 3; ++c)
+        out[c] = clamp((4 * w->v[c] + 2 * n->v[c] - nw->v[c] + 5 * ne->v[c] + ww->v[c] - 3 * nn->v[c] + 4) >> 3);
+    } else if (nw && ne && (pr == Predictor::smooth || pr == Predictor::wide)) {
+      for (int c = 0; c < 3; ++c) out[c] = clamp((2 * w->v[c] + ne->v[c] - nw->v[c] + 1) >> 1);
+    } else if (nw && (pr == Predictor::planar || pr == Predictor::smooth)) {
+      for (int c = 0; c < 3; ++c) out[c] = clamp(w->v[c] + n->v[c] - nw->v[c]);
     } else {
-      q = c == 2 ? M : (M + 1) / 2;
+      for (int c = 0; c < 3; ++c) out[c] = (w->v[c] + n->v[c] + 1) >> 1;
     }
-    out[c] = q;
+    return;
   }
+  const Px* one = w ? w : n ? n : ne ? ne : nw;
+  for (int c = 0; c < 3; ++c) out[c] = one ? one->v[c] : c == 2 ? M : (M + 1) / 2;
+}
+
+// 2 v / M - 1 for every lattice value v (computed once per type, the same doubles as the formula).
+std::vector<double> make_unit_table(int32_t M) {
+  std::vector<double> t(size_t(M) + 1);
+  for (int32_t v = 0; v <= M; ++v) t[size_t(v)] = 2.0 * v / double(M) - 1.0;
+  return t;
+}
+const double* unit_table(int32_t M) {
+  if (M == 255) {
+    static const std::vector<double> t8 = make_unit_table(255);
+    return t8.data();
+  }
+  static const std::vector<double> t16 = make_unit_table(65535);
+  return t16.data();
 }
 
 // z predicted from unit length at lattice x, y (sign of the neighbours' z), or pz near the equator.
-int32_t z_from_unit(int32_t X, int32_t Y, int32_t pz, int32_t M) {
-  const double m = double(M), nx = 2.0 * X / m - 1.0, ny = 2.0 * Y / m - 1.0;
+int32_t z_from_unit_formula(int32_t X, int32_t Y, bool negative, int32_t pz, int32_t M) {
+  const double* u = unit_table(M);
+  const double m = double(M), nx = u[X], ny = u[Y];
   const double s = 1.0 - nx * nx - ny * ny;
   if (s < 0.1) return pz;
-  const double nz = std::sqrt(s) * (2 * pz < M ? -1.0 : 1.0);
+  const double nz = std::sqrt(s) * (negative ? -1.0 : 1.0);
   return int32_t(std::floor((nz + 1.0) * 0.5 * m + 0.5));  // >= 0: rounds half up
+}
+// For 8 bits, the formula's values for every x, y and sign, once (-1: near the equator).
+std::vector<int16_t> make_z8_table() {
+  std::vector<int16_t> t(size_t(2) << 16);
+  for (int32_t neg = 0; neg < 2; ++neg)
+    for (int32_t X = 0; X < 256; ++X)
+      for (int32_t Y = 0; Y < 256; ++Y) t[size_t(neg << 16 | X << 8 | Y)] = int16_t(z_from_unit_formula(X, Y, neg, -1, 255));
+  return t;
+}
+int32_t z_from_unit(int32_t X, int32_t Y, int32_t pz, int32_t M) {
+  const bool negative = 2 * pz < M;
+  if (M == 255) {
+    static const std::vector<int16_t> t = make_z8_table();
+    const int32_t z = t[size_t(int32_t(negative) << 16 | X << 8 | Y)];
+    return z < 0 ? pz : z;
+  }
+  return z_from_unit_formula(X, Y, negative, pz, M);
 }
 
 dvec3 lattice_vector(const int32_t v[3], int32_t M) {
@@ -201,6 +228,7 @@ bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decod
   const int64_t q = 2 * int64_t(p.delta) + 1;
   auto m = std::make_unique<Models>();
   RowWindow<Px> rows(W);
+  const double* unit = unit_table(M);
   for (uint32_t y = p.y0; y < p.y1; ++y) {
     const auto [cur, prev, prev2, mc, mp, zc, zp, vc, vp] = rows.at(y - p.y0);
     for (uint32_t x = 0; x < W; ++x) {
@@ -242,7 +270,7 @@ bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decod
       if (R[2] < 0 || R[2] > M || !rd.ok()) return false;
       for (int k = 0; k < 3; ++k) {
         cur[x].v[k] = int32_t(R[k]);
-        out.xyz[3 * i + k] = float(2.0 * double(R[k]) / double(M) - 1.0);
+        out.xyz[3 * i + k] = float(unit[R[k]]);
         if (p.type == PixelType::u8) {
           out.typed[3 * i + k] = uint8_t(R[k]);
         } else {

@@ -23,19 +23,20 @@ constexpr int kSlack = 8;
 // ceil(8 / -log2(1 - kPMin / kOne)) decisions can fit in one byte at most (0.00282 bits each).
 constexpr uint64_t kMaxDecisionsPerByte = 2840;
 
-// One adaptive binary context: probability of a 0 and how many bits it has seen (capped).
+// One adaptive binary context: probability of a 0 and how many bits it has seen (capped at 40,
+// from where the shift stays 6).
 struct Bit {
   uint16_t p = kOne / 2;
   uint8_t n = 0;
   void update(int bit) {
-    static constexpr uint8_t kShift[8] = {1, 2, 3, 3, 4, 4, 4, 5};
-    const int s = n < 7 ? kShift[n] : (n < 40 ? 5 : 6);
-    if (n < 255) ++n;
+    static constexpr uint8_t kShift[41] = {1, 2, 3, 3, 4, 4, 4, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5,
+                                           5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 6};
+    const int s = kShift[n];
+    n = uint8_t(n + (n < 40));
     int v = p;
-    if (bit) v -= v >> s;
-    else v += (int(kOne) - v) >> s;
-    if (v < int(kPMin)) v = kPMin;
-    if (v > int(kOne - kPMin)) v = kOne - kPMin;
+    v += bit ? -(v >> s) : (int(kOne) - v) >> s;
+    v = v < int(kPMin) ? int(kPMin) : v;
+    v = v > int(kOne - kPMin) ? int(kOne - kPMin) : v;
     p = uint16_t(v);
   }
 };
@@ -102,19 +103,17 @@ class RangeDecoder {
   }
   int decode(Bit& b) {
     const uint32_t bound = (range_ >> kProbBits) * b.p;
-    int bit;
-    if (code_ < bound) {
-      range_ = bound;
-      bit = 0;
-    } else {
-      code_ -= bound;
-      range_ -= bound;
-      bit = 1;
-    }
+    const int bit = code_ >= bound;
+    code_ -= bit ? bound : 0;
+    range_ = bit ? range_ - bound : bound;
     b.update(bit);
-    while (range_ < kTop) {
+    if (range_ < kTop) {  // at most twice: a decision keeps at least kPMin / kOne of the range
       range_ <<= 8;
       code_ = (code_ << 8) | next();
+      if (range_ < kTop) {
+        range_ <<= 8;
+        code_ = (code_ << 8) | next();
+      }
     }
     return bit;
   }
@@ -170,10 +169,20 @@ inline void encode_int(RangeEncoder& rc, IntModel& m, int64_t r, bool known_nonz
   if (e > 1) rc.encode_direct(uint32_t(a & ((uint64_t(1) << (e - 1)) - 1)), e - 1);
 }
 
+// The part of decode_int after a nonzero flag (kept out of line: most integers are zero).
+bool decode_int_nonzero(RangeDecoder& rd, IntModel& m, int64_t& r);
+
 // Returns false (and 0) on a class past kMaxClass, which the encoder never writes.
 inline bool decode_int(RangeDecoder& rd, IntModel& m, int64_t& r, bool known_nonzero = false) {
   r = 0;
   if (!known_nonzero && !rd.decode(m.zero)) return true;
+  return decode_int_nonzero(rd, m, r);
+}
+
+#if defined(__GNUC__)
+__attribute__((noinline))
+#endif
+inline bool decode_int_nonzero(RangeDecoder& rd, IntModel& m, int64_t& r) {
   const bool neg = rd.decode(m.sign);
   int e = 0;
   while (e < kMaxClass && rd.decode(m.cls[e])) ++e;
@@ -189,10 +198,12 @@ inline bool decode_int(RangeDecoder& rd, IntModel& m, int64_t& r, bool known_non
 // Neighbourhood activity (a sum of residual magnitudes) to one of kBuckets context classes.
 constexpr int kBuckets = 12;
 inline int bucket(uint32_t activity) {
-  static constexpr uint32_t kEdges[kBuckets - 1] = {1, 2, 3, 5, 7, 10, 14, 20, 30, 48, 80};
-  int b = 0;
-  while (b < kBuckets - 1 && activity >= kEdges[b]) ++b;
-  return b;
+  // Bucket b holds activities from kEdges[b - 1] (1, 2, 3, 5, 7, 10, 14, 20, 30, 48, 80) on.
+  static constexpr uint8_t kTable[80] = {0, 1, 2, 3, 3, 4, 4, 5, 5, 5, 6, 6, 6, 6, 7, 7, 7, 7, 7, 7,
+                                         8, 8, 8, 8, 8, 8, 8, 8, 8, 8, 9, 9, 9, 9, 9, 9, 9, 9, 9, 9,
+                                         9, 9, 9, 9, 9, 9, 9, 9, 10, 10, 10, 10, 10, 10, 10, 10, 10, 10, 10, 10,
+                                         10, 10, 10, 10, 10, 10, 10, 10, 10, 10, 10, 10, 10, 10, 10, 10, 10, 10, 10, 10};
+  return activity < 80 ? kTable[activity] : kBuckets - 1;
 }
 
 }  // namespace uvc::detail::image
