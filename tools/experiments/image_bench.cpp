@@ -94,7 +94,7 @@ int main(int argc, char** argv) {
 
   image::Encoded enc;
   // Wall time and process CPU time (all threads): on a shared machine CPU time is the steadier figure;
-  // the fastest wall time (decode_best) is the one least disturbed by other jobs.
+  // the fastest decode (decode_best, wall and CPU) is the one least disturbed by other jobs.
   std::vector<double> te, td, ce, cd;
   for (int r = 0; r < repeat; ++r) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -148,9 +148,10 @@ int main(int argc, char** argv) {
       "{\"bytes\": %zu, \"bpp\": %.5f, \"declared_max_deg\": %.6g, \"measured_max_deg\": %.6g, \"mean_deg\": %.6g, "
       "\"valid\": %zu, \"mask_errors\": %zu, \"values_changed\": %zu, \"encode_s\": %.6f, \"decode_s\": %.6f, "
       "\"encode_mpx_s\": %.3f, \"decode_mpx_s\": %.3f, \"encode_cpu_mpx_s\": %.3f, \"decode_cpu_mpx_s\": %.3f, "
-      "\"decode_best_mpx_s\": %.3f}\n",
+      "\"decode_best_mpx_s\": %.3f, \"decode_best_cpu_mpx_s\": %.3f}\n",
       enc.payload.size(), enc.payload.size() * 8.0 / double(px), enc.max_error_deg, max_deg, valid ? sum_deg / valid : 0.0,
       valid, mask_errors, lattice_diff, median(te), median(td), px / median(te) / 1e6, px / median(td) / 1e6,
-      px / median(ce) / 1e6, px / median(cd) / 1e6, px / *std::min_element(td.begin(), td.end()) / 1e6);
+      px / median(ce) / 1e6, px / median(cd) / 1e6, px / *std::min_element(td.begin(), td.end()) / 1e6,
+      px / *std::min_element(cd.begin(), cd.end()) / 1e6);
   return max_deg <= enc.max_error_deg && mask_errors == 0 ? 0 : 3;
 }
