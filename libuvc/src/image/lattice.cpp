@@ -35,7 +35,7 @@ int32_t med(int32_t a, int32_t b, int32_t c) {
 }
 
 // Per-channel prediction of the three lattice values; fallbacks as in the tangent path.
-void predict(const Px* cur, const Px* prev, const Px* prev2, uint32_t x, uint32_t width, Predictor pr, int32_t M,
+UVC_PIXEL_INLINE void predict(const Px* cur, const Px* prev, const Px* prev2, uint32_t x, uint32_t width, Predictor pr, int32_t M,
              int32_t out[3]) {
   const Px* w = x > 0 && cur[x - 1].valid ? &cur[x - 1] : nullptr;
   const Px* n = prev && prev[x].valid ? &prev[x] : nullptr;
@@ -95,7 +95,7 @@ std::vector<int16_t> make_z8_table() {
       for (int32_t Y = 0; Y < 256; ++Y) t[size_t(neg << 16 | X << 8 | Y)] = int16_t(z_from_unit_formula(X, Y, neg, -1, 255));
   return t;
 }
-int32_t z_from_unit(int32_t X, int32_t Y, int32_t pz, int32_t M) {
+UVC_PIXEL_INLINE int32_t z_from_unit(int32_t X, int32_t Y, int32_t pz, int32_t M) {
   const bool negative = 2 * pz < M;
   if (M == 255) {
     static const std::vector<int16_t> t = make_z8_table();

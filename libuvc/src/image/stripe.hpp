@@ -17,6 +17,14 @@
 #include <cstdint>
 #include <vector>
 
+// The per-pixel helpers of the stripe loops: inlined (GCC leaves some out, at a measured 10-30 %
+// of decoding time).
+#if defined(__GNUC__)
+#define UVC_PIXEL_INLINE __attribute__((always_inline)) inline
+#else
+#define UVC_PIXEL_INLINE inline
+#endif
+
 namespace uvc::detail::image {
 
 using glm::dvec3;

@@ -70,12 +70,12 @@ constexpr double kHexRow = 0.86602540378443864676;  // sqrt(3) / 2
 // weighted by the inverse square of its errors at the decoded neighbours W, N, NW, NE; near an
 // edge the parts from the pixel's own side win, in smooth regions the linear one does.
 struct Parts {
-  dvec3 sub[kSub];
-  bool has[kSub];
+  dvec3 sub[kSub] = {dvec3(0, 0, 0), dvec3(0, 0, 0), dvec3(0, 0, 0), dvec3(0, 0, 0)};
+  bool has[kSub] = {false, false, false, false};
 };
 
 // The wide prediction with predict()'s fallbacks, from the neighbours' pointers (null: missing).
-inline dvec3 wide_part(const Px* w, const Px* n, const Px* nw, const Px* ne, const Px* ww, const Px* nn) {
+UVC_PIXEL_INLINE dvec3 wide_part(const Px* w, const Px* n, const Px* nw, const Px* ne, const Px* ww, const Px* nn) {
   if (w && n) {
     dvec3 q;
     if (nw && ne && ww && nn)
@@ -94,7 +94,7 @@ inline dvec3 wide_part(const Px* w, const Px* n, const Px* nw, const Px* ne, con
   return dvec3(0, 0, 1);
 }
 
-dvec3 predict_adaptive(const Px* cur, const Px* prev, const Px* prev2, uint32_t x, uint32_t width, double eps, Parts& parts) {
+UVC_PIXEL_INLINE dvec3 predict_adaptive(const Px* cur, const Px* prev, const Px* prev2, uint32_t x, uint32_t width, double eps, Parts& parts) {
   const Px* w = x > 0 && cur[x - 1].valid ? &cur[x - 1] : nullptr;
   const Px* n = prev && prev[x].valid ? &prev[x] : nullptr;
   const Px* nw = prev && x > 0 && prev[x - 1].valid ? &prev[x - 1] : nullptr;
@@ -123,7 +123,7 @@ dvec3 predict_adaptive(const Px* cur, const Px* prev, const Px* prev2, uint32_t 
   return len > 1e-3 ? sum / len : parts.sub[0];
 }
 
-void record_errors(Px& px, const Parts& parts) {
+UVC_PIXEL_INLINE void record_errors(Px& px, const Parts& parts) {
   for (int k = 0; k < kSub; ++k) {
     const dvec3 d = parts.sub[k] - px.n;
     px.err[k] = parts.has[k] ? float(glm::dot(d, d)) : 4.0f;
@@ -145,7 +145,7 @@ struct Frame {
 };
 
 // The output-typed value of r: its components as float or as half (bits in h).
-void round_out(const dvec3& r, PixelType t, float o[3], uint16_t h[3]) {
+UVC_PIXEL_INLINE void round_out(const dvec3& r, PixelType t, float o[3], uint16_t h[3]) {
   const double c[3] = {r.x, r.y, r.z};
   for (int i = 0; i < 3; ++i) {
     o[i] = float(c[i]);
