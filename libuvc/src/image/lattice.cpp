@@ -21,6 +21,7 @@ struct Px {
 
 struct Models {
   MaskModel mask;
+  Bit zero[kBuckets][2];  // kx = ky = rz = 0, the prediction itself: one decision for most pixels
   Bit escape[2];
   IntModel x[kBuckets];
   IntModel y[kBuckets][3];
@@ -192,12 +193,17 @@ void encode_lattice(const Source& s, const StripeParams& p, StripeOut& out) {
       for (int d = 0; d < (p.delta == 0 ? 1 : 9) && !found; ++d) found = try_cell(k0x + kOrder[d][0], k0y + kOrder[d][1]);
       const uint32_t act = activity(mc, mp, x, W);
       const int escaped_near = (x > 0 && mc[x - 1] == kEscapeMag) || (mp && mp[x] == kEscapeMag);
-      rc.encode(m->escape[escaped_near], !found);
-      if (found) {
-        const int ba = bucket(act);
+      const int ba = bucket(act);
+      const uint32_t za = activity(zc, zp, x, W);
+      const bool zero = found && kx == 0 && ky == 0 && rz == 0;
+      rc.encode(m->zero[ba][za != 0], !zero);
+      if (!zero) rc.encode(m->escape[escaped_near], !found);
+      if (zero) {
+        mc[x] = zc[x] = 0;
+      } else if (found) {
         encode_int(rc, m->x[ba], kx);
         encode_int(rc, m->y[ba][std::min<int64_t>(std::abs(kx), 2)], ky);
-        encode_int(rc, m->z[bucket(activity(zc, zp, x, W))], rz);
+        encode_int(rc, m->z[bucket(za)], rz, kx == 0 && ky == 0);
         mc[x] = std::min(mag3(kx) + mag3(ky), kEscapeMag - 1);
         zc[x] = mag3(rz);
       } else {
@@ -244,12 +250,16 @@ bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decod
       int32_t pr[3];
       predict(cur, prev, prev2, x, W, p.predictor, M, pr);
       int64_t R[3];
-      if (!rd.decode(m->escape[escaped_near])) {
-        const int ba = bucket(act);
-        int64_t kx, ky, rz;
-        decode_int(rd, m->x[ba], kx);
-        decode_int(rd, m->y[ba][std::min<int64_t>(std::abs(kx), 2)], ky);
-        decode_int(rd, m->z[bucket(activity(zc, zp, x, W))], rz);
+      const int ba = bucket(act);
+      const uint32_t za = activity(zc, zp, x, W);
+      const bool zero = !rd.decode(m->zero[ba][za != 0]);
+      if (zero || !rd.decode(m->escape[escaped_near])) {
+        int64_t kx = 0, ky = 0, rz = 0;
+        if (!zero) {
+          decode_int(rd, m->x[ba], kx);
+          decode_int(rd, m->y[ba][std::min<int64_t>(std::abs(kx), 2)], ky);
+          decode_int(rd, m->z[bucket(za)], rz, kx == 0 && ky == 0);
+        }
         R[0] = pr[0] + q * kx;
         R[1] = pr[1] + q * ky;
         if (R[0] < 0 || R[0] > M || R[1] < 0 || R[1] > M) return false;
