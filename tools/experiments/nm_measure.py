@@ -18,13 +18,13 @@ import time
 import numpy as np
 
 
-def best_time(f, repeat=3):
-    """Median process CPU time (all threads) of f: steadier than wall time on a shared machine."""
+def best_time(f, repeat=3, clock=time.process_time):
+    """Median time of f: process CPU time (all threads) by default, steadier than wall time on a shared machine."""
     t = []
     for _ in range(repeat):
-        t0 = time.process_time()
+        t0 = clock()
         f()
-        t.append(time.process_time() - t0)
+        t.append(clock() - t0)
     return sorted(t)[len(t) // 2]
 
 
@@ -65,8 +65,9 @@ def main():
         images.append((name, n, raw))
 
     print("| image | bound deg | ours b/px | peer | peer b/px | ratio | declared max deg | measured max deg | "
-          "enc Mpx/CPU-s | dec Mpx/CPU-s | oct12 JXL-7 enc Mpx/CPU-s | oct8 PNG dec Mpx/CPU-s | source lossless b/px |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "enc Mpx/CPU-s | dec Mpx/CPU-s | dec Mpx/s 2 threads | oct12 JXL-7 enc Mpx/CPU-s | oct8 PNG dec Mpx/CPU-s | "
+          "oct8 PNG dec Mpx/s | source lossless b/px |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name, n, raw in images:
         px = raw["w"] * raw["h"]
         o8 = np.ascontiguousarray(nm.oct_codes(n, 8))
@@ -75,6 +76,7 @@ def main():
         jxl12 = imagecodecs.jpegxl_encode(o12, lossless=True, effort=7, bitspersample=12)
         jxl_enc = px / best_time(lambda: imagecodecs.jpegxl_encode(o12, lossless=True, effort=7, bitspersample=12), 1) / 1e6
         png_dec = px / best_time(lambda: imagecodecs.png_decode(png8), 9) / 1e6
+        png_dec_wall = px / best_time(lambda: imagecodecs.png_decode(png8), 9, time.perf_counter) / 1e6
         peers = {0.94: ("oct8 PNG-9", len(png8) * 8 / px), 0.06: ("oct12 JXL-7", len(jxl12) * 8 / px)}
         bounds = [0.94, 0.5, 0.06] if raw["type"] == "u8" else [0.94, 0.06]
         for e in bounds + (["lossless"] if raw["type"] == "u8" else []):
@@ -88,12 +90,15 @@ def main():
                 print(f"| {name} | {e} | FAILED: {res.stderr.strip()} |")
                 continue
             r = json.loads(res.stdout)
+            # Decoding on two threads, wall time (the median of 5), right after the one-thread run.
+            res2 = subprocess.run(cmd + ["threads=2"], capture_output=True, text=True)
+            dec2 = json.loads(res2.stdout)["decode_mpx_s"] if res2.returncode in (0, 3) else float("nan")
             pname, pbpp = peers[0.94 if e in (0.94, 0.5) else 0.06]
             src = f"{raw['lossless']:.3f}" if raw["lossless"] else "-"
             flag = "" if res.returncode == 0 else " (CHECK FAILED)"
             print(f"| {name} | {e} | {r['bpp']:.3f} | {pname} | {pbpp:.3f} | {r['bpp'] / pbpp:.3f} | "
                   f"{r['declared_max_deg']:.4f} | {r['measured_max_deg']:.4f}{flag} | {r['encode_cpu_mpx_s']:.1f} | "
-                  f"{r['decode_cpu_mpx_s']:.1f} | {jxl_enc:.2f} | {png_dec:.1f} | {src} |")
+                  f"{r['decode_cpu_mpx_s']:.1f} | {dec2:.1f} | {jxl_enc:.2f} | {png_dec:.1f} | {png_dec_wall:.1f} | {src} |")
             sys.stdout.flush()
 
 
