@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -230,6 +231,31 @@ TEST(ImageRangeCoder, CertainBitsCostAlmostNothingAndReadingPastTheEndIsCaught) 
   Bit db;
   for (int i = 0; i < 1000000; ++i) rd.decode(db);
   EXPECT_FALSE(rd.ok());
+}
+
+TEST(ImageRangeCoder, AdaptationScheduleAndActivityBucketsAreTheDocumentedOnes) {
+  // docs/image-codec.md: the shift grows with the count of coded bits (1, 2, 3, 3, 4, 4, 4, then
+  // 5 up to 40 bits, 6 after), probabilities clamped to [kPMin, kOne - kPMin].
+  Rand r{11};
+  Bit b;
+  int p = int(kOne / 2);
+  for (int i = 0; i < 400; ++i) {
+    const int bit = r.uniform() < (i < 200 ? 0.02 : 0.9) ? 1 : 0;
+    static constexpr int kFirst[7] = {1, 2, 3, 3, 4, 4, 4};
+    const int s = i < 7 ? kFirst[i] : i < 40 ? 5 : 6;
+    p = bit ? p - (p >> s) : p + ((int(kOne) - p) >> s);
+    p = std::min(int(kOne - kPMin), std::max(int(kPMin), p));
+    b.update(bit);
+    ASSERT_EQ(int(b.p), p) << i;
+  }
+  // Bucket b holds the activities from the b-th edge on.
+  const uint32_t edges[kBuckets - 1] = {1, 2, 3, 5, 7, 10, 14, 20, 30, 48, 80};
+  for (uint32_t a = 0; a < 1000; ++a) {
+    int want = 0;
+    for (uint32_t e : edges) want += a >= e;
+    ASSERT_EQ(bucket(a), want) << a;
+  }
+  EXPECT_EQ(bucket(0xffffffffu), kBuckets - 1);
 }
 
 TEST(ImageCodec, FloatAndHalfWithMaskHoldTheBoundAtEveryWrittenPixel) {

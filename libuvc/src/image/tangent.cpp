@@ -24,7 +24,9 @@ constexpr int kSub = 4;  // the adaptive predictor's parts: the linear one, W, N
 struct Px {
   dvec3 n{0, 0, 1};  // decoded output value, normalized
   bool valid = false;
-  float err[kSub] = {0, 0, 0, 0};  // squared chord from each part's prediction to n
+  // Squared chord from each part's prediction to n, rounded to float32 (the format's precision)
+  // and held as double: the scores add them up in double without a conversion each.
+  double err[kSub] = {0, 0, 0, 0};
 };
 
 struct Models {
@@ -126,7 +128,7 @@ UVC_PIXEL_INLINE dvec3 predict_adaptive(const Px* cur, const Px* prev, const Px*
 UVC_PIXEL_INLINE void record_errors(Px& px, const Parts& parts) {
   for (int k = 0; k < kSub; ++k) {
     const dvec3 d = parts.sub[k] - px.n;
-    px.err[k] = parts.has[k] ? float(glm::dot(d, d)) : 4.0f;
+    px.err[k] = parts.has[k] ? double(float(glm::dot(d, d))) : 4.0;
   }
 }
 
