@@ -43,6 +43,15 @@ double med(double a, double b, double c) {
   return a + b - c;
 }
 
+// Where no combination applies: the first valid of W, N, NE, NW, else +z.
+UVC_PIXEL_INLINE dvec3 single_neighbour(const Px* w, const Px* n, const Px* ne, const Px* nw) {
+  if (w) return w->n;
+  if (n) return n->n;
+  if (ne) return ne->n;
+  if (nw) return nw->n;
+  return dvec3(0, 0, 1);
+}
+
 dvec3 predict(const Px* cur, const Px* prev, const Px* prev2, uint32_t x, uint32_t width, Predictor pr) {
   const Px* w = x > 0 && cur[x - 1].valid ? &cur[x - 1] : nullptr;
   const Px* n = prev && prev[x].valid ? &prev[x] : nullptr;
@@ -59,11 +68,7 @@ dvec3 predict(const Px* cur, const Px* prev, const Px* prev2, uint32_t x, uint32
     const double len = glm::length(q);
     if (len > 1e-3) return q / len;
   }
-  if (w) return w->n;
-  if (n) return n->n;
-  if (ne) return ne->n;
-  if (nw) return nw->n;
-  return dvec3(0, 0, 1);
+  return single_neighbour(w, n, ne, nw);
 }
 
 constexpr double kHexRow = 0.86602540378443864676;  // sqrt(3) / 2
@@ -89,11 +94,7 @@ UVC_PIXEL_INLINE dvec3 wide_part(const Px* w, const Px* n, const Px* nw, const P
     const double len = glm::length(q);
     if (len > 1e-3) return q / len;
   }
-  if (w) return w->n;
-  if (n) return n->n;
-  if (ne) return ne->n;
-  if (nw) return nw->n;
-  return dvec3(0, 0, 1);
+  return single_neighbour(w, n, ne, nw);
 }
 
 UVC_PIXEL_INLINE dvec3 predict_adaptive(const Px* cur, const Px* prev, const Px* prev2, uint32_t x, uint32_t width, double eps, Parts& parts) {
