@@ -31,6 +31,9 @@ add_library(uvc_objects OBJECT
   src/image/image_codec.cpp
   src/image/lattice.cpp
   src/image/tangent.cpp
+  src/cloud/cloud_layout.cpp  # the cloud layout (SPEC.md section 24) and its C API
+  src/cloud/cloud_api.cpp
+  src/cloud/cloud_codec_standin.cpp  # TEMPORARY until branch cloudcodec lands
 )
 set_target_properties(uvc_objects PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_compile_definitions(uvc_objects PRIVATE UVC_BUILDING $<$<BOOL:${UVC_SHARED}>:UVC_SHARED>)

@@ -1,6 +1,7 @@
 // The C API: argument checks, status plumbing, thread-count policy; the work is in the codecs.
 #include "uvc/uvc.h"
 
+#include "cloud/cloud_layout.hpp"  // layout hook: cloud
 #include "internal/codec.hpp"
 #include "internal/codec_multiset.hpp"
 #include "internal/container.hpp"
@@ -71,6 +72,7 @@ Status check_codec(const ParsedFile& f) {
   switch (f.header.codec) {
     case kCodecFixedRate: return check_fixed(f);
     case kCodecMultiset: return check_multiset(f);
+    case cloud::kCodecCloud: return cloud::check_cloud(f);  // layout hook: cloud
   }
   return fail(UVC_ERROR_UNSUPPORTED, "codec " + std::to_string(f.header.codec) + " is unknown to this reader (written by a newer uvc?)");
 }
@@ -192,7 +194,8 @@ uvc_code uvc_inspect(const void* src, size_t size, uvc_info* info, uvc_status* s
     info->mapping = (h.required_flags & kFlagMapping) ? 1 : 0;
     info->count = h.count;
     info->invalid_count = h.invalid_count;
-    if (h.codec == kCodecMultiset) {
+    if (h.codec == cloud::kCodecCloud) {  // layout hook: cloud (no windows, no blocks)
+    } else if (h.codec == kCodecMultiset) {
       uint64_t blocks = 0;
       UVC_TRY(multiset_stats(f, blocks));
       if (v0_1) info->windows = info->nonempty_windows = blocks;  // where 0.1.0 reported them
@@ -235,6 +238,7 @@ uvc_code uvc_decode_with_params(const void* src, size_t size, float* xyz, size_t
     if (n > capacity) return fail(UVC_ERROR_BUFFER_TOO_SMALL, "the file holds " + std::to_string(n) + " vectors, the buffer " + std::to_string(capacity));
     UVC_TRY(check_parsed(f));
     if (!xyz && n) return fail(UVC_ERROR_ARGUMENT, "xyz is NULL");
+    if (f.header.codec == cloud::kCodecCloud) return cloud::decode_cloud_normals(f, xyz, stride);  // layout hook: cloud (stored order)
     UVC_TRY(f.header.codec == kCodecMultiset ? decode_multiset(f, xyz, stride) : decode_fixed(f, xyz, stride));
     // Invalid vectors ("no vector") come last in file order, as (0, 0, 0).
     char* out = reinterpret_cast<char*>(xyz);
@@ -262,6 +266,7 @@ uvc_code uvc_file_order(const void* src, size_t size, const float* xyz, size_t c
     if (count != f.header.count)
       return fail(UVC_ERROR_ARGUMENT, "the reference holds " + std::to_string(count) + " vectors, the file " + std::to_string(f.header.count));
     UVC_TRY(check_parsed(f));
+    if (f.header.codec == cloud::kCodecCloud) return fail(UVC_ERROR_ARGUMENT, "a cloud file: its order comes from uvc_cloud_order");  // layout hook: cloud
     const VectorsIn in{xyz, count, stride};
     return f.header.codec == kCodecMultiset ? order_multiset(f, in, permutation) : order_fixed(f, in, permutation);
   });

@@ -1,5 +1,6 @@
 #include "internal/container.hpp"
 
+#include "cloud/cloud_layout.hpp"  // layout hook: cloud
 #include "internal/bytes.hpp"
 #include "internal/parallel.hpp"
 
@@ -194,7 +195,7 @@ Status parse_file(const uint8_t* d, size_t size, ParsedFile& out) {
       return fail(UVC_ERROR_CORRUPT, where + (blocked ? " must not be blocked" : " must be blocked"));
     const uint64_t checked = c.block_checks ? uint64_t(c.payload - c.body) : c.size;
     if (uint32_t(load_le(c.body + c.size, 4)) != check32(d + pos, size_t(12 + checked))) return fail(UVC_ERROR_CORRUPT, "checksum mismatch in " + where);
-    const bool known = c.tag == kTagWindows || c.tag == kTagData;
+    const bool known = c.tag == kTagWindows || c.tag == kTagData || cloud::is_cloud_tag(c.tag);  // layout hook: cloud
     if (!known && critical) return fail(UVC_ERROR_UNSUPPORTED, "critical " + where + " is unknown to this reader (written by a newer uvc?)");
     if (critical)
       for (const Chunk& prev : out.chunks)

@@ -2,6 +2,7 @@
 // and the ranges uvc_encode accepts. Each answer comes from the table or constant the codecs use.
 #include "uvc/uvc.h"
 
+#include "cloud/cloud_layout.hpp"  // layout hook: cloud
 #include "internal/codec.hpp"
 #include "internal/codec_multiset.hpp"
 #include "internal/container.hpp"
@@ -43,6 +44,7 @@ uint32_t uvc_quantizer_max_bits(uint32_t q) { return known(q) ? uint32_t(quantiz
 
 const char* uvc_quantizer_name(uint32_t q) {
   if (q == UVC_QUANTIZER_RINGS) return "rings";
+  if (q == UVC_QUANTIZER_CLOUD_GRID) return "cloud-grid";  // layout hook: cloud
   return known(q) ? quantizer_name(int(q)) : nullptr;
 }
 
@@ -50,10 +52,14 @@ const char* uvc_codec_name(uint32_t codec) {
   switch (codec) {
     case kCodecFixedRate: return "fixed-rate";
     case kCodecMultiset: return "order-free";
+    case cloud::kCodecCloud: return "predictive-cloud";  // layout hook: cloud
   }
   return nullptr;
 }
 
-const char* uvc_layout_name(uint32_t layout) { return layout == kLayoutSet ? "set" : nullptr; }
+const char* uvc_layout_name(uint32_t layout) {
+  if (layout == cloud::kLayoutCloud) return "cloud";  // layout hook: cloud
+  return layout == kLayoutSet ? "set" : nullptr;
+}
 
 }  // extern "C"

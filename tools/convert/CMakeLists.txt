@@ -16,7 +16,7 @@ find_package(Open3D CONFIG REQUIRED)
 
 set(UVC_FORMATS_TAG "uvc ${PROJECT_VERSION} formats api 1, ${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}")
 
-add_library(uvc_convert STATIC vector_bytes.cpp vector_io.cpp sources.cpp image_io.cpp pointcloud_io.cpp formats_loader.cpp)
+add_library(uvc_convert STATIC vector_bytes.cpp vector_io.cpp sources.cpp image_io.cpp pointcloud_io.cpp cloud_data.cpp formats_loader.cpp)
 target_include_directories(uvc_convert PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(uvc_convert PRIVATE uvc_warnings)
 target_compile_definitions(uvc_convert PRIVATE "UVC_FORMATS_TAG=\"${UVC_FORMATS_TAG}\"")

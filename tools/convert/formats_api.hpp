@@ -67,9 +67,11 @@ struct CloudFormatsApi {
   const char* package;    // "Open3D x.y.z"
   uint32_t sizes[3];      // sizeof RawCloud, std::string, std::vector<double>
   bool (*read_cloud)(const std::string& path, const std::string& format, RawCloud& out, std::string& error);
+  // Normals of the k nearest points' plane (3 per point, oriented towards +z), for clouds without.
+  bool (*estimate_normals)(const std::vector<double>& positions, int k, std::vector<double>& normals, std::string& error);
 };
 
-constexpr uint32_t kFormatsApiVersion = 1;
+constexpr uint32_t kFormatsApiVersion = 2;
 
 }  // namespace uvc::io
 

@@ -3,6 +3,7 @@
 #include "formats_api.hpp"
 
 #include <open3d/Open3DConfig.h>
+#include <open3d/geometry/KDTreeSearchParam.h>
 #include <open3d/geometry/PointCloud.h>
 #include <open3d/io/PointCloudIO.h>
 #include <open3d/utility/Logging.h>
@@ -125,6 +126,29 @@ bool read_cloud(const std::string& path, const std::string& format, RawCloud& ou
   }
 }
 
+bool estimate_normals(const std::vector<double>& positions, int k, std::vector<double>& normals, std::string& error) {
+  const std::lock_guard<std::mutex> lock(g_cloud_mutex);
+  try {
+    open3d::geometry::PointCloud pc;
+    const size_t n = positions.size() / 3;
+    pc.points_.resize(n);
+    for (size_t i = 0; i < n; ++i) pc.points_[i] = Eigen::Vector3d(positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]);
+    pc.EstimateNormals(open3d::geometry::KDTreeSearchParamKNN(k), false);
+    pc.OrientNormalsToAlignWithDirection(Eigen::Vector3d(0, 0, 1));
+    if (pc.normals_.size() != n) {
+      error = "Open3D returned no normals";
+      return false;
+    }
+    normals.resize(3 * n);
+    for (size_t i = 0; i < n; ++i)
+      for (int c = 0; c < 3; ++c) normals[3 * i + size_t(c)] = pc.normals_[i][c];
+    return true;
+  } catch (const std::exception& e) {
+    error = without_escapes(e.what());
+    return false;
+  }
+}
+
 }  // namespace
 }  // namespace uvc::io
 
@@ -137,6 +161,7 @@ extern "C" __attribute__((visibility("default"))) const uvc::io::CloudFormatsApi
       "Open3D " OPEN3D_VERSION,
       {uint32_t(sizeof(RawCloud)), uint32_t(sizeof(std::string)), uint32_t(sizeof(std::vector<double>))},
       &read_cloud,
+      &estimate_normals,
   };
   return &api;
 }

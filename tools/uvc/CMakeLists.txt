@@ -3,7 +3,7 @@ find_package(nlohmann_json REQUIRED CONFIG)
 
 # The subcommands as a library, so tests can drive them without a process. They use libuvc's
 # public API (uvc/uvc.h) only; uvc bench is tools/bench's library.
-add_library(uvc_cli STATIC commands.cpp)
+add_library(uvc_cli STATIC commands.cpp cloud_commands.cpp)
 target_include_directories(uvc_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(uvc_cli PUBLIC uvc::uvc uvc_convert PRIVATE nlohmann_json::nlohmann_json uvc_warnings)
 

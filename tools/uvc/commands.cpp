@@ -1,5 +1,7 @@
 #include "commands.hpp"
 
+#include "cloud_commands.hpp"  // layout hook: cloud
+
 #include "sources.hpp"
 #include "vector_io.hpp"
 
@@ -102,12 +104,15 @@ std::string join(const std::vector<std::string>& parts, const std::string& sep) 
   return s;
 }
 
+int run_guarded(const std::function<int()>& f) { return guarded(f); }
+
 uint64_t default_max_count(uint64_t bytes) {
   const uint64_t floor = uint64_t(1) << 24;
   return bytes > floor / 64 ? (bytes > UINT64_MAX / 64 ? UINT64_MAX : 64 * bytes) : floor;
 }
 
 int run_encode(const EncodeArgs& a) {
+  if (cloud_encode_input(a)) return run_cloud_encode(a);  // layout hook: cloud
   return guarded([&] {
     io::refuse_overwrite(a.output, {a.input});
     if (!a.permutation.empty()) io::refuse_overwrite(a.permutation, {a.input, a.output});
@@ -154,6 +159,7 @@ int run_encode(const EncodeArgs& a) {
 }
 
 int run_decode(const DecodeArgs& a) {
+  if (is_cloud_file(a.input)) return run_cloud_decode(a);  // layout hook: cloud
   return guarded([&] {
     std::vector<std::string> inputs = {a.input};
     if (!a.like.empty()) inputs.push_back(a.like);
@@ -218,6 +224,8 @@ int run_decode(const DecodeArgs& a) {
 }
 
 int run_stat(const StatArgs& a) {
+  if (is_cloud_file(a.input)) return run_cloud_stat(a);  // layout hook: cloud
+  if (!a.error_cloud.empty()) return guarded([&]() -> int { throw Failure("--error-cloud needs a cloud file (" + a.input + " is not one)"); });
   return guarded([&] {
     const std::vector<uint8_t> bytes = io::read_file(a.input);
     const uvc_info info = inspect(bytes, a.input);

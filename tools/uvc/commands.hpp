@@ -5,6 +5,7 @@
 #include "image_io.hpp"
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,8 @@ namespace uvc::tools {
 std::vector<std::string> quantizer_names();
 bool parse_quantizer(const std::string& name, uint32_t& quantizer);
 std::string join(const std::vector<std::string>& parts, const std::string& sep);
+// Runs a subcommand: every failure becomes one line "uvc: error: ..." and exit status 1.
+int run_guarded(const std::function<int()>& f);
 
 struct EncodeArgs {
   std::string input, output, permutation;
@@ -26,6 +29,10 @@ struct EncodeArgs {
   int permutation_width = 0;  // 0: 32 bits when the count allows, else 64
   int threads = 0;
   io::ImageOptions image;     // normal-map inputs: channels, --reconstruct-z, --flip-y
+  // clouds (cloud_commands.cpp): the whole cloud in one file unless --as-set
+  bool as_set = false, keep_order = false;
+  double position_error = 0.0;
+  int estimate_normals = 0;   // > 0: k of Open3D's normal estimation, for clouds without normals
 };
 int run_encode(const EncodeArgs& a);
 
@@ -53,6 +60,7 @@ struct StatArgs {
   io::ImageOptions image;     // an image reference is read as encode read it
   std::string error_image;    // per-pixel error: .exr (degrees) or .png (heat map); needs an image reference
   double error_scale = 0.0;   // the heat map's full scale in degrees; 0: the file's declared bound
+  std::string error_cloud;    // clouds: a PLY of the reference with each point's error and a colour ramp
 };
 int run_stat(const StatArgs& a);
 

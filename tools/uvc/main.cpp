@@ -58,6 +58,12 @@ int main(int argc, char** argv) {
   enc->add_option("-j,--threads", e.threads, "threads (default: all; the output does not depend on it)")->check(CLI::Range(0, 1024));
   enc->add_flag("--quiet", e.quiet, "print nothing on success");
   add_image_options(enc, e.image, "a normal-map input");
+  enc->add_flag("--as-set", e.as_set, "a point cloud: store its normals only, as a set (else the whole cloud: positions, normals, every property)");
+  enc->add_flag("--keep-order", e.keep_order, "a point cloud: keep the input's point order (else the order that codes best)");
+  enc->add_option("--position-error", e.position_error, "a point cloud: positions within this per coordinate, in the cloud's units (default 0: lossless)")
+      ->check(CLI::NonNegativeNumber);
+  enc->add_option("--estimate-normals", e.estimate_normals, "a point cloud without normals: estimate them from the K nearest points (Open3D)")
+      ->check(CLI::Range(3, 1000));
 
   DecodeArgs d;
   auto* dec = app.add_subcommand("decode", "restore the vectors of a .uvc file (in file order, or at their input positions)");
@@ -86,6 +92,7 @@ int main(int argc, char** argv) {
                  "or .png (8-bit heat map: black 0, red 1/3, yellow 2/3, white >= the scale)");
   st->add_option("--error-scale", s.error_scale, "the heat map's full scale in degrees (default: the file's declared bound)")->check(CLI::PositiveNumber);
   add_image_options(st, s.image, "an image reference");
+  st->add_option("--error-cloud", s.error_cloud, "a cloud file: write the reference as PLY with each point's error (property error_deg) and a colour ramp");
 
   // ---- uvc bench (bench*.cpp) ----
   PaperArgs pb;

@@ -58,7 +58,7 @@ extern "C" {
 
 /* Newest container version this library writes and reads (format/SPEC.md). */
 #define UVC_FORMAT_MAJOR 1
-#define UVC_FORMAT_MINOR 0
+#define UVC_FORMAT_MINOR 1
 
 /* ---- results ------------------------------------------------------------------------------- */
 
@@ -285,7 +285,151 @@ typedef struct uvc_error_stats {
 UVC_API uvc_code uvc_angular_errors(const float* decoded, size_t decoded_stride, const float* reference,
                                     size_t reference_stride, size_t count, const uint64_t* permutation,
                                     uint32_t threads, double* errors_deg, uvc_error_stats* stats,
-                                    uvc_status* status);
+                                       uvc_status* status);
+
+/* ---- Clouds (layout 2) ----------------------------------------------------------------------- */
+
+/* A point cloud or surfel set in one file (format 1.1, layout 2, codec 3; format/SPEC.md section
+ * 24): positions (float32 or float64, lossless or within a per-coordinate error), normals within
+ * an angular bound, predicted from the decoded positions, every other per-point property kept bit
+ * for bit with its name and type, mesh faces, and the source's comments. Arrays in, bytes out:
+ * no file formats here (the command line's converters read and write PLY, PCD, XYZN, OBJ).
+ * Points are stored in the order that codes best (the properties and faces move with them), or in
+ * the input order with keep_order; every array the decoder fills is in that stored order. */
+
+/* Element types of positions and properties: the PLY scalar types. */
+typedef enum uvc_scalar_type {
+  UVC_SCALAR_INT8 = 0,
+  UVC_SCALAR_UINT8 = 1,
+  UVC_SCALAR_INT16 = 2,
+  UVC_SCALAR_UINT16 = 3,
+  UVC_SCALAR_INT32 = 4,
+  UVC_SCALAR_UINT32 = 5,
+  UVC_SCALAR_FLOAT32 = 6,
+  UVC_SCALAR_FLOAT64 = 7
+} uvc_scalar_type;
+
+/* Bytes of one element of a uvc_scalar_type; 0 for a value that is not one. */
+UVC_API uint32_t uvc_scalar_size(uint32_t type);
+
+/* One named per-point property (a colour channel, a surfel's radius, an intensity, any PLY
+ * scalar): count little-endian values of type, packed. */
+typedef struct uvc_cloud_property {
+  const char* name;    /* 1..255 bytes, no NUL, unique among the cloud's columns */
+  uint32_t type;       /* uvc_scalar_type */
+  uint32_t column;     /* its position among the source's per-point columns (see uvc_cloud) */
+  const void* data;    /* encode: count values; decode: uvc_cloud_decode fills it (count values) */
+} uvc_cloud_property;
+
+/* A cloud, as the caller holds it (encoding) or wants it (decoding). Columns: the source's
+ * per-point fields in its order (a PLY's vertex properties), numbered 0 .. 6 + property_count - 1:
+ * position_columns, normal_columns and each property's column name one each, all distinct, so a
+ * writer can put them back as they were. All zero: x y z nx ny nz, then the properties in order. */
+typedef struct uvc_cloud {
+  uint32_t struct_size;          /* sizeof(uvc_cloud) */
+  uint32_t position_type;        /* UVC_SCALAR_FLOAT32 or UVC_SCALAR_FLOAT64 */
+  uint64_t count;                /* points, at most 4294967295 */
+  const void* positions;         /* count * 3 values of position_type, xyz interleaved */
+  const float* normals;          /* count * 3 floats; NaN, Inf or zero length: "no normal", kept */
+  uint32_t normal_type;          /* what the source held, for writers: FLOAT32 or FLOAT64 */
+  uint32_t position_columns[3];
+  uint32_t normal_columns[3];
+  char position_names[3][16];    /* "" each: "x", "y", "z" */
+  char normal_names[3][16];      /* "" each: "nx", "ny", "nz" */
+  const uvc_cloud_property* properties;
+  uint32_t property_count;       /* at most 65535 */
+  /* Mesh faces (optional): face_count lists of vertex indices (< count), face_sizes[f] each. */
+  uint64_t face_count;
+  const uint32_t* face_sizes;
+  const uint32_t* face_indices;  /* sum of face_sizes entries */
+  uint32_t face_size_type;       /* for writers: the PLY list's count type and index type */
+  uint32_t face_index_type;
+  const char* face_property;     /* the list's name ("vertex_indices"); NULL: that */
+  const char* comments;          /* the source's comments and metadata, text; NULL: none */
+} uvc_cloud;
+
+/* Fills the defaults: float32 positions and normals, default columns and names, no properties. */
+UVC_API void uvc_cloud_init(uvc_cloud* cloud);
+
+typedef struct uvc_cloud_params {
+  uint32_t struct_size;    /* sizeof(uvc_cloud_params); set by uvc_cloud_params_init */
+  uint32_t keep_order;     /* 1: the input's point order; 0 (default): the order that codes best */
+  uint32_t threads;        /* 0 (default): OpenMP's default; the output does not depend on it */
+  uint32_t reserved;
+  double max_error_deg;    /* the bound on every valid normal, degrees (default 0.5) */
+  double position_error;   /* 0 (default): positions lossless; > 0: within this per coordinate */
+} uvc_cloud_params;
+
+UVC_API void uvc_cloud_params_init(uvc_cloud_params* params);
+
+/* Encodes a cloud into *out, a buffer the library allocates (free it with uvc_free). If order is
+ * not NULL it receives count entries: stored point i is input point order[i].
+ * Errors: UVC_ERROR_ARGUMENT (NULL arrays, types, names, columns, faces out of range, bounds),
+ * UVC_ERROR_BOUND, UVC_ERROR_MEMORY. */
+UVC_API uvc_code uvc_cloud_encode(const uvc_cloud* cloud, const uvc_cloud_params* params, void** out, size_t* out_size,
+                                  uint32_t* order, uvc_status* status);
+
+/* Frees what uvc_cloud_encode allocated (NULL is fine). */
+UVC_API void uvc_free(void* p);
+
+typedef struct uvc_cloud_info {
+  uint32_t struct_size;       /* sizeof(uvc_cloud_info): set it before calling uvc_cloud_inspect */
+  uint32_t position_type;
+  uint64_t count, invalid_count;  /* points; points without a valid normal */
+  uint32_t keep_order;        /* 1: stored in the input's order */
+  uint32_t normal_type;
+  uint32_t property_count;
+  uint32_t face_size_type, face_index_type;
+  uint64_t face_count, face_index_count;
+  double max_error_deg;       /* measured on the decoded normals */
+  double max_position_error;  /* measured; 0: lossless */
+  double requested_max_error_deg, requested_position_error;  /* the parameters of the encode */
+  uint64_t positions_bytes, normals_bytes, faces_bytes, comments_bytes;  /* chunk bodies */
+  uint32_t position_columns[3], normal_columns[3];
+  char position_names[3][16], normal_names[3][16];
+  char face_property[256];
+} uvc_cloud_info;
+
+typedef struct uvc_cloud_property_info {
+  uint32_t struct_size;       /* sizeof(uvc_cloud_property_info) */
+  uint32_t type, column;
+  uint64_t bytes;             /* its stream's size in the file */
+  char name[256];
+} uvc_cloud_property_info;
+
+/* Reads and checks a cloud file (every checksum, the description); property i's description with
+ * uvc_cloud_property_at. Errors: those of uvc_inspect; UVC_ERROR_UNSUPPORTED for a file of another
+ * layout. Safe on untrusted bytes. */
+UVC_API uvc_code uvc_cloud_inspect(const void* src, size_t size, uvc_cloud_info* info, uvc_status* status);
+UVC_API uvc_code uvc_cloud_property_at(const void* src, size_t size, uint32_t index, uvc_cloud_property_info* info,
+                                       uvc_status* status);
+
+/* Decodes into the caller's arrays, sized from uvc_cloud_inspect: positions (count * 3 of
+ * position_type), normals (count * 3 floats, invalid ones with their source bits), each
+ * properties[i].data (count values; NULL: skipped, properties may be NULL with property_count 0),
+ * face_sizes / face_indices (NULL: skipped), comments (comments_bytes + 1 bytes, NUL-terminated;
+ * NULL: skipped). Set what you want in *cloud (the pointers below), threads as in uvc_decode.
+ * Nothing is written when the file is damaged. Errors: those of uvc_cloud_inspect,
+ * UVC_ERROR_ARGUMENT (property_count does not match), UVC_ERROR_MEMORY. */
+typedef struct uvc_cloud_out {
+  uint32_t struct_size;       /* sizeof(uvc_cloud_out) */
+  uint32_t threads;
+  void* positions;
+  float* normals;
+  uvc_cloud_property* properties;  /* property_count entries; data is written through */
+  uint32_t property_count;
+  uint32_t* face_sizes;
+  uint32_t* face_indices;
+  char* comments;
+} uvc_cloud_out;
+UVC_API uvc_code uvc_cloud_decode(const void* src, size_t size, uvc_cloud_out* out, uvc_status* status);
+
+/* The stored order of a cloud file, recomputed from its source's positions and normals (count
+ * must equal the file's): stored point i is input point order[i]. The source is encoded again with
+ * the file's parameters and its positions stream compared byte for byte, so a reference that is
+ * not the file's source fails with UVC_ERROR_ARGUMENT instead of being matched by guess. */
+UVC_API uvc_code uvc_cloud_order(const void* src, size_t size, const void* positions, uint32_t position_type,
+                                 const float* normals, size_t count, uint32_t* order, uvc_status* status);
 
 #ifdef __cplusplus
 }
