@@ -31,6 +31,11 @@ add_library(uvc_objects OBJECT
   src/image/image_codec.cpp
   src/image/lattice.cpp
   src/image/tangent.cpp
+  src/cloud/cloud_codec.cpp
+  src/cloud/knn.cpp
+  src/cloud/normals.cpp
+  src/cloud/positions.cpp
+  src/cloud/property.cpp
 )
 set_target_properties(uvc_objects PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_compile_definitions(uvc_objects PRIVATE UVC_BUILDING $<$<BOOL:${UVC_SHARED}>:UVC_SHARED>)
@@ -47,6 +52,9 @@ target_link_libraries(uvc_objects PRIVATE ${UVC_PRIVATE_LIBS} uvc_warnings)
 # (neither changes any rounding).
 if(UVC_GNU_LIKE)
   set_source_files_properties(src/kernels.cpp src/rings.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")
+  # The cloud codec's decoder recomputes the encoder's predictions: no contraction into FMA, so
+  # every build rounds them alike.
+  set_source_files_properties(src/cloud/normals.cpp src/cloud/knn.cpp src/cloud/positions.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 endif()
 
 add_library(uvc $<TARGET_OBJECTS:uvc_objects>)

@@ -5,3 +5,6 @@ target_include_directories(uvc_image_bench PRIVATE ${PROJECT_SOURCE_DIR}/libuvc/
 get_target_property(UVC_EXP_GLM_INCLUDE glm::glm INTERFACE_INCLUDE_DIRECTORIES)
 target_include_directories(uvc_image_bench SYSTEM PRIVATE ${UVC_EXP_GLM_INCLUDE})
 target_link_libraries(uvc_image_bench PRIVATE uvc::uvc uvc_warnings)
+# docs/cloud-codec.md's figures: the cloud codec on raw arrays against Draco's (tools/experiments/cloud_measure.py)
+add_executable(uvc_cloud_bench cloud_bench.cpp)
+target_link_libraries(uvc_cloud_bench PRIVATE uvc_internal uvc_warnings)

@@ -1,0 +1,125 @@
+// Shared pieces of the cloud codec's streams (docs/cloud-codec.md): the image codec's adaptive
+// binary range coder (reused, not copied), a signed-integer model wide enough for 64-bit deltas,
+// the order-preserving map of float bits to integers, and little-endian header helpers.
+#pragma once
+
+#include "image/range_coder.hpp"
+#include "internal/bytes.hpp"
+
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <vector>
+
+namespace uvc::detail::cloud {
+
+using image::Bit;
+using image::IntModel;
+using image::RangeDecoder;
+using image::RangeEncoder;
+
+// A decision costs at least 0.00282 bits, so n bytes hold at most n * 2840 of them: a decoder
+// refuses a count of points the bytes cannot hold before it allocates (image/range_coder.hpp).
+constexpr uint64_t kMaxDecisionsPerByte = image::kMaxDecisionsPerByte;
+
+// Raw bits, any width up to 64, in chunks the coder takes (<= 24 bits each), most significant first.
+inline void put_raw(RangeEncoder& rc, uint64_t v, int n) {
+  while (n > 0) {
+    const int c = n > 24 ? 24 : n;
+    n -= c;
+    rc.encode_direct(uint32_t((v >> n) & ((uint64_t(1) << c) - 1)), c);
+  }
+}
+inline uint64_t get_raw(RangeDecoder& rd, int n) {
+  uint64_t v = 0;
+  while (n > 0) {
+    const int c = n > 24 ? 24 : n;
+    n -= c;
+    v = (v << c) | rd.decode_direct(c);
+  }
+  return v;
+}
+
+// Signed integers of any 64-bit magnitude (two's complement wrap-around deltas): zero flag, sign,
+// Elias-gamma class of |r| in unary (adaptive, class <= 63), the class's top mantissa bit adaptive,
+// the rest raw.
+struct WideModel {
+  Bit zero, sign, cls[64], top[64];
+};
+inline int magnitude_class(uint64_t a) {  // floor(log2(a)), a >= 1
+  int e = 0;
+  while ((a >> 1 >> e) != 0) ++e;
+  return e;
+}
+inline void encode_wide(RangeEncoder& rc, WideModel& m, uint64_t r /* as int64 */) {
+  rc.encode(m.zero, r != 0);
+  if (r == 0) return;
+  const bool neg = (r >> 63) != 0;
+  rc.encode(m.sign, neg);
+  const uint64_t a = neg ? uint64_t(0) - r : r;  // 1 .. 2^63
+  const int e = magnitude_class(a);
+  for (int i = 0; i < e; ++i) rc.encode(m.cls[i], 1);
+  if (e < 63) rc.encode(m.cls[e], 0);
+  if (e == 0) return;
+  rc.encode(m.top[e], int((a >> (e - 1)) & 1));
+  if (e > 1) put_raw(rc, a, e - 1);
+}
+inline uint64_t decode_wide(RangeDecoder& rd, WideModel& m) {
+  if (!rd.decode(m.zero)) return 0;
+  const bool neg = rd.decode(m.sign);
+  int e = 0;
+  while (e < 63 && rd.decode(m.cls[e])) ++e;
+  uint64_t a = uint64_t(1) << e;
+  if (e > 0) {
+    a |= uint64_t(rd.decode(m.top[e])) << (e - 1);
+    if (e > 1) a |= get_raw(rd, e - 1) & ((uint64_t(1) << (e - 1)) - 1);
+  }
+  return neg ? uint64_t(0) - a : a;
+}
+inline int wide_class(uint64_t r) {  // 0 for 0, else 1 + floor(log2 |r|)
+  if (r == 0) return 0;
+  const uint64_t a = (r >> 63) ? uint64_t(0) - r : r;
+  return 1 + magnitude_class(a);
+}
+
+// Float bits to unsigned integers in the order of the values (-0 just below +0, NaNs at the ends):
+// neighbours in space are neighbours as integers, so their differences are small.
+inline uint64_t ordered_bits(uint64_t bits, int width) {
+  const uint64_t sign = uint64_t(1) << (width - 1);
+  const uint64_t all = width == 64 ? ~uint64_t(0) : (uint64_t(1) << width) - 1;
+  return (bits & sign) ? (~bits & all) : (bits | sign);
+}
+inline uint64_t bits_from_ordered(uint64_t u, int width) {
+  const uint64_t sign = uint64_t(1) << (width - 1);
+  const uint64_t all = width == 64 ? ~uint64_t(0) : (uint64_t(1) << width) - 1;
+  return (u & sign) ? (u & ~sign) : (~u & all);
+}
+
+inline uint32_t f32_bits(float f) {
+  uint32_t b;
+  std::memcpy(&b, &f, 4);
+  return b;
+}
+inline float f32_from(uint32_t b) {
+  float f;
+  std::memcpy(&f, &b, 4);
+  return f;
+}
+inline uint64_t f64_bits(double d) {
+  uint64_t b;
+  std::memcpy(&b, &d, 8);
+  return b;
+}
+inline double f64_from(uint64_t b) {
+  double d;
+  std::memcpy(&d, &b, 8);
+  return d;
+}
+
+inline void put_f64(std::vector<uint8_t>& out, double d) {
+  uint8_t b[8];
+  store_f64(b, d);
+  out.insert(out.end(), b, b + 8);
+}
+
+}  // namespace uvc::detail::cloud

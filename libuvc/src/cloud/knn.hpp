@@ -1,0 +1,38 @@
+// Deterministic k-nearest-neighbour search over decoded positions: a uniform grid of cubic cells
+// (cell keys sorted, a hash of the occupied cells), queries that scan the 27 cells around a point
+// (125 when those hold too few) and keep the k nearest by (squared distance, index). Encoder and
+// decoder run the same code on the same positions, so they get the same neighbours. Every query
+// looks at kMaxScan points at most, so no input (duplicates, a hostile cell size) makes it slow.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace uvc::detail::cloud {
+
+constexpr int kMaxScan = 1024;
+
+class Grid {
+ public:
+  // p: n * 3 doubles; usable[i] == 0 leaves point i out (not finite). h: the cell edge (> 0, finite).
+  void build(const double* p, const uint8_t* usable, size_t n, double h);
+  // The k (<= kMaxScan) nearest usable points to point i (i itself included when usable), nearest
+  // first, ties by index; returns how many were found. scratch: any vector, reused between calls.
+  int query(size_t i, int k, uint32_t* ids, double* d2, std::vector<std::pair<double, uint32_t>>& scratch) const;
+
+ private:
+  uint64_t cell_of(const double* q, int64_t c[3]) const;
+  const uint32_t* find(uint64_t key, uint32_t& count) const;
+  const double* p_ = nullptr;
+  double h_ = 1, o_[3] = {0, 0, 0};
+  std::vector<uint32_t> ids_;  // usable points by cell key, then index
+  std::vector<uint64_t> table_key_;
+  std::vector<uint32_t> table_start_, table_count_;
+  uint64_t mask_ = 0;
+};
+
+// A cell edge for which the 27 cells around a point of a surface hold a few times k points.
+double choose_cell(const double* p, const uint8_t* usable, size_t n, int k);
+
+}  // namespace uvc::detail::cloud

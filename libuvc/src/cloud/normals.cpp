@@ -1,0 +1,543 @@
+// The normals stream (docs/cloud-codec.md, "Normals"): each normal predicted from the decoded
+// positions (a quadric fitted to the k nearest points, its sign taken from the decoded
+// neighbours' normals), the residual quantized in the prediction's gnomonic tangent plane on a
+// square grid sized for the bound, context coded.
+//
+// Closed loop: the decoder recomputes every prediction from the same decoded positions with the
+// same arithmetic. The prediction uses only + - * / and sqrt in double (this file is compiled
+// without floating-point contraction), so it is bit-identical on every IEEE build.
+#include "cloud/coder.hpp"
+#include "cloud/knn.hpp"
+#include "cloud/streams.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <memory>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace uvc::detail::cloud {
+
+namespace {
+
+constexpr uint8_t kVersion = 1;
+constexpr size_t kHeader = 28;
+constexpr int kNear = 8;             // nearest neighbours kept for orientation and contexts
+constexpr int kDefaultK = 48;        // docs/cloud-codec.md measures k
+constexpr int kMinK = 3, kMaxK = 64;
+constexpr int kQuality = 8;          // classes of the fit's expected error against the grid step
+constexpr int kActivity = image::kBuckets;
+constexpr int kFlipCtx = 5;
+constexpr double kMarginRad = 1e-7;  // float32 rounding of a unit vector moves it < 5.2e-8 rad
+constexpr double kPi = 3.14159265358979323846;
+enum Predictor : uint8_t { kPlane = 0, kQuadric = 1 };
+
+struct Pred {
+  double n[3] = {0, 0, 0};
+  uint8_t ok = 0;       // 0: no plane (too few neighbours, degenerate, position not finite)
+  uint8_t quality = 0;  // 0 .. kQuality - 1
+  uint32_t near[kNear];
+};
+
+double dot(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+bool normalize(double v[3]) {
+  const double l2 = dot(v, v);
+  if (!(l2 > 0) || !std::isfinite(l2)) return false;
+  const double l = std::sqrt(l2);
+  for (int c = 0; c < 3; ++c) v[c] /= l;
+  return true;
+}
+
+// Tangent basis of a unit vector: t1 across the axis least aligned with it, t2 = p x t1.
+void basis(const double p[3], double t1[3], double t2[3]) {
+  const double ax = std::fabs(p[0]), ay = std::fabs(p[1]), az = std::fabs(p[2]);
+  if (ax <= ay && ax <= az) {  // p x e_x
+    t1[0] = 0, t1[1] = p[2], t1[2] = -p[1];
+  } else if (ay <= az) {  // p x e_y
+    t1[0] = -p[2], t1[1] = 0, t1[2] = p[0];
+  } else {  // p x e_z
+    t1[0] = p[1], t1[1] = -p[0], t1[2] = 0;
+  }
+  normalize(t1);
+  t2[0] = p[1] * t1[2] - p[2] * t1[1];
+  t2[1] = p[2] * t1[0] - p[0] * t1[2];
+  t2[2] = p[0] * t1[1] - p[1] * t1[0];
+}
+
+// Symmetric 3x3 eigen-decomposition by cyclic Jacobi rotations (a fixed number of sweeps): the
+// eigenvalues ascending in w, their vectors as the columns of V.
+void eigen3(double A[3][3], double V[3][3], double w[3]) {
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) V[r][c] = r == c;
+  static constexpr int kP[3] = {0, 0, 1}, kQ[3] = {1, 2, 2};
+  for (int sweep = 0; sweep < 6; ++sweep) {
+    for (int t = 0; t < 3; ++t) {
+      const int p = kP[t], q = kQ[t];
+      const double apq = A[p][q];
+      if (apq == 0) continue;
+      const double theta = (A[q][q] - A[p][p]) / (2 * apq);
+      const double at = std::fabs(theta);
+      double tn = at > 1e150 ? 1 / (2 * at) : 1 / (at + std::sqrt(theta * theta + 1));
+      if (theta < 0) tn = -tn;
+      const double cs = 1 / std::sqrt(tn * tn + 1), sn = tn * cs;
+      for (int k = 0; k < 3; ++k) {  // A <- A J (columns p, q)
+        const double akp = A[k][p], akq = A[k][q];
+        A[k][p] = cs * akp - sn * akq;
+        A[k][q] = sn * akp + cs * akq;
+      }
+      for (int k = 0; k < 3; ++k) {  // A <- J^T A (rows p, q)
+        const double apk = A[p][k], aqk = A[q][k];
+        A[p][k] = cs * apk - sn * aqk;
+        A[q][k] = sn * apk + cs * aqk;
+      }
+      for (int k = 0; k < 3; ++k) {
+        const double vkp = V[k][p], vkq = V[k][q];
+        V[k][p] = cs * vkp - sn * vkq;
+        V[k][q] = sn * vkp + cs * vkq;
+      }
+    }
+  }
+  int idx[3] = {0, 1, 2};
+  for (int a = 0; a < 3; ++a)
+    for (int b = a + 1; b < 3; ++b)
+      if (A[idx[b]][idx[b]] < A[idx[a]][idx[a]]) std::swap(idx[a], idx[b]);
+  double W[3][3];
+  for (int c = 0; c < 3; ++c) {
+    w[c] = A[idx[c]][idx[c]];
+    for (int r = 0; r < 3; ++r) W[r][c] = V[r][idx[c]];
+  }
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) V[r][c] = W[r][c];
+}
+
+// Solves the 6x6 system M x = y by Gaussian elimination with partial pivoting; false when a pivot
+// is negligible against the largest diagonal entry (the neighbourhood cannot fix a quadric).
+bool solve6(double M[6][7], double x[6]) {
+  double scale = 0;
+  for (int i = 0; i < 6; ++i) scale = std::max(scale, std::fabs(M[i][i]));
+  if (!(scale > 0)) return false;
+  for (int c = 0; c < 6; ++c) {
+    int piv = c;
+    for (int r = c + 1; r < 6; ++r)
+      if (std::fabs(M[r][c]) > std::fabs(M[piv][c])) piv = r;
+    if (!(std::fabs(M[piv][c]) > 1e-10 * scale)) return false;
+    if (piv != c)
+      for (int k = 0; k < 7; ++k) std::swap(M[c][k], M[piv][k]);
+    for (int r = c + 1; r < 6; ++r) {
+      const double f = M[r][c] / M[c][c];
+      for (int k = c; k < 7; ++k) M[r][k] -= f * M[c][k];
+    }
+  }
+  for (int c = 5; c >= 0; --c) {
+    double v = M[c][6];
+    for (int k = c + 1; k < 6; ++k) v -= M[c][k] * x[k];
+    x[c] = v / M[c][c];
+  }
+  return true;
+}
+
+// The class of expected angular error e (squared: e2) against the grid step s: how many of
+// s/8, s/4, ..., 8 s it exceeds.
+uint8_t quality_class(double e2, double s) {
+  uint8_t q = 0;
+  double t = s / 8;
+  for (int i = 0; i < kQuality - 1; ++i, t *= 2)
+    if (e2 > t * t) ++q;
+  return q;
+}
+
+struct Workspace {
+  std::vector<std::pair<double, uint32_t>> cand;
+  std::vector<uint32_t> ids;
+  std::vector<double> d2;
+  explicit Workspace(int k) : ids(size_t(k)), d2(size_t(k)) { cand.reserve(kMaxScan); }
+};
+
+void predict_point(const Grid& g, const double* pos, const uint8_t* usable, size_t i, int k, Predictor pr, double s,
+                   Workspace& w, Pred& out) {
+  out = Pred();
+  for (int t = 0; t < kNear; ++t) out.near[t] = ~uint32_t(0);
+  if (!usable[i]) return;
+  const int m = g.query(i, k, w.ids.data(), w.d2.data(), w.cand);
+  for (int t = 0, u = 0; t < m && u < kNear; ++t)
+    if (w.ids[size_t(t)] != i) out.near[u++] = w.ids[size_t(t)];
+  if (m < 3) return;
+  const double* pi = pos + 3 * i;
+  double mean[3] = {0, 0, 0};
+  for (int t = 0; t < m; ++t) {
+    const double* pj = pos + 3 * size_t(w.ids[size_t(t)]);
+    for (int c = 0; c < 3; ++c) mean[c] += pj[c] - pi[c];
+  }
+  for (int c = 0; c < 3; ++c) mean[c] /= m;
+  double C[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+  for (int t = 0; t < m; ++t) {
+    const double* pj = pos + 3 * size_t(w.ids[size_t(t)]);
+    const double q[3] = {pj[0] - pi[0] - mean[0], pj[1] - pi[1] - mean[1], pj[2] - pi[2] - mean[2]};
+    for (int r = 0; r < 3; ++r)
+      for (int c = r; c < 3; ++c) C[r][c] += q[r] * q[c];
+  }
+  C[1][0] = C[0][1], C[2][0] = C[0][2], C[2][1] = C[1][2];
+  double V[3][3], ev[3];
+  eigen3(C, V, ev);
+  if (!(ev[1] > 0) || !std::isfinite(ev[2])) return;
+  const double e0[3] = {V[0][0], V[1][0], V[2][0]}, e1[3] = {V[0][1], V[1][1], V[2][1]}, e2[3] = {V[0][2], V[1][2], V[2][2]};
+  for (int c = 0; c < 3; ++c) out.n[c] = e0[c];
+  out.ok = normalize(out.n);
+  if (!out.ok) return;
+  const double spread = ev[1] + ev[2];
+  // expected squared slope error of the plane: (noise variance / spread) / m
+  double err2 = std::max(ev[0], 0.0) / spread / m;
+  if (pr == kQuadric && m >= 10) {
+    // z = a x^2 + b x y + c y^2 + d x + e y + f in the PCA frame at p_i, scaled by the spread
+    const double r = std::sqrt(spread / m);
+    double M[6][7] = {};
+    for (int t = 0; t < m; ++t) {
+      const double* pj = pos + 3 * size_t(w.ids[size_t(t)]);
+      const double q[3] = {pj[0] - pi[0], pj[1] - pi[1], pj[2] - pi[2]};
+      const double X = dot(q, e2) / r, Y = dot(q, e1) / r, Z = dot(q, e0) / r;
+      const double row[6] = {X * X, X * Y, Y * Y, X, Y, 1};
+      for (int a = 0; a < 6; ++a) {
+        for (int b = a; b < 6; ++b) M[a][b] += row[a] * row[b];
+        M[a][6] += row[a] * Z;
+      }
+    }
+    for (int a = 0; a < 6; ++a)
+      for (int b = 0; b < a; ++b) M[a][b] = M[b][a];
+    double x[6];
+    if (solve6(M, x) && std::isfinite(x[3]) && std::isfinite(x[4])) {
+      double nq[3];
+      for (int c = 0; c < 3; ++c) nq[c] = e0[c] - x[3] * e2[c] - x[4] * e1[c];
+      if (normalize(nq)) {
+        double res2 = 0;
+        for (int t = 0; t < m; ++t) {
+          const double* pj = pos + 3 * size_t(w.ids[size_t(t)]);
+          const double q[3] = {pj[0] - pi[0], pj[1] - pi[1], pj[2] - pi[2]};
+          const double X = dot(q, e2) / r, Y = dot(q, e1) / r, Z = dot(q, e0) / r;
+          const double e = Z - (x[0] * X * X + x[1] * X * Y + x[2] * Y * Y + x[3] * X + x[4] * Y + x[5]);
+          res2 += e * e;
+        }
+        for (int c = 0; c < 3; ++c) out.n[c] = nq[c];
+        err2 = res2 / (m - 6) / m;
+      }
+    }
+  }
+  out.quality = quality_class(err2, s);
+}
+
+void predict_all(const double* pos, const uint8_t* usable, size_t n, int k, Predictor pr, double s, double h,
+                 int threads, std::vector<Pred>& preds) {
+  Grid g;
+  g.build(pos, usable, n, h);
+  preds.resize(n);
+  threads = std::max(1, threads);
+  if (n < 4096) threads = 1;
+  std::vector<std::unique_ptr<Workspace>> ws;
+  for (int t = 0; t < threads; ++t) ws.push_back(std::make_unique<Workspace>(k));
+  // nothing in the loop allocates (every buffer is sized above), so nothing throws in the region
+#pragma omp parallel for schedule(dynamic, 2048) num_threads(threads)
+  for (int64_t i = 0; i < int64_t(n); ++i) {
+#ifdef _OPENMP
+    const int t = omp_get_thread_num();
+#else
+    const int t = 0;
+#endif
+    predict_point(g, pos, usable, size_t(i), k, pr, s, *ws[size_t(t)], preds[size_t(i)]);
+  }
+}
+
+void reconstruct(const double P[3], const double t1[3], const double t2[3], int64_t a, int64_t b, double s, float out[3]) {
+  double r[3];
+  for (int c = 0; c < 3; ++c) r[c] = P[c] + (double(a) * s) * t1[c] + (double(b) * s) * t2[c];
+  const double l = std::sqrt(dot(r, r));
+  for (int c = 0; c < 3; ++c) out[c] = float(r[c] / l);
+}
+
+double angle_rad(const double a[3], const float b[3]) {  // a unit
+  const double v[3] = {double(b[0]), double(b[1]), double(b[2])};
+  const double x[3] = {a[1] * v[2] - a[2] * v[1], a[2] * v[0] - a[0] * v[2], a[0] * v[1] - a[1] * v[0]};
+  return std::atan2(std::sqrt(dot(x, x)), dot(a, v));
+}
+
+void face_frame(int f, double P[3], double t1[3], double t2[3]) {
+  P[0] = P[1] = P[2] = 0;
+  P[f >> 1] = (f & 1) ? -1 : 1;
+  basis(P, t1, t2);
+}
+
+struct Models {
+  Bit valid[2], flip[kFlipCtx], zero[kQuality][kActivity], escape[kQuality], raw;
+  IntModel a[kQuality][kActivity], b[kQuality][kActivity][3], ea, eb;
+  Bit face[8];
+};
+
+// What the sequential pass needs at point i: the oriented prediction and the contexts.
+struct Context {
+  double P[3];
+  int flip_ctx, ctx_q, ctx_a;
+};
+
+struct State {
+  std::vector<float> normals;     // decoded, stored order
+  std::vector<uint8_t> valid;     // decoded normal valid
+  std::vector<uint16_t> mag;      // |a| + |b| of the coded cell, capped
+  double last[3] = {0, 0, 1};
+  bool have_last = false;
+};
+
+void orient(const Pred& p, size_t i, const State& st, Context& cx) {
+  double sum[3] = {0, 0, 0}, S = 0;
+  int cnt = 0, cnt4 = 0;
+  uint32_t act = 0;
+  for (int t = 0; t < kNear; ++t) {
+    const uint32_t j = p.near[t];
+    if (j == ~uint32_t(0) || j >= i || !st.valid[j]) continue;
+    const double nj[3] = {double(st.normals[3 * size_t(j)]), double(st.normals[3 * size_t(j) + 1]),
+                          double(st.normals[3 * size_t(j) + 2])};
+    for (int c = 0; c < 3; ++c) sum[c] += nj[c];
+    if (p.ok) S += dot(p.n, nj);
+    ++cnt;
+    if (cnt4 < 4) {
+      act += st.mag[j];
+      ++cnt4;
+    }
+  }
+  if (cnt4 > 0) act = (act * 4 + uint32_t(cnt4) / 2) / uint32_t(cnt4);
+  else if (i > 0) act = 4u * st.mag[i - 1];
+  cx.ctx_a = image::bucket(act);
+  cx.ctx_q = p.ok ? p.quality : kQuality - 1;
+  if (!p.ok) {
+    cx.flip_ctx = 4;
+    if (cnt > 0 && normalize(sum)) {
+      for (int c = 0; c < 3; ++c) cx.P[c] = sum[c];
+    } else {
+      for (int c = 0; c < 3; ++c) cx.P[c] = st.last[c];
+    }
+    return;
+  }
+  for (int c = 0; c < 3; ++c) cx.P[c] = p.n[c];
+  double sign = 0;
+  if (cnt > 0) {
+    sign = S;
+    cx.flip_ctx = std::fabs(S) > 0.5 * cnt ? 0 : 1;
+  } else if (st.have_last) {
+    sign = dot(p.n, st.last);
+    cx.flip_ctx = 2;
+  } else {
+    cx.flip_ctx = 3;
+  }
+  if (sign < 0)
+    for (int c = 0; c < 3; ++c) cx.P[c] = -cx.P[c];
+}
+
+bool valid_normal(const float* v, double u[3]) {
+  for (int c = 0; c < 3; ++c) {
+    if (!std::isfinite(v[c])) return false;
+    u[c] = double(v[c]);
+  }
+  return normalize(u);
+}
+
+void write_header(std::vector<uint8_t>& out, Predictor pr, int k, double s, double declared, double h) {
+  out.assign({kVersion, uint8_t(pr), uint8_t(k), 0});
+  put_f64(out, s);
+  put_f64(out, declared);
+  put_f64(out, h);
+}
+
+// The cell (a, b) of u in frame (P, t1, t2) whose decoded float32 value is within the bound:
+// the nearest cell, else the first of its 8 neighbours that is. False when none is.
+bool find_cell(const double u[3], const double P[3], const double t1[3], const double t2[3], double s, double bound,
+               int64_t& a, int64_t& b, float dec[3], double& err) {
+  const double dn = dot(u, P);
+  const double ga = dot(u, t1) / dn / s, gb = dot(u, t2) / dn / s;
+  const double lim = 0x1p30;
+  if (!(std::fabs(ga) < lim) || !(std::fabs(gb) < lim)) return false;
+  const int64_t a0 = int64_t(std::nearbyint(ga)), b0 = int64_t(std::nearbyint(gb));
+  static constexpr int kD[9][2] = {{0, 0}, {1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {1, -1}, {-1, 1}, {-1, -1}};
+  for (const auto& d : kD) {
+    a = a0 + d[0], b = b0 + d[1];
+    reconstruct(P, t1, t2, a, b, s, dec);
+    err = angle_rad(u, dec);
+    if (err <= bound) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+Status encode_normals(const float* normals, size_t n, const std::vector<double>& positions,
+                      const std::vector<uint8_t>& usable, const Params& params, std::vector<uint8_t>& out,
+                      double& max_error_deg) {
+  const double bound = params.max_error_deg * (kPi / 180);
+  const double R = bound - kMarginRad;
+  const double s = R > 0 ? std::sqrt(2.0) * R * (1 - 1e-9) : 1e-9;
+  const int k = kDefaultK;
+  const Predictor pr = kQuadric;
+  const double h = choose_cell(positions.data(), usable.data(), n, k);
+  std::vector<Pred> preds;
+  predict_all(positions.data(), usable.data(), n, k, pr, s, h, params.threads, preds);
+
+  auto m = std::make_unique<Models>();
+  State st;
+  st.normals.assign(3 * n, 0);
+  st.valid.assign(n, 0);
+  st.mag.assign(n, 0);
+  RangeEncoder rc;
+  double max_err = 0;
+  int prev_valid = 1;
+  for (size_t i = 0; i < n; ++i) {
+    const float* src = normals + 3 * i;
+    float* dec = st.normals.data() + 3 * i;
+    double u[3];
+    const bool valid = valid_normal(src, u);
+    rc.encode(m->valid[prev_valid], valid);
+    prev_valid = valid;
+    if (!valid) {  // kept bit for bit
+      for (int c = 0; c < 3; ++c) {
+        put_raw(rc, f32_bits(src[c]), 32);
+        dec[c] = src[c];
+      }
+      continue;
+    }
+    Context cx;
+    orient(preds[i], i, st, cx);
+    const bool flip = dot(u, cx.P) < 0;
+    rc.encode(m->flip[cx.flip_ctx], flip);
+    if (flip)
+      for (int c = 0; c < 3; ++c) cx.P[c] = -cx.P[c];
+    double t1[3], t2[3];
+    basis(cx.P, t1, t2);
+    int64_t a = 0, b = 0;
+    double err = 0;
+    bool escape = !(dot(u, cx.P) > 0.5) || !find_cell(u, cx.P, t1, t2, s, bound, a, b, dec, err);
+    const bool zero = !escape && a == 0 && b == 0;
+    rc.encode(m->zero[cx.ctx_q][cx.ctx_a], zero);
+    uint32_t mag = 0;
+    if (!zero) {
+      rc.encode(m->escape[cx.ctx_q], escape);
+      if (!escape) {
+        const int64_t aa = a < 0 ? -a : a;
+        image::encode_int(rc, m->a[cx.ctx_q][cx.ctx_a], a);
+        image::encode_int(rc, m->b[cx.ctx_q][cx.ctx_a][std::min<int64_t>(aa, 2)], b, a == 0);
+        mag = uint32_t(std::min<int64_t>(aa + (b < 0 ? -b : b), 1024));
+      } else {
+        mag = 1024;
+        // the cube face nearest u (within 54.7 degrees), else u itself in float32
+        int axis = 0;
+        for (int c = 1; c < 3; ++c)
+          if (std::fabs(u[c]) > std::fabs(u[axis])) axis = c;
+        const int f = 2 * axis + (u[axis] < 0);
+        double F[3], f1[3], f2[3];
+        face_frame(f, F, f1, f2);
+        const bool raw = !find_cell(u, F, f1, f2, s, bound, a, b, dec, err);
+        rc.encode(m->raw, raw);
+        if (raw) {
+          for (int c = 0; c < 3; ++c) {
+            dec[c] = float(u[c]);
+            put_raw(rc, f32_bits(dec[c]), 32);
+          }
+          err = angle_rad(u, dec);
+        } else {
+          rc.encode(m->face[0], f >> 2);
+          rc.encode(m->face[1 + (f >> 2)], (f >> 1) & 1);
+          rc.encode(m->face[3 + (f >> 1)], f & 1);
+          image::encode_int(rc, m->ea, a);
+          image::encode_int(rc, m->eb, b);
+        }
+      }
+    }
+    st.mag[i] = uint16_t(mag);
+    st.valid[i] = 1;
+    for (int c = 0; c < 3; ++c) st.last[c] = double(dec[c]);
+    st.have_last = true;
+    max_err = std::max(max_err, err);
+  }
+  max_error_deg = max_err * (180 / kPi);
+  write_header(out, pr, k, s, max_error_deg, h);
+  const std::vector<uint8_t> body = rc.finish();
+  out.insert(out.end(), body.begin(), body.end());
+  return Status::success();
+}
+
+Status decode_normals(const uint8_t* data, size_t size, size_t n, const std::vector<double>& positions,
+                      const std::vector<uint8_t>& usable, int threads, std::vector<float>& normals,
+                      double& max_error_deg) {
+  if (size < kHeader) return fail(UVC_ERROR_TRUNCATED, "cloud normals: the stream is shorter than its header");
+  if (data[0] != kVersion) return fail(UVC_ERROR_UNSUPPORTED, "cloud normals: unknown stream version " + std::to_string(data[0]));
+  const int k = data[2];
+  if (data[1] > kQuadric || k < kMinK || k > kMaxK || data[3] != 0)
+    return fail(UVC_ERROR_CORRUPT, "cloud normals: bad header (predictor, neighbours or flags)");
+  const Predictor pr = Predictor(data[1]);
+  const double s = load_f64(data + 4), h = load_f64(data + 20);
+  max_error_deg = load_f64(data + 12);
+  if (!(s >= 1e-9 && s <= 4) || !(h > 0) || !std::isfinite(h) || !(max_error_deg >= 0 && max_error_deg <= 180))
+    return fail(UVC_ERROR_CORRUPT, "cloud normals: bad header (grid step, cell size or declared error)");
+  const size_t body = size - kHeader;
+  if (uint64_t(n) > uint64_t(body) * kMaxDecisionsPerByte || positions.size() != 3 * n || usable.size() != n)
+    return fail(UVC_ERROR_CORRUPT, "cloud normals: the stream is too short for " + std::to_string(n) + " points");
+  std::vector<Pred> preds;
+  predict_all(positions.data(), usable.data(), n, k, pr, s, h, threads, preds);
+  auto m = std::make_unique<Models>();
+  State st;
+  st.normals.assign(3 * n, 0);
+  st.valid.assign(n, 0);
+  st.mag.assign(n, 0);
+  RangeDecoder rd(data + kHeader, body);
+  int prev_valid = 1;
+  for (size_t i = 0; i < n; ++i) {
+    float* dec = st.normals.data() + 3 * i;
+    const int valid = rd.decode(m->valid[prev_valid]);
+    prev_valid = valid;
+    if (!valid) {
+      for (int c = 0; c < 3; ++c) dec[c] = f32_from(uint32_t(get_raw(rd, 32)));
+      if (!rd.ok()) break;
+      continue;
+    }
+    Context cx;
+    orient(preds[i], i, st, cx);
+    if (rd.decode(m->flip[cx.flip_ctx]))
+      for (int c = 0; c < 3; ++c) cx.P[c] = -cx.P[c];
+    double t1[3], t2[3];
+    basis(cx.P, t1, t2);
+    uint32_t mag = 0;
+    if (rd.decode(m->zero[cx.ctx_q][cx.ctx_a])) {
+      reconstruct(cx.P, t1, t2, 0, 0, s, dec);
+    } else if (!rd.decode(m->escape[cx.ctx_q])) {
+      int64_t a, b;
+      image::decode_int(rd, m->a[cx.ctx_q][cx.ctx_a], a);
+      const int64_t aa = a < 0 ? -a : a;
+      image::decode_int(rd, m->b[cx.ctx_q][cx.ctx_a][std::min<int64_t>(aa, 2)], b, a == 0);
+      reconstruct(cx.P, t1, t2, a, b, s, dec);
+      mag = uint32_t(std::min<int64_t>(aa + (b < 0 ? -b : b), 1024));
+    } else {
+      mag = 1024;
+      if (rd.decode(m->raw)) {
+        for (int c = 0; c < 3; ++c) dec[c] = f32_from(uint32_t(get_raw(rd, 32)));
+      } else {
+        const int hi = rd.decode(m->face[0]);
+        const int mid = rd.decode(m->face[1 + hi]);
+        const int f = (hi << 2) | (mid << 1) | rd.decode(m->face[3 + ((hi << 1) | mid)]);
+        if (f > 5) return fail(UVC_ERROR_CORRUPT, "cloud normals: bad face at point " + std::to_string(i));
+        int64_t a, b;
+        image::decode_int(rd, m->ea, a);
+        image::decode_int(rd, m->eb, b);
+        double F[3], f1[3], f2[3];
+        face_frame(f, F, f1, f2);
+        reconstruct(F, f1, f2, a, b, s, dec);
+      }
+    }
+    if (!rd.ok()) break;
+    st.mag[i] = uint16_t(mag);
+    st.valid[i] = 1;
+    for (int c = 0; c < 3; ++c) st.last[c] = double(dec[c]);
+    st.have_last = true;
+  }
+  if (!rd.ok()) return fail(UVC_ERROR_TRUNCATED, "cloud normals: the stream ends early");
+  normals = std::move(st.normals);
+  return Status::success();
+}
+
+}  // namespace uvc::detail::cloud

@@ -1,0 +1,267 @@
+// The positions stream (docs/cloud-codec.md, "Positions"): lossless, as differences of the
+// order-preserving integer images of the float bits between consecutive stored points; or
+// quantized on a grid of step < 2 * position_error, as differences of grid coordinates.
+#include "cloud/coder.hpp"
+#include "cloud/streams.hpp"
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <memory>
+
+namespace uvc::detail::cloud {
+
+namespace {
+
+constexpr uint8_t kVersion = 1;
+constexpr uint8_t kLossless = 0, kQuantized = 1;
+constexpr size_t kHeader = 4, kQuantHeader = 4 + 5 * 8;
+constexpr int kClasses = 65;  // wide_class values
+
+uint64_t spread3(uint64_t v) {  // 21 bits to every third bit of 63
+  v &= 0x1FFFFF;
+  v = (v | (v << 32)) & 0x1F00000000FFFFull;
+  v = (v | (v << 16)) & 0x1F0000FF0000FFull;
+  v = (v | (v << 8)) & 0x100F00F00F00F00Full;
+  v = (v | (v << 4)) & 0x10C30C30C30C30C3ull;
+  v = (v | (v << 2)) & 0x1249249249249249ull;
+  return v;
+}
+
+double value_at(const Source& s, size_t i, int c) {
+  if (s.position_type == PositionType::f32) return double(static_cast<const float*>(s.positions)[3 * i + size_t(c)]);
+  return static_cast<const double*>(s.positions)[3 * i + size_t(c)];
+}
+uint64_t bits_at(const Source& s, size_t i, int c) {
+  if (s.position_type == PositionType::f32) return f32_bits(static_cast<const float*>(s.positions)[3 * i + size_t(c)]);
+  return f64_bits(static_cast<const double*>(s.positions)[3 * i + size_t(c)]);
+}
+double value_of_bits(uint64_t b, int width) { return width == 32 ? double(f32_from(uint32_t(b))) : f64_from(b); }
+
+bool finite_point(const Source& s, size_t i) {
+  for (int c = 0; c < 3; ++c)
+    if (!std::isfinite(value_at(s, i, c))) return false;
+  return true;
+}
+
+struct Models {
+  WideModel d[3][kClasses];
+  Bit escape[2];
+};
+
+}  // namespace
+
+void choose_order(const Source& src, bool keep_order, std::vector<uint32_t>& order) {
+  const size_t n = src.count;
+  order.resize(n);
+  for (size_t i = 0; i < n; ++i) order[i] = uint32_t(i);
+  if (keep_order || n < 2) return;
+  double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  bool first = true;
+  for (size_t i = 0; i < n; ++i) {
+    if (!finite_point(src, i)) continue;
+    for (int c = 0; c < 3; ++c) {
+      const double v = value_at(src, i, c);
+      if (first || v < lo[c]) lo[c] = v;
+      if (first || v > hi[c]) hi[c] = v;
+    }
+    first = false;
+  }
+  // one scale for the three axes (cubic cells), so that the curve's steps are alike in space
+  const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+  const double scale = extent > 0 && std::isfinite(extent) ? double((1 << 21) - 1) / extent : 0;
+  std::vector<std::pair<uint64_t, uint32_t>> keyed(n);
+  for (size_t i = 0; i < n; ++i) {
+    uint64_t key = ~uint64_t(0);  // non-finite points last, in input order
+    if (finite_point(src, i)) {
+      key = 0;
+      for (int c = 0; c < 3; ++c) {
+        double t = (value_at(src, i, c) - lo[c]) * scale;
+        if (!(t >= 0)) t = 0;
+        if (t > double((1 << 21) - 1)) t = double((1 << 21) - 1);
+        key |= spread3(uint64_t(t)) << (2 - c);
+      }
+    }
+    keyed[i] = {key, uint32_t(i)};
+  }
+  std::sort(keyed.begin(), keyed.end());
+  for (size_t i = 0; i < n; ++i) order[i] = keyed[i].second;
+}
+
+Status encode_positions(const Source& src, const std::vector<uint32_t>& order, double position_error,
+                        std::vector<uint8_t>& out, std::vector<double>& decoded, std::vector<uint8_t>& usable,
+                        double& max_error) {
+  const size_t n = src.count;
+  const int width = src.position_type == PositionType::f32 ? 32 : 64;
+  decoded.assign(3 * n, 0);
+  usable.assign(n, 0);
+  max_error = 0;
+  // The grid: step = 2 (D - margin), the margin covering the rounding of o + q * step and of the
+  // cast to the output type; without room for it (or with too fine a grid) positions stay lossless.
+  double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, amax = 0;
+  bool first = true;
+  for (size_t i = 0; i < n; ++i) {
+    if (!finite_point(src, i)) continue;
+    for (int c = 0; c < 3; ++c) {
+      const double v = value_at(src, i, c);
+      if (first || v < lo[c]) lo[c] = v;
+      if (first || v > hi[c]) hi[c] = v;
+      amax = std::max(amax, std::fabs(v));
+    }
+    first = false;
+  }
+  const double margin = amax * (width == 32 ? 0x1p-23 : 0x1p-50) + 0x1p-1000;
+  double step = 2 * (position_error - margin);
+  const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+  const bool quantized = position_error > 0 && step > 0 && extent / step < 0x1p40;
+  out.assign({kVersion, uint8_t(width == 32 ? 0 : 1), quantized ? kQuantized : kLossless, 0});
+  const size_t measured_at = out.size() + 4 * 8;
+  if (quantized) {
+    put_f64(out, step);
+    for (int c = 0; c < 3; ++c) put_f64(out, lo[c]);
+    put_f64(out, 0);  // the measured max error, written below
+  }
+  auto models = std::make_unique<Models>();
+  RangeEncoder rc;
+  uint64_t prev[3] = {0, 0, 0}, prev_d[3] = {0, 0, 0};
+  int prev_escape = 0;
+  for (size_t s = 0; s < n; ++s) {
+    const size_t i = order[s];
+    if (!quantized) {
+      for (int c = 0; c < 3; ++c) {
+        const uint64_t b = bits_at(src, i, c);
+        const uint64_t u = ordered_bits(b, width);
+        const uint64_t d = u - prev[c];
+        encode_wide(rc, models->d[c][wide_class(prev_d[c])], d);
+        prev[c] = u;
+        prev_d[c] = d;
+        decoded[3 * s + size_t(c)] = value_of_bits(b, width);
+      }
+      usable[s] = finite_point(src, i);
+      continue;
+    }
+    uint64_t q[3] = {0, 0, 0};
+    double y[3] = {0, 0, 0}, err = 0;
+    bool escape = !finite_point(src, i);
+    for (int c = 0; c < 3 && !escape; ++c) {
+      const double x = value_at(src, i, c);
+      const double t = std::nearbyint((x - lo[c]) / step);
+      q[c] = uint64_t(int64_t(t));
+      const double v = lo[c] + double(int64_t(q[c])) * step;
+      y[c] = width == 32 ? double(float(v)) : v;
+      err = std::max(err, std::fabs(y[c] - x));
+    }
+    if (!escape && !(err <= position_error)) escape = true;
+    rc.encode(models->escape[prev_escape], escape);
+    prev_escape = escape;
+    if (escape) {  // the source's bits
+      for (int c = 0; c < 3; ++c) {
+        const uint64_t b = bits_at(src, i, c);
+        put_raw(rc, b, width);
+        decoded[3 * s + size_t(c)] = value_of_bits(b, width);
+      }
+      usable[s] = finite_point(src, i);
+      continue;
+    }
+    max_error = std::max(max_error, err);
+    for (int c = 0; c < 3; ++c) {
+      const uint64_t d = q[c] - prev[c];
+      encode_wide(rc, models->d[c][wide_class(prev_d[c])], d);
+      prev[c] = q[c];
+      prev_d[c] = d;
+      decoded[3 * s + size_t(c)] = y[c];
+    }
+    usable[s] = 1;
+  }
+  if (quantized) store_f64(out.data() + measured_at, max_error);
+  const std::vector<uint8_t> body = rc.finish();
+  out.insert(out.end(), body.begin(), body.end());
+  return Status::success();
+}
+
+Status decode_positions(const uint8_t* data, size_t size, size_t n, Decoded& out, std::vector<double>& decoded,
+                        std::vector<uint8_t>& usable) {
+  if (size < kHeader) return fail(UVC_ERROR_TRUNCATED, "cloud positions: the stream is shorter than its header");
+  if (data[0] != kVersion) return fail(UVC_ERROR_UNSUPPORTED, "cloud positions: unknown stream version " + std::to_string(data[0]));
+  if (data[1] > 1 || data[2] > 1 || data[3] != 0) return fail(UVC_ERROR_CORRUPT, "cloud positions: bad header (type, mode or flags)");
+  const int width = data[1] == 0 ? 32 : 64;
+  const bool quantized = data[2] == kQuantized;
+  double step = 0, lo[3] = {0, 0, 0};
+  size_t at = kHeader;
+  out.max_position_error = 0;
+  if (quantized) {
+    if (size < kQuantHeader) return fail(UVC_ERROR_TRUNCATED, "cloud positions: the stream is shorter than its grid header");
+    step = load_f64(data + 4);
+    for (int c = 0; c < 3; ++c) lo[c] = load_f64(data + 12 + 8 * c);
+    out.max_position_error = load_f64(data + 36);
+    if (!(step > 0) || !std::isfinite(step) || !std::isfinite(lo[0]) || !std::isfinite(lo[1]) || !std::isfinite(lo[2]) ||
+        !(out.max_position_error >= 0) || !std::isfinite(out.max_position_error))
+      return fail(UVC_ERROR_CORRUPT, "cloud positions: bad grid (step, origin or declared error)");
+    at = kQuantHeader;
+  }
+  const size_t body = size - at;
+  if (n > 0xFFFFFFFFull || uint64_t(n) > uint64_t(body) * kMaxDecisionsPerByte)
+    return fail(UVC_ERROR_CORRUPT, "cloud positions: the stream is too short for " + std::to_string(n) + " points");
+  out.count = n;
+  out.position_type = width == 32 ? PositionType::f32 : PositionType::f64;
+  const size_t vb = size_t(width / 8);
+  out.positions.assign(3 * n * vb, 0);
+  decoded.assign(3 * n, 0);
+  usable.assign(n, 0);
+  auto models = std::make_unique<Models>();
+  RangeDecoder rd(data + at, body);
+  uint64_t prev[3] = {0, 0, 0}, prev_d[3] = {0, 0, 0};
+  int prev_escape = 0;
+  const uint64_t top = width == 32 ? 0xFFFFFFFFull : ~uint64_t(0);
+  for (size_t s = 0; s < n; ++s) {
+    uint64_t bits[3];
+    bool finite = true;
+    int escape = 0;
+    if (quantized) {
+      escape = rd.decode(models->escape[prev_escape]);
+      prev_escape = escape;
+    }
+    if (!quantized || escape) {
+      for (int c = 0; c < 3; ++c) {
+        if (!quantized) {
+          const uint64_t d = decode_wide(rd, models->d[c][wide_class(prev_d[c])]);
+          const uint64_t u = prev[c] + d;
+          if (u > top) return fail(UVC_ERROR_CORRUPT, "cloud positions: a value out of range at point " + std::to_string(s));
+          prev[c] = u;
+          prev_d[c] = d;
+          bits[c] = bits_from_ordered(u, width);
+        } else {
+          bits[c] = get_raw(rd, width);
+        }
+        const double v = value_of_bits(bits[c], width);
+        finite = finite && std::isfinite(v);
+        decoded[3 * s + size_t(c)] = v;
+      }
+    } else {
+      for (int c = 0; c < 3; ++c) {
+        const uint64_t d = decode_wide(rd, models->d[c][wide_class(prev_d[c])]);
+        prev[c] += d;
+        prev_d[c] = d;
+        const double v = lo[c] + double(int64_t(prev[c])) * step;
+        if (width == 32) {
+          if (!(std::fabs(v) <= double(FLT_MAX)))  // the encoder's grid never leaves float32
+            return fail(UVC_ERROR_CORRUPT, "cloud positions: a value out of range at point " + std::to_string(s));
+          const float f = float(v);
+          bits[c] = f32_bits(f);
+          decoded[3 * s + size_t(c)] = double(f);
+        } else {
+          bits[c] = f64_bits(v);
+          decoded[3 * s + size_t(c)] = v;
+        }
+        finite = finite && std::isfinite(decoded[3 * s + size_t(c)]);
+      }
+    }
+    usable[s] = finite;
+    for (int c = 0; c < 3; ++c) store_le(out.positions.data() + (3 * s + size_t(c)) * vb, bits[c], int(vb));
+    if (!rd.ok()) return fail(UVC_ERROR_TRUNCATED, "cloud positions: the stream ends inside point " + std::to_string(s));
+  }
+  if (!rd.ok()) return fail(UVC_ERROR_TRUNCATED, "cloud positions: the stream ends early");
+  return Status::success();
+}
+
+}  // namespace uvc::detail::cloud
