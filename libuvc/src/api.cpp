@@ -69,6 +69,9 @@ Status make_config(const uvc_encode_params* p, uint64_t count, FixedConfig& cfg)
 }
 
 Status check_codec(const ParsedFile& f) {
+  if (f.header.codec != cloud::kCodecCloud)  // layout hook: cloud (its critical chunks belong to codec 3 only)
+    for (const Chunk& c : f.chunks)
+      if (cloud::is_cloud_tag(c.tag)) return fail(UVC_ERROR_CORRUPT, "critical chunk '" + tag_name(c.tag) + "' belongs to cloud files (codec 3) only");
   switch (f.header.codec) {
     case kCodecFixedRate: return check_fixed(f);
     case kCodecMultiset: return check_multiset(f);

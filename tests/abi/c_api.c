@@ -61,6 +61,51 @@ int main(void) {
   CHECK(es.count == N && es.max_deg == info.max_error_deg && errors[es.max_index] == es.max_deg);
   CHECK(uvc_decode(file, size / 2, back, 12, N, &st) == UVC_ERROR_TRUNCATED && st.code == UVC_ERROR_TRUNCATED);
   free(file);
+  { /* clouds (layout 2): arrays in, bytes out, arrays back */
+    uvc_cloud cloud;
+    uvc_cloud_params cp;
+    uvc_cloud_info ci;
+    uvc_cloud_out co;
+    uvc_cloud_property prop, prop_back;
+    unsigned char red[N], red_back[N];
+    float pos[3 * N], pos_back[3 * N], nrm_back[3 * N];
+    void* cf = NULL;
+    size_t cs = 0;
+    for (i = 0; i < N; ++i) {
+      pos[3 * i] = (float)i;
+      pos[3 * i + 1] = (float)(i % 7);
+      pos[3 * i + 2] = 0.5f * (float)(i % 3);
+      red[i] = (unsigned char)(i * 37);
+    }
+    uvc_cloud_init(&cloud);
+    uvc_cloud_params_init(&cp);
+    cloud.count = N;
+    cloud.positions = pos;
+    cloud.normals = xyz;
+    prop.name = "red";
+    prop.type = UVC_SCALAR_UINT8;
+    prop.column = 0;
+    prop.data = red;
+    cloud.properties = &prop;
+    cloud.property_count = 1;
+    cp.keep_order = 1;
+    CHECK(uvc_cloud_encode(&cloud, &cp, &cf, &cs, NULL, &st) == UVC_OK && cs > 0);
+    ci.struct_size = sizeof ci;
+    CHECK(uvc_cloud_inspect(cf, cs, &ci, &st) == UVC_OK && ci.count == N && ci.property_count == 1 && ci.keep_order == 1);
+    CHECK(uvc_inspect(cf, cs, &info, &st) == UVC_OK && info.layout == UVC_LAYOUT_CLOUD && info.codec == UVC_CODEC_CLOUD);
+    memset(&co, 0, sizeof co);
+    co.struct_size = sizeof co;
+    co.positions = pos_back;
+    co.normals = nrm_back;
+    prop_back = prop;
+    prop_back.data = red_back;
+    co.properties = &prop_back;
+    co.property_count = 1;
+    CHECK(uvc_cloud_decode(cf, cs, &co, &st) == UVC_OK);
+    CHECK(memcmp(pos, pos_back, sizeof pos) == 0 && memcmp(red, red_back, sizeof red) == 0);
+    CHECK(uvc_scalar_size(UVC_SCALAR_FLOAT64) == 8 && strcmp(uvc_layout_name(UVC_LAYOUT_CLOUD), "cloud") == 0);
+    uvc_free(cf);
+  }
   if (failures) fprintf(stderr, "%d checks failed\n", failures);
   else printf("the C API works from C (uvc %s, container %s)\n", uvc_version(), uvc_format_version());
   return failures ? 1 : 0;

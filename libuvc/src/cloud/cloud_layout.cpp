@@ -155,7 +155,7 @@ Status read_cloud(const ParsedFile& f, CloudFile& out) {
   // 1. The header's fields for this layout.
   if (h.layout != kLayoutCloud) return fail(UVC_ERROR_UNSUPPORTED, "codec 3 (predictive cloud) with layout " + std::to_string(h.layout) + " (it needs layout 2)");
   if (h.minor < 1) return fail(UVC_ERROR_CORRUPT, "header: layout 2 in a file marked version 1.0 (clouds are 1.1)");
-  if (h.quantizer != kQuantizerCloudGrid) return fail(UVC_ERROR_CORRUPT, "header: quantizer " + std::to_string(h.quantizer) + " with codec 3 (it must be 4)");
+  if (h.quantizer != kQuantizerCloudGrid) return fail(UVC_ERROR_UNSUPPORTED, "quantizer " + std::to_string(h.quantizer) + " with codec 3 is unknown to this reader (4: the cloud residual grid)");
   if (h.bits || h.window_bits || h.required_flags || h.margin != 0.0)
     return fail(UVC_ERROR_CORRUPT, "header: bits, window bits, required flags and margin must be 0 in a cloud file");
   // 2. The chunks: each critical one once (the container checked), the required ones present.
