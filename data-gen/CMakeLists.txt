@@ -3,7 +3,7 @@ find_package(CLI11 REQUIRED CONFIG)
 include(GNUInstallDirs)
 
 # The generators as a library, so tests call them directly.
-add_library(uvc_datagen_lib STATIC generators.cpp normal_maps.cpp)
+add_library(uvc_datagen_lib STATIC generators.cpp normal_maps.cpp clouds.cpp)
 target_include_directories(uvc_datagen_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # Reproducibility needs IEEE rounding of every operation: no FMA contraction (also set globally by
 # the root project; repeated here so the library keeps it wherever it is built).

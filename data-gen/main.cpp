@@ -1,4 +1,6 @@
 // uvc-datagen: the command line over generators.hpp. Parsing, validation and writing only.
+#include "cloud_data.hpp"
+#include "clouds.hpp"
 #include "generators.hpp"
 #include "image_io.hpp"
 #include "normal_maps.hpp"
@@ -151,6 +153,32 @@ std::string kinds_text(const std::vector<std::string>& names) {
   return s;
 }
 
+// cloud: a binary PLY of x y z nx ny nz (float), and with --surfels red green blue (uchar) radius (float).
+int write_cloud(const datagen::ScanCloud& s, const std::string& path, const std::string& what) {
+  io::CloudData c;
+  c.count = s.positions.size() / 3;
+  c.comments = "comment uvc-datagen cloud: " + what + "\n";
+  const auto column = [&](const char* name, uint8_t type, const void* src, size_t stride, size_t offset) {
+    io::CloudColumn col{name, type, std::vector<uint8_t>(size_t(c.count) * io::scalar_bytes(type))};
+    const size_t e = io::scalar_bytes(type);
+    for (size_t i = 0; i < size_t(c.count); ++i) std::memcpy(col.values.data() + i * e, static_cast<const uint8_t*>(src) + (i * stride + offset) * e, e);
+    c.columns.push_back(std::move(col));
+  };
+  const char* pn[3] = {"x", "y", "z"};
+  const char* nn[3] = {"nx", "ny", "nz"};
+  const char* cn[3] = {"red", "green", "blue"};
+  for (size_t k = 0; k < 3; ++k) column(pn[k], io::kFloat32, s.positions.data(), 3, k);
+  for (size_t k = 0; k < 3; ++k) column(nn[k], io::kFloat32, s.normals.data(), 3, k);
+  if (!s.radius.empty()) {
+    for (size_t k = 0; k < 3; ++k) column(cn[k], io::kUint8, s.rgb.data(), 3, k);
+    column("radius", io::kFloat32, s.radius.data(), 1, 0);
+  }
+  const std::vector<uint8_t> bytes = io::ply_cloud_bytes(c);
+  io::write_file_atomic(path, bytes.data(), bytes.size());
+  std::cout << "wrote " << c.count << " points to " << path << " (binary PLY): " << what << "\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -240,11 +268,24 @@ int main(int argc, char** argv) {
 
   // CLI11 reports an unknown subcommand only as "a subcommand is required"; name it instead.
   if (argc > 1 && argv[1][0] != '-' && std::strcmp(argv[1], "uniform") != 0 && std::strcmp(argv[1], "rays") != 0 &&
-      std::strcmp(argv[1], "adversarial") != 0 && std::strcmp(argv[1], "normal-map") != 0) {
-    std::cerr << "uvc-datagen: unknown subcommand '" << argv[1] << "' (subcommands: uniform, rays, adversarial, normal-map)\n"
+      std::strcmp(argv[1], "adversarial") != 0 && std::strcmp(argv[1], "normal-map") != 0 && std::strcmp(argv[1], "cloud") != 0) {
+    std::cerr << "uvc-datagen: unknown subcommand '" << argv[1] << "' (subcommands: uniform, rays, adversarial, normal-map, cloud)\n"
               << "Run with --help for more information.\n";
     return 2;
   }
+  // ---- cloud (clouds.hpp) ----
+  Common cc;
+  std::string c_count = "100000", c_shapes = "torus,sphere,ground", c_output;
+  double c_noise = 2e-4;
+  bool c_surfels = false;
+  auto* cloud = app.add_subcommand("cloud", "a scanned point cloud (binary PLY): analytic shapes with exact normals, in scanner order");
+  cloud->add_option("-n,--count", c_count, "points (default 100000)")->check(decimal(0, datagen::kMaxCount))->type_name("UINT");
+  cloud->add_option("--shapes", c_shapes, "comma-separated: sphere, torus, ground, cylinder (default torus,sphere,ground)");
+  cloud->add_option("--noise", c_noise, "position noise, standard deviation per coordinate (default 2e-4)")->check(CLI::Range(0.0, 0.5));
+  cloud->add_flag("--surfels", c_surfels, "add a colour (red green blue) and a disc radius per point");
+  cloud->add_option("--seed", cc.seed, "PRNG seed, a whole number 0..2^64-1 (default 1)")->check(decimal(0, std::numeric_limits<uint64_t>::max()))->type_name("UINT");
+  cloud->add_option("-o,--output", c_output, "the .ply to write")->required()->type_name("PATH");
+
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -274,6 +315,18 @@ int main(int argc, char** argv) {
     if (*nmap) return write_normal_map(m_kind, to_u64(m_seed), uint32_t(to_u64(m_width)), uint32_t(to_u64(m_height)), m_grain,
                                        m_strength, uint32_t(to_u64(m_bumps)), uint32_t(to_u64(m_cracks)),
                                        uint32_t(to_u64(m_spheres)), m_output);
+    if (*cloud) {
+      datagen::ScanParams sp;
+      sp.count = to_u64(c_count);
+      sp.noise = c_noise;
+      sp.surfels = c_surfels;
+      sp.shapes.clear();
+      std::stringstream list(c_shapes);
+      for (std::string s; std::getline(list, s, ',');) sp.shapes.push_back(datagen::parse_shape(s));
+      std::ostringstream what;
+      what << c_shapes << (c_surfels ? " surfels" : "") << ", noise " << c_noise << ", seed " << cc.seed;
+      return write_cloud(datagen::scan_cloud(to_u64(cc.seed), sp), c_output, what.str());
+    }
     if (*adv) {
       const datagen::Adversarial kind = datagen::parse_adversarial(a_kind);
       return write(datagen::adversarial(kind, to_u64(ca.seed), to_u64(a_count)), ca, "adversarial " + a_kind);
