@@ -1,7 +1,7 @@
 // Measures the cloud codec (libuvc/src/cloud) on raw arrays: positions (float32 xyz) and normals
 // (float32 xyz) dumped by a script, at the given bounds, both orders. Prints bits per normal and
 // per position, the measured max errors, encode and decode times, and checks the round trip.
-//   uvc_cloud_bench POS.f32 NRM.f32 [--threads N] [--position-error D] BOUND_DEG...
+//   uvc_cloud_bench POS.f32 NRM.f32 [--threads N] [--position-error D] [--k K] [--predictor 0|1] [--keep 0|1] BOUND_DEG...
 #include "cloud/cloud_codec.hpp"
 
 #include <chrono>
@@ -44,7 +44,7 @@ double angle_deg(const float* a, const float* b) {
 
 int main(int argc, char** argv) {
   if (argc < 4) {
-    std::fprintf(stderr, "usage: uvc_cloud_bench POS.f32 NRM.f32 [--threads N] [--position-error D] BOUND_DEG...\n");
+    std::fprintf(stderr, "usage: uvc_cloud_bench POS.f32 NRM.f32 [--threads N] [--position-error D] [--k K] [--predictor 0|1] [--keep 0|1] BOUND_DEG...\n");
     return 2;
   }
   const std::vector<float> pos = read_floats(argv[1]), nrm = read_floats(argv[2]);
@@ -53,18 +53,22 @@ int main(int argc, char** argv) {
     return 1;
   }
   const size_t n = pos.size() / 3;
-  int threads = 1;
+  int threads = 1, k = 0, pred = -1, only = -1;
   double perr = 0;
   std::vector<double> bounds;
   for (int i = 3; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--position-error") && i + 1 < argc) perr = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--k") && i + 1 < argc) k = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--predictor") && i + 1 < argc) pred = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--keep") && i + 1 < argc) only = std::atoi(argv[++i]);
     else bounds.push_back(std::atof(argv[i]));
   }
   std::printf("points %zu threads %d position_error %g\n", n, threads, perr);
   int bad = 0;
   for (double bound : bounds) {
     for (int keep = 0; keep < 2; ++keep) {
+      if (only >= 0 && keep != only) continue;
       Source src;
       src.count = n;
       src.positions = pos.data();
@@ -74,6 +78,8 @@ int main(int argc, char** argv) {
       p.keep_order = keep;
       p.threads = threads;
       p.position_error = perr;
+      p.neighbours = k;
+      p.predictor = pred;
       Encoded e;
       const double t0 = now();
       Status st = encode(src, p, e);

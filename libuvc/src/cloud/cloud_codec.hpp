@@ -32,6 +32,9 @@ struct Params {
   double position_error = 0;  // 0: positions lossless; > 0: within this per coordinate
   bool keep_order = false;    // false: the codec picks the order that codes best
   int threads = 1;
+  // Design measurements (docs/cloud-codec.md); the defaults are the measured best.
+  int neighbours = 0;  // k of the normal predictor, 3 .. 64; 0: the default (48)
+  int predictor = -1;  // 0: plane of the k nearest; 1 or -1: quadric fitted to them
 };
 
 struct Encoded {

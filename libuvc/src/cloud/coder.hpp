@@ -116,6 +116,23 @@ inline double f64_from(uint64_t b) {
   return d;
 }
 
+// Every stream ends with its range-coded body, preceded by the body's size (8 bytes): a prefix of
+// a stream, or bytes after it, are refused before anything is decoded.
+inline void append_body(std::vector<uint8_t>& out, const std::vector<uint8_t>& body) {
+  uint8_t b[8];
+  store_le(b, body.size(), 8);
+  out.insert(out.end(), b, b + 8);
+  out.insert(out.end(), body.begin(), body.end());
+}
+// True when data[at, size) is exactly a size field and the body it announces.
+inline bool body_fits(const uint8_t* data, size_t size, size_t at, size_t& body) {
+  if (size < at + 8) return false;
+  const uint64_t n = load_le(data + at, 8);
+  if (n != uint64_t(size - at - 8)) return false;
+  body = size_t(n);
+  return true;
+}
+
 inline void put_f64(std::vector<uint8_t>& out, double d) {
   uint8_t b[8];
   store_f64(b, d);

@@ -57,9 +57,11 @@ void Grid::build(const double* p, const uint8_t* usable, size_t n, double h) {
     if (usable[i]) keyed.emplace_back(cell_of(p + 3 * i, c), uint32_t(i));
   std::sort(keyed.begin(), keyed.end());
   ids_.resize(keyed.size());
+  pts_.resize(3 * keyed.size());
   size_t cells = 0;
   for (size_t i = 0; i < keyed.size(); ++i) {
     ids_[i] = keyed[i].second;
+    for (int a = 0; a < 3; ++a) pts_[3 * i + size_t(a)] = p[3 * size_t(keyed[i].second) + size_t(a)];
     if (i == 0 || keyed[i].first != keyed[i - 1].first) ++cells;
   }
   size_t size = 16;
@@ -80,26 +82,27 @@ void Grid::build(const double* p, const uint8_t* usable, size_t n, double h) {
   }
 }
 
-const uint32_t* Grid::find(uint64_t key, uint32_t& count) const {
+uint32_t Grid::find(uint64_t key, uint32_t& count) const {
   uint64_t slot = hash_key(key) & mask_;
   while (table_key_[slot] != kEmpty) {
     if (table_key_[slot] == key) {
       count = table_count_[slot];
-      return ids_.data() + table_start_[slot];
+      return table_start_[slot];
     }
     slot = (slot + 1) & mask_;
   }
   count = 0;
-  return nullptr;
+  return 0;
 }
 
-int Grid::query(size_t i, int k, uint32_t* ids, double* d2, std::vector<std::pair<double, uint32_t>>& cand) const {
-  cand.clear();
+int Grid::query(size_t i, int k, uint32_t* ids, double* xyz, double* d2, QueryScratch& w) const {
   if (ids_.empty() || k <= 0) return 0;
+  k = std::min(k, kMaxScan);
   const double* q = p_ + 3 * i;
   int64_t c[3];
   cell_of(q, c);
-  for (int ring = 1; ring <= 2 && int(cand.size()) < k; ++ring) {
+  int m = 0;  // candidates, in scan order (a fixed order of cells, entries in grid order)
+  for (int ring = 1; ring <= 2 && m < k; ++ring) {
     for (int64_t dx = -ring; dx <= ring; ++dx)
       for (int64_t dy = -ring; dy <= ring; ++dy)
         for (int64_t dz = -ring; dz <= ring; ++dz) {
@@ -109,21 +112,42 @@ int Grid::query(size_t i, int k, uint32_t* ids, double* d2, std::vector<std::pai
           if (x < 0 || y < 0 || z < 0 || x > kCellMax || y > kCellMax || z > kCellMax) continue;
           const int64_t cc[3] = {x, y, z};
           uint32_t count;
-          const uint32_t* cell = find(key_of(cc), count);
-          for (uint32_t t = 0; t < count && cand.size() < size_t(kMaxScan); ++t) {
-            const double* r = p_ + 3 * size_t(cell[t]);
+          const uint32_t start = find(key_of(cc), count);
+          for (uint32_t t = start; t < start + count && m < kMaxScan; ++t, ++m) {
+            const double* r = pts_.data() + 3 * size_t(t);
             const double ex = r[0] - q[0], ey = r[1] - q[1], ez = r[2] - q[2];
-            cand.emplace_back(ex * ex + ey * ey + ez * ez, cell[t]);
+            w.d2[size_t(m)] = ex * ex + ey * ey + ez * ez;
+            w.entry[size_t(m)] = t;
           }
         }
   }
-  const int m = int(std::min<size_t>(cand.size(), size_t(k)));
-  std::partial_sort(cand.begin(), cand.begin() + m, cand.end());
-  for (int t = 0; t < m; ++t) {
-    ids[t] = cand[size_t(t)].second;
-    d2[t] = cand[size_t(t)].first;
+  // The k smallest by (squared distance, scan position), kept in scan order: a set and an order
+  // that depend on the positions only.
+  double kth = 0;
+  if (m > k) {
+    std::copy(w.d2.begin(), w.d2.begin() + m, w.tmp.begin());
+    std::nth_element(w.tmp.begin(), w.tmp.begin() + (k - 1), w.tmp.begin() + m);
+    kth = w.tmp[size_t(k - 1)];
   }
-  return m;
+  int out = 0, ties = 0;
+  if (m > k) {
+    int less = 0;
+    for (int t = 0; t < m; ++t) less += w.d2[size_t(t)] < kth;
+    ties = k - less;
+  }
+  for (int t = 0; t < m && out < k; ++t) {
+    const double d = w.d2[size_t(t)];
+    if (m > k && !(d < kth)) {
+      if (d != kth || ties == 0) continue;
+      --ties;
+    }
+    const uint32_t e = w.entry[size_t(t)];
+    ids[out] = ids_[e];
+    d2[out] = d;
+    for (int a = 0; a < 3; ++a) xyz[3 * out + a] = pts_[3 * size_t(e) + size_t(a)];
+    ++out;
+  }
+  return out;
 }
 
 double choose_cell(const double* p, const uint8_t* usable, size_t n, int k) {

@@ -13,20 +13,27 @@ namespace uvc::detail::cloud {
 
 constexpr int kMaxScan = 1024;
 
+struct QueryScratch {  // a query's buffers, sized once (a query never allocates)
+  std::vector<double> d2 = std::vector<double>(kMaxScan), tmp = std::vector<double>(kMaxScan);
+  std::vector<uint32_t> entry = std::vector<uint32_t>(kMaxScan);
+};
+
 class Grid {
  public:
   // p: n * 3 doubles; usable[i] == 0 leaves point i out (not finite). h: the cell edge (> 0, finite).
   void build(const double* p, const uint8_t* usable, size_t n, double h);
-  // The k (<= kMaxScan) nearest usable points to point i (i itself included when usable), nearest
-  // first, ties by index; returns how many were found. scratch: any vector, reused between calls.
-  int query(size_t i, int k, uint32_t* ids, double* d2, std::vector<std::pair<double, uint32_t>>& scratch) const;
+  // The k (<= kMaxScan) nearest usable points to point i among those in the 27 cells around it
+  // (125 when they hold fewer than k), i itself included when usable, ties by scan position: their
+  // indices, positions (3 each) and squared distances, in a fixed order; returns how many.
+  int query(size_t i, int k, uint32_t* ids, double* xyz, double* d2, QueryScratch& scratch) const;
 
  private:
   uint64_t cell_of(const double* q, int64_t c[3]) const;
-  const uint32_t* find(uint64_t key, uint32_t& count) const;
+  uint32_t find(uint64_t key, uint32_t& count) const;  // first entry of the cell, its count
   const double* p_ = nullptr;
   double h_ = 1, o_[3] = {0, 0, 0};
   std::vector<uint32_t> ids_;  // usable points by cell key, then index
+  std::vector<double> pts_;    // their positions, in that order (scans read memory in sequence)
   std::vector<uint64_t> table_key_;
   std::vector<uint32_t> table_start_, table_count_;
   uint64_t mask_ = 0;

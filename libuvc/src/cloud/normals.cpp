@@ -150,10 +150,10 @@ uint8_t quality_class(double e2, double s) {
 }
 
 struct Workspace {
-  std::vector<std::pair<double, uint32_t>> cand;
+  QueryScratch query;
   std::vector<uint32_t> ids;
-  std::vector<double> d2;
-  explicit Workspace(int k) : ids(size_t(k)), d2(size_t(k)) { cand.reserve(kMaxScan); }
+  std::vector<double> xyz, d2;
+  explicit Workspace(int k) : ids(size_t(k)), xyz(3 * size_t(k)), d2(size_t(k)) {}
 };
 
 void predict_point(const Grid& g, const double* pos, const uint8_t* usable, size_t i, int k, Predictor pr, double s,
@@ -161,23 +161,37 @@ void predict_point(const Grid& g, const double* pos, const uint8_t* usable, size
   out = Pred();
   for (int t = 0; t < kNear; ++t) out.near[t] = ~uint32_t(0);
   if (!usable[i]) return;
-  const int m = g.query(i, k, w.ids.data(), w.d2.data(), w.cand);
-  for (int t = 0, u = 0; t < m && u < kNear; ++t)
-    if (w.ids[size_t(t)] != i) out.near[u++] = w.ids[size_t(t)];
-  if (m < 3) return;
-  const double* pi = pos + 3 * i;
-  double mean[3] = {0, 0, 0};
-  for (int t = 0; t < m; ++t) {
-    const double* pj = pos + 3 * size_t(w.ids[size_t(t)]);
-    for (int c = 0; c < 3; ++c) mean[c] += pj[c] - pi[c];
+  const int m = g.query(i, k, w.ids.data(), w.xyz.data(), w.d2.data(), w.query);
+  // the kNear nearest others, nearest first (ties by position in the answer)
+  {
+    int order[kNear], u = 0;
+    for (int t = 0; t < m; ++t) {
+      if (w.ids[size_t(t)] == i) continue;
+      int at = u < kNear ? u++ : kNear;
+      while (at > 0 && w.d2[size_t(t)] < w.d2[size_t(order[at - 1])]) {
+        if (at < kNear) order[at] = order[at - 1];
+        --at;
+      }
+      if (at < kNear) order[at] = t;
+    }
+    for (int t = 0; t < u; ++t) out.near[t] = w.ids[size_t(order[t])];
   }
+  if (m < 3) return;
+  // neighbours relative to p_i
+  const double* pi = pos + 3 * i;
+  double* q = w.xyz.data();
+  double mean[3] = {0, 0, 0};
+  for (int t = 0; t < m; ++t)
+    for (int c = 0; c < 3; ++c) {
+      q[3 * t + c] -= pi[c];
+      mean[c] += q[3 * t + c];
+    }
   for (int c = 0; c < 3; ++c) mean[c] /= m;
   double C[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
   for (int t = 0; t < m; ++t) {
-    const double* pj = pos + 3 * size_t(w.ids[size_t(t)]);
-    const double q[3] = {pj[0] - pi[0] - mean[0], pj[1] - pi[1] - mean[1], pj[2] - pi[2] - mean[2]};
+    const double d[3] = {q[3 * t] - mean[0], q[3 * t + 1] - mean[1], q[3 * t + 2] - mean[2]};
     for (int r = 0; r < 3; ++r)
-      for (int c = r; c < 3; ++c) C[r][c] += q[r] * q[c];
+      for (int c = r; c < 3; ++c) C[r][c] += d[r] * d[c];
   }
   C[1][0] = C[0][1], C[2][0] = C[0][2], C[2][1] = C[1][2];
   double V[3][3], ev[3];
@@ -191,36 +205,34 @@ void predict_point(const Grid& g, const double* pos, const uint8_t* usable, size
   // expected squared slope error of the plane: (noise variance / spread) / m
   double err2 = std::max(ev[0], 0.0) / spread / m;
   if (pr == kQuadric && m >= 10) {
-    // z = a x^2 + b x y + c y^2 + d x + e y + f in the PCA frame at p_i, scaled by the spread
+    // z = a x^2 + b x y + c y^2 + d x + e y + f in the PCA frame at p_i, scaled by the spread;
+    // the normal at p_i is (-d, -e, 1) in that frame
     const double r = std::sqrt(spread / m);
-    double M[6][7] = {};
+    double M[6][7] = {}, zz = 0;
     for (int t = 0; t < m; ++t) {
-      const double* pj = pos + 3 * size_t(w.ids[size_t(t)]);
-      const double q[3] = {pj[0] - pi[0], pj[1] - pi[1], pj[2] - pi[2]};
-      const double X = dot(q, e2) / r, Y = dot(q, e1) / r, Z = dot(q, e0) / r;
+      const double* qt = q + 3 * t;
+      const double X = dot(qt, e2) / r, Y = dot(qt, e1) / r, Z = dot(qt, e0) / r;
       const double row[6] = {X * X, X * Y, Y * Y, X, Y, 1};
       for (int a = 0; a < 6; ++a) {
         for (int b = a; b < 6; ++b) M[a][b] += row[a] * row[b];
         M[a][6] += row[a] * Z;
       }
+      zz += Z * Z;
     }
     for (int a = 0; a < 6; ++a)
       for (int b = 0; b < a; ++b) M[a][b] = M[b][a];
+    double rhs[6];
+    for (int a = 0; a < 6; ++a) rhs[a] = M[a][6];
     double x[6];
     if (solve6(M, x) && std::isfinite(x[3]) && std::isfinite(x[4])) {
       double nq[3];
       for (int c = 0; c < 3; ++c) nq[c] = e0[c] - x[3] * e2[c] - x[4] * e1[c];
       if (normalize(nq)) {
-        double res2 = 0;
-        for (int t = 0; t < m; ++t) {
-          const double* pj = pos + 3 * size_t(w.ids[size_t(t)]);
-          const double q[3] = {pj[0] - pi[0], pj[1] - pi[1], pj[2] - pi[2]};
-          const double X = dot(q, e2) / r, Y = dot(q, e1) / r, Z = dot(q, e0) / r;
-          const double e = Z - (x[0] * X * X + x[1] * X * Y + x[2] * Y * Y + x[3] * X + x[4] * Y + x[5]);
-          res2 += e * e;
-        }
+        // residual sum of squares from the normal equations (a context only: cancellation is harmless)
+        double res2 = zz;
+        for (int a = 0; a < 6; ++a) res2 -= x[a] * rhs[a];
         for (int c = 0; c < 3; ++c) out.n[c] = nq[c];
-        err2 = res2 / (m - 6) / m;
+        err2 = std::max(res2, 0.0) / (m - 6) / m;
       }
     }
   }
@@ -374,8 +386,8 @@ Status encode_normals(const float* normals, size_t n, const std::vector<double>&
   const double bound = params.max_error_deg * (kPi / 180);
   const double R = bound - kMarginRad;
   const double s = R > 0 ? std::sqrt(2.0) * R * (1 - 1e-9) : 1e-9;
-  const int k = kDefaultK;
-  const Predictor pr = kQuadric;
+  const int k = params.neighbours > 0 ? std::max(kMinK, std::min(kMaxK, params.neighbours)) : kDefaultK;
+  const Predictor pr = params.predictor == 0 ? kPlane : kQuadric;
   const double h = choose_cell(positions.data(), usable.data(), n, k);
   std::vector<Pred> preds;
   predict_all(positions.data(), usable.data(), n, k, pr, s, h, params.threads, preds);
@@ -457,8 +469,7 @@ Status encode_normals(const float* normals, size_t n, const std::vector<double>&
   }
   max_error_deg = max_err * (180 / kPi);
   write_header(out, pr, k, s, max_error_deg, h);
-  const std::vector<uint8_t> body = rc.finish();
-  out.insert(out.end(), body.begin(), body.end());
+  append_body(out, rc.finish());
   return Status::success();
 }
 
@@ -475,7 +486,8 @@ Status decode_normals(const uint8_t* data, size_t size, size_t n, const std::vec
   max_error_deg = load_f64(data + 12);
   if (!(s >= 1e-9 && s <= 4) || !(h > 0) || !std::isfinite(h) || !(max_error_deg >= 0 && max_error_deg <= 180))
     return fail(UVC_ERROR_CORRUPT, "cloud normals: bad header (grid step, cell size or declared error)");
-  const size_t body = size - kHeader;
+  size_t body = 0;
+  if (!body_fits(data, size, kHeader, body)) return fail(UVC_ERROR_TRUNCATED, "cloud normals: the stream's size does not match its bytes");
   if (uint64_t(n) > uint64_t(body) * kMaxDecisionsPerByte || positions.size() != 3 * n || usable.size() != n)
     return fail(UVC_ERROR_CORRUPT, "cloud normals: the stream is too short for " + std::to_string(n) + " points");
   std::vector<Pred> preds;
@@ -485,7 +497,7 @@ Status decode_normals(const uint8_t* data, size_t size, size_t n, const std::vec
   st.normals.assign(3 * n, 0);
   st.valid.assign(n, 0);
   st.mag.assign(n, 0);
-  RangeDecoder rd(data + kHeader, body);
+  RangeDecoder rd(data + kHeader + 8, body);
   int prev_valid = 1;
   for (size_t i = 0; i < n; ++i) {
     float* dec = st.normals.data() + 3 * i;

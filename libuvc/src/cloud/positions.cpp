@@ -174,8 +174,7 @@ Status encode_positions(const Source& src, const std::vector<uint32_t>& order, d
     usable[s] = 1;
   }
   if (quantized) store_f64(out.data() + measured_at, max_error);
-  const std::vector<uint8_t> body = rc.finish();
-  out.insert(out.end(), body.begin(), body.end());
+  append_body(out, rc.finish());
   return Status::success();
 }
 
@@ -199,7 +198,9 @@ Status decode_positions(const uint8_t* data, size_t size, size_t n, Decoded& out
       return fail(UVC_ERROR_CORRUPT, "cloud positions: bad grid (step, origin or declared error)");
     at = kQuantHeader;
   }
-  const size_t body = size - at;
+  size_t body = 0;
+  if (!body_fits(data, size, at, body)) return fail(UVC_ERROR_TRUNCATED, "cloud positions: the stream's size does not match its bytes");
+  at += 8;
   if (n > 0xFFFFFFFFull || uint64_t(n) > uint64_t(body) * kMaxDecisionsPerByte)
     return fail(UVC_ERROR_CORRUPT, "cloud positions: the stream is too short for " + std::to_string(n) + " points");
   out.count = n;

@@ -68,8 +68,7 @@ std::vector<uint8_t> encode_mode(const uint8_t* bytes, size_t count, size_t e, u
     }
   }
   std::vector<uint8_t> out = {kVersion, mode};
-  const std::vector<uint8_t> body = rc.finish();
-  out.insert(out.end(), body.begin(), body.end());
+  append_body(out, rc.finish());
   return out;
 }
 
@@ -95,15 +94,16 @@ Status decode_property(const uint8_t* data, size_t size, size_t count, size_t el
   if (data[0] != kVersion) return fail(UVC_ERROR_UNSUPPORTED, "cloud property: unknown stream version " + std::to_string(data[0]));
   const uint8_t mode = data[1];
   if (mode > kDelta) return fail(UVC_ERROR_CORRUPT, "cloud property: unknown mode " + std::to_string(mode));
-  const uint64_t body = size - kHeader;
+  size_t body = 0;
+  if (!body_fits(data, size, kHeader, body)) return fail(UVC_ERROR_TRUNCATED, "cloud property: the stream's size does not match its bytes");
   // every byte is 8 decisions
-  if (count > 0xFFFFFFFFull || uint64_t(count) * elem_bytes * 8 > body * kMaxDecisionsPerByte)
+  if (count > 0xFFFFFFFFull || uint64_t(count) * elem_bytes * 8 > uint64_t(body) * kMaxDecisionsPerByte)
     return fail(UVC_ERROR_CORRUPT, "cloud property: the stream is too short for " + std::to_string(count) + " elements");
   try {
     out.assign(count * elem_bytes, 0);
     std::vector<PlaneModel> models(elem_bytes);
     std::vector<uint8_t> prev(elem_bytes, 0), prev_t(elem_bytes, 0), t(elem_bytes);
-    RangeDecoder rd(data + kHeader, size_t(body));
+    RangeDecoder rd(data + kHeader + 8, body);
     for (size_t i = 0; i < count; ++i) {
       for (size_t b = 0; b < elem_bytes; ++b) {
         Bit* tree = models[b].tree[byte_ctx(prev_t[b])];
