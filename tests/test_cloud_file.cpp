@@ -184,6 +184,16 @@ void expect_same(const TestCloud& t, const Back& b, const std::vector<uint32_t>&
   }
 }
 
+void round_trip_both_orders(const TestCloud& t) {
+  for (bool keep : {false, true}) {
+    std::vector<uint32_t> order;
+    const std::vector<uint8_t> f = encode(t.c, 0.5, keep, 0, 1, &order);
+    Back b;
+    ASSERT_EQ(decode(f, b), UVC_OK);
+    expect_same(t, b, order, 0.5);
+  }
+}
+
 TEST(CloudFile, BothOrdersKeepEveryPropertyBitForBit) {
   TestCloud t;
   make(t, 40, 1);
@@ -270,24 +280,12 @@ TEST(CloudFile, ZeroOneAndTwoPoints) {
   for (int side : {0, 1}) {
     TestCloud t;
     make(t, side, 5);
-    for (bool keep : {false, true}) {
-      std::vector<uint32_t> order;
-      const std::vector<uint8_t> f = encode(t.c, 0.5, keep, 0, 1, &order);
-      Back b;
-      ASSERT_EQ(decode(f, b), UVC_OK);
-      expect_same(t, b, order, 0.5);
-    }
+    round_trip_both_orders(t);
   }
   TestCloud t;  // two points: the first two of a larger sheet
   make(t, 2, 6);
   t.n = t.c.count = 2;
-  for (bool keep : {false, true}) {
-    std::vector<uint32_t> order;
-    const std::vector<uint8_t> f = encode(t.c, 0.5, keep, 0, 1, &order);
-    Back b;
-    ASSERT_EQ(decode(f, b), UVC_OK);
-    expect_same(t, b, order, 0.5);
-  }
+  round_trip_both_orders(t);
 }
 
 TEST(CloudFile, DuplicatePoints) {
@@ -295,13 +293,7 @@ TEST(CloudFile, DuplicatePoints) {
   make(t, 10, 7);
   for (size_t i = 0; i < t.n; ++i)  // every point at one of three places
     for (int c = 0; c < 3; ++c) t.pos[3 * i + c] = t.pos[3 * (i % 3) + c];
-  for (bool keep : {false, true}) {
-    std::vector<uint32_t> order;
-    const std::vector<uint8_t> f = encode(t.c, 0.5, keep, 0, 1, &order);
-    Back b;
-    ASSERT_EQ(decode(f, b), UVC_OK);
-    expect_same(t, b, order, 0.5);
-  }
+  round_trip_both_orders(t);
 }
 
 TEST(CloudFile, MissingAndNanNormalsAndPointsComeBackWithTheirBits) {

@@ -141,6 +141,7 @@ int encode(const std::string& in, const std::string& out, const std::string& per
   a.quiet = true;
   a.bits = bits;
   a.image = o;
+  a.as_set = true;  // a point cloud's normals as a set (whole clouds: test_cloud_file.cpp, cli/cloud.sh)
   return tools::run_encode(a);
 }
 

@@ -68,9 +68,9 @@ grep -q '"error_image_scale_deg": 0.5' "$d/s.json" || fail "error image scale: $
 head -c 8 "$d/err.png" | od -An -c | grep -q 'P   N   G' || fail "err.png: not a PNG"
 
 # --- point clouds --------------------------------------------------------------------------------
-"$UVC" encode "$d/a.ply" -o "$d/a.uvc" -p "$d/a.perm" >"$d/o.txt" 2>&1 || fail "encode a.ply: $(cat "$d/o.txt")"
+"$UVC" encode "$d/a.ply" -o "$d/a.uvc" -p "$d/a.perm" --as-set >"$d/o.txt" 2>&1 || fail "encode a.ply: $(cat "$d/o.txt")"
 grep -q "200 vectors" "$d/o.txt" || fail "encode a.ply summary: $(cat "$d/o.txt")"
-"$UVC" encode "$d/b.ply" -o "$d/b.uvc" --quiet 2>"$d/e.txt" || fail "encode b.ply: $(cat "$d/e.txt")"
+"$UVC" encode "$d/b.ply" -o "$d/b.uvc" --as-set --quiet 2>"$d/e.txt" || fail "encode b.ply: $(cat "$d/e.txt")"
 cmp -s "$d/a.uvc" "$d/b.uvc" || fail "ascii and binary PLY give different files"
 "$UVC" decode "$d/a.uvc" -o "$d/a.back.ply" -p "$d/a.perm" --like "$d/a.ply" 2>"$d/e.txt" || fail "decode a.ply: $(cat "$d/e.txt")"
 grep -aq "property double x" "$d/a.back.ply" || fail "decode a.ply: no positions"

@@ -5,6 +5,7 @@
 #include "cloud/cloud_codec.hpp"
 #include "cloud/cloud_layout.hpp"
 #include "internal/bytes.hpp"
+#include "internal/c_api.hpp"
 #include "internal/container.hpp"
 #include "internal/parallel.hpp"
 
@@ -16,35 +17,17 @@
 #include <new>
 #include <set>
 #include <stdexcept>
+#include <utility>
 
 using namespace uvc::detail;
 using namespace uvc::detail::cloud;
 
 namespace {
 
-uvc_code report(const Status& s, uvc_status* status) {
-  if (status) {
-    status->code = s.code;
-    std::snprintf(status->message, sizeof status->message, "%s", s.message.c_str());
-  }
-  return s.code;
-}
-
-// No exception leaves the C API (as api.cpp's with_threads).
+// Every entry point: its thread count, its status, no exception out (internal/c_api.hpp).
 template <class F>
 uvc_code guarded(uint32_t threads, uint64_t work, uvc_status* status, F&& f) noexcept {
-  Status s;
-  try {
-    const ThreadScope scope(threads, work);
-    s = f();
-  } catch (const std::bad_alloc&) {
-    s = fail(UVC_ERROR_MEMORY, "out of memory");
-  } catch (const std::length_error&) {
-    s = fail(UVC_ERROR_MEMORY, "size too large");
-  } catch (...) {
-    s = fail(UVC_ERROR_MEMORY, "internal error");
-  }
-  return report(s, status);
+  return report(with_threads(threads, work, std::forward<F>(f)), status);
 }
 
 std::string fixed_name(const char (&n)[16], const char* fallback) {
