@@ -41,8 +41,8 @@ inline uint64_t get_raw(RangeDecoder& rd, int n) {
 }
 
 // Signed integers of any 64-bit magnitude (two's complement wrap-around deltas): zero flag, sign,
-// Elias-gamma class of |r| in unary (adaptive, class <= 63), the class's top mantissa bit adaptive,
-// the rest raw.
+// Elias-gamma class of |r| (1 .. 63) as 6 decisions of an adaptive binary tree, the class's top
+// mantissa bit adaptive, the rest raw.
 struct WideModel {
   Bit zero, sign, cls[64], top[64];
 };
@@ -58,8 +58,12 @@ inline void encode_wide(RangeEncoder& rc, WideModel& m, uint64_t r /* as int64 *
   rc.encode(m.sign, neg);
   const uint64_t a = neg ? uint64_t(0) - r : r;  // 1 .. 2^63
   const int e = magnitude_class(a);
-  for (int i = 0; i < e; ++i) rc.encode(m.cls[i], 1);
-  if (e < 63) rc.encode(m.cls[e], 0);
+  unsigned node = 1;
+  for (int k = 5; k >= 0; --k) {
+    const int bit = (e >> k) & 1;
+    rc.encode(m.cls[node], bit);
+    node = 2 * node + unsigned(bit);
+  }
   if (e == 0) return;
   rc.encode(m.top[e], int((a >> (e - 1)) & 1));
   if (e > 1) put_raw(rc, a, e - 1);
@@ -67,8 +71,9 @@ inline void encode_wide(RangeEncoder& rc, WideModel& m, uint64_t r /* as int64 *
 inline uint64_t decode_wide(RangeDecoder& rd, WideModel& m) {
   if (!rd.decode(m.zero)) return 0;
   const bool neg = rd.decode(m.sign);
-  int e = 0;
-  while (e < 63 && rd.decode(m.cls[e])) ++e;
+  unsigned node = 1;
+  for (int k = 0; k < 6; ++k) node = 2 * node + unsigned(rd.decode(m.cls[node]));
+  const int e = int(node - 64);
   uint64_t a = uint64_t(1) << e;
   if (e > 0) {
     a |= uint64_t(rd.decode(m.top[e])) << (e - 1);

@@ -70,7 +70,9 @@ void Grid::build(const double* p, const uint8_t* usable, size_t n, double h) {
   table_key_.assign(size, kEmpty);
   table_start_.assign(size, 0);
   table_count_.assign(size, 0);
+  cell_start_.clear();
   for (size_t i = 0; i < keyed.size();) {
+    cell_start_.push_back(uint32_t(i));
     size_t j = i;
     while (j < keyed.size() && keyed[j].first == keyed[i].first) ++j;
     uint64_t slot = hash_key(keyed[i].first) & mask_;
@@ -80,6 +82,24 @@ void Grid::build(const double* p, const uint8_t* usable, size_t n, double h) {
     table_count_[slot] = uint32_t(j - i);
     i = j;
   }
+  cell_start_.push_back(uint32_t(keyed.size()));
+}
+
+int Grid::block(size_t cell, uint32_t* entries) const {
+  int64_t c[3];
+  cell_of(pts_.data() + 3 * size_t(cell_start_[cell]), c);
+  int m = 0;
+  for (int64_t dx = -1; dx <= 1; ++dx)
+    for (int64_t dy = -1; dy <= 1; ++dy)
+      for (int64_t dz = -1; dz <= 1; ++dz) {
+        const int64_t x = c[0] + dx, y = c[1] + dy, z = c[2] + dz;
+        if (x < 0 || y < 0 || z < 0 || x > kCellMax || y > kCellMax || z > kCellMax) continue;
+        const int64_t cc[3] = {x, y, z};
+        uint32_t count;
+        const uint32_t start = find(key_of(cc), count);
+        for (uint32_t t = start; t < start + count && m < kMaxScan; ++t) entries[m++] = t;
+      }
+  return m;
 }
 
 uint32_t Grid::find(uint64_t key, uint32_t& count) const {

@@ -27,6 +27,15 @@ class Grid {
   // indices, positions (3 each) and squared distances, in a fixed order; returns how many.
   int query(size_t i, int k, uint32_t* ids, double* xyz, double* d2, QueryScratch& scratch) const;
 
+  // The occupied cells in key order; entries are the usable points in grid order.
+  size_t cells() const { return cell_start_.empty() ? 0 : cell_start_.size() - 1; }
+  uint32_t cell_begin(size_t c) const { return cell_start_[c]; }
+  uint32_t cell_end(size_t c) const { return cell_start_[c + 1]; }
+  // The entries of the 27 cells around cell c (kMaxScan at most), in a fixed order; returns how many.
+  int block(size_t c, uint32_t* entries) const;
+  uint32_t id(uint32_t entry) const { return ids_[entry]; }
+  const double* at(uint32_t entry) const { return pts_.data() + 3 * size_t(entry); }
+
  private:
   uint64_t cell_of(const double* q, int64_t c[3]) const;
   uint32_t find(uint64_t key, uint32_t& count) const;  // first entry of the cell, its count
@@ -34,6 +43,7 @@ class Grid {
   double h_ = 1, o_[3] = {0, 0, 0};
   std::vector<uint32_t> ids_;  // usable points by cell key, then index
   std::vector<double> pts_;    // their positions, in that order (scans read memory in sequence)
+  std::vector<uint32_t> cell_start_;  // first entry of each occupied cell, then the entry count
   std::vector<uint64_t> table_key_;
   std::vector<uint32_t> table_start_, table_count_;
   uint64_t mask_ = 0;

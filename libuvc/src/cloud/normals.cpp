@@ -1,7 +1,8 @@
 // The normals stream (docs/cloud-codec.md, "Normals"): each normal predicted from the decoded
-// positions (a quadric fitted to the k nearest points, its sign taken from the decoded
-// neighbours' normals), the residual quantized in the prediction's gnomonic tangent plane on a
-// square grid sized for the bound, context coded.
+// positions (a quadric fitted to the points of the 27 grid cells around the point's cell, its
+// gradient at the point; its sign taken from the nearest decoded neighbours' normals), the
+// residual quantized in the prediction's gnomonic tangent plane on a square grid sized for the
+// bound, context coded.
 //
 // Closed loop: the decoder recomputes every prediction from the same decoded positions with the
 // same arithmetic. The prediction uses only + - * / and sqrt in double (this file is compiled
@@ -26,14 +27,14 @@ namespace {
 constexpr uint8_t kVersion = 1;
 constexpr size_t kHeader = 28;
 constexpr int kNear = 8;             // nearest neighbours kept for orientation and contexts
-constexpr int kDefaultK = 48;        // docs/cloud-codec.md measures k
+constexpr int kDefaultK = 32;        // cell-size target (docs/cloud-codec.md measures it)
 constexpr int kMinK = 3, kMaxK = 64;
 constexpr int kQuality = 8;          // classes of the fit's expected error against the grid step
 constexpr int kActivity = image::kBuckets;
 constexpr int kFlipCtx = 5;
 constexpr double kMarginRad = 1e-7;  // float32 rounding of a unit vector moves it < 5.2e-8 rad
 constexpr double kPi = 3.14159265358979323846;
-enum Predictor : uint8_t { kPlane = 0, kQuadric = 1 };
+enum Predictor : uint8_t { kPlane = 0, kQuadric = 1, kCell = 2 };
 
 struct Pred {
   double n[3] = {0, 0, 0};
@@ -149,43 +150,19 @@ uint8_t quality_class(double e2, double s) {
   return q;
 }
 
-struct Workspace {
-  QueryScratch query;
-  std::vector<uint32_t> ids;
-  std::vector<double> xyz, d2;
-  explicit Workspace(int k) : ids(size_t(k)), xyz(3 * size_t(k)), d2(size_t(k)) {}
+// A surface patch fitted to neighbours q (m points, relative to an origin): the PCA frame
+// (e0 the normal of the plane), and with the quadric predictor z = c0 x^2 + c1 x y + c2 y^2 + c3 x
+// + c4 y + c5 in that frame, coordinates scaled by r; err2 the expected squared slope error.
+struct Patch {
+  double e0[3], e1[3], e2[3], r = 1, c[6] = {0, 0, 0, 0, 0, 0}, err2 = 0;
+  bool quadric = false;
 };
 
-void predict_point(const Grid& g, const double* pos, const uint8_t* usable, size_t i, int k, Predictor pr, double s,
-                   Workspace& w, Pred& out) {
-  out = Pred();
-  for (int t = 0; t < kNear; ++t) out.near[t] = ~uint32_t(0);
-  if (!usable[i]) return;
-  const int m = g.query(i, k, w.ids.data(), w.xyz.data(), w.d2.data(), w.query);
-  // the kNear nearest others, nearest first (ties by position in the answer)
-  {
-    int order[kNear], u = 0;
-    for (int t = 0; t < m; ++t) {
-      if (w.ids[size_t(t)] == i) continue;
-      int at = u < kNear ? u++ : kNear;
-      while (at > 0 && w.d2[size_t(t)] < w.d2[size_t(order[at - 1])]) {
-        if (at < kNear) order[at] = order[at - 1];
-        --at;
-      }
-      if (at < kNear) order[at] = t;
-    }
-    for (int t = 0; t < u; ++t) out.near[t] = w.ids[size_t(order[t])];
-  }
-  if (m < 3) return;
-  // neighbours relative to p_i
-  const double* pi = pos + 3 * i;
-  double* q = w.xyz.data();
+bool fit_patch(const double* q, int m, Predictor pr, Patch& f) {
+  if (m < 3) return false;
   double mean[3] = {0, 0, 0};
   for (int t = 0; t < m; ++t)
-    for (int c = 0; c < 3; ++c) {
-      q[3 * t + c] -= pi[c];
-      mean[c] += q[3 * t + c];
-    }
+    for (int c = 0; c < 3; ++c) mean[c] += q[3 * t + c];
   for (int c = 0; c < 3; ++c) mean[c] /= m;
   double C[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
   for (int t = 0; t < m; ++t) {
@@ -196,59 +173,164 @@ void predict_point(const Grid& g, const double* pos, const uint8_t* usable, size
   C[1][0] = C[0][1], C[2][0] = C[0][2], C[2][1] = C[1][2];
   double V[3][3], ev[3];
   eigen3(C, V, ev);
-  if (!(ev[1] > 0) || !std::isfinite(ev[2])) return;
-  const double e0[3] = {V[0][0], V[1][0], V[2][0]}, e1[3] = {V[0][1], V[1][1], V[2][1]}, e2[3] = {V[0][2], V[1][2], V[2][2]};
-  for (int c = 0; c < 3; ++c) out.n[c] = e0[c];
-  out.ok = normalize(out.n);
-  if (!out.ok) return;
+  if (!(ev[1] > 0) || !std::isfinite(ev[2])) return false;
+  for (int c = 0; c < 3; ++c) f.e0[c] = V[c][0], f.e1[c] = V[c][1], f.e2[c] = V[c][2];
+  if (!normalize(f.e0)) return false;
   const double spread = ev[1] + ev[2];
-  // expected squared slope error of the plane: (noise variance / spread) / m
-  double err2 = std::max(ev[0], 0.0) / spread / m;
-  if (pr == kQuadric && m >= 10) {
-    // z = a x^2 + b x y + c y^2 + d x + e y + f in the PCA frame at p_i, scaled by the spread;
-    // the normal at p_i is (-d, -e, 1) in that frame
-    const double r = std::sqrt(spread / m);
-    double M[6][7] = {}, zz = 0;
-    for (int t = 0; t < m; ++t) {
-      const double* qt = q + 3 * t;
-      const double X = dot(qt, e2) / r, Y = dot(qt, e1) / r, Z = dot(qt, e0) / r;
-      const double row[6] = {X * X, X * Y, Y * Y, X, Y, 1};
-      for (int a = 0; a < 6; ++a) {
-        for (int b = a; b < 6; ++b) M[a][b] += row[a] * row[b];
-        M[a][6] += row[a] * Z;
-      }
-      zz += Z * Z;
+  // the plane: (noise variance / spread) / m
+  f.err2 = std::max(ev[0], 0.0) / spread / m;
+  f.quadric = false;
+  if (pr == kPlane || m < 10) return true;
+  f.r = std::sqrt(spread / m);
+  double M[6][7] = {}, zz = 0;
+  for (int t = 0; t < m; ++t) {
+    const double* qt = q + 3 * t;
+    const double X = dot(qt, f.e2) / f.r, Y = dot(qt, f.e1) / f.r, Z = dot(qt, f.e0) / f.r;
+    const double row[6] = {X * X, X * Y, Y * Y, X, Y, 1};
+    for (int a = 0; a < 6; ++a) {
+      for (int b = a; b < 6; ++b) M[a][b] += row[a] * row[b];
+      M[a][6] += row[a] * Z;
     }
-    for (int a = 0; a < 6; ++a)
-      for (int b = 0; b < a; ++b) M[a][b] = M[b][a];
-    double rhs[6];
-    for (int a = 0; a < 6; ++a) rhs[a] = M[a][6];
-    double x[6];
-    if (solve6(M, x) && std::isfinite(x[3]) && std::isfinite(x[4])) {
-      double nq[3];
-      for (int c = 0; c < 3; ++c) nq[c] = e0[c] - x[3] * e2[c] - x[4] * e1[c];
-      if (normalize(nq)) {
-        // residual sum of squares from the normal equations (a context only: cancellation is harmless)
-        double res2 = zz;
-        for (int a = 0; a < 6; ++a) res2 -= x[a] * rhs[a];
-        for (int c = 0; c < 3; ++c) out.n[c] = nq[c];
-        err2 = std::max(res2, 0.0) / (m - 6) / m;
-      }
-    }
+    zz += Z * Z;
   }
-  out.quality = quality_class(err2, s);
+  for (int a = 0; a < 6; ++a)
+    for (int b = 0; b < a; ++b) M[a][b] = M[b][a];
+  double rhs[6];
+  for (int a = 0; a < 6; ++a) rhs[a] = M[a][6];
+  double x[6];
+  if (!solve6(M, x)) return true;
+  for (int a = 0; a < 6; ++a)
+    if (!std::isfinite(x[a])) return true;
+  // residual sum of squares from the normal equations (a context only: cancellation is harmless)
+  double res2 = zz;
+  for (int a = 0; a < 6; ++a) res2 -= x[a] * rhs[a];
+  for (int a = 0; a < 6; ++a) f.c[a] = x[a];
+  f.err2 = std::max(res2, 0.0) / (m - 6) / m;
+  f.quadric = true;
+  return true;
+}
+
+// The patch's normal at offset q from its origin (the plane's, or the quadric's gradient there).
+bool patch_normal(const Patch& f, const double q[3], double n[3]) {
+  for (int c = 0; c < 3; ++c) n[c] = f.e0[c];
+  if (!f.quadric) return true;
+  const double X = dot(q, f.e2) / f.r, Y = dot(q, f.e1) / f.r;
+  const double zx = 2 * f.c[0] * X + f.c[1] * Y + f.c[3], zy = f.c[1] * X + 2 * f.c[2] * Y + f.c[4];
+  for (int c = 0; c < 3; ++c) n[c] = f.e0[c] - zx * f.e2[c] - zy * f.e1[c];
+  if (normalize(n)) return true;
+  for (int c = 0; c < 3; ++c) n[c] = f.e0[c];
+  return true;
+}
+
+// The kNear nearest points decoded before `self` (stored index below it) among m candidates
+// (squared distances d2), nearest first, ties by candidate position: what orientation and
+// contexts read.
+void nearest(const uint32_t* ids, const double* d2, int m, uint32_t self, uint32_t near[kNear]) {
+  int order[kNear], u = 0;
+  for (int t = 0; t < m; ++t) {
+    if (ids[t] >= self) continue;
+    if (u == kNear && !(d2[t] < d2[order[kNear - 1]])) continue;
+    int at = u < kNear ? u++ : kNear;
+    while (at > 0 && d2[t] < d2[order[at - 1]]) {
+      if (at < kNear) order[at] = order[at - 1];
+      --at;
+    }
+    if (at < kNear) order[at] = t;
+  }
+  for (int t = 0; t < kNear; ++t) near[t] = t < u ? ids[order[t]] : ~uint32_t(0);
+}
+
+struct Workspace {
+  QueryScratch query;
+  std::vector<uint32_t> ids, entries;
+  std::vector<double> xyz, d2;
+  Workspace() : ids(kMaxScan), entries(kMaxScan), xyz(3 * kMaxScan), d2(kMaxScan) {}
+};
+
+// Per point: the patch of its k nearest, evaluated at the point.
+void predict_point(const Grid& g, const double* pos, const uint8_t* usable, size_t i, int k, Predictor pr, double s,
+                   Workspace& w, Pred& out) {
+  out = Pred();
+  for (int t = 0; t < kNear; ++t) out.near[t] = ~uint32_t(0);
+  if (!usable[i]) return;
+  const int m = g.query(i, k, w.ids.data(), w.xyz.data(), w.d2.data(), w.query);
+  nearest(w.ids.data(), w.d2.data(), m, uint32_t(i), out.near);
+  const double* pi = pos + 3 * i;
+  double* q = w.xyz.data();
+  for (int t = 0; t < m; ++t)
+    for (int c = 0; c < 3; ++c) q[3 * t + c] -= pi[c];
+  Patch f;
+  if (!fit_patch(q, m, pr, f)) return;
+  const double zero[3] = {0, 0, 0};
+  patch_normal(f, zero, out.n);
+  out.ok = 1;
+  out.quality = quality_class(f.err2, s);
+}
+
+// Per grid cell: one patch fitted to the points of the 27 cells around it, evaluated at each of
+// the cell's points (an order of magnitude fewer fits and no k-nearest selection).
+void predict_cell(const Grid& g, size_t cell, Predictor pr, double s, Workspace& w, std::vector<Pred>& preds) {
+  const int m = g.block(cell, w.entries.data());
+  const uint32_t b = g.cell_begin(cell), e = g.cell_end(cell);
+  double o[3] = {0, 0, 0};
+  for (uint32_t t = b; t < e; ++t)
+    for (int c = 0; c < 3; ++c) o[c] += g.at(t)[c];
+  for (int c = 0; c < 3; ++c) o[c] /= double(e - b);
+  double* q = w.xyz.data();
+  for (int t = 0; t < m; ++t) {
+    const double* pt = g.at(w.entries[size_t(t)]);
+    for (int c = 0; c < 3; ++c) q[3 * t + c] = pt[c] - o[c];
+    w.ids[size_t(t)] = g.id(w.entries[size_t(t)]);
+  }
+  Patch f;
+  const bool fitted = fit_patch(q, m, pr, f);
+  for (uint32_t t = b; t < e; ++t) {
+    Pred& out = preds[g.id(t)];
+    out = Pred();
+    const double* pt = g.at(t);
+    const uint32_t self = g.id(t);
+    for (int u = 0; u < m; ++u) {
+      if (w.ids[size_t(u)] >= self) continue;  // not read by nearest()
+      const double* pu = g.at(w.entries[size_t(u)]);
+      const double ex = pu[0] - pt[0], ey = pu[1] - pt[1], ez = pu[2] - pt[2];
+      w.d2[size_t(u)] = ex * ex + ey * ey + ez * ez;
+    }
+    nearest(w.ids.data(), w.d2.data(), m, g.id(t), out.near);
+    if (!fitted) continue;
+    const double d[3] = {pt[0] - o[0], pt[1] - o[1], pt[2] - o[2]};
+    patch_normal(f, d, out.n);
+    out.ok = 1;
+    out.quality = quality_class(f.err2, s);
+  }
 }
 
 void predict_all(const double* pos, const uint8_t* usable, size_t n, int k, Predictor pr, double s, double h,
                  int threads, std::vector<Pred>& preds) {
   Grid g;
   g.build(pos, usable, n, h);
-  preds.resize(n);
+  preds.assign(n, Pred());
+  for (Pred& p : preds)
+    for (uint32_t& v : p.near) v = ~uint32_t(0);
   threads = std::max(1, threads);
   if (n < 4096) threads = 1;
   std::vector<std::unique_ptr<Workspace>> ws;
-  for (int t = 0; t < threads; ++t) ws.push_back(std::make_unique<Workspace>(k));
-  // nothing in the loop allocates (every buffer is sized above), so nothing throws in the region
+  for (int t = 0; t < threads; ++t) ws.push_back(std::make_unique<Workspace>());
+  // nothing in the loops allocates (every buffer is sized above), so nothing throws in the region
+  (void)threads;  // read by the pragmas only, which a build without OpenMP ignores
+  if (pr == kCell) {
+    const int64_t cells = int64_t(g.cells());
+    const Predictor fit = kQuadric;
+#pragma omp parallel for schedule(dynamic, 256) num_threads(threads)
+    for (int64_t c = 0; c < cells; ++c) {
+#ifdef _OPENMP
+      const int t = omp_get_thread_num();
+#else
+      const int t = 0;
+#endif
+      predict_cell(g, size_t(c), fit, s, *ws[size_t(t)], preds);
+    }
+    return;
+  }
 #pragma omp parallel for schedule(dynamic, 2048) num_threads(threads)
   for (int64_t i = 0; i < int64_t(n); ++i) {
 #ifdef _OPENMP
@@ -305,7 +387,7 @@ void orient(const Pred& p, size_t i, const State& st, Context& cx) {
   uint32_t act = 0;
   for (int t = 0; t < kNear; ++t) {
     const uint32_t j = p.near[t];
-    if (j == ~uint32_t(0) || j >= i || !st.valid[j]) continue;
+    if (j >= i || !st.valid[j]) continue;  // (no neighbour: ~0)
     const double nj[3] = {double(st.normals[3 * size_t(j)]), double(st.normals[3 * size_t(j) + 1]),
                           double(st.normals[3 * size_t(j) + 2])};
     for (int c = 0; c < 3; ++c) sum[c] += nj[c];
@@ -387,7 +469,7 @@ Status encode_normals(const float* normals, size_t n, const std::vector<double>&
   const double R = bound - kMarginRad;
   const double s = R > 0 ? std::sqrt(2.0) * R * (1 - 1e-9) : 1e-9;
   const int k = params.neighbours > 0 ? std::max(kMinK, std::min(kMaxK, params.neighbours)) : kDefaultK;
-  const Predictor pr = params.predictor == 0 ? kPlane : kQuadric;
+  const Predictor pr = params.predictor == 0 ? kPlane : params.predictor == 1 ? kQuadric : kCell;
   const double h = choose_cell(positions.data(), usable.data(), n, k);
   std::vector<Pred> preds;
   predict_all(positions.data(), usable.data(), n, k, pr, s, h, params.threads, preds);
@@ -479,7 +561,7 @@ Status decode_normals(const uint8_t* data, size_t size, size_t n, const std::vec
   if (size < kHeader) return fail(UVC_ERROR_TRUNCATED, "cloud normals: the stream is shorter than its header");
   if (data[0] != kVersion) return fail(UVC_ERROR_UNSUPPORTED, "cloud normals: unknown stream version " + std::to_string(data[0]));
   const int k = data[2];
-  if (data[1] > kQuadric || k < kMinK || k > kMaxK || data[3] != 0)
+  if (data[1] > kCell || k < kMinK || k > kMaxK || data[3] != 0)
     return fail(UVC_ERROR_CORRUPT, "cloud normals: bad header (predictor, neighbours or flags)");
   const Predictor pr = Predictor(data[1]);
   const double s = load_f64(data + 4), h = load_f64(data + 20);
