@@ -284,18 +284,29 @@ void predict_cell(const Grid& g, size_t cell, Predictor pr, double s, Workspace&
   }
   Patch f;
   const bool fitted = fit_patch(q, m, pr, f);
+  // Orientation neighbours: the cell's first point (smallest stored index) takes the nearest
+  // decoded points of the block; every later point of the cell the cell's earlier points, latest
+  // first, then the first point's list (they are decoded before it, and as near as the cell).
+  uint32_t first_near[kNear];
   for (uint32_t t = b; t < e; ++t) {
     Pred& out = preds[g.id(t)];
     out = Pred();
     const double* pt = g.at(t);
     const uint32_t self = g.id(t);
-    for (int u = 0; u < m; ++u) {
-      if (w.ids[size_t(u)] >= self) continue;  // not read by nearest()
-      const double* pu = g.at(w.entries[size_t(u)]);
-      const double ex = pu[0] - pt[0], ey = pu[1] - pt[1], ez = pu[2] - pt[2];
-      w.d2[size_t(u)] = ex * ex + ey * ey + ez * ez;
+    if (t == b) {
+      for (int u = 0; u < m; ++u) {
+        if (w.ids[size_t(u)] >= self) continue;  // not read by nearest()
+        const double* pu = g.at(w.entries[size_t(u)]);
+        const double ex = pu[0] - pt[0], ey = pu[1] - pt[1], ez = pu[2] - pt[2];
+        w.d2[size_t(u)] = ex * ex + ey * ey + ez * ez;
+      }
+      nearest(w.ids.data(), w.d2.data(), m, self, out.near);
+      for (int u = 0; u < kNear; ++u) first_near[u] = out.near[u];
+    } else {
+      int u = 0;
+      for (uint32_t r = t; r > b && u < kNear;) out.near[u++] = g.id(--r);
+      for (int v = 0; u < kNear; ++v) out.near[u++] = first_near[v];
     }
-    nearest(w.ids.data(), w.d2.data(), m, g.id(t), out.near);
     if (!fitted) continue;
     const double d[3] = {pt[0] - o[0], pt[1] - o[1], pt[2] - o[2]};
     patch_normal(f, d, out.n);

@@ -44,8 +44,16 @@ bool finite_point(const Source& s, size_t i) {
   return true;
 }
 
+// The context of coordinate c's difference: the class of its previous difference, and whether
+// this point's previous coordinate jumped (class 2 or more above its own previous) or settled.
+int jump(const uint64_t prev_d[3], const uint64_t cur_d[3], int c) {
+  if (c == 0) return 0;
+  const int now = wide_class(cur_d[c - 1]), before = wide_class(prev_d[c - 1]);
+  return now >= before + 2 ? 1 : now + 2 <= before ? 2 : 0;
+}
+
 struct Models {
-  WideModel d[3][kClasses];
+  WideModel d[3][kClasses][3];
   Bit escape[2];
 };
 
@@ -123,7 +131,7 @@ Status encode_positions(const Source& src, const std::vector<uint32_t>& order, d
   }
   auto models = std::make_unique<Models>();
   RangeEncoder rc;
-  uint64_t prev[3] = {0, 0, 0}, prev_d[3] = {0, 0, 0};
+  uint64_t prev[3] = {0, 0, 0}, prev_d[3] = {0, 0, 0}, cur_d[3] = {0, 0, 0};
   int prev_escape = 0;
   for (size_t s = 0; s < n; ++s) {
     const size_t i = order[s];
@@ -132,11 +140,12 @@ Status encode_positions(const Source& src, const std::vector<uint32_t>& order, d
         const uint64_t b = bits_at(src, i, c);
         const uint64_t u = ordered_bits(b, width);
         const uint64_t d = u - prev[c];
-        encode_wide(rc, models->d[c][wide_class(prev_d[c])], d);
+        encode_wide(rc, models->d[c][wide_class(prev_d[c])][jump(prev_d, cur_d, c)], d);
         prev[c] = u;
-        prev_d[c] = d;
+        cur_d[c] = d;
         decoded[3 * s + size_t(c)] = value_of_bits(b, width);
       }
+      std::copy(cur_d, cur_d + 3, prev_d);
       usable[s] = finite_point(src, i);
       continue;
     }
@@ -166,11 +175,12 @@ Status encode_positions(const Source& src, const std::vector<uint32_t>& order, d
     max_error = std::max(max_error, err);
     for (int c = 0; c < 3; ++c) {
       const uint64_t d = q[c] - prev[c];
-      encode_wide(rc, models->d[c][wide_class(prev_d[c])], d);
+      encode_wide(rc, models->d[c][wide_class(prev_d[c])][jump(prev_d, cur_d, c)], d);
       prev[c] = q[c];
-      prev_d[c] = d;
+      cur_d[c] = d;
       decoded[3 * s + size_t(c)] = y[c];
     }
+    std::copy(cur_d, cur_d + 3, prev_d);
     usable[s] = 1;
   }
   if (quantized) store_f64(out.data() + measured_at, max_error);
@@ -211,7 +221,7 @@ Status decode_positions(const uint8_t* data, size_t size, size_t n, Decoded& out
   usable.assign(n, 0);
   auto models = std::make_unique<Models>();
   RangeDecoder rd(data + at, body);
-  uint64_t prev[3] = {0, 0, 0}, prev_d[3] = {0, 0, 0};
+  uint64_t prev[3] = {0, 0, 0}, prev_d[3] = {0, 0, 0}, cur_d[3] = {0, 0, 0};
   int prev_escape = 0;
   const uint64_t top = width == 32 ? 0xFFFFFFFFull : ~uint64_t(0);
   for (size_t s = 0; s < n; ++s) {
@@ -225,11 +235,11 @@ Status decode_positions(const uint8_t* data, size_t size, size_t n, Decoded& out
     if (!quantized || escape) {
       for (int c = 0; c < 3; ++c) {
         if (!quantized) {
-          const uint64_t d = decode_wide(rd, models->d[c][wide_class(prev_d[c])]);
+          const uint64_t d = decode_wide(rd, models->d[c][wide_class(prev_d[c])][jump(prev_d, cur_d, c)]);
           const uint64_t u = prev[c] + d;
           if (u > top) return fail(UVC_ERROR_CORRUPT, "cloud positions: a value out of range at point " + std::to_string(s));
           prev[c] = u;
-          prev_d[c] = d;
+          cur_d[c] = d;
           bits[c] = bits_from_ordered(u, width);
         } else {
           bits[c] = get_raw(rd, width);
@@ -240,9 +250,9 @@ Status decode_positions(const uint8_t* data, size_t size, size_t n, Decoded& out
       }
     } else {
       for (int c = 0; c < 3; ++c) {
-        const uint64_t d = decode_wide(rd, models->d[c][wide_class(prev_d[c])]);
+        const uint64_t d = decode_wide(rd, models->d[c][wide_class(prev_d[c])][jump(prev_d, cur_d, c)]);
         prev[c] += d;
-        prev_d[c] = d;
+        cur_d[c] = d;
         const double v = lo[c] + double(int64_t(prev[c])) * step;
         if (width == 32) {
           if (!(std::fabs(v) <= double(FLT_MAX)))  // the encoder's grid never leaves float32
@@ -257,6 +267,7 @@ Status decode_positions(const uint8_t* data, size_t size, size_t n, Decoded& out
         finite = finite && std::isfinite(decoded[3 * s + size_t(c)]);
       }
     }
+    if (!escape) std::copy(cur_d, cur_d + 3, prev_d);
     usable[s] = finite;
     for (int c = 0; c < 3; ++c) store_le(out.positions.data() + (3 * s + size_t(c)) * vb, bits[c], int(vb));
     if (!rd.ok()) return fail(UVC_ERROR_TRUNCATED, "cloud positions: the stream ends inside point " + std::to_string(s));
