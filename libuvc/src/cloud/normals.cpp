@@ -27,7 +27,7 @@ namespace {
 constexpr uint8_t kVersion = 1;
 constexpr size_t kHeader = 28;
 constexpr int kNear = 8;             // nearest neighbours kept for orientation and contexts
-constexpr int kDefaultK = 32;        // cell-size target (docs/cloud-codec.md measures it)
+constexpr int kDefaultK = 48;        // cell-size target (docs/cloud-codec.md measures it)
 constexpr int kMinK = 3, kMaxK = 64;
 constexpr int kQuality = 8;          // classes of the fit's expected error against the grid step
 constexpr int kActivity = image::kBuckets;
@@ -41,6 +41,7 @@ struct Pred {
   uint8_t ok = 0;       // 0: no plane (too few neighbours, degenerate, position not finite)
   uint8_t quality = 0;  // 0 .. kQuality - 1
   uint32_t near[kNear];
+  uint32_t group = ~uint32_t(0);  // the grid cell whose patch predicted it (kCell), else none
 };
 
 double dot(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
@@ -291,6 +292,7 @@ void predict_cell(const Grid& g, size_t cell, Predictor pr, double s, Workspace&
   for (uint32_t t = b; t < e; ++t) {
     Pred& out = preds[g.id(t)];
     out = Pred();
+    out.group = uint32_t(cell);
     const double* pt = g.at(t);
     const uint32_t self = g.id(t);
     if (t == b) {
@@ -315,8 +317,9 @@ void predict_cell(const Grid& g, size_t cell, Predictor pr, double s, Workspace&
   }
 }
 
-void predict_all(const double* pos, const uint8_t* usable, size_t n, int k, Predictor pr, double s, double h,
-                 int threads, std::vector<Pred>& preds) {
+// Returns the number of patch groups (grid cells with kCell, else 0).
+size_t predict_all(const double* pos, const uint8_t* usable, size_t n, int k, Predictor pr, double s, double h,
+                   int threads, std::vector<Pred>& preds) {
   Grid g;
   g.build(pos, usable, n, h);
   preds.assign(n, Pred());
@@ -340,7 +343,7 @@ void predict_all(const double* pos, const uint8_t* usable, size_t n, int k, Pred
 #endif
       predict_cell(g, size_t(c), fit, s, *ws[size_t(t)], preds);
     }
-    return;
+    return g.cells();
   }
 #pragma omp parallel for schedule(dynamic, 2048) num_threads(threads)
   for (int64_t i = 0; i < int64_t(n); ++i) {
@@ -351,6 +354,7 @@ void predict_all(const double* pos, const uint8_t* usable, size_t n, int k, Pred
 #endif
     predict_point(g, pos, usable, size_t(i), k, pr, s, *ws[size_t(t)], preds[size_t(i)]);
   }
+  return 0;
 }
 
 void reconstruct(const double P[3], const double t1[3], const double t2[3], int64_t a, int64_t b, double s, float out[3]) {
@@ -390,7 +394,31 @@ struct State {
   std::vector<uint16_t> mag;      // |a| + |b| of the coded cell, capped
   double last[3] = {0, 0, 1};
   bool have_last = false;
+  // per patch: the sum of (decoded - predicted) over its points decoded so far, and their count
+  std::vector<double> bias;
+  std::vector<uint32_t> seen;
+  State(size_t n, size_t groups) : normals(3 * n), valid(n), mag(n), bias(3 * groups), seen(groups) {}
 };
+
+// The points of one patch share its fitting error: the mean of the residuals seen so far in the
+// patch (shrunk towards zero while few) corrects the prediction of the next one.
+constexpr double kBiasShrink = 1.0;
+void correct(const State& st, const Pred& p, const double P0[3], double P[3]) {
+  for (int c = 0; c < 3; ++c) P[c] = P0[c];
+  if (p.group >= st.seen.size() || st.seen[p.group] == 0) return;
+  const double w = 1 / (double(st.seen[p.group]) + kBiasShrink);
+  double q[3];
+  for (int c = 0; c < 3; ++c) q[c] = P0[c] + w * st.bias[3 * size_t(p.group) + size_t(c)];
+  if (normalize(q))
+    for (int c = 0; c < 3; ++c) P[c] = q[c];
+}
+void learn(State& st, const Pred& p, const double P0[3], const float D[3]) {
+  if (p.group >= st.seen.size()) return;
+  const double d[3] = {double(D[0]), double(D[1]), double(D[2])};
+  if (!(dot(d, P0) > 0.9)) return;  // an escape or a flip: not this patch's error
+  for (int c = 0; c < 3; ++c) st.bias[3 * size_t(p.group) + size_t(c)] += d[c] - P0[c];
+  ++st.seen[p.group];
+}
 
 void orient(const Pred& p, size_t i, const State& st, Context& cx) {
   double sum[3] = {0, 0, 0}, S = 0;
@@ -483,13 +511,10 @@ Status encode_normals(const float* normals, size_t n, const std::vector<double>&
   const Predictor pr = params.predictor == 0 ? kPlane : params.predictor == 1 ? kQuadric : kCell;
   const double h = choose_cell(positions.data(), usable.data(), n, k);
   std::vector<Pred> preds;
-  predict_all(positions.data(), usable.data(), n, k, pr, s, h, params.threads, preds);
+  const size_t groups = predict_all(positions.data(), usable.data(), n, k, pr, s, h, params.threads, preds);
 
   auto m = std::make_unique<Models>();
-  State st;
-  st.normals.assign(3 * n, 0);
-  st.valid.assign(n, 0);
-  st.mag.assign(n, 0);
+  State st(n, groups);
   RangeEncoder rc;
   double max_err = 0;
   int prev_valid = 1;
@@ -513,6 +538,9 @@ Status encode_normals(const float* normals, size_t n, const std::vector<double>&
     rc.encode(m->flip[cx.flip_ctx], flip);
     if (flip)
       for (int c = 0; c < 3; ++c) cx.P[c] = -cx.P[c];
+    double P0[3];
+    for (int c = 0; c < 3; ++c) P0[c] = cx.P[c];
+    correct(st, preds[i], P0, cx.P);
     double t1[3], t2[3];
     basis(cx.P, t1, t2);
     int64_t a = 0, b = 0;
@@ -558,6 +586,7 @@ Status encode_normals(const float* normals, size_t n, const std::vector<double>&
     st.valid[i] = 1;
     for (int c = 0; c < 3; ++c) st.last[c] = double(dec[c]);
     st.have_last = true;
+    learn(st, preds[i], P0, dec);
     max_err = std::max(max_err, err);
   }
   max_error_deg = max_err * (180 / kPi);
@@ -584,12 +613,9 @@ Status decode_normals(const uint8_t* data, size_t size, size_t n, const std::vec
   if (uint64_t(n) > uint64_t(body) * kMaxDecisionsPerByte || positions.size() != 3 * n || usable.size() != n)
     return fail(UVC_ERROR_CORRUPT, "cloud normals: the stream is too short for " + std::to_string(n) + " points");
   std::vector<Pred> preds;
-  predict_all(positions.data(), usable.data(), n, k, pr, s, h, threads, preds);
+  const size_t groups = predict_all(positions.data(), usable.data(), n, k, pr, s, h, threads, preds);
   auto m = std::make_unique<Models>();
-  State st;
-  st.normals.assign(3 * n, 0);
-  st.valid.assign(n, 0);
-  st.mag.assign(n, 0);
+  State st(n, groups);
   RangeDecoder rd(data + kHeader + 8, body);
   int prev_valid = 1;
   for (size_t i = 0; i < n; ++i) {
@@ -605,6 +631,9 @@ Status decode_normals(const uint8_t* data, size_t size, size_t n, const std::vec
     orient(preds[i], i, st, cx);
     if (rd.decode(m->flip[cx.flip_ctx]))
       for (int c = 0; c < 3; ++c) cx.P[c] = -cx.P[c];
+    double P0[3];
+    for (int c = 0; c < 3; ++c) P0[c] = cx.P[c];
+    correct(st, preds[i], P0, cx.P);
     double t1[3], t2[3];
     basis(cx.P, t1, t2);
     uint32_t mag = 0;
@@ -639,6 +668,7 @@ Status decode_normals(const uint8_t* data, size_t size, size_t n, const std::vec
     st.valid[i] = 1;
     for (int c = 0; c < 3; ++c) st.last[c] = double(dec[c]);
     st.have_last = true;
+    learn(st, preds[i], P0, dec);
   }
   if (!rd.ok()) return fail(UVC_ERROR_TRUNCATED, "cloud normals: the stream ends early");
   normals = std::move(st.normals);
