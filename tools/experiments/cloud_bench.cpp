@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,7 @@ std::vector<float> read_floats(const char* path) {
 }
 
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+double cpu() { return double(std::clock()) / CLOCKS_PER_SEC; }  // the process's CPU time, all threads
 
 double angle_deg(const float* a, const float* b) {
   double u[3], v[3], lu = 0, lv = 0;
@@ -81,16 +83,16 @@ int main(int argc, char** argv) {
       p.neighbours = k;
       p.predictor = pred;
       Encoded e;
-      const double t0 = now();
+      const double t0 = now(), c0 = cpu();
       Status st = encode(src, p, e);
-      const double t1 = now();
+      const double t1 = now(), c1 = cpu();
       if (!st.ok()) {
         std::printf("encode failed: %s\n", st.message.c_str());
         return 1;
       }
       Decoded d;
       st = decode(e.positions.data(), e.positions.size(), e.normals.data(), e.normals.size(), n, threads, d);
-      const double t2 = now();
+      const double t2 = now(), c2 = cpu();
       if (!st.ok()) {
         std::printf("decode failed: %s\n", st.message.c_str());
         return 1;
@@ -109,9 +111,9 @@ int main(int argc, char** argv) {
       }
       const bool ok = maxe <= bound && maxe <= e.max_error_deg + 1e-9 && (perr > 0 ? maxp <= perr : pos_diff == 0);
       bad += !ok;
-      std::printf("bound %.4f %-9s normals %.3f b/pt (max %.4f, declared %.4f) positions %.3f b/pt (max %.3g) enc %.3f s dec %.3f s %s\n",
+      std::printf("bound %.4f %-9s normals %.3f b/pt (max %.4f, declared %.4f) positions %.3f b/pt (max %.3g) enc %.3f s dec %.3f s (cpu %.3f %.3f) %s\n",
                   bound, keep ? "keep" : "reordered", 8.0 * double(e.normals.size()) / double(n), maxe, e.max_error_deg,
-                  8.0 * double(e.positions.size()) / double(n), maxp, t1 - t0, t2 - t1, ok ? "ok" : "MISMATCH");
+                  8.0 * double(e.positions.size()) / double(n), maxp, t1 - t0, t2 - t1, c1 - c0, c2 - c1, ok ? "ok" : "MISMATCH");
     }
   }
   return bad ? 1 : 0;

@@ -40,9 +40,72 @@ inline uint64_t get_raw(RangeDecoder& rd, int n) {
   return v;
 }
 
+// Raw bits kept out of the range coder (it takes them one at a time): least significant first,
+// packed into bytes. Reading past the end gives zeros and marks the reader damaged.
+class BitWriter {
+ public:
+  void put(uint64_t v, int n) {  // n <= 64
+    while (n > 0) {
+      const int c = n > 32 ? 32 : n;
+      acc_ |= (v & ((uint64_t(1) << c) - 1)) << fill_;
+      fill_ += c;
+      v = c == 64 ? 0 : v >> c;
+      n -= c;
+      while (fill_ >= 8) {
+        out_.push_back(uint8_t(acc_));
+        acc_ >>= 8;
+        fill_ -= 8;
+      }
+    }
+  }
+  std::vector<uint8_t> finish() {
+    if (fill_ > 0) out_.push_back(uint8_t(acc_));
+    acc_ = 0, fill_ = 0;
+    return std::move(out_);
+  }
+
+ private:
+  std::vector<uint8_t> out_;
+  uint64_t acc_ = 0;
+  int fill_ = 0;
+};
+
+class BitReader {
+ public:
+  BitReader(const uint8_t* p, size_t n) : p_(p), end_(p + n) {}
+  uint64_t get(int n) {  // n <= 64
+    uint64_t v = 0;
+    int at = 0;
+    while (n > 0) {
+      const int c = n > 32 ? 32 : n;
+      while (fill_ < c) {
+        uint64_t byte = 0;
+        if (p_ < end_) byte = *p_++;
+        else over_ = true;
+        acc_ |= byte << fill_;
+        fill_ += 8;
+      }
+      v |= (acc_ & ((uint64_t(1) << c) - 1)) << at;
+      acc_ >>= c;
+      fill_ -= c;
+      at += c;
+      n -= c;
+    }
+    return v;
+  }
+  bool ok() const { return !over_; }
+
+ private:
+  const uint8_t* p_;
+  const uint8_t* end_;
+  uint64_t acc_ = 0;
+  int fill_ = 0;
+  bool over_ = false;
+};
+
 // Signed integers of any 64-bit magnitude (two's complement wrap-around deltas): zero flag, sign,
-// Elias-gamma class of |r| (1 .. 63) as 6 decisions of an adaptive binary tree, the class's top
-// mantissa bit adaptive, the rest raw.
+// Elias-gamma class of |r| (0 .. 63) as 6 decisions of an adaptive binary tree, the class's top
+// mantissa bit adaptive, the rest raw (into a BitWriter).
 struct WideModel {
   Bit zero, sign, cls[64], top[64];
 };
@@ -51,7 +114,7 @@ inline int magnitude_class(uint64_t a) {  // floor(log2(a)), a >= 1
   while ((a >> 1 >> e) != 0) ++e;
   return e;
 }
-inline void encode_wide(RangeEncoder& rc, WideModel& m, uint64_t r /* as int64 */) {
+inline void encode_wide(RangeEncoder& rc, BitWriter& raw, WideModel& m, uint64_t r /* as int64 */) {
   rc.encode(m.zero, r != 0);
   if (r == 0) return;
   const bool neg = (r >> 63) != 0;
@@ -66,9 +129,9 @@ inline void encode_wide(RangeEncoder& rc, WideModel& m, uint64_t r /* as int64 *
   }
   if (e == 0) return;
   rc.encode(m.top[e], int((a >> (e - 1)) & 1));
-  if (e > 1) put_raw(rc, a, e - 1);
+  if (e > 1) raw.put(a, e - 1);
 }
-inline uint64_t decode_wide(RangeDecoder& rd, WideModel& m) {
+inline uint64_t decode_wide(RangeDecoder& rd, BitReader& raw, WideModel& m) {
   if (!rd.decode(m.zero)) return 0;
   const bool neg = rd.decode(m.sign);
   unsigned node = 1;
@@ -77,7 +140,7 @@ inline uint64_t decode_wide(RangeDecoder& rd, WideModel& m) {
   uint64_t a = uint64_t(1) << e;
   if (e > 0) {
     a |= uint64_t(rd.decode(m.top[e])) << (e - 1);
-    if (e > 1) a |= get_raw(rd, e - 1) & ((uint64_t(1) << (e - 1)) - 1);
+    if (e > 1) a |= raw.get(e - 1);
   }
   return neg ? uint64_t(0) - a : a;
 }
@@ -136,6 +199,21 @@ inline bool body_fits(const uint8_t* data, size_t size, size_t at, size_t& body)
   if (n != uint64_t(size - at - 8)) return false;
   body = size_t(n);
   return true;
+}
+// Two bodies (the range-coded one, then the raw bits), each preceded by its size.
+inline void append_bodies(std::vector<uint8_t>& out, const std::vector<uint8_t>& coded, const std::vector<uint8_t>& raw) {
+  uint8_t b[8];
+  store_le(b, coded.size(), 8);
+  out.insert(out.end(), b, b + 8);
+  out.insert(out.end(), coded.begin(), coded.end());
+  append_body(out, raw);
+}
+inline bool bodies_fit(const uint8_t* data, size_t size, size_t at, size_t& coded, size_t& raw) {
+  if (size < at + 8) return false;
+  const uint64_t n = load_le(data + at, 8);
+  if (n > uint64_t(size - at - 8)) return false;
+  coded = size_t(n);
+  return body_fits(data, size, at + 8 + coded, raw);
 }
 
 inline void put_f64(std::vector<uint8_t>& out, double d) {

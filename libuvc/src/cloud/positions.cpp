@@ -131,6 +131,7 @@ Status encode_positions(const Source& src, const std::vector<uint32_t>& order, d
   }
   auto models = std::make_unique<Models>();
   RangeEncoder rc;
+  BitWriter raw;
   uint64_t prev[3] = {0, 0, 0}, prev_d[3] = {0, 0, 0}, cur_d[3] = {0, 0, 0};
   int prev_escape = 0;
   for (size_t s = 0; s < n; ++s) {
@@ -140,7 +141,7 @@ Status encode_positions(const Source& src, const std::vector<uint32_t>& order, d
         const uint64_t b = bits_at(src, i, c);
         const uint64_t u = ordered_bits(b, width);
         const uint64_t d = u - prev[c];
-        encode_wide(rc, models->d[c][wide_class(prev_d[c])][jump(prev_d, cur_d, c)], d);
+        encode_wide(rc, raw, models->d[c][wide_class(prev_d[c])][jump(prev_d, cur_d, c)], d);
         prev[c] = u;
         cur_d[c] = d;
         decoded[3 * s + size_t(c)] = value_of_bits(b, width);
@@ -166,7 +167,7 @@ Status encode_positions(const Source& src, const std::vector<uint32_t>& order, d
     if (escape) {  // the source's bits
       for (int c = 0; c < 3; ++c) {
         const uint64_t b = bits_at(src, i, c);
-        put_raw(rc, b, width);
+        raw.put(b, width);
         decoded[3 * s + size_t(c)] = value_of_bits(b, width);
       }
       usable[s] = finite_point(src, i);
@@ -175,7 +176,7 @@ Status encode_positions(const Source& src, const std::vector<uint32_t>& order, d
     max_error = std::max(max_error, err);
     for (int c = 0; c < 3; ++c) {
       const uint64_t d = q[c] - prev[c];
-      encode_wide(rc, models->d[c][wide_class(prev_d[c])][jump(prev_d, cur_d, c)], d);
+      encode_wide(rc, raw, models->d[c][wide_class(prev_d[c])][jump(prev_d, cur_d, c)], d);
       prev[c] = q[c];
       cur_d[c] = d;
       decoded[3 * s + size_t(c)] = y[c];
@@ -184,7 +185,7 @@ Status encode_positions(const Source& src, const std::vector<uint32_t>& order, d
     usable[s] = 1;
   }
   if (quantized) store_f64(out.data() + measured_at, max_error);
-  append_body(out, rc.finish());
+  append_bodies(out, rc.finish(), raw.finish());
   return Status::success();
 }
 
@@ -208,8 +209,9 @@ Status decode_positions(const uint8_t* data, size_t size, size_t n, Decoded& out
       return fail(UVC_ERROR_CORRUPT, "cloud positions: bad grid (step, origin or declared error)");
     at = kQuantHeader;
   }
-  size_t body = 0;
-  if (!body_fits(data, size, at, body)) return fail(UVC_ERROR_TRUNCATED, "cloud positions: the stream's size does not match its bytes");
+  size_t body = 0, raw_size = 0;
+  if (!bodies_fit(data, size, at, body, raw_size))
+    return fail(UVC_ERROR_TRUNCATED, "cloud positions: the stream's sizes do not match its bytes");
   at += 8;
   if (n > 0xFFFFFFFFull || uint64_t(n) > uint64_t(body) * kMaxDecisionsPerByte)
     return fail(UVC_ERROR_CORRUPT, "cloud positions: the stream is too short for " + std::to_string(n) + " points");
@@ -221,6 +223,7 @@ Status decode_positions(const uint8_t* data, size_t size, size_t n, Decoded& out
   usable.assign(n, 0);
   auto models = std::make_unique<Models>();
   RangeDecoder rd(data + at, body);
+  BitReader raw(data + at + body + 8, raw_size);
   uint64_t prev[3] = {0, 0, 0}, prev_d[3] = {0, 0, 0}, cur_d[3] = {0, 0, 0};
   int prev_escape = 0;
   const uint64_t top = width == 32 ? 0xFFFFFFFFull : ~uint64_t(0);
@@ -235,14 +238,14 @@ Status decode_positions(const uint8_t* data, size_t size, size_t n, Decoded& out
     if (!quantized || escape) {
       for (int c = 0; c < 3; ++c) {
         if (!quantized) {
-          const uint64_t d = decode_wide(rd, models->d[c][wide_class(prev_d[c])][jump(prev_d, cur_d, c)]);
+          const uint64_t d = decode_wide(rd, raw, models->d[c][wide_class(prev_d[c])][jump(prev_d, cur_d, c)]);
           const uint64_t u = prev[c] + d;
           if (u > top) return fail(UVC_ERROR_CORRUPT, "cloud positions: a value out of range at point " + std::to_string(s));
           prev[c] = u;
           cur_d[c] = d;
           bits[c] = bits_from_ordered(u, width);
         } else {
-          bits[c] = get_raw(rd, width);
+          bits[c] = raw.get(width);
         }
         const double v = value_of_bits(bits[c], width);
         finite = finite && std::isfinite(v);
@@ -250,7 +253,7 @@ Status decode_positions(const uint8_t* data, size_t size, size_t n, Decoded& out
       }
     } else {
       for (int c = 0; c < 3; ++c) {
-        const uint64_t d = decode_wide(rd, models->d[c][wide_class(prev_d[c])][jump(prev_d, cur_d, c)]);
+        const uint64_t d = decode_wide(rd, raw, models->d[c][wide_class(prev_d[c])][jump(prev_d, cur_d, c)]);
         prev[c] += d;
         cur_d[c] = d;
         const double v = lo[c] + double(int64_t(prev[c])) * step;
@@ -270,9 +273,8 @@ Status decode_positions(const uint8_t* data, size_t size, size_t n, Decoded& out
     if (!escape) std::copy(cur_d, cur_d + 3, prev_d);
     usable[s] = finite;
     for (int c = 0; c < 3; ++c) store_le(out.positions.data() + (3 * s + size_t(c)) * vb, bits[c], int(vb));
-    if (!rd.ok()) return fail(UVC_ERROR_TRUNCATED, "cloud positions: the stream ends inside point " + std::to_string(s));
+    if (!rd.ok() || !raw.ok()) return fail(UVC_ERROR_TRUNCATED, "cloud positions: the stream ends inside point " + std::to_string(s));
   }
-  if (!rd.ok()) return fail(UVC_ERROR_TRUNCATED, "cloud positions: the stream ends early");
   return Status::success();
 }
 
