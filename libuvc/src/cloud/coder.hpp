@@ -110,9 +110,13 @@ struct WideModel {
   Bit zero, sign, cls[64], top[64];
 };
 inline int magnitude_class(uint64_t a) {  // floor(log2(a)), a >= 1
+#if defined(__GNUC__) || defined(__clang__)
+  return 63 - __builtin_clzll(a);
+#else
   int e = 0;
   while ((a >> 1 >> e) != 0) ++e;
   return e;
+#endif
 }
 inline void encode_wide(RangeEncoder& rc, BitWriter& raw, WideModel& m, uint64_t r /* as int64 */) {
   rc.encode(m.zero, r != 0);

@@ -183,17 +183,26 @@ bool fit_patch(const double* q, int m, Predictor pr, Patch& f) {
   f.quadric = false;
   if (pr == kPlane || m < 10) return true;
   f.r = std::sqrt(spread / m);
-  double M[6][7] = {}, zz = 0;
+  // the normal equations from the moments of X, Y (to degree 4) and Z
+  const double inv_r = 1 / f.r;
+  double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, sxxx = 0, sxxy = 0, sxyy = 0, syyy = 0;
+  double s4x = 0, s3x1y = 0, s2x2y = 0, s1x3y = 0, s4y = 0;
+  double sz = 0, szx = 0, szy = 0, szxx = 0, szxy = 0, szyy = 0, zz = 0;
   for (int t = 0; t < m; ++t) {
     const double* qt = q + 3 * t;
-    const double X = dot(qt, f.e2) / f.r, Y = dot(qt, f.e1) / f.r, Z = dot(qt, f.e0) / f.r;
-    const double row[6] = {X * X, X * Y, Y * Y, X, Y, 1};
-    for (int a = 0; a < 6; ++a) {
-      for (int b = a; b < 6; ++b) M[a][b] += row[a] * row[b];
-      M[a][6] += row[a] * Z;
-    }
-    zz += Z * Z;
+    const double X = dot(qt, f.e2) * inv_r, Y = dot(qt, f.e1) * inv_r, Z = dot(qt, f.e0) * inv_r;
+    const double xx = X * X, xy = X * Y, yy = Y * Y;
+    sx += X, sy += Y, sxx += xx, sxy += xy, syy += yy;
+    sxxx += xx * X, sxxy += xx * Y, sxyy += xy * Y, syyy += yy * Y;
+    s4x += xx * xx, s3x1y += xx * xy, s2x2y += xx * yy, s1x3y += xy * yy, s4y += yy * yy;
+    sz += Z, szx += Z * X, szy += Z * Y, szxx += Z * xx, szxy += Z * xy, szyy += Z * yy, zz += Z * Z;
   }
+  double M[6][7] = {{s4x, s3x1y, s2x2y, sxxx, sxxy, sxx, szxx},
+                    {0, s2x2y, s1x3y, sxxy, sxyy, sxy, szxy},
+                    {0, 0, s4y, sxyy, syyy, syy, szyy},
+                    {0, 0, 0, sxx, sxy, sx, szx},
+                    {0, 0, 0, 0, syy, sy, szy},
+                    {0, 0, 0, 0, 0, double(m), sz}};
   for (int a = 0; a < 6; ++a)
     for (int b = 0; b < a; ++b) M[a][b] = M[b][a];
   double rhs[6];
@@ -215,7 +224,8 @@ bool fit_patch(const double* q, int m, Predictor pr, Patch& f) {
 bool patch_normal(const Patch& f, const double q[3], double n[3]) {
   for (int c = 0; c < 3; ++c) n[c] = f.e0[c];
   if (!f.quadric) return true;
-  const double X = dot(q, f.e2) / f.r, Y = dot(q, f.e1) / f.r;
+  const double inv_r = 1 / f.r;
+  const double X = dot(q, f.e2) * inv_r, Y = dot(q, f.e1) * inv_r;
   const double zx = 2 * f.c[0] * X + f.c[1] * Y + f.c[3], zy = f.c[1] * X + 2 * f.c[2] * Y + f.c[4];
   for (int c = 0; c < 3; ++c) n[c] = f.e0[c] - zx * f.e2[c] - zy * f.e1[c];
   if (normalize(n)) return true;
