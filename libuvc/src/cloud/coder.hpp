@@ -5,6 +5,7 @@
 
 #include "image/range_coder.hpp"
 #include "internal/bytes.hpp"
+#include "internal/entropy.hpp"
 
 #include <cstddef>
 #include <cstdint>
@@ -40,68 +41,16 @@ inline uint64_t get_raw(RangeDecoder& rd, int n) {
   return v;
 }
 
-// Raw bits kept out of the range coder (it takes them one at a time): least significant first,
-// packed into bytes. Reading past the end gives zeros and marks the reader damaged.
-class BitWriter {
- public:
-  void put(uint64_t v, int n) {  // n <= 64
-    while (n > 0) {
-      const int c = n > 32 ? 32 : n;
-      acc_ |= (v & ((uint64_t(1) << c) - 1)) << fill_;
-      fill_ += c;
-      v = c == 64 ? 0 : v >> c;
-      n -= c;
-      while (fill_ >= 8) {
-        out_.push_back(uint8_t(acc_));
-        acc_ >>= 8;
-        fill_ -= 8;
-      }
-    }
-  }
-  std::vector<uint8_t> finish() {
-    if (fill_ > 0) out_.push_back(uint8_t(acc_));
-    acc_ = 0, fill_ = 0;
-    return std::move(out_);
-  }
-
- private:
-  std::vector<uint8_t> out_;
-  uint64_t acc_ = 0;
-  int fill_ = 0;
-};
-
-class BitReader {
- public:
-  BitReader(const uint8_t* p, size_t n) : p_(p), end_(p + n) {}
-  uint64_t get(int n) {  // n <= 64
-    uint64_t v = 0;
-    int at = 0;
-    while (n > 0) {
-      const int c = n > 32 ? 32 : n;
-      while (fill_ < c) {
-        uint64_t byte = 0;
-        if (p_ < end_) byte = *p_++;
-        else over_ = true;
-        acc_ |= byte << fill_;
-        fill_ += 8;
-      }
-      v |= (acc_ & ((uint64_t(1) << c) - 1)) << at;
-      acc_ >>= c;
-      fill_ -= c;
-      at += c;
-      n -= c;
-    }
-    return v;
-  }
-  bool ok() const { return !over_; }
-
- private:
-  const uint8_t* p_;
-  const uint8_t* end_;
-  uint64_t acc_ = 0;
-  int fill_ = 0;
-  bool over_ = false;
-};
+// Raw bits kept out of the range coder (it takes them one at a time): the project's packed bit
+// streams (least significant first), in chunks of at most 32 bits so that any width up to 64 goes.
+inline void put_bits(BitWriter& w, uint64_t v, int n) {
+  for (int at = 0; at < n; at += 32) w.put(v >> at, n - at < 32 ? n - at : 32);
+}
+inline uint64_t get_bits(BitReader& r, int n) {
+  uint64_t v = 0;
+  for (int at = 0; at < n; at += 32) v |= r.get_fast(n - at < 32 ? n - at : 32) << at;
+  return v;
+}
 
 // Signed integers of any 64-bit magnitude (two's complement wrap-around deltas): zero flag, sign,
 // Elias-gamma class of |r| (0 .. 63) as 6 decisions of an adaptive binary tree, the class's top
@@ -133,7 +82,7 @@ inline void encode_wide(RangeEncoder& rc, BitWriter& raw, WideModel& m, uint64_t
   }
   if (e == 0) return;
   rc.encode(m.top[e], int((a >> (e - 1)) & 1));
-  if (e > 1) raw.put(a, e - 1);
+  if (e > 1) put_bits(raw, a, e - 1);
 }
 inline uint64_t decode_wide(RangeDecoder& rd, BitReader& raw, WideModel& m) {
   if (!rd.decode(m.zero)) return 0;
@@ -144,7 +93,7 @@ inline uint64_t decode_wide(RangeDecoder& rd, BitReader& raw, WideModel& m) {
   uint64_t a = uint64_t(1) << e;
   if (e > 0) {
     a |= uint64_t(rd.decode(m.top[e])) << (e - 1);
-    if (e > 1) a |= raw.get(e - 1);
+    if (e > 1) a |= get_bits(raw, e - 1);
   }
   return neg ? uint64_t(0) - a : a;
 }

@@ -475,6 +475,14 @@ void orient(const Pred& p, size_t i, const State& st, Context& cx) {
     for (int c = 0; c < 3; ++c) cx.P[c] = -cx.P[c];
 }
 
+// After the flip decision: P0 the oriented prediction, cx.P it corrected by the patch's bias, and
+// the tangent frame of cx.P.
+void frame(const State& st, const Pred& p, bool flip, Context& cx, double P0[3], double t1[3], double t2[3]) {
+  for (int c = 0; c < 3; ++c) P0[c] = flip ? -cx.P[c] : cx.P[c];
+  correct(st, p, P0, cx.P);
+  basis(cx.P, t1, t2);
+}
+
 bool valid_normal(const float* v, double u[3]) {
   for (int c = 0; c < 3; ++c) {
     if (!std::isfinite(v[c])) return false;
@@ -546,13 +554,8 @@ Status encode_normals(const float* normals, size_t n, const std::vector<double>&
     orient(preds[i], i, st, cx);
     const bool flip = dot(u, cx.P) < 0;
     rc.encode(m->flip[cx.flip_ctx], flip);
-    if (flip)
-      for (int c = 0; c < 3; ++c) cx.P[c] = -cx.P[c];
-    double P0[3];
-    for (int c = 0; c < 3; ++c) P0[c] = cx.P[c];
-    correct(st, preds[i], P0, cx.P);
-    double t1[3], t2[3];
-    basis(cx.P, t1, t2);
+    double P0[3], t1[3], t2[3];
+    frame(st, preds[i], flip, cx, P0, t1, t2);
     int64_t a = 0, b = 0;
     double err = 0;
     bool escape = !(dot(u, cx.P) > 0.5) || !find_cell(u, cx.P, t1, t2, s, bound, a, b, dec, err);
@@ -639,13 +642,8 @@ Status decode_normals(const uint8_t* data, size_t size, size_t n, const std::vec
     }
     Context cx;
     orient(preds[i], i, st, cx);
-    if (rd.decode(m->flip[cx.flip_ctx]))
-      for (int c = 0; c < 3; ++c) cx.P[c] = -cx.P[c];
-    double P0[3];
-    for (int c = 0; c < 3; ++c) P0[c] = cx.P[c];
-    correct(st, preds[i], P0, cx.P);
-    double t1[3], t2[3];
-    basis(cx.P, t1, t2);
+    double P0[3], t1[3], t2[3];
+    frame(st, preds[i], rd.decode(m->flip[cx.flip_ctx]), cx, P0, t1, t2);
     uint32_t mag = 0;
     if (rd.decode(m->zero[cx.ctx_q][cx.ctx_a])) {
       reconstruct(cx.P, t1, t2, 0, 0, s, dec);

@@ -52,6 +52,23 @@ int jump(const uint64_t prev_d[3], const uint64_t cur_d[3], int c) {
   return now >= before + 2 ? 1 : now + 2 <= before ? 2 : 0;
 }
 
+// Per-axis bounds of the points with three finite coordinates, and their largest |coordinate|.
+void finite_bounds(const Source& s, double lo[3], double hi[3], double& amax) {
+  for (int c = 0; c < 3; ++c) lo[c] = hi[c] = 0;
+  amax = 0;
+  bool first = true;
+  for (size_t i = 0; i < s.count; ++i) {
+    if (!finite_point(s, i)) continue;
+    for (int c = 0; c < 3; ++c) {
+      const double v = value_at(s, i, c);
+      if (first || v < lo[c]) lo[c] = v;
+      if (first || v > hi[c]) hi[c] = v;
+      amax = std::max(amax, std::fabs(v));
+    }
+    first = false;
+  }
+}
+
 struct Models {
   WideModel d[3][kClasses][3];
   Bit escape[2];
@@ -64,17 +81,8 @@ void choose_order(const Source& src, bool keep_order, std::vector<uint32_t>& ord
   order.resize(n);
   for (size_t i = 0; i < n; ++i) order[i] = uint32_t(i);
   if (keep_order || n < 2) return;
-  double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-  bool first = true;
-  for (size_t i = 0; i < n; ++i) {
-    if (!finite_point(src, i)) continue;
-    for (int c = 0; c < 3; ++c) {
-      const double v = value_at(src, i, c);
-      if (first || v < lo[c]) lo[c] = v;
-      if (first || v > hi[c]) hi[c] = v;
-    }
-    first = false;
-  }
+  double lo[3], hi[3], amax;
+  finite_bounds(src, lo, hi, amax);
   // one scale for the three axes (cubic cells), so that the curve's steps are alike in space
   const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
   const double scale = extent > 0 && std::isfinite(extent) ? double((1 << 21) - 1) / extent : 0;
@@ -106,18 +114,8 @@ Status encode_positions(const Source& src, const std::vector<uint32_t>& order, d
   max_error = 0;
   // The grid: step = 2 (D - margin), the margin covering the rounding of o + q * step and of the
   // cast to the output type; without room for it (or with too fine a grid) positions stay lossless.
-  double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, amax = 0;
-  bool first = true;
-  for (size_t i = 0; i < n; ++i) {
-    if (!finite_point(src, i)) continue;
-    for (int c = 0; c < 3; ++c) {
-      const double v = value_at(src, i, c);
-      if (first || v < lo[c]) lo[c] = v;
-      if (first || v > hi[c]) hi[c] = v;
-      amax = std::max(amax, std::fabs(v));
-    }
-    first = false;
-  }
+  double lo[3], hi[3], amax;
+  finite_bounds(src, lo, hi, amax);
   const double margin = amax * (width == 32 ? 0x1p-23 : 0x1p-50) + 0x1p-1000;
   double step = 2 * (position_error - margin);
   const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
@@ -167,7 +165,7 @@ Status encode_positions(const Source& src, const std::vector<uint32_t>& order, d
     if (escape) {  // the source's bits
       for (int c = 0; c < 3; ++c) {
         const uint64_t b = bits_at(src, i, c);
-        raw.put(b, width);
+        put_bits(raw, b, width);
         decoded[3 * s + size_t(c)] = value_of_bits(b, width);
       }
       usable[s] = finite_point(src, i);
@@ -245,7 +243,7 @@ Status decode_positions(const uint8_t* data, size_t size, size_t n, Decoded& out
           cur_d[c] = d;
           bits[c] = bits_from_ordered(u, width);
         } else {
-          bits[c] = raw.get(width);
+          bits[c] = get_bits(raw, width);
         }
         const double v = value_of_bits(bits[c], width);
         finite = finite && std::isfinite(v);
