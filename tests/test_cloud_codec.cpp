@@ -140,7 +140,7 @@ double check_round_trip(const Cloud& c, const Params& p, const Encoded& e, const
 
 TEST(CloudCodec, BoundAtEveryPointBothOrders) {
   const Cloud c = make_cloud(5000, 1);
-  for (double bound : {0.05, 0.25, 1.0, 5.0}) {
+  for (double bound : {1e-5, 0.05, 0.25, 1.0, 5.0, 90.0, 180.0}) {
     for (bool keep : {false, true}) {
       Params p;
       p.max_error_deg = bound;
@@ -150,6 +150,27 @@ TEST(CloudCodec, BoundAtEveryPointBothOrders) {
       EXPECT_LE(e.max_error_deg, bound);
       EXPECT_GT(e.max_error_deg, 0);
       check_round_trip(c, p, e, decode_ok(e, c.count()));
+    }
+  }
+}
+
+TEST(CloudCodec, EveryPredictorRoundTrips) {
+  // the decoder takes the per-point predictors (plane, quadric of the k nearest) too
+  const Cloud c = make_cloud(2000, 15);
+  for (int pr : {0, 1, 2}) {
+    for (int k : {3, 16, 64}) {
+      for (bool keep : {false, true}) {
+        Params p;
+        p.predictor = pr;
+        p.neighbours = k;
+        p.keep_order = keep;
+        p.max_error_deg = 0.1;
+        Encoded e;
+        ASSERT_TRUE(encode(source_of(c), p, e).ok());
+        EXPECT_EQ(e.normals[1], pr);
+        EXPECT_EQ(e.normals[2], k);
+        check_round_trip(c, p, e, decode_ok(e, c.count()));
+      }
     }
   }
 }

@@ -619,7 +619,7 @@ Status decode_normals(const uint8_t* data, size_t size, size_t n, const std::vec
   const Predictor pr = Predictor(data[1]);
   const double s = load_f64(data + 4), h = load_f64(data + 20);
   max_error_deg = load_f64(data + 12);
-  if (!(s >= 1e-9 && s <= 4) || !(h > 0) || !std::isfinite(h) || !(max_error_deg >= 0 && max_error_deg <= 180))
+  if (!(s >= 1e-9 && s <= 5) || !(h > 0) || !std::isfinite(h) || !(max_error_deg >= 0 && max_error_deg <= 180))
     return fail(UVC_ERROR_CORRUPT, "cloud normals: bad header (grid step, cell size or declared error)");
   size_t body = 0;
   if (!body_fits(data, size, kHeader, body)) return fail(UVC_ERROR_TRUNCATED, "cloud normals: the stream's size does not match its bytes");
