@@ -5,6 +5,7 @@
 
 #include "image/range_coder.hpp"
 #include "internal/bytes.hpp"
+#include "internal/entropy.hpp"
 
 #include <cstddef>
 #include <cstdint>
@@ -40,39 +41,59 @@ inline uint64_t get_raw(RangeDecoder& rd, int n) {
   return v;
 }
 
+// Raw bits kept out of the range coder (it takes them one at a time): the project's packed bit
+// streams (least significant first), in chunks of at most 32 bits so that any width up to 64 goes.
+inline void put_bits(BitWriter& w, uint64_t v, int n) {
+  for (int at = 0; at < n; at += 32) w.put(v >> at, n - at < 32 ? n - at : 32);
+}
+inline uint64_t get_bits(BitReader& r, int n) {
+  uint64_t v = 0;
+  for (int at = 0; at < n; at += 32) v |= r.get_fast(n - at < 32 ? n - at : 32) << at;
+  return v;
+}
+
 // Signed integers of any 64-bit magnitude (two's complement wrap-around deltas): zero flag, sign,
-// Elias-gamma class of |r| in unary (adaptive, class <= 63), the class's top mantissa bit adaptive,
-// the rest raw.
+// Elias-gamma class of |r| (0 .. 63) as 6 decisions of an adaptive binary tree, the class's top
+// mantissa bit adaptive, the rest raw (into a BitWriter).
 struct WideModel {
   Bit zero, sign, cls[64], top[64];
 };
 inline int magnitude_class(uint64_t a) {  // floor(log2(a)), a >= 1
+#if defined(__GNUC__) || defined(__clang__)
+  return 63 - __builtin_clzll(a);
+#else
   int e = 0;
   while ((a >> 1 >> e) != 0) ++e;
   return e;
+#endif
 }
-inline void encode_wide(RangeEncoder& rc, WideModel& m, uint64_t r /* as int64 */) {
+inline void encode_wide(RangeEncoder& rc, BitWriter& raw, WideModel& m, uint64_t r /* as int64 */) {
   rc.encode(m.zero, r != 0);
   if (r == 0) return;
   const bool neg = (r >> 63) != 0;
   rc.encode(m.sign, neg);
   const uint64_t a = neg ? uint64_t(0) - r : r;  // 1 .. 2^63
   const int e = magnitude_class(a);
-  for (int i = 0; i < e; ++i) rc.encode(m.cls[i], 1);
-  if (e < 63) rc.encode(m.cls[e], 0);
+  unsigned node = 1;
+  for (int k = 5; k >= 0; --k) {
+    const int bit = (e >> k) & 1;
+    rc.encode(m.cls[node], bit);
+    node = 2 * node + unsigned(bit);
+  }
   if (e == 0) return;
   rc.encode(m.top[e], int((a >> (e - 1)) & 1));
-  if (e > 1) put_raw(rc, a, e - 1);
+  if (e > 1) put_bits(raw, a, e - 1);
 }
-inline uint64_t decode_wide(RangeDecoder& rd, WideModel& m) {
+inline uint64_t decode_wide(RangeDecoder& rd, BitReader& raw, WideModel& m) {
   if (!rd.decode(m.zero)) return 0;
   const bool neg = rd.decode(m.sign);
-  int e = 0;
-  while (e < 63 && rd.decode(m.cls[e])) ++e;
+  unsigned node = 1;
+  for (int k = 0; k < 6; ++k) node = 2 * node + unsigned(rd.decode(m.cls[node]));
+  const int e = int(node - 64);
   uint64_t a = uint64_t(1) << e;
   if (e > 0) {
     a |= uint64_t(rd.decode(m.top[e])) << (e - 1);
-    if (e > 1) a |= get_raw(rd, e - 1) & ((uint64_t(1) << (e - 1)) - 1);
+    if (e > 1) a |= get_bits(raw, e - 1);
   }
   return neg ? uint64_t(0) - a : a;
 }
@@ -131,6 +152,21 @@ inline bool body_fits(const uint8_t* data, size_t size, size_t at, size_t& body)
   if (n != uint64_t(size - at - 8)) return false;
   body = size_t(n);
   return true;
+}
+// Two bodies (the range-coded one, then the raw bits), each preceded by its size.
+inline void append_bodies(std::vector<uint8_t>& out, const std::vector<uint8_t>& coded, const std::vector<uint8_t>& raw) {
+  uint8_t b[8];
+  store_le(b, coded.size(), 8);
+  out.insert(out.end(), b, b + 8);
+  out.insert(out.end(), coded.begin(), coded.end());
+  append_body(out, raw);
+}
+inline bool bodies_fit(const uint8_t* data, size_t size, size_t at, size_t& coded, size_t& raw) {
+  if (size < at + 8) return false;
+  const uint64_t n = load_le(data + at, 8);
+  if (n > uint64_t(size - at - 8)) return false;
+  coded = size_t(n);
+  return body_fits(data, size, at + 8 + coded, raw);
 }
 
 inline void put_f64(std::vector<uint8_t>& out, double d) {

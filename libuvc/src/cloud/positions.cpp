@@ -44,8 +44,33 @@ bool finite_point(const Source& s, size_t i) {
   return true;
 }
 
+// The context of coordinate c's difference: the class of its previous difference, and whether
+// this point's previous coordinate jumped (class 2 or more above its own previous) or settled.
+int jump(const uint64_t prev_d[3], const uint64_t cur_d[3], int c) {
+  if (c == 0) return 0;
+  const int now = wide_class(cur_d[c - 1]), before = wide_class(prev_d[c - 1]);
+  return now >= before + 2 ? 1 : now + 2 <= before ? 2 : 0;
+}
+
+// Per-axis bounds of the points with three finite coordinates, and their largest |coordinate|.
+void finite_bounds(const Source& s, double lo[3], double hi[3], double& amax) {
+  for (int c = 0; c < 3; ++c) lo[c] = hi[c] = 0;
+  amax = 0;
+  bool first = true;
+  for (size_t i = 0; i < s.count; ++i) {
+    if (!finite_point(s, i)) continue;
+    for (int c = 0; c < 3; ++c) {
+      const double v = value_at(s, i, c);
+      if (first || v < lo[c]) lo[c] = v;
+      if (first || v > hi[c]) hi[c] = v;
+      amax = std::max(amax, std::fabs(v));
+    }
+    first = false;
+  }
+}
+
 struct Models {
-  WideModel d[3][kClasses];
+  WideModel d[3][kClasses][3];
   Bit escape[2];
 };
 
@@ -56,17 +81,8 @@ void choose_order(const Source& src, bool keep_order, std::vector<uint32_t>& ord
   order.resize(n);
   for (size_t i = 0; i < n; ++i) order[i] = uint32_t(i);
   if (keep_order || n < 2) return;
-  double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-  bool first = true;
-  for (size_t i = 0; i < n; ++i) {
-    if (!finite_point(src, i)) continue;
-    for (int c = 0; c < 3; ++c) {
-      const double v = value_at(src, i, c);
-      if (first || v < lo[c]) lo[c] = v;
-      if (first || v > hi[c]) hi[c] = v;
-    }
-    first = false;
-  }
+  double lo[3], hi[3], amax;
+  finite_bounds(src, lo, hi, amax);
   // one scale for the three axes (cubic cells), so that the curve's steps are alike in space
   const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
   const double scale = extent > 0 && std::isfinite(extent) ? double((1 << 21) - 1) / extent : 0;
@@ -98,18 +114,8 @@ Status encode_positions(const Source& src, const std::vector<uint32_t>& order, d
   max_error = 0;
   // The grid: step = 2 (D - margin), the margin covering the rounding of o + q * step and of the
   // cast to the output type; without room for it (or with too fine a grid) positions stay lossless.
-  double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, amax = 0;
-  bool first = true;
-  for (size_t i = 0; i < n; ++i) {
-    if (!finite_point(src, i)) continue;
-    for (int c = 0; c < 3; ++c) {
-      const double v = value_at(src, i, c);
-      if (first || v < lo[c]) lo[c] = v;
-      if (first || v > hi[c]) hi[c] = v;
-      amax = std::max(amax, std::fabs(v));
-    }
-    first = false;
-  }
+  double lo[3], hi[3], amax;
+  finite_bounds(src, lo, hi, amax);
   const double margin = amax * (width == 32 ? 0x1p-23 : 0x1p-50) + 0x1p-1000;
   double step = 2 * (position_error - margin);
   const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
@@ -123,7 +129,8 @@ Status encode_positions(const Source& src, const std::vector<uint32_t>& order, d
   }
   auto models = std::make_unique<Models>();
   RangeEncoder rc;
-  uint64_t prev[3] = {0, 0, 0}, prev_d[3] = {0, 0, 0};
+  BitWriter raw;
+  uint64_t prev[3] = {0, 0, 0}, prev_d[3] = {0, 0, 0}, cur_d[3] = {0, 0, 0};
   int prev_escape = 0;
   for (size_t s = 0; s < n; ++s) {
     const size_t i = order[s];
@@ -132,11 +139,12 @@ Status encode_positions(const Source& src, const std::vector<uint32_t>& order, d
         const uint64_t b = bits_at(src, i, c);
         const uint64_t u = ordered_bits(b, width);
         const uint64_t d = u - prev[c];
-        encode_wide(rc, models->d[c][wide_class(prev_d[c])], d);
+        encode_wide(rc, raw, models->d[c][wide_class(prev_d[c])][jump(prev_d, cur_d, c)], d);
         prev[c] = u;
-        prev_d[c] = d;
+        cur_d[c] = d;
         decoded[3 * s + size_t(c)] = value_of_bits(b, width);
       }
+      std::copy(cur_d, cur_d + 3, prev_d);
       usable[s] = finite_point(src, i);
       continue;
     }
@@ -157,7 +165,7 @@ Status encode_positions(const Source& src, const std::vector<uint32_t>& order, d
     if (escape) {  // the source's bits
       for (int c = 0; c < 3; ++c) {
         const uint64_t b = bits_at(src, i, c);
-        put_raw(rc, b, width);
+        put_bits(raw, b, width);
         decoded[3 * s + size_t(c)] = value_of_bits(b, width);
       }
       usable[s] = finite_point(src, i);
@@ -166,15 +174,16 @@ Status encode_positions(const Source& src, const std::vector<uint32_t>& order, d
     max_error = std::max(max_error, err);
     for (int c = 0; c < 3; ++c) {
       const uint64_t d = q[c] - prev[c];
-      encode_wide(rc, models->d[c][wide_class(prev_d[c])], d);
+      encode_wide(rc, raw, models->d[c][wide_class(prev_d[c])][jump(prev_d, cur_d, c)], d);
       prev[c] = q[c];
-      prev_d[c] = d;
+      cur_d[c] = d;
       decoded[3 * s + size_t(c)] = y[c];
     }
+    std::copy(cur_d, cur_d + 3, prev_d);
     usable[s] = 1;
   }
   if (quantized) store_f64(out.data() + measured_at, max_error);
-  append_body(out, rc.finish());
+  append_bodies(out, rc.finish(), raw.finish());
   return Status::success();
 }
 
@@ -198,8 +207,9 @@ Status decode_positions(const uint8_t* data, size_t size, size_t n, Decoded& out
       return fail(UVC_ERROR_CORRUPT, "cloud positions: bad grid (step, origin or declared error)");
     at = kQuantHeader;
   }
-  size_t body = 0;
-  if (!body_fits(data, size, at, body)) return fail(UVC_ERROR_TRUNCATED, "cloud positions: the stream's size does not match its bytes");
+  size_t body = 0, raw_size = 0;
+  if (!bodies_fit(data, size, at, body, raw_size))
+    return fail(UVC_ERROR_TRUNCATED, "cloud positions: the stream's sizes do not match its bytes");
   at += 8;
   if (n > 0xFFFFFFFFull || uint64_t(n) > uint64_t(body) * kMaxDecisionsPerByte)
     return fail(UVC_ERROR_CORRUPT, "cloud positions: the stream is too short for " + std::to_string(n) + " points");
@@ -211,7 +221,8 @@ Status decode_positions(const uint8_t* data, size_t size, size_t n, Decoded& out
   usable.assign(n, 0);
   auto models = std::make_unique<Models>();
   RangeDecoder rd(data + at, body);
-  uint64_t prev[3] = {0, 0, 0}, prev_d[3] = {0, 0, 0};
+  BitReader raw(data + at + body + 8, raw_size);
+  uint64_t prev[3] = {0, 0, 0}, prev_d[3] = {0, 0, 0}, cur_d[3] = {0, 0, 0};
   int prev_escape = 0;
   const uint64_t top = width == 32 ? 0xFFFFFFFFull : ~uint64_t(0);
   for (size_t s = 0; s < n; ++s) {
@@ -225,14 +236,14 @@ Status decode_positions(const uint8_t* data, size_t size, size_t n, Decoded& out
     if (!quantized || escape) {
       for (int c = 0; c < 3; ++c) {
         if (!quantized) {
-          const uint64_t d = decode_wide(rd, models->d[c][wide_class(prev_d[c])]);
+          const uint64_t d = decode_wide(rd, raw, models->d[c][wide_class(prev_d[c])][jump(prev_d, cur_d, c)]);
           const uint64_t u = prev[c] + d;
           if (u > top) return fail(UVC_ERROR_CORRUPT, "cloud positions: a value out of range at point " + std::to_string(s));
           prev[c] = u;
-          prev_d[c] = d;
+          cur_d[c] = d;
           bits[c] = bits_from_ordered(u, width);
         } else {
-          bits[c] = get_raw(rd, width);
+          bits[c] = get_bits(raw, width);
         }
         const double v = value_of_bits(bits[c], width);
         finite = finite && std::isfinite(v);
@@ -240,9 +251,9 @@ Status decode_positions(const uint8_t* data, size_t size, size_t n, Decoded& out
       }
     } else {
       for (int c = 0; c < 3; ++c) {
-        const uint64_t d = decode_wide(rd, models->d[c][wide_class(prev_d[c])]);
+        const uint64_t d = decode_wide(rd, raw, models->d[c][wide_class(prev_d[c])][jump(prev_d, cur_d, c)]);
         prev[c] += d;
-        prev_d[c] = d;
+        cur_d[c] = d;
         const double v = lo[c] + double(int64_t(prev[c])) * step;
         if (width == 32) {
           if (!(std::fabs(v) <= double(FLT_MAX)))  // the encoder's grid never leaves float32
@@ -257,11 +268,11 @@ Status decode_positions(const uint8_t* data, size_t size, size_t n, Decoded& out
         finite = finite && std::isfinite(decoded[3 * s + size_t(c)]);
       }
     }
+    if (!escape) std::copy(cur_d, cur_d + 3, prev_d);
     usable[s] = finite;
     for (int c = 0; c < 3; ++c) store_le(out.positions.data() + (3 * s + size_t(c)) * vb, bits[c], int(vb));
-    if (!rd.ok()) return fail(UVC_ERROR_TRUNCATED, "cloud positions: the stream ends inside point " + std::to_string(s));
+    if (!rd.ok() || !raw.ok()) return fail(UVC_ERROR_TRUNCATED, "cloud positions: the stream ends inside point " + std::to_string(s));
   }
-  if (!rd.ok()) return fail(UVC_ERROR_TRUNCATED, "cloud positions: the stream ends early");
   return Status::success();
 }
 
