@@ -316,7 +316,7 @@ TEST(CloudFile, MissingAndNanNormalsAndPointsComeBackWithTheirBits) {
       if (s == 4 || s == 9 || s == 20) {
         EXPECT_EQ(std::memcmp(b.nrm.data() + 3 * i, t.nrm.data() + 3 * s, 12), 0) << "normal of point " << s;
       } else {
-        EXPECT_LE(angle_deg(t.nrm.data() + 3 * s, b.nrm.data() + 3 * i), b.info.max_error_deg);
+        EXPECT_LE(angle_deg(t.nrm.data() + 3 * s, b.nrm.data() + 3 * i), 0.5);  // an independent measure, against the bound
       }
     }
   }
