@@ -42,6 +42,13 @@ open(f'{d}/nan.ply', 'wb').write(header('binary_little_endian', 0).encode() + a.
 with open(f'{d}/cloud.pcd', 'w') as f:
     f.write(f"# .PCD v0.7\nVERSION 0.7\nFIELDS x y z normal_x normal_y normal_z\nSIZE 4 4 4 4 4 4\nTYPE F F F F F F\nCOUNT 1 1 1 1 1 1\nWIDTH {n}\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS {n}\nDATA ascii\n")
     for i in range(n): f.write(' '.join(repr(float(v)) for v in (*p[i], *nr[i].astype('f4'))) + '\n')
+with open(f'{d}/mesh.obj', 'w') as f:  # a 6 x 6 grid of vertices with normals, 50 triangles using all of them
+    for r in range(6):
+        for k in range(6): f.write(f"v {k / 6} {r / 6} {0.1 * (k / 6) ** 2}\nvn {-0.2 * k / 6} 0 1\n")
+    for r in range(5):
+        for k in range(5):
+            a = r * 6 + k + 1
+            f.write(f"f {a}//{a} {a + 1}//{a + 1} {a + 6}//{a + 6}\nf {a + 1}//{a + 1} {a + 7}//{a + 7} {a + 6}//{a + 6}\n")
 PY
 [ -f "$d/cloud.pcd" ] || { echo "FAIL: could not write the test clouds"; exit 1; }
 
@@ -133,6 +140,10 @@ out=$("$UVC" encode "$d/bare.ply" -o "$d/bare.uvc" --estimate-normals 10 --quiet
 # PCD through Open3D
 "$UVC" encode "$d/cloud.pcd" -o "$d/pcd.uvc" --quiet || fail "encode PCD"
 "$UVC" stat "$d/pcd.uvc" --reference "$d/cloud.pcd" --check >/dev/null || fail "stat --check PCD"
+# OBJ meshes through Open3D: the vertices with their normals, the triangles as faces
+"$UVC" encode "$d/mesh.obj" -o "$d/obj.uvc" --quiet || fail "encode OBJ"
+"$UVC" stat "$d/obj.uvc" --reference "$d/mesh.obj" --check --json >"$d/o.json" || fail "stat --check OBJ"
+$PY -c "import json,sys; j=json.load(open('$d/o.json')); sys.exit(0 if j['count'] == 36 and j['faces'] == 50 else 1)" || fail "OBJ: not 36 vertices and 50 faces"
 # --as-set: today's set of normals
 "$UVC" encode "$d/mesh_le.ply" -o "$d/set.uvc" --max-error 0.5 --as-set --quiet || fail "--as-set"
 "$UVC" stat "$d/set.uvc" --json | grep -q '"layout": "set"' || fail "--as-set did not write a set"

@@ -317,18 +317,28 @@ std::vector<uint8_t> ply_cloud_bytes(const CloudData& c) {
   return out;
 }
 
-bool is_cloud_path(const std::string& path) { return ends_with(path, ".ply") || ends_with(path, ".pcd") || ends_with(path, ".xyzn"); }
+bool is_cloud_path(const std::string& path) {
+  return ends_with(path, ".ply") || ends_with(path, ".pcd") || ends_with(path, ".xyzn") || ends_with(path, ".obj");
+}
 
 CloudData read_cloud_data(const std::string& path) {
   if (ends_with(path, ".ply")) return read_ply_cloud(path);
   (void)read_file(path);  // the usual messages for a missing or unreadable file
   RawCloud raw;
   std::string why;
-  const std::string format = ends_with(path, ".pcd") ? "pcd" : "xyzn";
+  const std::string format = ends_with(path, ".pcd") ? "pcd" : ends_with(path, ".obj") ? "obj" : "xyzn";
   if (!cloud_formats(path).read_cloud(path, format, raw, why)) throw Error(path + ": cannot read the point cloud: " + why);
   CloudData c;
   c.count = raw.positions.size() / 3;
   c.format = format;
+  if (raw.normals.size() != raw.positions.size()) raw.normals.clear();  // a mesh without a normal per vertex
+  if (!raw.triangles.empty()) {
+    c.has_faces = true;
+    c.face_sizes.assign(raw.triangles.size() / 3, 3);
+    c.face_indices = raw.triangles;
+    for (uint32_t i : c.face_indices)
+      if (i >= c.count) throw Error(path + ": a face names vertex " + std::to_string(i) + ", the mesh has " + std::to_string(c.count));
+  }
   bool f32 = true;
   for (double v : raw.positions) f32 = f32 && (std::isnan(v) || double(float(v)) == v);
   const char* pn[3] = {"x", "y", "z"};

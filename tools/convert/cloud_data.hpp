@@ -42,8 +42,8 @@ CloudData parse_ply_cloud(const uint8_t* data, size_t size, const std::string& p
 // A binary little-endian PLY of the cloud: its columns in order with their types, its faces.
 std::vector<uint8_t> ply_cloud_bytes(const CloudData& c);
 
-// .ply (exact), .pcd and .xyzn (through Open3D: positions as float32 where every value is one,
-// else float64, and normals as float32), by extension.
+// .ply (exact), .pcd, .xyzn and .obj (a mesh: its triangles as faces) through Open3D (positions
+// as float32 where every value is one, else float64, and normals as float32), by extension.
 bool is_cloud_path(const std::string& path);
 CloudData read_cloud_data(const std::string& path);
 

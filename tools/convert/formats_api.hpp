@@ -48,6 +48,7 @@ struct ImageWrite {
 struct RawCloud {
   std::vector<double> positions;  // 3 per point
   std::vector<double> normals;    // 3 per point, or empty when the file has none
+  std::vector<uint32_t> triangles;  // a mesh's (format "obj"): 3 vertex indices each
 };
 
 struct ImageFormatsApi {

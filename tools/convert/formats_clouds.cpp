@@ -5,7 +5,9 @@
 #include <open3d/Open3DConfig.h>
 #include <open3d/geometry/KDTreeSearchParam.h>
 #include <open3d/geometry/PointCloud.h>
+#include <open3d/geometry/TriangleMesh.h>
 #include <open3d/io/PointCloudIO.h>
+#include <open3d/io/TriangleMeshIO.h>
 #include <open3d/utility/Logging.h>
 
 #include <unistd.h>
@@ -97,9 +99,17 @@ bool read_cloud(const std::string& path, const std::string& format, RawCloud& ou
     (void)logger_set;
     g_cloud_log.clear();
     open3d::geometry::PointCloud pc;
+    open3d::geometry::TriangleMesh mesh;
     const open3d::io::ReadPointCloudOption option(format, false, false, false);
     StderrCapture capture;
-    const bool ok = open3d::io::ReadPointCloud(path, pc, option);
+    // A mesh (OBJ) is read as one: its vertices, their normals and its triangles.
+    const bool is_mesh = format == "obj";
+    const bool ok = is_mesh ? open3d::io::ReadTriangleMesh(path, mesh, open3d::io::ReadTriangleMeshOptions{})
+                            : open3d::io::ReadPointCloud(path, pc, option);
+    if (is_mesh) {
+      pc.points_ = mesh.vertices_;
+      pc.normals_ = mesh.vertex_normals_;
+    }
     std::string printed = capture.finish();
     for (char& c : printed)
       if (c == '\n') c = ' ';
@@ -114,6 +124,8 @@ bool read_cloud(const std::string& path, const std::string& format, RawCloud& ou
     out.positions.resize(pc.points_.size() * 3);
     for (size_t i = 0; i < pc.points_.size(); ++i)
       for (int c = 0; c < 3; ++c) out.positions[3 * i + size_t(c)] = pc.points_[i][c];
+    for (const Eigen::Vector3i& t : mesh.triangles_)
+      for (int c = 0; c < 3; ++c) out.triangles.push_back(uint32_t(t[c]));
     if (pc.HasNormals()) {
       out.normals.resize(pc.normals_.size() * 3);
       for (size_t i = 0; i < pc.normals_.size(); ++i)
