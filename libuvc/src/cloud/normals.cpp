@@ -12,7 +12,6 @@
 #include "cloud/streams.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <memory>
 
