@@ -4,6 +4,7 @@
 #include "cloud/cloud_layout.hpp"  // layout hook: cloud
 #include "internal/codec.hpp"
 #include "internal/codec_multiset.hpp"
+#include "internal/c_api.hpp"  // report, with_threads: every entry point
 #include "internal/container.hpp"
 #include "internal/limits.hpp"
 #include "internal/parallel.hpp"
@@ -19,31 +20,6 @@
 using namespace uvc::detail;
 
 namespace {
-
-uvc_code report(const Status& s, uvc_status* status) {
-  if (status) {
-    status->code = s.code;
-    std::snprintf(status->message, sizeof status->message, "%s", s.message.c_str());
-  }
-  return s.code;
-}
-
-// Runs f with the call's thread count (ThreadScope: each parallel region's num_threads clause).
-// Nothing may leave the C API by an exception: what escapes f becomes a code (the messages fit
-// std::string's small buffer, so reporting an allocation failure allocates nothing).
-template <class F>
-Status with_threads(uint32_t threads, uint64_t work, F&& f) noexcept {
-  try {
-    const ThreadScope scope(threads, work);
-    return f();
-  } catch (const std::bad_alloc&) {
-    return fail(UVC_ERROR_MEMORY, "out of memory");
-  } catch (const std::length_error&) {
-    return fail(UVC_ERROR_MEMORY, "size too large");
-  } catch (...) {
-    return fail(UVC_ERROR_MEMORY, "internal error");
-  }
-}
 
 Status make_config(const uvc_encode_params* p, uint64_t count, FixedConfig& cfg) {
   if (!p) return fail(UVC_ERROR_ARGUMENT, "params is NULL");
