@@ -1,7 +1,9 @@
 // The C API: argument checks, status plumbing, thread-count policy; the work is in the codecs.
 #include "uvc/uvc.h"
 
+#include "cloud/cloud_layout.hpp"  // is_cloud_tag (P0)
 #include "internal/codec.hpp"
+#include "internal/c_api.hpp"  // report, with_threads: every entry point
 #include "internal/container.hpp"
 #include "internal/limits.hpp"
 #include "internal/parallel.hpp"
@@ -17,31 +19,6 @@
 using namespace uvc::detail;
 
 namespace {
-
-uvc_code report(const Status& s, uvc_status* status) {
-  if (status) {
-    status->code = s.code;
-    std::snprintf(status->message, sizeof status->message, "%s", s.message.c_str());
-  }
-  return s.code;
-}
-
-// Runs f with the call's thread count (ThreadScope: each parallel region's num_threads clause).
-// Nothing may leave the C API by an exception: what escapes f becomes a code (the messages fit
-// std::string's small buffer, so reporting an allocation failure allocates nothing).
-template <class F>
-Status with_threads(uint32_t threads, uint64_t work, F&& f) noexcept {
-  try {
-    const ThreadScope scope(threads, work);
-    return f();
-  } catch (const std::bad_alloc&) {
-    return fail(UVC_ERROR_MEMORY, "out of memory");
-  } catch (const std::length_error&) {
-    return fail(UVC_ERROR_MEMORY, "size too large");
-  } catch (...) {
-    return fail(UVC_ERROR_MEMORY, "internal error");
-  }
-}
 
 // What every set codec's parameters share; each codec checks the rest (SetCodec::bound, encode).
 Status check_params(const uvc_encode_params* p) {
@@ -59,6 +36,9 @@ Status parse(const void* src, size_t size, ParsedFile& f) {
 
 // The codec's checks and the payload blocks of ancillary chunks, after parse().
 Status check_parsed(const ParsedFile& f, const Codec*& codec) {
+  if (f.header.codec != cloud::kCodecCloud)  // SPEC.md P0: the cloud's critical chunks belong to codec 3 only
+    for (const Chunk& c : f.chunks)
+      if (cloud::is_cloud_tag(c.tag)) return fail(UVC_ERROR_CORRUPT, "critical chunk '" + tag_name(c.tag) + "' belongs to cloud files (codec 3) only");
   UVC_TRY(find_codec(f.header, codec));
   UVC_TRY(codec->check(f));
   // Blocked chunks the codec does not read (ancillary ones) are verified too: damage anywhere fails.

@@ -61,6 +61,7 @@ struct ImageWrite {
 struct RawCloud {
   std::vector<double> positions;  // 3 per point
   std::vector<double> normals;    // 3 per point, or empty when the file has none
+  std::vector<uint32_t> triangles;  // a mesh's (format "obj"): 3 vertex indices each
 };
 
 struct ImageFormatsApi {
@@ -80,9 +81,11 @@ struct CloudFormatsApi {
   const char* package;    // "Open3D x.y.z"
   uint32_t sizes[3];      // sizeof RawCloud, std::string, std::vector<double>
   bool (*read_cloud)(const std::string& path, const std::string& format, RawCloud& out, std::string& error);
+  // Normals of the k nearest points' plane (3 per point, oriented towards +z), for clouds without.
+  bool (*estimate_normals)(const std::vector<double>& positions, int k, std::vector<double>& normals, std::string& error);
 };
 
-constexpr uint32_t kFormatsApiVersion = 2;  // 2: attributes, channel types, tiles
+constexpr uint32_t kFormatsApiVersion = 3;  // 2: attributes, channel types, tiles; 3: raw cloud properties, normal estimation
 
 }  // namespace uvc::io
 

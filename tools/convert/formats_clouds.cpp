@@ -3,8 +3,11 @@
 #include "formats_api.hpp"
 
 #include <open3d/Open3DConfig.h>
+#include <open3d/geometry/KDTreeSearchParam.h>
 #include <open3d/geometry/PointCloud.h>
+#include <open3d/geometry/TriangleMesh.h>
 #include <open3d/io/PointCloudIO.h>
+#include <open3d/io/TriangleMeshIO.h>
 #include <open3d/utility/Logging.h>
 
 #include <unistd.h>
@@ -96,9 +99,17 @@ bool read_cloud(const std::string& path, const std::string& format, RawCloud& ou
     (void)logger_set;
     g_cloud_log.clear();
     open3d::geometry::PointCloud pc;
+    open3d::geometry::TriangleMesh mesh;
     const open3d::io::ReadPointCloudOption option(format, false, false, false);
     StderrCapture capture;
-    const bool ok = open3d::io::ReadPointCloud(path, pc, option);
+    // A mesh (OBJ) is read as one: its vertices, their normals and its triangles.
+    const bool is_mesh = format == "obj";
+    const bool ok = is_mesh ? open3d::io::ReadTriangleMesh(path, mesh, open3d::io::ReadTriangleMeshOptions{})
+                            : open3d::io::ReadPointCloud(path, pc, option);
+    if (is_mesh) {
+      pc.points_ = mesh.vertices_;
+      pc.normals_ = mesh.vertex_normals_;
+    }
     std::string printed = capture.finish();
     for (char& c : printed)
       if (c == '\n') c = ' ';
@@ -113,11 +124,36 @@ bool read_cloud(const std::string& path, const std::string& format, RawCloud& ou
     out.positions.resize(pc.points_.size() * 3);
     for (size_t i = 0; i < pc.points_.size(); ++i)
       for (int c = 0; c < 3; ++c) out.positions[3 * i + size_t(c)] = pc.points_[i][c];
+    for (const Eigen::Vector3i& t : mesh.triangles_)
+      for (int c = 0; c < 3; ++c) out.triangles.push_back(uint32_t(t[c]));
     if (pc.HasNormals()) {
       out.normals.resize(pc.normals_.size() * 3);
       for (size_t i = 0; i < pc.normals_.size(); ++i)
         for (int c = 0; c < 3; ++c) out.normals[3 * i + size_t(c)] = pc.normals_[i][c];
     }
+    return true;
+  } catch (const std::exception& e) {
+    error = without_escapes(e.what());
+    return false;
+  }
+}
+
+bool estimate_normals(const std::vector<double>& positions, int k, std::vector<double>& normals, std::string& error) {
+  const std::lock_guard<std::mutex> lock(g_cloud_mutex);
+  try {
+    open3d::geometry::PointCloud pc;
+    const size_t n = positions.size() / 3;
+    pc.points_.resize(n);
+    for (size_t i = 0; i < n; ++i) pc.points_[i] = Eigen::Vector3d(positions[3 * i], positions[3 * i + 1], positions[3 * i + 2]);
+    pc.EstimateNormals(open3d::geometry::KDTreeSearchParamKNN(k), false);
+    pc.OrientNormalsToAlignWithDirection(Eigen::Vector3d(0, 0, 1));
+    if (pc.normals_.size() != n) {
+      error = "Open3D returned no normals";
+      return false;
+    }
+    normals.resize(3 * n);
+    for (size_t i = 0; i < n; ++i)
+      for (int c = 0; c < 3; ++c) normals[3 * i + size_t(c)] = pc.normals_[i][c];
     return true;
   } catch (const std::exception& e) {
     error = without_escapes(e.what());
@@ -137,6 +173,7 @@ extern "C" __attribute__((visibility("default"))) const uvc::io::CloudFormatsApi
       "Open3D " OPEN3D_VERSION,
       {uint32_t(sizeof(RawCloud)), uint32_t(sizeof(std::string)), uint32_t(sizeof(std::vector<double>))},
       &read_cloud,
+      &estimate_normals,
   };
   return &api;
 }

@@ -1,6 +1,7 @@
 #include "commands.hpp"
 
 #include "image_commands.hpp"  // layout hook: image
+#include "cloud_commands.hpp"  // layout hook: cloud
 
 #include "sources.hpp"
 #include "vector_io.hpp"
@@ -104,12 +105,15 @@ std::string join(const std::vector<std::string>& parts, const std::string& sep) 
   return s;
 }
 
+int run_guarded(const std::function<int()>& f) { return guarded(f); }
+
 uint64_t default_max_count(uint64_t bytes) {
   const uint64_t floor = uint64_t(1) << 24;
   return bytes > floor / 64 ? (bytes > UINT64_MAX / 64 ? UINT64_MAX : 64 * bytes) : floor;
 }
 
 int run_encode(const EncodeArgs& a) {
+  if (cloud_encode_input(a)) return run_cloud_encode(a);  // layout hook: cloud
   return guarded([&] {
     std::string why;  // layout hook: image
     if (encode_as_image(a, why)) return run_encode_image(a);
@@ -160,6 +164,7 @@ int run_encode(const EncodeArgs& a) {
 }
 
 int run_decode(const DecodeArgs& a) {
+  if (is_cloud_file(a.input)) return run_cloud_decode(a);  // layout hook: cloud
   return guarded([&] {
     std::vector<std::string> inputs = {a.input};
     if (!a.like.empty()) inputs.push_back(a.like);
@@ -228,6 +233,8 @@ int run_decode(const DecodeArgs& a) {
 }
 
 int run_stat(const StatArgs& a) {
+  if (is_cloud_file(a.input)) return run_cloud_stat(a);  // layout hook: cloud
+  if (!a.error_cloud.empty()) return guarded([&]() -> int { throw Failure("--error-cloud needs a cloud file (" + a.input + " is not one)"); });
   return guarded([&] {
     const std::vector<uint8_t> bytes = io::read_file(a.input);
     if (is_image_file(bytes)) return run_stat_image(a, bytes);  // layout hook: image

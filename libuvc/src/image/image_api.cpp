@@ -2,40 +2,25 @@
 // plumbing around image_file.cpp.
 #include "image/image_file.hpp"
 
+#include "internal/c_api.hpp"
 #include "internal/parallel.hpp"
 
 #include <cstdio>
 #include <cstring>
 #include <new>
 #include <stdexcept>
+#include <utility>
 
 using namespace uvc::detail;
 using namespace uvc::detail::image;
 
 namespace {
 
-// As api.cpp's report and with_threads (the codec table will share them): a code and a message,
-// no exception out of the C API, the call's thread count fixed once.
-uvc_code report_image(const Status& s, uvc_status* status) {
-  if (status) {
-    status->code = s.code;
-    std::snprintf(status->message, sizeof status->message, "%s", s.message.c_str());
-  }
-  return s.code;
-}
-
+// c_api.hpp's plumbing: a code and a message, no exception out of the C API, the call's thread
+// count fixed once.
 template <class F>
 uvc_code guarded_call(uint32_t threads, uint64_t work, uvc_status* status, F&& f) noexcept {
-  Status s;
-  try {
-    const ThreadScope scope(threads, work);
-    s = f();
-  } catch (const std::bad_alloc&) {
-    s = fail(UVC_ERROR_MEMORY, "out of memory");
-  } catch (...) {
-    s = fail(UVC_ERROR_MEMORY, "internal error");
-  }
-  return report_image(s, status);
+  return report(with_threads(threads, work, std::forward<F>(f)), status);
 }
 
 Status parse_image(const void* src, size_t size, ParsedFile& f) {
