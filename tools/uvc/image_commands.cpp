@@ -47,18 +47,37 @@ double code_max(uint32_t t) { return t == UVC_PIXEL_U8 ? 255.0 : 65535.0; }
 size_t value_size(uint32_t t) { return t == UVC_PIXEL_F32 ? 4 : t == UVC_PIXEL_U8 ? 1 : 2; }
 const char* type_name(uint32_t t) { return io::pixel_type_name(io_type_of(t)); }
 
-// IEEE half through the compiler's _Float16 (round to nearest even; exact both ways for the
-// values of a half channel).
+// IEEE half from and to float, by value (libuvc keeps its own conversions internal; the command
+// line uses the public API only). NaN and infinity keep their sign and payload bits; finite values
+// round to nearest, ties to even (nearbyint in the default rounding mode). The values read from a
+// half channel convert exactly both ways.
 uint16_t to_half(float f) {
-  const _Float16 h = static_cast<_Float16>(f);
-  uint16_t b;
-  std::memcpy(&b, &h, 2);
-  return b;
+  uint32_t x;
+  std::memcpy(&x, &f, 4);
+  const uint16_t sign = uint16_t((x >> 16) & 0x8000u);
+  if ((x & 0x7f800000u) == 0x7f800000u) {  // NaN (its top payload bits; a NaN still) or infinity
+    const uint32_t m = (x & 0x007fffffu) >> 13;
+    return uint16_t(sign | 0x7c00u | ((x & 0x007fffffu) ? (m ? m : 0x200u) : 0u));
+  }
+  const double a = std::fabs(double(f));
+  if (a >= 65520.0) return uint16_t(sign | 0x7c00u);  // rounds past the largest half
+  if (a < std::ldexp(1.0, -14)) return uint16_t(sign | uint16_t(std::nearbyint(std::ldexp(a, 24))));  // subnormal (1024: the smallest normal)
+  int e = 0;
+  const double frac = std::frexp(a, &e);                                    // a = frac 2^e, frac in [0.5, 1)
+  const uint32_t m = uint32_t(std::nearbyint(std::ldexp(frac, 11)));       // 1024 .. 2048 (2048: a carry)
+  const uint32_t bits = (uint32_t(e + 14) << 10) + (m - 1024);             // the carry moves into the exponent
+  return uint16_t(sign | bits);
 }
-float from_half(uint16_t b) {
-  _Float16 h;
-  std::memcpy(&h, &b, 2);
-  return static_cast<float>(h);
+float from_half(uint16_t h) {
+  const uint32_t e = (h >> 10) & 0x1fu, m = h & 0x3ffu;
+  float f;
+  if (e == 31) {
+    const uint32_t x = (uint32_t(h & 0x8000u) << 16) | 0x7f800000u | (m << 13);
+    std::memcpy(&f, &x, 4);
+    return f;
+  }
+  f = float(e == 0 ? std::ldexp(double(m), -24) : std::ldexp(double(m + 1024), int(e) - 25));
+  return (h & 0x8000u) ? -f : f;
 }
 
 // One value of the file's pixel type from what OpenImageIO gave (codes scaled to [0, 1]), and back.
