@@ -622,7 +622,8 @@ Status decode_normals(const uint8_t* data, size_t size, size_t n, const std::vec
     return fail(UVC_ERROR_CORRUPT, "cloud normals: bad header (grid step, cell size or declared error)");
   size_t body = 0;
   if (!body_fits(data, size, kHeader, body)) return fail(UVC_ERROR_TRUNCATED, "cloud normals: the stream's size does not match its bytes");
-  if (uint64_t(n) > uint64_t(body) * kMaxDecisionsPerByte || positions.size() != 3 * n || usable.size() != n)
+  // every point costs 3 decisions at least (valid, flip, zero cell; an invalid one 1 and 96 bits)
+  if (3 * uint64_t(n) > uint64_t(body) * kMaxDecisionsPerByte || positions.size() != 3 * n || usable.size() != n)
     return fail(UVC_ERROR_CORRUPT, "cloud normals: the stream is too short for " + std::to_string(n) + " points");
   std::vector<Pred> preds;
   const size_t groups = predict_all(positions.data(), usable.data(), n, k, pr, s, h, threads, preds);

@@ -211,7 +211,9 @@ Status decode_positions(const uint8_t* data, size_t size, size_t n, Decoded& out
   if (!bodies_fit(data, size, at, body, raw_size))
     return fail(UVC_ERROR_TRUNCATED, "cloud positions: the stream's sizes do not match its bytes");
   at += 8;
-  if (n > 0xFFFFFFFFull || uint64_t(n) > uint64_t(body) * kMaxDecisionsPerByte)
+  // a point costs 3 decisions at least (three zero flags), or an escape and 96 raw bits: 3 n is at
+  // most the decisions the body can hold plus 3 per 12 raw bytes
+  if (n > 0xFFFFFFFFull || 3 * uint64_t(n) > uint64_t(body) * kMaxDecisionsPerByte + uint64_t(raw_size) / 4 + 3)
     return fail(UVC_ERROR_CORRUPT, "cloud positions: the stream is too short for " + std::to_string(n) + " points");
   out.count = n;
   out.position_type = width == 32 ? PositionType::f32 : PositionType::f64;
