@@ -20,7 +20,7 @@ if(NOT pybind11_FOUND)
   endif()
 endif()
 
-pybind11_add_module(_core MODULE src/module.cpp)
+pybind11_add_module(_core MODULE src/module.cpp src/image.cpp src/cloud.cpp)
 target_link_libraries(_core PRIVATE uvc::uvc OpenMP::OpenMP_CXX uvc_warnings)
 install(TARGETS _core LIBRARY DESTINATION uvcodec COMPONENT python)
 

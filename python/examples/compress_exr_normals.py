@@ -5,10 +5,8 @@
 
 The normals are read from the channels N.x/N.y/N.z, X/Y/Z or R/G/B (the first found, or
 --channels), as signed floats; --unsigned maps colours in [0, 1] to [-1, 1] first. Pixels whose
-normal is NaN, infinite or zero are left out and restored as (0, 0, 0). uvcodec compresses them as a
-set, which reorders them: the permutation (one uint32 per pixel) is written beside the .uvc file,
-as `uvc encode --permutation` does. (uvcodec.encode_image will keep the pixel order without it
-once the container has its image layout.)
+normal is NaN, infinite or zero are masked out, and come back exactly as they were. The file is an
+image file (format 1.1, layout 1): the pixel grid, the mask and the channel names are in it.
 """
 import argparse
 import sys
@@ -43,7 +41,7 @@ def angles_deg(a, b):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("input", help="the EXR normal map")
-    ap.add_argument("-o", "--output", required=True, help="the .uvc file to write (its permutation goes to OUTPUT.perm.npy)")
+    ap.add_argument("-o", "--output", required=True, help="the .uvc file to write")
     ap.add_argument("--max-error", type=float, default=0.05, help="the largest angle accepted, degrees (default 0.05)")
     ap.add_argument("--channels", help="three comma-separated channel names holding x, y, z")
     ap.add_argument("--unsigned", action="store_true", help="the channels hold (n + 1) / 2, as 8-bit normal maps do")
@@ -52,28 +50,21 @@ def main():
 
     normals, names = read_normals(a.input, a.channels.split(",") if a.channels else None, a.unsigned)
     h, w, _ = normals.shape
-    flat = normals.reshape(-1, 3)
-    valid = np.isfinite(flat).all(axis=1) & (np.einsum("ij,ij->i", flat, flat) > 0)
-    pixels = np.flatnonzero(valid)  # the input index of each normal given to the encoder
+    valid = np.isfinite(normals).all(axis=-1) & (np.einsum("...i,...i->...", normals, normals) > 0)
 
-    data, perm = uvcodec.encode(flat[pixels], max_error=a.max_error, return_permutation=True)
-    order = pixels[perm].astype(np.uint32)  # for each normal of the file, its pixel (y * width + x)
+    data = uvcodec.encode_image(normals, mask=valid, max_error=a.max_error, channels=list(names))
     with open(a.output, "wb") as f:
         f.write(data)
-    np.save(a.output + ".perm.npy", order)
     info = uvcodec.info(data)
-    print(f"{a.input}: {w}x{h}, {len(pixels)} normals ({h * w - len(pixels)} pixels without one) from {','.join(names)}")
-    print(f"{a.output}: {len(data)} bytes, {info['bits_per_vector']:.3f} bits/normal, declared max error "
-          f"{info['declared_max_error_deg']:.4g} deg; permutation {order.nbytes} bytes")
+    print(f"{a.input}: {w}x{h}, {valid.sum()} normals ({h * w - valid.sum()} pixels without one) from {','.join(names)}")
+    print(f"{a.output}: {len(data)} bytes, {info['bits_per_pixel']:.3f} bits/pixel, declared max error "
+          f"{info['declared_max_error_deg']:.4g} deg")
 
-    back = uvcodec.decode(data)
-    err = angles_deg(flat[order], back)
+    back, mask = uvcodec.decode_image(data)  # the same shape and dtype; masked pixels as they were
+    err = angles_deg(normals[mask], back[mask])
     print(f"measured error: mean {err.mean():.4g} deg, max {err.max():.4g} deg (bound {a.max_error} deg)")
     if a.restored:
-        restored = np.zeros_like(flat)
-        restored[order] = back
-        restored = restored.reshape(h, w, 3)
-        channels = {c: np.ascontiguousarray(restored[:, :, i]) for i, c in enumerate(names)}
+        channels = {c: np.ascontiguousarray(back[:, :, i]) for i, c in enumerate(info["image"]["channels"])}
         header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
         with OpenEXR.File(header, channels) as f:
             f.write(a.restored)

@@ -4,35 +4,18 @@
 // Nothing is copied: vectors are read where numpy holds them, results are written into arrays and
 // bytes objects allocated before the call. pybind11 (python/CMakeLists.txt says why) takes plain
 // py::array arguments, which it never converts; vectors_of() and friends check them.
-#include <uvc/uvc.h>
+// This file: sets (layout 0) and the module itself; image.cpp and cloud.cpp: the other layouts.
+#include "core.hpp"
 
-#include <pybind11/numpy.h>
-#include <pybind11/pybind11.h>
-#include <omp.h>
 #include <pthread.h>
 
-#include <atomic>
-#include <chrono>
 #include <memory>
-#include <string>
 #include <utility>
 #include <vector>
 
-namespace py = pybind11;
+using namespace uvcodec_py;
 
 namespace {
-
-// Raises uvcodec.Error(code, message). Needs the GIL.
-[[noreturn]] void raise(uvc_code code, const std::string& message) {
-  py::object cls = py::module_::import("uvcodec._errors").attr("Error");
-  py::object e = cls(int(code), message);
-  PyErr_SetObject(cls.ptr(), e.ptr());
-  throw py::error_already_set();
-}
-
-void check(uvc_code code, const uvc_status& st) {
-  if (code != UVC_OK) raise(code, st.message);
-}
 
 // The arrays uvcodec/__init__.py passes, checked here and read in place (py::array never converts):
 // (N, 3) float32 with packed xyz in each row, rows any stride >= 3 floats apart (a[:, :3] of a
@@ -49,20 +32,9 @@ Vectors vectors_of(const py::array& a) {
   const py::ssize_t f = sizeof(float);
   const bool packed = a.strides(1) == f && a.strides(0) >= 3 * f && a.strides(0) % f == 0;
   const bool aligned = reinterpret_cast<uintptr_t>(a.data()) % alignof(float) == 0;
-  if (n >= 2 && !(packed && aligned))
+  if ((n >= 2 && !(packed && aligned)) || (n == 1 && (a.strides(1) != f || !aligned)))
     raise(UVC_ERROR_ARGUMENT, "each row of the vectors must hold 3 packed float32 values");
   return {static_cast<const float*>(a.data()), n, n >= 2 ? size_t(a.strides(0)) : 3 * sizeof(float)};
-}
-
-struct Bytes {
-  const unsigned char* data;
-  size_t size;
-};
-
-Bytes bytes_of(const py::array& a) {
-  if (!py::isinstance<py::array_t<uint8_t>>(a) || a.ndim() != 1 || !(a.flags() & py::array::c_style))
-    raise(UVC_ERROR_ARGUMENT, "data must be a contiguous uint8 array");
-  return {static_cast<const unsigned char*>(a.data()), size_t(a.shape(0))};
 }
 
 uint64_t* indices_of(py::handle h, size_t n) {
@@ -73,39 +45,6 @@ uint64_t* indices_of(py::handle h, size_t n) {
   if (size_t(a.shape(0)) != n) raise(UVC_ERROR_ARGUMENT, "the permutation must hold one index per vector");
   return static_cast<uint64_t*>(a.mutable_data());
 }
-
-// libgomp cannot start threads in a process forked after it started some (a multiprocessing "fork"
-// pool): such a child hangs at its first parallel region. So a child forked after a call that may
-// have run threads runs every call on one thread.
-std::atomic<bool> g_threads_used{false}, g_forked_child{false};
-
-uint32_t effective_threads(uint32_t threads) {
-  if (g_forked_child.load()) return 1;
-  if (threads != 1) g_threads_used.store(true);
-  return threads;
-}
-
-// SEAM (decode threads): today's uvc_inspect, uvc_decode and uvc_file_order run with OpenMP's
-// default team size, which belongs to the calling thread; set it for the call, as libuvc's encoder
-// does with params.threads. Becomes the decode params' thread count when that entry point lands.
-struct ThreadCount {
-  int saved;
-  explicit ThreadCount(uint32_t threads) : saved(omp_get_max_threads()) {
-    threads = effective_threads(threads);
-    if (threads > 0) omp_set_num_threads(int(threads));
-  }
-  ~ThreadCount() { omp_set_num_threads(saved); }
-};
-
-// Releases the GIL for a C call, and adds the call's time to this thread's total: the benchmark
-// (python/bench/overhead.py) reads it to tell the module's own time from the library's.
-thread_local double t_c_seconds = 0;
-
-struct CCall {
-  py::gil_scoped_release unlocked;
-  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
-  ~CCall() { t_c_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
-};
 
 // The encoder's parameters from the options dict built by uvcodec.encode (names as in the CLI).
 uvc_encode_params params_from(const py::dict& o) {
@@ -136,42 +75,25 @@ py::bytes encode(const py::array& vectors, const py::dict& options, const py::ob
     raise(UVC_ERROR_ARGUMENT, "invalid encoding parameters");
   }
   // The file is written straight into the bytes object, then the object is shrunk to its size.
-  PyObject* out = PyBytes_FromStringAndSize(nullptr, Py_ssize_t(bound));
-  if (!out) throw py::error_already_set();
-  py::object keep = py::reinterpret_steal<py::object>(out);
+  OutBytes out(bound);
   uvc_code code;
   {
     CCall call;
-    code = uvc_encode(xyz.data, xyz.n, xyz.stride, &p, PyBytes_AS_STRING(out), bound, &written, perm, &st);
+    code = uvc_encode(xyz.data, xyz.n, xyz.stride, &p, out.data(), bound, &written, perm, &st);
   }
   check(code, st);
-  keep.release();
-  if (_PyBytes_Resize(&out, Py_ssize_t(written)) != 0) throw py::error_already_set();
-  return py::reinterpret_steal<py::bytes>(out);
+  return out.finish(written);
 }
 
-uvc_info inspect(const Bytes& src, uint32_t threads) {
-  uvc_info info;
-  info.struct_size = sizeof info;
-  uvc_status st;
-  uvc_code code;
-  {
-    CCall call;
-    ThreadCount t(threads);
-    code = uvc_inspect(src.data, src.size, &info, &st);
-  }
-  check(code, st);
-  return info;
-}
-
-// The library's names, "unknown" for a value it does not know (as `uvc stat` prints them).
-std::string name_or_unknown(const char* name) { return name ? name : "unknown"; }
-
-// What `uvc stat --json` prints about a file, same keys, same order, same values ("file" aside).
+// What `uvc stat --json` prints about a file, same keys, same order, same values ("file" aside);
+// image and cloud files have their own keys (image.cpp, cloud.cpp).
 py::dict info(const py::array& data) {
-  const uvc_info i = inspect(bytes_of(data), 0);
+  const Bytes src = bytes_of(data);
+  const uvc_info i = inspect(src, 0);
+  if (i.layout == UVC_LAYOUT_IMAGE) return image_info(src, i);
+  if (i.layout == UVC_LAYOUT_CLOUD) return cloud_info(src, i);
   py::dict d;
-  d["format_version"] = std::to_string(i.format_major) + "." + std::to_string(i.format_minor);
+  d["format_version"] = format_version(i);
   d["layout"] = name_or_unknown(uvc_layout_name(i.layout));
   d["codec"] = name_or_unknown(uvc_codec_name(i.codec));
   d["count"] = i.count;
@@ -296,6 +218,7 @@ PYBIND11_MODULE(_core, m) {
   codes["UNSUPPORTED"] = int(UVC_ERROR_UNSUPPORTED);
   codes["BOUND"] = int(UVC_ERROR_BOUND);
   codes["MEMORY"] = int(UVC_ERROR_MEMORY);
+  codes["LIMIT"] = int(UVC_ERROR_LIMIT);
   m.attr("CODES") = codes;
   py::dict quantizers;
   quantizers[uvc_quantizer_name(UVC_QUANTIZER_OCT)] = int(UVC_QUANTIZER_OCT);
@@ -306,6 +229,8 @@ PYBIND11_MODULE(_core, m) {
   m.def("info", &info, py::arg("data"));
   m.def("decode", &decode, py::arg("data"), py::arg("threads"));
   m.def("file_order", &file_order, py::arg("data"), py::arg("xyz"), py::arg("permutation"), py::arg("threads"));
+  bind_images(m);
+  bind_clouds(m);
   m.def("_c_seconds", [] { return std::exchange(t_c_seconds, 0.0); }, "seconds this thread spent in libuvc calls since the last call");
   m.def("_time_encode", &time_encode, py::arg("xyz"), py::arg("options"), py::arg("runs"));
   m.def("_time_decode", &time_decode, py::arg("data"), py::arg("threads"), py::arg("runs"));

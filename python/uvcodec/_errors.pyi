@@ -12,6 +12,7 @@ class Code(enum.IntEnum):
     UNSUPPORTED = 8
     BOUND = 9
     MEMORY = 10
+    LIMIT = 11
 
 class Error(ValueError):
     code: Code

@@ -1,10 +1,12 @@
-"""Shared helpers of the uvcodec tests: seeded vectors, the angle measure, the uvc command line."""
+"""Shared helpers of the uvcodec tests: seeded vectors, the angle measure, damaged files, the uvc command line."""
 import os
 import pathlib
 import subprocess
 
 import numpy as np
 import pytest
+
+import uvcodec
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
@@ -31,6 +33,21 @@ def angles_deg(reference, decoded, chunk=1 << 20):
         dot = a0 * b0 + a1 * b1 + a2 * b2
         out[s:s + chunk] = np.arctan2(np.sqrt(cx * cx + cy * cy + cz * cz), dot) * (180.0 / 3.14159265358979323846)
     return out
+
+
+def assert_damaged_bytes_raise(data, decode):
+    """Truncations of a file raise Error TRUNCATED from decode and info(), flipped bits CORRUPT from decode."""
+    for size in (len(data) - 1, len(data) // 2, 70, 9):
+        for call in (decode, uvcodec.info):
+            with pytest.raises(uvcodec.Error) as e:
+                call(data[:size])
+            assert e.value.code == uvcodec.Code.TRUNCATED
+    for offset in (len(data) // 2, len(data) - 3, 30):  # payload, last chunk, header field
+        bad = bytearray(data)
+        bad[offset] ^= 0x10
+        with pytest.raises(uvcodec.Error) as e:
+            decode(bytes(bad))
+        assert e.value.code == uvcodec.Code.CORRUPT
 
 
 @pytest.fixture(scope="session")

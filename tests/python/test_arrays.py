@@ -75,3 +75,10 @@ def test_decode_takes_any_bytes_like(wrap):
     ref = uvcodec.decode(data)
     assert np.array_equal(uvcodec.decode(wrap(data)), ref)
     assert uvcodec.info(wrap(data)) == uvcodec.info(data)
+
+
+def test_one_vector_with_reversed_components_is_read_as_its_values():
+    v = np.array([[0.0, 0.6, 0.8]], np.float32)
+    reversed_view = np.array([[0.8, 0.6, 0.0, 5.0]], np.float32)[:, 2::-1]  # one row, components 4 bytes backwards
+    assert np.array_equal(reversed_view, v)
+    assert uvcodec.encode(reversed_view) == uvcodec.encode(v)

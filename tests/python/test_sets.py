@@ -110,22 +110,12 @@ def test_ten_million_vectors():
     assert angles_deg(v[perm], back).max() <= 0.1
 
 
-@pytest.mark.parametrize("call", [
-    lambda: uvcodec.encode_image(np.zeros((4, 4, 3), np.float32), max_error=0.1),
-    lambda: uvcodec.decode_image(b""),
-    lambda: uvcodec.encode_cloud(np.zeros((4, 3)), np.zeros((4, 3)), max_error=0.5),
-    lambda: uvcodec.decode_cloud(b""),
-], ids=["encode_image", "decode_image", "encode_cloud", "decode_cloud"])
-def test_image_and_cloud_functions_name_the_missing_layout(call):
-    with pytest.raises(NotImplementedError, match=r"(image|cloud) layout"):
-        call()
-
-
 def test_versions():
     assert uvcodec.__version__.count(".") == 2
-    # The newest container version the library writes (1.1 adds images); a set is still a 1.0 file.
-    assert uvcodec.FORMAT_VERSION == "1.1"
+    # Sets stay 1.0 files; the image and cloud layouts are what the newest version adds.
     assert uvcodec.info(uvcodec.encode(unit_vectors(10)))["format_version"] == "1.0"
+    image = uvcodec.encode_image(unit_vectors(12).reshape(3, 4, 3), max_error=0.5)
+    assert uvcodec.FORMAT_VERSION == uvcodec.info(image)["format_version"] == "1.1"
 
 
 def test_empty_set():

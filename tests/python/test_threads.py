@@ -74,6 +74,40 @@ def test_the_gil_is_released_during_encode_and_decode():
     assert steps_during(lambda: uvcodec.file_order(data, v, threads=1)) > 0
 
 
+def test_the_gil_is_released_for_images_and_clouds():
+    h, w = 600, 800
+    y, x = np.mgrid[0:h, 0:w] / 100.0
+    n = np.stack([0.3 * np.sin(7 * x), 0.3 * np.cos(5 * y), np.ones_like(x)], -1).astype(np.float32)
+    img = uvcodec.encode_image(n, max_error=0.02)
+    assert steps_during(lambda: uvcodec.encode_image(n, max_error=0.02, threads=1)) > 0
+    assert steps_during(lambda: uvcodec.decode_image(img, threads=1)) > 0
+    p = unit_vectors(50000, seed=47)
+    cloud = uvcodec.encode_cloud(p, p, attributes={"red": np.zeros(len(p), np.uint8)})
+    assert steps_during(lambda: uvcodec.encode_cloud(p, p, attributes={"red": np.zeros(len(p), np.uint8)}, threads=1)) > 0
+    assert steps_during(lambda: uvcodec.decode_cloud(cloud, threads=1)) > 0
+
+
+def test_eight_threads_encode_images_and_clouds_at_once():
+    maps = [np.random.default_rng(60 + i).standard_normal((120, 160, 3)).astype(np.float32) for i in range(4)]
+    clouds = [unit_vectors(30000, seed=70 + i) for i in range(4)]
+    work = [lambda i=i: uvcodec.encode_image(maps[i], max_error=0.1 * (i + 1)) for i in range(4)] + \
+           [lambda i=i: uvcodec.encode_cloud(clouds[i], clouds[i], max_error=0.1 * (i + 1)) for i in range(4)]
+    expected = [w() for w in work]
+    barrier = threading.Barrier(8)
+
+    def run(i):
+        barrier.wait()
+        data = work[i]()
+        return data, (uvcodec.decode_image(data) if i < 4 else uvcodec.decode_cloud(data)), uvcodec.info(data)
+
+    with ThreadPoolExecutor(8) as pool:
+        got = list(pool.map(run, range(8)))
+    for i, (data, (d, back, inf)) in enumerate(zip(expected, got)):
+        assert d == data and inf == uvcodec.info(data)
+        ref = uvcodec.decode_image(data) if i < 4 else tuple(uvcodec.decode_cloud(data).values())
+        assert all(np.array_equal(a, b) for a, b in zip(back if i < 4 else back.values(), ref))
+
+
 def test_the_step_count_sees_a_call_that_keeps_the_gil():
     # The measure above can fail: sorting a list is a C call that keeps the GIL.
     items = list(np.random.default_rng(48).permutation(1_000_000).tolist())
