@@ -1,6 +1,7 @@
 // uvc_angular_errors: the encoder's own error measure for callers (uvc stat, the bench, tests),
 // so that what they measure is what the file declares, bit for bit. The reference vectors go
-// through the encoder's normalization (load_normalized) and its exact error (error_exact).
+// through the encoder's normalization (load_normalized) and its exact error (error_deg, which the
+// cloud codec checks and declares too).
 #include "uvc/uvc.h"
 
 #include "internal/kernels.hpp"
@@ -41,10 +42,7 @@ void batch_errors(const float* decoded, size_t dstride, const float* reference, 
   for (int i = 0; i < n; ++i) std::memcpy(packed + 3 * i, at(reference, rstride, perm ? perm[j0 + uint64_t(i)] : j0 + uint64_t(i)), 12);
   Normalized v;
   load_normalized(packed, 12, n, v);
-  for (int i = 0; i < n; ++i) {
-    const float* d = at(decoded, dstride, j0 + uint64_t(i));
-    errors[i] = v.valid[i] ? error_exact(v.x[i], v.y[i], v.z[i], d) * kDegPerRad : -1.0;
-  }
+  for (int i = 0; i < n; ++i) errors[i] = error_deg(v, i, at(decoded, dstride, j0 + uint64_t(i)));
 }
 
 }  // namespace

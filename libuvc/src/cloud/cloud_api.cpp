@@ -147,24 +147,12 @@ Status encode_cloud(const uvc_cloud& c, const uvc_cloud_params& p, std::vector<u
   UVC_TRY(encode(src, cp, enc));
   if (enc.order.size() != n) return fail(UVC_ERROR_MEMORY, "internal error: the codec's order has the wrong size");
   d.max_position_error = enc.max_position_error;
-  // The header declares what uvc_angular_errors measures on the decoded normals, bit for bit
-  // (SPEC.md section 17: what uvc stat --check and every caller compare against); the codec's own
-  // figure may differ from it in the last bits. Decoding the streams also checks them.
-  double declared = 0;
-  if (n) {
-    Decoded back;
-    UVC_TRY(decode(enc.positions.data(), enc.positions.size(), enc.normals.data(), enc.normals.size(), n, int(team()), back));
-    if (back.normals.size() != 3 * n) return fail(UVC_ERROR_MEMORY, "internal error: the codec's streams do not decode");
-    std::vector<uint64_t> perm(enc.order.begin(), enc.order.end());
-    uvc_error_stats es;
-    es.struct_size = sizeof es;
-    uvc_status st;
-    const uvc_code code = uvc_angular_errors(back.normals.data(), 12, c.normals, 12, n, perm.data(), uint32_t(team()), nullptr, &es, &st);
-    if (code != UVC_OK) return fail(code, st.message);
-    declared = es.count ? es.max_deg : 0.0;
-    if (declared > p.max_error_deg)
-      return fail(UVC_ERROR_BOUND, "the decoded normals measure " + std::to_string(declared) + " degrees, above the bound of " + std::to_string(p.max_error_deg));
-  }
+  // The codec checks and declares each normal's error as uvc_angular_errors measures it (the
+  // shared error_deg on the decoded float32 values), so the header's figure is what uvc stat
+  // --check and every caller measure, bit for bit.
+  const double declared = enc.max_error_deg;
+  if (declared > p.max_error_deg)
+    return fail(UVC_ERROR_BOUND, "the decoded normals measure " + std::to_string(declared) + " degrees, above the bound of " + std::to_string(p.max_error_deg));
   uint64_t invalid = 0;
   for (size_t i = 0; i < n; ++i) invalid += valid_normal(c.normals + 3 * i) ? 0 : 1;
 

@@ -4,8 +4,9 @@
 //
 // Promise: every point comes back. Positions come back bit for bit (position_error == 0) or within
 // position_error per coordinate; every valid normal, as written in float32, is within
-// max_error_deg of its source (normalized in double); the encoder measures that on the decoded
-// float32 value of every normal and declares the measured maximum. Invalid normals (NaN, Inf, zero
+// max_error_deg of its source; the encoder measures that on the decoded float32 value of every
+// normal with uvc_angular_errors' own measure (error_deg, internal/kernels.hpp) and declares the
+// measured maximum. Invalid normals (NaN, Inf, zero
 // length) and NaN positions come back with the source's bits.
 #pragma once
 

@@ -10,6 +10,7 @@
 #include "cloud/coder.hpp"
 #include "cloud/knn.hpp"
 #include "cloud/streams.hpp"
+#include "internal/kernels.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -373,12 +374,6 @@ void reconstruct(const double P[3], const double t1[3], const double t2[3], int6
   for (int c = 0; c < 3; ++c) out[c] = float(r[c] / l);
 }
 
-double angle_rad(const double a[3], const float b[3]) {  // a unit
-  const double v[3] = {double(b[0]), double(b[1]), double(b[2])};
-  const double x[3] = {a[1] * v[2] - a[2] * v[1], a[2] * v[0] - a[0] * v[2], a[0] * v[1] - a[1] * v[0]};
-  return std::atan2(std::sqrt(dot(x, x)), dot(a, v));
-}
-
 void face_frame(int f, double P[3], double t1[3], double t2[3]) {
   P[0] = P[1] = P[2] = 0;
   P[f >> 1] = (f & 1) ? -1 : 1;
@@ -482,14 +477,6 @@ void frame(const State& st, const Pred& p, bool flip, Context& cx, double P0[3],
   basis(cx.P, t1, t2);
 }
 
-bool valid_normal(const float* v, double u[3]) {
-  for (int c = 0; c < 3; ++c) {
-    if (!std::isfinite(v[c])) return false;
-    u[c] = double(v[c]);
-  }
-  return normalize(u);
-}
-
 void write_header(std::vector<uint8_t>& out, Predictor pr, int k, double s, double declared, double h) {
   out.assign({kVersion, uint8_t(pr), uint8_t(k), 0});
   put_f64(out, s);
@@ -497,10 +484,11 @@ void write_header(std::vector<uint8_t>& out, Predictor pr, int k, double s, doub
   put_f64(out, h);
 }
 
-// The cell (a, b) of u in frame (P, t1, t2) whose decoded float32 value is within the bound:
-// the nearest cell, else the first of its 8 neighbours that is. False when none is.
-bool find_cell(const double u[3], const double P[3], const double t1[3], const double t2[3], double s, double bound,
-               int64_t& a, int64_t& b, float dec[3], double& err) {
+// The cell (a, b) of u (lane l of v) in frame (P, t1, t2) whose decoded float32 value is within
+// the bound (degrees, measured as uvc_angular_errors does): the nearest cell, else the first of
+// its 8 neighbours that is. False when none is.
+bool find_cell(const Normalized& v, int l, const double u[3], const double P[3], const double t1[3], const double t2[3],
+               double s, double bound_deg, int64_t& a, int64_t& b, float dec[3], double& err_deg) {
   const double dn = dot(u, P);
   const double ga = dot(u, t1) / dn / s, gb = dot(u, t2) / dn / s;
   const double lim = 0x1p30;
@@ -510,8 +498,8 @@ bool find_cell(const double u[3], const double P[3], const double t1[3], const d
   for (const auto& d : kD) {
     a = a0 + d[0], b = b0 + d[1];
     reconstruct(P, t1, t2, a, b, s, dec);
-    err = angle_rad(u, dec);
-    if (err <= bound) return true;
+    err_deg = error_deg(v, l, dec);
+    if (err_deg <= bound_deg) return true;
   }
   return false;
 }
@@ -521,8 +509,8 @@ bool find_cell(const double u[3], const double P[3], const double t1[3], const d
 Status encode_normals(const float* normals, size_t n, const std::vector<double>& positions,
                       const std::vector<uint8_t>& usable, const Params& params, std::vector<uint8_t>& out,
                       double& max_error_deg) {
-  const double bound = params.max_error_deg * (kPi / 180);
-  const double R = bound - kMarginRad;
+  const double bound_deg = params.max_error_deg;
+  const double R = bound_deg * (kPi / 180) - kMarginRad;
   const double s = R > 0 ? std::sqrt(2.0) * R * (1 - 1e-9) : 1e-9;
   const int k = params.neighbours > 0 ? std::max(kMinK, std::min(kMaxK, params.neighbours)) : kDefaultK;
   const Predictor pr = params.predictor == 0 ? kPlane : params.predictor == 1 ? kQuadric : kCell;
@@ -533,13 +521,16 @@ Status encode_normals(const float* normals, size_t n, const std::vector<double>&
   auto m = std::make_unique<Models>();
   State st(n, groups);
   RangeEncoder rc;
-  double max_err = 0;
+  double max_err = 0;  // degrees
   int prev_valid = 1;
+  Normalized v;  // the inputs normalized kBatch at a time, as uvc_angular_errors reads them
   for (size_t i = 0; i < n; ++i) {
     const float* src = normals + 3 * i;
     float* dec = st.normals.data() + 3 * i;
-    double u[3];
-    const bool valid = valid_normal(src, u);
+    const int l = int(i % kBatch);
+    if (l == 0) load_normalized(src, 12, int(std::min<size_t>(kBatch, n - i)), v);
+    const double u[3] = {v.x[l], v.y[l], v.z[l]};
+    const bool valid = v.valid[l] != 0;
     rc.encode(m->valid[prev_valid], valid);
     prev_valid = valid;
     if (!valid) {  // kept bit for bit
@@ -557,7 +548,7 @@ Status encode_normals(const float* normals, size_t n, const std::vector<double>&
     frame(st, preds[i], flip, cx, P0, t1, t2);
     int64_t a = 0, b = 0;
     double err = 0;
-    bool escape = !(dot(u, cx.P) > 0.5) || !find_cell(u, cx.P, t1, t2, s, bound, a, b, dec, err);
+    bool escape = !(dot(u, cx.P) > 0.5) || !find_cell(v, l, u, cx.P, t1, t2, s, bound_deg, a, b, dec, err);
     const bool zero = !escape && a == 0 && b == 0;
     rc.encode(m->zero[cx.ctx_q][cx.ctx_a], zero);
     uint32_t mag = 0;
@@ -577,14 +568,14 @@ Status encode_normals(const float* normals, size_t n, const std::vector<double>&
         const int f = 2 * axis + (u[axis] < 0);
         double F[3], f1[3], f2[3];
         face_frame(f, F, f1, f2);
-        const bool raw = !find_cell(u, F, f1, f2, s, bound, a, b, dec, err);
+        const bool raw = !find_cell(v, l, u, F, f1, f2, s, bound_deg, a, b, dec, err);
         rc.encode(m->raw, raw);
         if (raw) {
           for (int c = 0; c < 3; ++c) {
             dec[c] = float(u[c]);
             put_raw(rc, f32_bits(dec[c]), 32);
           }
-          err = angle_rad(u, dec);
+          err = error_deg(v, l, dec);
         } else {
           rc.encode(m->face[0], f >> 2);
           rc.encode(m->face[1 + (f >> 2)], (f >> 1) & 1);
@@ -601,7 +592,7 @@ Status encode_normals(const float* normals, size_t n, const std::vector<double>&
     learn(st, preds[i], P0, dec);
     max_err = std::max(max_err, err);
   }
-  max_error_deg = max_err * (180 / kPi);
+  max_error_deg = max_err;
   write_header(out, pr, k, s, max_error_deg, h);
   append_body(out, rc.finish());
   return Status::success();

@@ -128,4 +128,11 @@ inline double error_exact(double x, double y, double z, const float d[3]) {
   return angle_between(dvec3(x, y, z), dvec3(d[0], d[1], d[2]));
 }
 
+// The error of decoded d against lane i of a load_normalized batch, in degrees, or -1 for an
+// invalid lane: the one measure that uvc_angular_errors reports and every encoder that declares
+// its maximum (the cloud codec) checks and declares, so that the two agree bit for bit.
+inline double error_deg(const Normalized& v, int i, const float d[3]) {
+  return v.valid[i] ? error_exact(v.x[i], v.y[i], v.z[i], d) * kDegPerRad : -1.0;
+}
+
 }  // namespace uvc::detail
