@@ -1,5 +1,7 @@
 #include "cloud/knn.hpp"
 
+#include "cloud/sort.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -55,7 +57,7 @@ void Grid::build(const double* p, const uint8_t* usable, size_t n, double h) {
   int64_t c[3];
   for (size_t i = 0; i < n; ++i)
     if (usable[i]) keyed.emplace_back(cell_of(p + 3 * i, c), uint32_t(i));
-  std::sort(keyed.begin(), keyed.end());
+  sort_by_key(keyed);
   ids_.resize(keyed.size());
   pts_.resize(3 * keyed.size());
   size_t cells = 0;
@@ -179,7 +181,7 @@ double choose_cell(const double* p, const uint8_t* usable, size_t n, int k) {
   if (m < 2 || !(extent > 0) || !std::isfinite(extent)) return 1;
   // a surface of side `extent` holding m points: about k / 4 points per occupied cell
   double h = extent * std::sqrt(double(k) / 4 / double(m));
-  std::vector<uint64_t> keys;
+  std::vector<std::pair<uint64_t, uint32_t>> keys;
   keys.reserve(m);
   for (int iter = 0; iter < 2; ++iter) {
     keys.clear();
@@ -187,10 +189,11 @@ double choose_cell(const double* p, const uint8_t* usable, size_t n, int k) {
       if (!usable[i]) continue;
       int64_t c[3];
       for (int a = 0; a < 3; ++a) c[a] = cell_coord(p[3 * i + a], lo[a], h);
-      keys.push_back(key_of(c));
+      keys.emplace_back(key_of(c), 0);
     }
-    std::sort(keys.begin(), keys.end());
-    const size_t cells = size_t(std::unique(keys.begin(), keys.end()) - keys.begin());
+    sort_by_key(keys);
+    size_t cells = 0;
+    for (size_t i = 0; i < keys.size(); ++i) cells += i == 0 || keys[i].first != keys[i - 1].first;
     const double per_cell = double(m) / double(cells);
     double f = std::sqrt(double(k) / 4 / per_cell);
     f = std::min(4.0, std::max(0.25, f));

@@ -2,6 +2,7 @@
 // order-preserving integer images of the float bits between consecutive stored points; or
 // quantized on a grid of step < 2 * position_error, as differences of grid coordinates.
 #include "cloud/coder.hpp"
+#include "cloud/sort.hpp"
 #include "cloud/streams.hpp"
 
 #include <algorithm>
@@ -100,7 +101,7 @@ void choose_order(const Source& src, bool keep_order, std::vector<uint32_t>& ord
     }
     keyed[i] = {key, uint32_t(i)};
   }
-  std::sort(keyed.begin(), keyed.end());
+  sort_by_key(keyed);
   for (size_t i = 0; i < n; ++i) order[i] = keyed[i].second;
 }
 
