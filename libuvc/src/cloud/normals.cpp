@@ -165,13 +165,13 @@ bool fit_patch(const double* q, int m, Predictor pr, Patch& f) {
   for (int t = 0; t < m; ++t)
     for (int c = 0; c < 3; ++c) mean[c] += q[3 * t + c];
   for (int c = 0; c < 3; ++c) mean[c] /= m;
-  double C[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+  // six scalar sums (an array of the differences costs a failed store forwarding a point)
+  double cxx = 0, cxy = 0, cxz = 0, cyy = 0, cyz = 0, czz = 0;
   for (int t = 0; t < m; ++t) {
-    const double d[3] = {q[3 * t] - mean[0], q[3 * t + 1] - mean[1], q[3 * t + 2] - mean[2]};
-    for (int r = 0; r < 3; ++r)
-      for (int c = r; c < 3; ++c) C[r][c] += d[r] * d[c];
+    const double dx = q[3 * t] - mean[0], dy = q[3 * t + 1] - mean[1], dz = q[3 * t + 2] - mean[2];
+    cxx += dx * dx, cxy += dx * dy, cxz += dx * dz, cyy += dy * dy, cyz += dy * dz, czz += dz * dz;
   }
-  C[1][0] = C[0][1], C[2][0] = C[0][2], C[2][1] = C[1][2];
+  double C[3][3] = {{cxx, cxy, cxz}, {cxy, cyy, cyz}, {cxz, cyz, czz}};
   double V[3][3], ev[3];
   eigen3(C, V, ev);
   if (!(ev[1] > 0) || !std::isfinite(ev[2])) return false;
