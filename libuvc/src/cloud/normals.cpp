@@ -188,9 +188,12 @@ bool fit_patch(const double* q, int m, Predictor pr, Patch& f) {
   double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, sxxx = 0, sxxy = 0, sxyy = 0, syyy = 0;
   double s4x = 0, s3x1y = 0, s2x2y = 0, s1x3y = 0, s4y = 0;
   double sz = 0, szx = 0, szy = 0, szxx = 0, szxy = 0, szyy = 0, zz = 0;
+  const double a0 = f.e2[0], a1 = f.e2[1], a2 = f.e2[2], b0 = f.e1[0], b1 = f.e1[1], b2 = f.e1[2];
+  const double n0 = f.e0[0], n1 = f.e0[1], n2 = f.e0[2];  // the frame in registers (dot's order)
   for (int t = 0; t < m; ++t) {
-    const double* qt = q + 3 * t;
-    const double X = dot(qt, f.e2) * inv_r, Y = dot(qt, f.e1) * inv_r, Z = dot(qt, f.e0) * inv_r;
+    const double q0 = q[3 * t], q1 = q[3 * t + 1], q2 = q[3 * t + 2];
+    const double X = (q0 * a0 + q1 * a1 + q2 * a2) * inv_r, Y = (q0 * b0 + q1 * b1 + q2 * b2) * inv_r;
+    const double Z = (q0 * n0 + q1 * n1 + q2 * n2) * inv_r;
     const double xx = X * X, xy = X * Y, yy = Y * Y;
     sx += X, sy += Y, sxx += xx, sxy += xy, syy += yy;
     sxxx += xx * X, sxxy += xx * Y, sxyy += xy * Y, syyy += yy * Y;
