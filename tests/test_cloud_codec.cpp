@@ -3,6 +3,7 @@
 // for bit, 0 / 1 / 2 points and duplicates, the same bytes for 1, 2 and 7 threads, and decoders
 // that fail cleanly (or decode safely) on every prefix and many bit flips of their payloads.
 #include "cloud/cloud_codec.hpp"
+#include "uvc/uvc.h"
 
 #include <gtest/gtest.h>
 
@@ -135,6 +136,13 @@ double check_round_trip(const Cloud& c, const Params& p, const Encoded& e, const
   EXPECT_LE(max_pos, e.max_position_error + 1e-12);
   EXPECT_LE(max_err, e.max_error_deg * (1 + 1e-9) + 1e-12);
   EXPECT_EQ(d.max_error_deg, e.max_error_deg);
+  // The declared maximum is uvc_angular_errors' figure, bit for bit: the codec measures with it.
+  std::vector<uint64_t> perm(e.order.begin(), e.order.end());
+  uvc_error_stats es{};
+  es.struct_size = sizeof es;
+  uvc_status st;
+  EXPECT_EQ(uvc_angular_errors(d.normals.data(), 12, c.n.data(), 12, n, perm.data(), 1, nullptr, &es, &st), UVC_OK);
+  EXPECT_EQ(es.count ? es.max_deg : 0.0, e.max_error_deg);
   return max_err;
 }
 
