@@ -10,6 +10,7 @@ add_library(uvc_bench STATIC
   bench_sweep.cpp     # uvc bench [input]: the sweep and the peers on the same vectors
   bench_peers.cpp     # the peers: meshoptimizer, Draco, zfp, LZ4, zstd
   bench_stability.cpp # uvc bench --stability: where each method breaks
+  bench_layouts.cpp   # uvc bench --images / --clouds: the 1.1 layouts against their peers
 )
 target_include_directories(uvc_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(uvc_bench PUBLIC uvc::uvc uvc_convert PRIVATE uvc_bench_probe uvc_datagen_lib nlohmann_json::nlohmann_json
@@ -68,6 +69,7 @@ function(uvc_bench_lossless_peer name module header library)
   set(UVC_BENCH_PEERS ${UVC_BENCH_PEERS} ${name} PARENT_SCOPE)
 endfunction()
 uvc_bench_lossless_peer(lz4 liblz4 lz4.h lz4)
+uvc_bench_lossless_peer(png libpng png.h png)  # oct codes in PNG, the image peers
 uvc_bench_lossless_peer(zstd libzstd zstd.h zstd)
 message(STATUS "uvc bench peers found: ${UVC_BENCH_PEERS}")
 

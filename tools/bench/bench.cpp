@@ -441,6 +441,10 @@ std::vector<int> parse_int_list(const std::string& s, int lo, int hi, const char
 }
 
 int run_bench(const BenchArgs& a) {
+  if (a.images || a.clouds) {
+    const int r = a.images ? run_bench_images(a) : 0;
+    return r != 0 || !a.clouds ? r : run_bench_clouds(a);
+  }
   if (a.all) {
     const int r = run_bench_sweep(a);
     if (r != 0) return r;

@@ -4,6 +4,7 @@
 //                                   bits, and the peers (bench_peers.cpp) on the same vectors
 //   uvc bench --stability           the stability sweep (bench_stability.cpp)
 //   uvc bench --paper               Table 1 of the paper, reproduced (bench.cpp)
+//   uvc bench --images / --clouds   the image and cloud layouts against their peers (bench_layouts.cpp)
 //
 // This header holds what the three share: one configuration's measurement, timing, error
 // statistics, the paper's reference rows, the report's files and charts, the progress bar.
@@ -151,6 +152,11 @@ struct BenchArgs {
   bool stability = false;     // the stability sweep instead of the speed sweep
   bool all = false;           // both, into the same folder
   uint64_t stability_count = 0;  // vectors per stability set; 0: 10^5 (10^4 with --quick)
+  bool images = false;        // the image layout against its peers (bench_layouts.cpp)
+  bool clouds = false;        // the cloud layout against its peers
+  std::vector<std::string> files;  // --images / --clouds: normal maps and clouds besides the generated ones
+  std::string bounds = "0.94,0.06";  // --images / --clouds: the bounds, degrees
+  uint32_t image_size = 0;    // the generated images' width; 0: 1024 (512 with --quick)
 };
 
 // A list of depths: "8,12,16", ranges "8-32" and steps "8-32:4", combined with commas.
@@ -159,5 +165,7 @@ std::vector<int> parse_int_list(const std::string& s, int lo, int hi, const char
 int run_bench(const BenchArgs& a);
 int run_bench_sweep(const BenchArgs& a);      // bench_sweep.cpp
 int run_bench_stability(const BenchArgs& a);  // bench_stability.cpp
+int run_bench_images(const BenchArgs& a);     // bench_layouts.cpp
+int run_bench_clouds(const BenchArgs& a);     // bench_layouts.cpp
 
 }  // namespace uvc::tools

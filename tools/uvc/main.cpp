@@ -123,6 +123,11 @@ int main(int argc, char** argv) {
   bench->add_option("--stability-count", ba.stability_count, "vectors per stability set (default 10^5, 10^4 with --quick)")->check(CLI::Range(uint64_t(1), uint64_t(100000000)));
   bench->add_flag("--no-charts", ba.no_charts, "tables only");
   bench->add_flag("--no-progress", ba.no_progress, "no progress bar on stderr");
+  bench->add_flag("--images", ba.images, "the image layout against oct codes in PNG: generated normal maps and the files given");
+  bench->add_flag("--clouds", ba.clouds, "the cloud layout against Draco: a generated scan and the files given");
+  bench->add_option("--file", ba.files, "--images / --clouds: a normal map or cloud to add (repeatable)");
+  bench->add_option("--bounds", ba.bounds, "--images / --clouds: bounds in degrees (default 0.94,0.06)");
+  bench->add_option("--image-size", ba.image_size, "--images: the generated maps' width (default 1024, 512 with --quick)")->check(CLI::Range(1u, 16384u));
   bench->add_option("--python", ba.python, "the Python with matplotlib that draws the charts (default /usr/bin/python3)");
 
   CLI11_PARSE(app, argc, argv);
