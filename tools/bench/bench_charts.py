@@ -15,6 +15,9 @@ Stability charts (stability.json):
   stability_sf_closed_form.png  spherical Fibonacci: closed-form inverse against the exact nearest point
   stability_float_mapping.png   the mapping in float against double, by depth (13 window bits)
   stability_window_bits.png     caps shrinking to zero: max error against window bits
+Layout charts (images.json, clouds.json from uvc bench --images / --clouds):
+  images_rate_vs_max_error.png  bits per pixel against max error, one panel per image
+  clouds_rate_vs_max_error.png  bits per normal against max error, one panel per cloud
 """
 import json
 import math
@@ -380,6 +383,34 @@ def window_chart(j, out):
     return path
 
 
+def layout_chart(j, out, name, field, ylabel):
+    """Bits against max error, one panel per input, one series per method (the layouts' reports)."""
+    rows = j.get("rows", [])
+    inputs = list(dict.fromkeys(r["input"] for r in rows))
+    if not inputs:
+        return None
+    fig, axes = plt.subplots(1, len(inputs), figsize=(5.5 * len(inputs), 4.2), squeeze=False)
+    for ax, name_in in zip(axes[0], inputs):
+        series = {}
+        for r in rows:
+            if r["input"] == name_in and r.get("max_error_deg", 0) > 0:
+                series.setdefault(r["method"], []).append((r["max_error_deg"], r[field]))
+        for method, pts in series.items():
+            pts.sort()
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", label=method)
+        ax.set_xscale("log")
+        ax.set_xlabel("max error (degrees, measured)")
+        ax.set_ylabel(ylabel)
+        ax.set_title(name_in, fontsize=9)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    path = os.path.join(out, name + "_rate_vs_max_error.png")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def main():
     args = [a for a in sys.argv[1:] if not a.startswith("--")]
     if len(args) != 1:
@@ -395,9 +426,13 @@ def main():
     if os.path.exists(stab):
         j = json.load(open(stab))
         written += [stability_max_chart(j, out), sf_chart(j, out), float_chart(j, out), window_chart(j, out)]
+    for name, field, ylabel in (("images", "bits_per_pixel", "bits per pixel (whole file)"), ("clouds", "bits_per_normal", "bits per normal")):
+        path = os.path.join(out, name + ".json")
+        if os.path.exists(path):
+            written.append(layout_chart(json.load(open(path)), out, name, field, ylabel))
     written = [w for w in written if w]
     if not written:
-        sys.stderr.write("bench_charts.py: no bench.json or stability.json in %s\n" % out)
+        sys.stderr.write("bench_charts.py: no bench.json, stability.json, images.json or clouds.json in %s\n" % out)
         return 1
     for w in written:
         say("wrote", w)

@@ -102,6 +102,7 @@ nlohmann::ordered_json row_json(const Row& r) {
 
 // The table as CSV and as markdown, from the rows' JSON (the same columns in both).
 void write_tables(const std::string& dir, const std::string& name, const std::vector<Row>& rows, const nlohmann::ordered_json& head) {
+  std::filesystem::create_directories(dir);  // only now: a failed run leaves nothing behind
   nlohmann::ordered_json all = head;
   all["rows"] = nlohmann::ordered_json::array();
   std::string csv, md;
@@ -297,7 +298,10 @@ std::vector<ImageInput> image_inputs(const BenchArgs& a) {
     out.push_back(std::move(im));
   }
   for (const std::string& path : a.files) {
-    if (!io::is_image_path(path)) continue;
+    if (!io::is_image_path(path)) {
+      if (a.clouds && io::is_cloud_path(path)) continue;  // the clouds' run takes it
+      throw io::Error(path + ": not a normal map uvc bench --images reads (.exr, .png, .tif, .tiff)");
+    }
     io::NormalImage n = io::read_normal_image(path, io::ImageOptions());
     ImageInput im;
     im.name = std::filesystem::path(path).filename().string();
@@ -382,7 +386,10 @@ std::vector<CloudInput> cloud_inputs(const BenchArgs& a) {
   datagen::ScanCloud sc = datagen::scan_cloud(a.seed, sp);
   out.push_back({"scan-" + std::to_string(sp.count) + " (datagen)", std::move(sc.positions), std::move(sc.normals)});
   for (const std::string& path : a.files) {
-    if (!io::is_cloud_path(path)) continue;
+    if (!io::is_cloud_path(path)) {
+      if (a.images && io::is_image_path(path)) continue;  // the images' run took it
+      throw io::Error(path + ": not a cloud uvc bench --clouds reads (.ply, .pcd, .xyzn, .obj)");
+    }
     const io::CloudData c = io::read_cloud_data(path);
     const io::CloudRoles roles = io::cloud_roles(c, path);
     if (roles.normal[0] < 0) throw io::Error(path + ": no normals to measure");
@@ -571,7 +578,6 @@ nlohmann::ordered_json report_head(const BenchArgs& a) {
 int run_bench_images(const BenchArgs& a) {
   try {
     const std::vector<double> bounds = parse_bounds(a.bounds);
-    std::filesystem::create_directories(a.out);
     std::vector<Row> rows;
     for (const ImageInput& im : image_inputs(a)) {
       if (!a.no_progress) std::fprintf(stderr, "uvc bench --images: %s\n", im.name.c_str());
@@ -599,7 +605,6 @@ int run_bench_images(const BenchArgs& a) {
 int run_bench_clouds(const BenchArgs& a) {
   try {
     const std::vector<double> bounds = parse_bounds(a.bounds);
-    std::filesystem::create_directories(a.out);
     std::vector<Row> rows;
     for (const CloudInput& c : cloud_inputs(a)) {
       if (!a.no_progress) std::fprintf(stderr, "uvc bench --clouds: %s\n", c.name.c_str());
