@@ -393,6 +393,7 @@ std::vector<CloudInput> cloud_inputs(const BenchArgs& a) {
     const io::CloudData c = io::read_cloud_data(path);
     const io::CloudRoles roles = io::cloud_roles(c, path);
     if (roles.normal[0] < 0) throw io::Error(path + ": no normals to measure");
+    if (c.count == 0) throw io::Error(path + ": no points to measure");
     CloudInput ci;
     ci.name = std::filesystem::path(path).filename().string();
     ci.normals = io::cloud_normals(c, roles);
@@ -573,10 +574,22 @@ nlohmann::ordered_json report_head(const BenchArgs& a) {
   return {{"machine", machine_description()}, {"threads_nt", bench_threads(a.threads)}, {"runs", a.runs}, {"seed", a.seed}};
 }
 
+// The subcommands' body: an error is one line on stderr and status 1 (nothing was written).
+template <class F>
+int guarded(F&& body) {
+  try {
+    body();
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "uvc: error: %s\n", e.what());
+    return 1;
+  }
+}
+
 }  // namespace
 
 int run_bench_images(const BenchArgs& a) {
-  try {
+  return guarded([&] {
     const std::vector<double> bounds = parse_bounds(a.bounds);
     std::vector<Row> rows;
     for (const ImageInput& im : image_inputs(a)) {
@@ -595,15 +608,11 @@ int run_bench_images(const BenchArgs& a) {
         "oct12 in JPEG XL lossless (libjxl-dev not installed; oct12 in 16-bit PNG stands in)", "OpenEXR half ZIP/PXR24/DWAA", "BC5"};
     write_tables(a.out, "images", rows, head);
     if (!a.no_charts) run_charts(a.out, a.python, a.no_progress);
-    return 0;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "uvc: error: %s\n", e.what());
-    return 1;
-  }
+  });
 }
 
 int run_bench_clouds(const BenchArgs& a) {
-  try {
+  return guarded([&] {
     const std::vector<double> bounds = parse_bounds(a.bounds);
     std::vector<Row> rows;
     for (const CloudInput& c : cloud_inputs(a)) {
@@ -620,7 +629,9 @@ int run_bench_clouds(const BenchArgs& a) {
 #endif
       for (const auto& t : targets)
         for (int keep = 0; keep < 2; ++keep)
-          for (double pe : {0.0, step / 2}) rows.push_back(bench_uvc_cloud(c, t.first, keep != 0, pe, a, t.second));
+          for (double pe : {0.0, step / 2})
+            if (pe == 0 || step > 0)  // (a cloud of one point, or of one place, has no step)
+              rows.push_back(bench_uvc_cloud(c, t.first, keep != 0, pe, a, t.second));
     }
     nlohmann::ordered_json head = report_head(a);
     head["left_out"] = {
@@ -630,11 +641,7 @@ int run_bench_clouds(const BenchArgs& a) {
         "meshoptimizer's oct filter on clouds"};
     write_tables(a.out, "clouds", rows, head);
     if (!a.no_charts) run_charts(a.out, a.python, a.no_progress);
-    return 0;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "uvc: error: %s\n", e.what());
-    return 1;
-  }
+  });
 }
 
 }  // namespace uvc::tools
