@@ -62,6 +62,27 @@ grep -q ",input," "$d/stab2/stability.csv" || fail "bench file --stability: no i
 grep -q "Table 1" "$d/out.txt" || fail "bench --paper: no table"
 [ -s "$d/paper/paper.csv" ] || fail "bench --paper: no paper.csv"
 
+# --- --images --clouds: the generated inputs and the files given, in one run -------------------------
+extra=""
+if [ -n "${UVC_DATAGEN:-}" ]; then
+  "$UVC_DATAGEN" normal-map --kind tangent --width 20 --height 12 -o "$d/map.png" >/dev/null 2>&1 || fail "datagen normal-map"
+  "$UVC_DATAGEN" cloud -n 300 -o "$d/scan.ply" >/dev/null 2>&1 || fail "datagen cloud"
+  extra="--file $d/map.png --file $d/scan.ply"
+fi
+# shellcheck disable=SC2086
+"$UVC" bench --images --clouds --image-size 16 --count 300 --runs 1 --no-progress $extra --out "$d/layouts" >"$d/out.txt" 2>"$d/err.txt" || fail "bench --images --clouds: $(cat "$d/out.txt" "$d/err.txt")"
+for f in images.csv images.md images.json clouds.csv clouds.md clouds.json; do [ -s "$d/layouts/$f" ] || fail "bench --images --clouds: no $f"; done
+inputs=$(tail -n +2 "$d/layouts/images.csv" | cut -d, -f1 | sort -u | wc -l)
+[ "$inputs" = "$([ -n "$extra" ] && echo 3 || echo 2)" ] || fail "bench --images: $inputs inputs: $(cut -d, -f1 "$d/layouts/images.csv")"
+[ -n "$extra" ] && { grep -q "^scan.ply," "$d/layouts/clouds.csv" || fail "bench --clouds: no row of the file given"; }
+grep -q "| uvc |" "$d/out.txt" || fail "bench --images: the markdown table is not printed"
+if [ $has_mpl = 1 ]; then
+  for f in images_rate_vs_max_error clouds_rate_vs_max_error; do [ -s "$d/layouts/$f.png" ] || fail "bench --images --clouds: no $f.png ($(cat "$d/err.txt"))"; done
+fi
+"$UVC" bench --images --bounds 0.5,x --no-progress --out "$d/badlayouts" >"$d/out.txt" 2>&1 && fail "bench --images --bounds 0.5,x: exit 0"
+grep -q "bounds" "$d/out.txt" || fail "bench --bounds x: message: $(cat "$d/out.txt")"
+[ -e "$d/badlayouts" ] && fail "bench --images with a bad bound wrote $d/badlayouts"
+
 # --- bad arguments -------------------------------------------------------------------------------------
 "$UVC" bench --depths 7 --no-progress --out "$d/bad" >"$d/out.txt" 2>&1
 rc=$?
