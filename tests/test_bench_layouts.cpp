@@ -60,8 +60,9 @@ TEST(BenchImages, WritesItsTables) {
   const nlohmann::json j = nlohmann::json::parse(read_text(out + "/images.json"));
   ASSERT_TRUE(j.contains("rows") && j.contains("machine") && j.contains("left_out"));
   const bool png = j["left_out"].dump().find("libpng not found") == std::string::npos;
+  const bool exr = j["left_out"].dump().find("OpenEXR not found") == std::string::npos;
   std::vector<std::string> inputs;
-  size_t uvc_rows = 0, png_rows = 0;
+  size_t uvc_rows = 0, png_rows = 0, exr_rows = 0;
   for (const auto& r : j["rows"]) {
     for (const char* k : {"input", "method", "bits_per_pixel", "max_error_deg", "encode_mpx_s_1t", "encode_mpx_s_nt", "decode_mpx_s_1t", "decode_mpx_s_nt"})
       EXPECT_TRUE(r.contains(k)) << k;
@@ -71,14 +72,19 @@ TEST(BenchImages, WritesItsTables) {
     if (r["family"] == "uvc") {
       ++uvc_rows;
       EXPECT_LE(r["max_error_deg"].get<double>(), r["bound_deg"].get<double>()) << r.dump();
-    } else {
+    } else if (r["family"] == "png") {
       ++png_rows;
       EXPECT_TRUE(r["method"] == "oct8-png" || r["method"] == "oct12-png") << r.dump();
+    } else {
+      ++exr_rows;
+      EXPECT_EQ(r["family"], "openexr") << r.dump();
+      EXPECT_EQ(r["method"].get<std::string>().rfind("exr-half-", 0), 0u) << r.dump();
     }
   }
   EXPECT_EQ(inputs.size(), 2u);  // the tangent map and the render pass
   EXPECT_EQ(uvc_rows, 2u * 2u);
   EXPECT_EQ(png_rows, png ? 2u * 2u : 0u);
+  EXPECT_EQ(exr_rows, exr ? 2u * 3u : 0u);  // ZIP, PXR24, DWAA
   // CSV and markdown: a header and one line per row
   EXPECT_EQ(lines(read_text(out + "/images.csv")), 1 + j["rows"].size());
   EXPECT_EQ(lines(read_text(out + "/images.md")), 2 + j["rows"].size());

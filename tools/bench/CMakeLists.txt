@@ -48,6 +48,13 @@ if(TARGET zfp::zfp)
   list(APPEND UVC_BENCH_PEERS zfp)
 endif()
 
+find_package(OpenEXR CONFIG QUIET)  # half ZIP / PXR24 / DWAA, the image peers
+if(TARGET OpenEXR::OpenEXR)
+  target_link_libraries(uvc_bench PRIVATE OpenEXR::OpenEXR)
+  target_compile_definitions(uvc_bench PRIVATE UVC_BENCH_OPENEXR=1)
+  list(APPEND UVC_BENCH_PEERS openexr)
+endif()
+
 # A lossless peer by pkg-config, else by its header and library; defines UVC_BENCH_<NAME>.
 function(uvc_bench_lossless_peer name module header library)
   string(TOUPPER ${name} upper)

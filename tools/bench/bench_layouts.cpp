@@ -24,6 +24,15 @@
 #ifdef UVC_BENCH_PNG
 #include <png.h>
 #endif
+#ifdef UVC_BENCH_OPENEXR
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfIO.h>
+#include <ImfInputFile.h>
+#include <ImfOutputFile.h>
+#include <half.h>
+#endif
 #ifdef UVC_BENCH_DRACO
 #include <draco/compression/decode.h>
 #include <draco/compression/encode.h>
@@ -372,6 +381,83 @@ Row bench_png_oct(const ImageInput& im, int bits, const BenchArgs& a) {
 }
 #endif
 
+#ifdef UVC_BENCH_OPENEXR
+// The normals as half floats in an OpenEXR file held in memory (channels R, G, B; 0 where there
+// is no normal), with one of its lossless or lossy compressions, one thread.
+class MemoryOut final : public Imf::OStream {
+ public:
+  MemoryOut() : Imf::OStream("memory") {}
+  void write(const char c[], int n) override {
+    if (at_ + size_t(n) > bytes.size()) bytes.resize(at_ + size_t(n));
+    std::memcpy(bytes.data() + at_, c, size_t(n));
+    at_ += size_t(n);
+  }
+  uint64_t tellp() override { return at_; }
+  void seekp(uint64_t pos) override { at_ = size_t(pos); }
+  std::vector<char> bytes;
+
+ private:
+  size_t at_ = 0;
+};
+
+class MemoryIn final : public Imf::IStream {
+ public:
+  explicit MemoryIn(const std::vector<char>& b) : Imf::IStream("memory"), b_(b) {}
+  bool read(char c[], int n) override {
+    if (at_ + size_t(n) > b_.size()) throw std::runtime_error("OpenEXR: read past the end");
+    std::memcpy(c, b_.data() + at_, size_t(n));
+    at_ += size_t(n);
+    return at_ < b_.size();
+  }
+  uint64_t tellg() override { return at_; }
+  void seekg(uint64_t pos) override { at_ = size_t(pos); }
+
+ private:
+  const std::vector<char>& b_;
+  size_t at_ = 0;
+};
+
+Row bench_exr(const ImageInput& im, Imf::Compression comp, const char* name, const BenchArgs& a) {
+  const size_t px = size_t(im.width) * im.height;
+  std::vector<half> h(px * 3), back(px * 3);
+  std::vector<char> file;
+  static const char* ch[3] = {"R", "G", "B"};  // DWAA is lossy on colour-named channels only
+  auto encode = [&] {
+    for (size_t i = 0; i < 3 * px; ++i) h[i] = half(im.xyz[i]);
+    Imf::Header hd(int(im.width), int(im.height));
+    hd.compression() = comp;
+    for (const char* c : ch) hd.channels().insert(c, Imf::Channel(Imf::HALF));
+    Imf::FrameBuffer fb;
+    for (int k = 0; k < 3; ++k) fb.insert(ch[k], Imf::Slice(Imf::HALF, reinterpret_cast<char*>(h.data() + k), 6, 6 * size_t(im.width)));
+    MemoryOut out;
+    {
+      Imf::OutputFile f(out, hd, 1);
+      f.setFrameBuffer(fb);
+      f.writePixels(int(im.height));
+    }
+    file = std::move(out.bytes);
+  };
+  std::vector<float> dec(px * 3);
+  auto decode = [&] {
+    MemoryIn in(file);
+    Imf::InputFile f(in, 1);
+    Imf::FrameBuffer fb;
+    for (int k = 0; k < 3; ++k) fb.insert(ch[k], Imf::Slice(Imf::HALF, reinterpret_cast<char*>(back.data() + k), 6, 6 * size_t(im.width)));
+    f.setFrameBuffer(fb);
+    f.readPixels(0, int(im.height) - 1);
+    for (size_t i = 0; i < 3 * px; ++i) dec[i] = float(back[i]);
+  };
+  Row r;
+  r.input = im.name, r.method = std::string("exr-half-") + name, r.family = "openexr", r.count = px;
+  r.enc_1t = r.enc_nt = median_seconds(a.runs, encode);
+  r.dec_1t = r.dec_nt = median_seconds(a.runs, decode);
+  r.bits_per_unit = 8.0 * double(file.size()) / double(px);
+  r.max_deg = max_error(dec.data(), im.xyz.data(), px);
+  r.note = "OpenEXR; one thread; background as 0";
+  return r;
+}
+#endif
+
 // ---- clouds --------------------------------------------------------------------------------
 
 struct CloudInput {
@@ -599,13 +685,21 @@ int run_bench_images(const BenchArgs& a) {
       rows.push_back(bench_png_oct(im, 8, a));
       rows.push_back(bench_png_oct(im, 12, a));
 #endif
+#ifdef UVC_BENCH_OPENEXR
+      rows.push_back(bench_exr(im, Imf::ZIP_COMPRESSION, "zip", a));
+      rows.push_back(bench_exr(im, Imf::PXR24_COMPRESSION, "pxr24", a));
+      rows.push_back(bench_exr(im, Imf::DWAA_COMPRESSION, "dwaa", a));
+#endif
     }
     nlohmann::ordered_json head = report_head(a);
     head["left_out"] = {
 #ifndef UVC_BENCH_PNG
         "oct codes in PNG (libpng not found at configure time)",
 #endif
-        "oct12 in JPEG XL lossless (libjxl-dev not installed; oct12 in 16-bit PNG stands in)", "OpenEXR half ZIP/PXR24/DWAA", "BC5"};
+#ifndef UVC_BENCH_OPENEXR
+        "OpenEXR half ZIP/PXR24/DWAA (OpenEXR not found at configure time)",
+#endif
+        "oct12 in JPEG XL lossless (libjxl-dev not installed; oct12 in 16-bit PNG stands in)", "OpenEXR B44", "BC5"};
     write_tables(a.out, "images", rows, head);
     if (!a.no_charts) run_charts(a.out, a.python, a.no_progress);
   });
