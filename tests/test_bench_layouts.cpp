@@ -97,13 +97,18 @@ TEST(BenchClouds, WritesItsTables) {
   a.clouds = true;
   ASSERT_EQ(tools::run_bench(a), 0);
   const nlohmann::json j = nlohmann::json::parse(read_text(out + "/clouds.json"));
-  size_t uvc_rows = 0, draco_rows = 0;
+  size_t uvc_rows = 0, draco_rows = 0, meshopt_rows = 0;
   for (const auto& r : j["rows"]) {
     for (const char* k : {"bits_per_point", "bits_per_normal", "bits_per_position", "max_error_deg", "max_position_error", "encode_mpts_s_1t",
                           "decode_mpts_s_nt"})
       EXPECT_TRUE(r.contains(k)) << k;
     EXPECT_EQ(r["count"].get<uint64_t>(), 400u);
     EXPECT_GT(r["bits_per_normal"].get<double>(), 0.0);
+    if (r["family"] == "meshopt") {  // the filter on the normals alone
+      ++meshopt_rows;
+      EXPECT_EQ(r["bits_per_position"].get<double>(), 0.0);
+      continue;
+    }
     EXPECT_GT(r["bits_per_position"].get<double>(), 0.0);
     if (r["family"] == "uvc") {
       ++uvc_rows;
@@ -119,6 +124,7 @@ TEST(BenchClouds, WritesItsTables) {
   }
   const size_t draco = built("draco") ? 6 : 0;  // -cl 0 and 7 at qn 8, 10, 12
   EXPECT_EQ(draco_rows, draco);
+  EXPECT_EQ(meshopt_rows, built("meshopt") ? 3u : 0u);  // 8, 12 and 16 bits a component
   // both orders x positions lossless and within Draco's step, at each bound and at each -cl 0 row's error
   EXPECT_EQ(uvc_rows, 4u * (2 + draco / 2));
   EXPECT_EQ(lines(read_text(out + "/clouds.csv")), 1 + j["rows"].size());

@@ -11,6 +11,7 @@
 // qn 8/10/12, qp 14) through the library.
 // Inputs: generated (uvc-datagen's tangent map and render pass, its scanner cloud) and files.
 #include "bench.hpp"
+#include "bench_peers.hpp"
 #include "bench_report.hpp"
 #include "cloud_data.hpp"
 #include "clouds.hpp"
@@ -80,6 +81,7 @@ std::vector<double> parse_bounds(const std::string& s) {
 // A row of either table: one method on one input.
 struct Row {
   std::string input, method, family;
+  bool cloud = false;
   double bound = 0;           // the bound asked for (0: none, a peer)
   uint64_t count = 0;         // pixels or points
   double bits_per_unit = 0;   // images: per pixel (the whole file); clouds: per point (the whole file)
@@ -92,15 +94,15 @@ struct Row {
 
 nlohmann::ordered_json row_json(const Row& r) {
   nlohmann::ordered_json j = {{"input", r.input}, {"method", r.method}, {"family", r.family}, {"bound_deg", r.bound}, {"count", r.count}};
-  j[r.bits_per_normal >= 0 ? "bits_per_point" : "bits_per_pixel"] = r.bits_per_unit;
-  if (r.bits_per_normal >= 0) {
+  j[r.cloud ? "bits_per_point" : "bits_per_pixel"] = r.bits_per_unit;
+  if (r.cloud) {
     j["bits_per_normal"] = r.bits_per_normal;
     j["bits_per_position"] = r.bits_per_position;
     j["max_position_error"] = r.max_position_error;
   }
   j["max_error_deg"] = r.max_deg;
   j["threads_nt"] = r.threads_nt;
-  const char* unit = r.bits_per_normal >= 0 ? "mpts" : "mpx";
+  const char* unit = r.cloud ? "mpts" : "mpx";
   j[std::string("encode_") + unit + "_s_1t"] = mps(r.count, r.enc_1t);
   j[std::string("encode_") + unit + "_s_nt"] = mps(r.count, r.enc_nt);
   j[std::string("decode_") + unit + "_s_1t"] = mps(r.count, r.dec_1t);
@@ -543,7 +545,7 @@ Row bench_uvc_cloud(const CloudInput& c, double bound, bool keep, double positio
     if (uvc_cloud_decode(file, size, &o, &st) != UVC_OK) throw std::runtime_error(c.name + ": uvc_cloud_decode: " + st.message);
   };
   Row r;
-  r.input = c.name, r.family = "uvc", r.bound = bound, r.count = n;
+  r.input = c.name, r.family = "uvc", r.cloud = true, r.bound = bound, r.count = n;
   r.method = std::string("uvc-") + (keep ? "keep" : "reordered") + (position_error > 0 ? "-qp14step" : "-lossless");
   r.threads_nt = bench_threads(a.threads);
   try {
@@ -614,7 +616,7 @@ std::unique_ptr<draco::PointCloud> draco_decode(const std::vector<uint8_t>& f) {
 Row bench_draco(const CloudInput& c, int cl, int qp, int qn, const BenchArgs& a) {
   const size_t n = c.normals.size() / 3;
   Row r;
-  r.input = c.name, r.family = "draco", r.count = n;
+  r.input = c.name, r.family = "draco", r.cloud = true, r.count = n;
   r.method = "draco-cl" + std::to_string(cl) + "-qn" + std::to_string(qn) + "-qp" + std::to_string(qp);
   std::vector<float> pos(3 * n), nrm(3 * n);
   std::vector<uint8_t> f;
@@ -655,6 +657,27 @@ Row bench_draco(const CloudInput& c, int cl, int qp, int qn, const BenchArgs& a)
   return r;
 }
 #endif
+
+// meshoptimizer's octahedral filter on the normals alone (the sweep's peer, bench_peers.cpp): no
+// positions, no vertex codec; the filter's chunks run on all threads.
+Row bench_meshopt(const CloudInput& c, const PeerConfig& pc, const BenchArgs& a) {
+  BenchOptions o;
+  o.runs = a.runs;
+  o.threads = a.threads;
+  const Measurement m = measure_peer(pc, c.normals, o);
+  Row r;
+  r.input = c.name, r.method = pc.method, r.family = "meshopt", r.cloud = true, r.count = m.count;
+  r.bits_per_unit = r.bits_per_normal = m.bits_per_vector;
+  r.bits_per_position = 0;
+  r.max_deg = m.max_deg;
+  r.enc_1t = m.encode.seconds_1t * double(m.count) / double(m.timed_count);
+  r.enc_nt = m.encode.seconds_nt * double(m.count) / double(m.timed_count);
+  r.dec_1t = m.decode.seconds_1t * double(m.count) / double(m.timed_count);
+  r.dec_nt = m.decode.seconds_nt * double(m.count) / double(m.timed_count);
+  r.threads_nt = m.threads_nt;
+  r.note = "the filter on the normals alone (no positions; no vertex codec)";
+  return r;
+}
 
 nlohmann::ordered_json report_head(const BenchArgs& a) {
   return {{"machine", machine_description()}, {"threads_nt", bench_threads(a.threads)}, {"runs", a.runs}, {"seed", a.seed}};
@@ -721,6 +744,8 @@ int run_bench_clouds(const BenchArgs& a) {
           if (cl == 0) targets.push_back({rows.back().max_deg, "at " + rows.back().method + "'s max error"});
         }
 #endif
+      for (const PeerConfig& pc : peer_configs({16}, false))
+        if (pc.family == "meshopt") rows.push_back(bench_meshopt(c, pc, a));
       for (const auto& t : targets)
         for (int keep = 0; keep < 2; ++keep)
           for (double pe : {0.0, step / 2})
@@ -732,7 +757,7 @@ int run_bench_clouds(const BenchArgs& a) {
 #ifndef UVC_BENCH_DRACO
         "Draco (not found at configure time)",
 #endif
-        "meshoptimizer's oct filter on clouds"};
+        "meshoptimizer's vertex codec (with and without zstd)"};
     write_tables(a.out, "clouds", rows, head);
     if (!a.no_charts) run_charts(a.out, a.python, a.no_progress);
   });
