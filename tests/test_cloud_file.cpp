@@ -230,6 +230,78 @@ TEST(CloudFile, BothOrdersKeepEveryPropertyBitForBit) {
   }
 }
 
+// uvc_cloud_inspect_with_params: uvc_cloud_inspect's description and every property's, as
+// uvc_cloud_property_at gives them, in one call; the output limit on points, faces and face
+// indices before anything is decoded; and the comments alone read without decoding a stream.
+TEST(CloudFile, InspectWithParamsGivesEveryPropertyAndTheLimit) {
+  TestCloud t;
+  make(t, 12, 3, true);
+  const std::vector<uint8_t> f = encode(t.c, 0.5, false);
+  uvc_status st;
+  uvc_cloud_info a, b;
+  a.struct_size = b.struct_size = sizeof a;
+  ASSERT_EQ(uvc_cloud_inspect(f.data(), f.size(), &a, &st), UVC_OK) << st.message;
+  ASSERT_GE(a.property_count, 3u);
+  ASSERT_GT(a.face_index_count, a.count) << "the test needs more face indices than points";
+  for (uint32_t cap : {0u, 2u, a.property_count, a.property_count + 3}) {
+    std::vector<uvc_cloud_property_info> got(cap);
+    for (auto& q : got) q.struct_size = sizeof q, q.name[0] = 'X', q.name[1] = 0;
+    ASSERT_EQ(uvc_cloud_inspect_with_params(f.data(), f.size(), nullptr, &b, got.data(), cap, &st), UVC_OK) << st.message;
+    EXPECT_EQ(std::memcmp(&a, &b, sizeof a), 0);
+    for (uint32_t i = 0; i < cap; ++i) {
+      if (i >= a.property_count) {
+        EXPECT_STREQ(got[i].name, "X") << "entries past the file's properties are left alone";
+        continue;
+      }
+      uvc_cloud_property_info one;
+      one.struct_size = sizeof one;
+      ASSERT_EQ(uvc_cloud_property_at(f.data(), f.size(), i, &one, &st), UVC_OK);
+      EXPECT_EQ(std::memcmp(&one, &got[i], sizeof one), 0) << "property " << i;
+    }
+  }
+  uvc_decode_params p;
+  uvc_decode_params_init(&p);
+  Back back;
+  ASSERT_EQ(decode(f, back), UVC_OK);
+  std::vector<uint8_t> pos(back.pos.size(), 0);
+  std::vector<float> nrm(back.nrm.size(), 0.0f);
+  std::vector<uint32_t> fs(back.face_sizes.size()), fi(back.face_indices.size());
+  uvc_cloud_out o;
+  std::memset(&o, 0, sizeof o);
+  o.struct_size = sizeof o;
+  o.positions = pos.data();
+  o.normals = nrm.data();
+  o.face_sizes = fs.data();
+  o.face_indices = fi.data();
+  p.max_count = a.face_index_count;  // the largest of the three counts: accepted
+  EXPECT_EQ(uvc_cloud_inspect_with_params(f.data(), f.size(), &p, &b, nullptr, 0, &st), UVC_OK);
+  ASSERT_EQ(uvc_cloud_decode_with_params(f.data(), f.size(), &o, &p, &st), UVC_OK) << st.message;
+  EXPECT_EQ(pos, back.pos);
+  EXPECT_EQ(nrm, back.nrm);
+  EXPECT_EQ(fi, back.face_indices);
+  for (uint64_t limit : {a.face_index_count - 1, a.count - 1}) {  // the face indices, then the points, over it
+    p.max_count = limit;
+    EXPECT_EQ(uvc_cloud_inspect_with_params(f.data(), f.size(), &p, &b, nullptr, 0, &st), UVC_ERROR_LIMIT) << limit;
+    std::fill(pos.begin(), pos.end(), 0);
+    EXPECT_EQ(uvc_cloud_decode_with_params(f.data(), f.size(), &o, &p, &st), UVC_ERROR_LIMIT) << limit;
+    EXPECT_TRUE(std::all_of(pos.begin(), pos.end(), [](uint8_t v) { return v == 0; })) << "nothing written";
+  }
+  p.struct_size = sizeof p - 1;
+  EXPECT_EQ(uvc_cloud_inspect_with_params(f.data(), f.size(), &p, &b, nullptr, 0, &st), UVC_ERROR_ARGUMENT);
+  EXPECT_EQ(uvc_cloud_decode_with_params(f.data(), f.size(), &o, &p, &st), UVC_ERROR_ARGUMENT);
+  uvc_cloud_property_info bad;
+  bad.struct_size = 4;
+  EXPECT_EQ(uvc_cloud_inspect_with_params(f.data(), f.size(), nullptr, &b, &bad, 1, &st), UVC_ERROR_ARGUMENT);
+  // The comments alone: the text back, with no array to fill.
+  std::vector<char> text(size_t(a.comments_bytes) + 1, 'Z');
+  uvc_cloud_out c;
+  std::memset(&c, 0, sizeof c);
+  c.struct_size = sizeof c;
+  c.comments = text.data();
+  ASSERT_EQ(uvc_cloud_decode(f.data(), f.size(), &c, &st), UVC_OK) << st.message;
+  EXPECT_EQ(std::string(text.data()), back.comments);
+}
+
 TEST(CloudFile, TheBoundHoldsAtEveryPointForSeveralBounds) {
   TestCloud t;
   make(t, 30, 2);

@@ -136,6 +136,64 @@ TEST(hostile, EachFileGivesItsCodesFastAndSmall) {
   }
 }
 
+// The image and cloud files of the manifest (format 1.1) declare more than 16 pixels or points
+// under a description that reads as valid: the layouts' own calls give it without decoding
+// (uvc_image_describe, uvc_cloud_inspect_with_params), refuse it under max_count 16
+// (UVC_ERROR_LIMIT), and so do their decoders, whatever the buffer, before anything is decoded.
+TEST(hostile, LayoutCallsTakeTheLimit) {
+  int images = 0, clouds = 0;
+  for (const Entry& e : manifest()) {
+    const bool image = e.file.rfind("image_", 0) == 0, cloud = e.file.rfind("cloud_", 0) == 0;
+    if (!image && !cloud) continue;
+    (image ? images : clouds)++;
+    SCOPED_TRACE(e.file);
+    const std::vector<uint8_t> f = read_bytes(kHostileDir / e.file);
+    ASSERT_LT(f.size(), 1024u) << "hostile files are tiny";
+    const ChildRun r = in_child([&] {
+      uvc_decode_params p;
+      uvc_decode_params_init(&p);
+      p.max_count = 16;
+      uvc_status st;
+      std::vector<int> codes;
+      std::vector<float> xyz(16 * 3);
+      if (image) {
+        uvc_image_desc d;
+        uvc_image_desc_init(&d);
+        codes.push_back(uvc_image_describe(f.data(), f.size(), nullptr, &d, nullptr, 0, nullptr, &st));
+        codes.push_back(d.width * uint64_t(d.height) > 16 ? 1 : 0);
+        codes.push_back(uvc_image_describe(f.data(), f.size(), &p, &d, nullptr, 0, nullptr, &st));
+        codes.push_back(uvc_image_decode_with_params(f.data(), f.size(), xyz.data(), nullptr, nullptr, SIZE_MAX / 16, &p, &st));
+        codes.push_back(uvc_image_decode(f.data(), f.size(), xyz.data(), nullptr, nullptr, 16, 0, &st));
+      } else {
+        uvc_cloud_info info;
+        info.struct_size = sizeof info;
+        std::vector<uvc_cloud_property_info> props(4);
+        for (auto& q : props) q.struct_size = sizeof q;
+        codes.push_back(uvc_cloud_inspect_with_params(f.data(), f.size(), nullptr, &info, props.data(), 4, &st));
+        codes.push_back(info.count > 16 ? 1 : 0);
+        codes.push_back(uvc_cloud_inspect_with_params(f.data(), f.size(), &p, &info, props.data(), 4, &st));
+        uvc_cloud_out o;
+        std::memset(&o, 0, sizeof o);
+        o.struct_size = sizeof o;
+        o.normals = xyz.data();  // 16 points' room: the limit must stop it before a byte is written
+        codes.push_back(uvc_cloud_decode_with_params(f.data(), f.size(), &o, &p, &st));
+      }
+      return codes;
+    });
+    expect_fast_and_small(r, e.file + " (layout calls)");
+    ASSERT_EQ(r.codes.size(), image ? 5u : 4u);
+    EXPECT_EQ(r.codes[0], UVC_OK) << "the description, no limit";
+    EXPECT_EQ(r.codes[1], 1) << "it declares more than 16";
+    EXPECT_EQ(r.codes[2], UVC_ERROR_LIMIT) << "the description, max_count 16";
+    EXPECT_EQ(r.codes[3], UVC_ERROR_LIMIT) << "the decode, max_count 16";
+    if (image) {
+      EXPECT_EQ(r.codes[4], UVC_ERROR_BUFFER_TOO_SMALL) << "the image decode into 16 pixels";
+    }
+  }
+  EXPECT_GE(images, 2);
+  EXPECT_GE(clouds, 2);
+}
+
 // uvc_file_order on the finest grid (2^23 rings) with one vector: nothing per ring.
 TEST(hostile, FileOrderOfAFineGridCostsItsVectors) {
   const std::vector<uint8_t> f = read_bytes(kHostileDir / "set_rings_2p23_one_vector.uvc");

@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -577,4 +578,54 @@ TEST(ImageFile, LargeImagesAreInspectedFromThePayloadHeader) {
   EXPECT_FALSE(uvc::detail::image::inspect_file(pg, 1, fd, meta).ok());  // below the limit: decoded, refused
   Dec d;
   EXPECT_EQ(decode(g, d), UVC_ERROR_CORRUPT);
+}
+
+// uvc_image_describe: what uvc_image_inspect fills, without decoding a stripe (the damaged file
+// above passes it; its decode refuses it), and the output limit on width * height.
+TEST(ImageFile, DescribeReadsTheDescriptionOnly) {
+  Img m = make(9, 7, UVC_PIXEL_U8, 8, true);
+  const std::vector<uint8_t> meta = {7, 8, 9};
+  for (bool lossless : {false, true}) {
+    const std::vector<uint8_t> f = encode(m, params(0.5, lossless), meta);
+    uvc_image_desc a, b;
+    uvc_image_desc_init(&a);
+    uvc_image_desc_init(&b);
+    std::vector<uint8_t> ma(8), mb(8);
+    size_t sa = 0, sb = 0;
+    uvc_status st;
+    ASSERT_EQ(uvc_image_inspect(f.data(), f.size(), &a, ma.data(), ma.size(), &sa, &st), UVC_OK) << st.message;
+    ASSERT_EQ(uvc_image_describe(f.data(), f.size(), nullptr, &b, mb.data(), mb.size(), &sb, &st), UVC_OK) << st.message;
+    EXPECT_EQ(std::memcmp(&a, &b, sizeof a), 0) << "the same description, lossless " << lossless;
+    EXPECT_EQ(sa, sb);
+    EXPECT_EQ(ma, mb);
+    EXPECT_EQ(b.lossless, lossless ? 1u : 0u);
+    uvc_decode_params p;
+    uvc_decode_params_init(&p);
+    p.max_count = 63;  // exactly 9 x 7: accepted
+    EXPECT_EQ(uvc_image_describe(f.data(), f.size(), &p, &b, nullptr, 0, nullptr, &st), UVC_OK);
+    std::vector<float> xyz(63 * 3);
+    EXPECT_EQ(uvc_image_decode_with_params(f.data(), f.size(), xyz.data(), nullptr, nullptr, 63, &p, &st), UVC_OK) << st.message;
+    p.max_count = 62;
+    EXPECT_EQ(uvc_image_describe(f.data(), f.size(), &p, &b, nullptr, 0, nullptr, &st), UVC_ERROR_LIMIT);
+    EXPECT_NE(std::strstr(st.message, "63"), nullptr) << st.message;
+    const std::vector<float> before = xyz;
+    EXPECT_EQ(uvc_image_decode_with_params(f.data(), f.size(), xyz.data(), nullptr, nullptr, 63, &p, &st), UVC_ERROR_LIMIT);
+    EXPECT_EQ(xyz, before) << "nothing written";
+    p.struct_size = sizeof p - 1;
+    EXPECT_EQ(uvc_image_describe(f.data(), f.size(), &p, &b, nullptr, 0, nullptr, &st), UVC_ERROR_ARGUMENT);
+    EXPECT_EQ(uvc_image_decode_with_params(f.data(), f.size(), xyz.data(), nullptr, nullptr, 63, &p, &st), UVC_ERROR_ARGUMENT);
+  }
+  // A file of another layout, and a damaged header, as uvc_image_inspect.
+  const std::vector<float> v = {0, 0, 1, 0, 1, 0};
+  uvc_encode_params ep;
+  uvc_encode_params_init(&ep);
+  std::vector<uint8_t> set(uvc_encode_bound(2, &ep));
+  size_t w = 0;
+  ASSERT_EQ(uvc_encode(v.data(), 2, 12, &ep, set.data(), set.size(), &w, nullptr, nullptr), UVC_OK);
+  uvc_image_desc d;
+  uvc_image_desc_init(&d);
+  EXPECT_EQ(uvc_image_describe(set.data(), w, nullptr, &d, nullptr, 0, nullptr, nullptr), UVC_ERROR_UNSUPPORTED);
+  std::vector<uint8_t> f = encode(m, params(0.5));
+  f[20] ^= 1;
+  EXPECT_EQ(uvc_image_describe(f.data(), f.size(), nullptr, &d, nullptr, 0, nullptr, nullptr), UVC_ERROR_CORRUPT);
 }

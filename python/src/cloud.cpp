@@ -121,42 +121,44 @@ py::bytes encode_cloud(const py::array& positions, const py::array& normals, con
   return py::bytes(static_cast<const char*>(out), size);
 }
 
-uvc_cloud_info inspect_cloud(const Bytes& src) {
+// The description and every property's, in one read of the file (uvc_cloud_inspect_with_params),
+// under the output limit max_count (0: none).
+struct CloudDesc {
   uvc_cloud_info info;
-  info.struct_size = sizeof info;
+  std::vector<uvc_cloud_property_info> props;
+};
+
+CloudDesc inspect_cloud(const Bytes& src, uint64_t max_count) {
+  CloudDesc c;
+  c.info.struct_size = sizeof c.info;
+  uvc_decode_params dp;
+  uvc_decode_params_init(&dp);
+  dp.max_count = max_count;
   uvc_status st;
   uvc_code code;
-  {
-    CCall call;
-    ThreadCount t(0);
-    code = uvc_cloud_inspect(src.data, src.size, &info, &st);
-  }
-  check(code, st);
-  return info;
-}
-
-std::vector<uvc_cloud_property_info> property_infos(const Bytes& src, uint32_t count) {
-  std::vector<uvc_cloud_property_info> out(count);
-  uvc_status st;
-  uvc_code code = UVC_OK;
-  {
-    CCall call;
-    ThreadCount t(0);
-    for (uint32_t i = 0; i < count && code == UVC_OK; ++i) {
-      out[i].struct_size = sizeof out[i];
-      code = uvc_cloud_property_at(src.data, src.size, i, &out[i], &st);
+  c.props.resize(16);  // most clouds have a few properties: one call; more take a second
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    for (uvc_cloud_property_info& p : c.props) p.struct_size = sizeof p;
+    {
+      CCall call;
+      ThreadCount t(0);
+      code = uvc_cloud_inspect_with_params(src.data, src.size, &dp, &c.info, c.props.data(), uint32_t(c.props.size()), &st);
     }
+    check(code, st);
+    if (c.info.property_count <= c.props.size()) break;
+    c.props.resize(c.info.property_count);
   }
-  check(code, st);
-  return out;
+  c.props.resize(c.info.property_count);
+  return c;
 }
 
 // (positions (N, 3) of the file's type, normals (N, 3) float32, [(name, values (N,))] in column
 // order, face sizes and indices (uint32) or None), all in the file's stored order.
-py::tuple decode_cloud(const py::array& data, uint32_t threads) {
+py::tuple decode_cloud(const py::array& data, uint32_t threads, uint64_t max_count) {
   const Bytes src = bytes_of(data);
-  const uvc_cloud_info info = inspect_cloud(src);
-  const std::vector<uvc_cloud_property_info> pinfo = property_infos(src, info.property_count);
+  const CloudDesc desc = inspect_cloud(src, max_count);
+  const uvc_cloud_info& info = desc.info;
+  const std::vector<uvc_cloud_property_info>& pinfo = desc.props;
   const py::ssize_t n = py::ssize_t(info.count);
   py::array positions(py::dtype(dtype_name(info.position_type)), {n, py::ssize_t(3)});
   py::array_t<float> normals({n, py::ssize_t(3)});
@@ -186,7 +188,11 @@ py::tuple decode_cloud(const py::array& data, uint32_t threads) {
   uvc_code code;
   {
     CCall call;
-    code = uvc_cloud_decode(src.data, src.size, &o, &st);
+    uvc_decode_params dp;
+    uvc_decode_params_init(&dp);
+    dp.threads = o.threads;
+    dp.max_count = max_count;
+    code = uvc_cloud_decode_with_params(src.data, src.size, &o, &dp, &st);
   }
   check(code, st);
   return py::make_tuple(positions, normals, props, sizes, indices);
@@ -216,8 +222,9 @@ namespace uvcodec_py {
 // `uvc stat --json` of a cloud file ("file" aside), then "cloud": the columns, the attributes'
 // types, the faces' list types and the comments.
 py::dict cloud_info(const Bytes& src, const uvc_info& i) {
-  const uvc_cloud_info info = inspect_cloud(src);
-  const std::vector<uvc_cloud_property_info> pinfo = property_infos(src, info.property_count);
+  const CloudDesc desc = inspect_cloud(src, 0);
+  const uvc_cloud_info& info = desc.info;
+  const std::vector<uvc_cloud_property_info>& pinfo = desc.props;
   const double n = info.count ? double(info.count) : 1.0;
   py::dict j;
   j["format_version"] = format_version(i);
@@ -284,7 +291,7 @@ void bind_clouds(py::module_& m) {
   m.attr("SCALAR_TYPES") = types;
   m.def("encode_cloud", &encode_cloud, py::arg("positions"), py::arg("normals"), py::arg("attributes"), py::arg("options"),
         py::arg("order").none(true));
-  m.def("decode_cloud", &decode_cloud, py::arg("data"), py::arg("threads"));
+  m.def("decode_cloud", &decode_cloud, py::arg("data"), py::arg("threads"), py::arg("max_count"));
 }
 
 }  // namespace uvcodec_py

@@ -119,24 +119,28 @@ py::bytes encode_image(const py::array& pixels, const py::object& mask, const py
   }
 }
 
-uvc_image_desc inspect_image(const Bytes& src, uint32_t threads, std::vector<uint8_t>* metadata, size_t* metadata_size) {
+// The file's description without decoding its stripes (uvc_image_describe), under the output
+// limit max_count (0: none): all that sizing the arrays needs; the decode checks the rest.
+uvc_image_desc describe_image(const Bytes& src, uint64_t max_count, std::vector<uint8_t>* metadata, size_t* metadata_size) {
   uvc_image_desc d;
   uvc_image_desc_init(&d);
+  uvc_decode_params dp;
+  uvc_decode_params_init(&dp);
+  dp.max_count = max_count;
   uvc_status st;
   uvc_code code;
   {
     CCall call;
-    ThreadCount t(threads);
-    code = uvc_image_inspect(src.data, src.size, &d, metadata ? metadata->data() : nullptr, metadata ? metadata->size() : 0, metadata_size, &st);
+    code = uvc_image_describe(src.data, src.size, &dp, &d, metadata ? metadata->data() : nullptr, metadata ? metadata->size() : 0, metadata_size, &st);
   }
   check(code, st);
   return d;
 }
 
 // (the file's pixels: (H, W, 3 or 4) of its pixel type, or (H, W, 3) float32 with floats; the mask (H, W) bool).
-py::tuple decode_image(const py::array& data, bool floats, uint32_t threads) {
+py::tuple decode_image(const py::array& data, bool floats, uint32_t threads, uint64_t max_count) {
   const Bytes src = bytes_of(data);
-  const uvc_image_desc d = inspect_image(src, threads, nullptr, nullptr);
+  const uvc_image_desc d = describe_image(src, max_count, nullptr, nullptr);
   const py::ssize_t h = d.height, w = d.width, nc = floats ? 3 : 3 + d.alpha;
   py::array values(floats ? py::dtype::of<float>() : py::dtype(dtype_name(d.pixel_type)), {h, w, nc});
   py::array_t<bool> mask({h, w});
@@ -146,8 +150,12 @@ py::tuple decode_image(const py::array& data, bool floats, uint32_t threads) {
   {
     CCall call;
     void* v = values.mutable_data();
-    code = uvc_image_decode(src.data, src.size, floats ? static_cast<float*>(v) : nullptr, floats ? nullptr : v,
-                            reinterpret_cast<uint8_t*>(mask.mutable_data()), size_t(h) * size_t(w), effective_threads(threads), &st);
+    uvc_decode_params dp;
+    uvc_decode_params_init(&dp);
+    dp.threads = effective_threads(threads);
+    dp.max_count = max_count;
+    code = uvc_image_decode_with_params(src.data, src.size, floats ? static_cast<float*>(v) : nullptr, floats ? nullptr : v,
+                                        reinterpret_cast<uint8_t*>(mask.mutable_data()), size_t(h) * size_t(w), &dp, &st);
   }
   check(code, st);
   return py::make_tuple(values, mask);
@@ -162,7 +170,7 @@ namespace uvcodec_py {
 py::dict image_info(const Bytes& src, const uvc_info& i) {
   std::vector<uint8_t> meta(src.size);  // the metadata is a chunk of the file: never larger
   size_t meta_size = 0;
-  const uvc_image_desc d = inspect_image(src, 0, &meta, &meta_size);
+  const uvc_image_desc d = describe_image(src, 0, &meta, &meta_size);  // i: uvc_inspect has checked the file
   py::dict j;
   j["format_version"] = format_version(i);
   j["layout"] = name_or_unknown(uvc_layout_name(i.layout));
@@ -226,7 +234,7 @@ void bind_images(py::module_& m) {
   m.attr("IMAGE_FLIP_Y") = int(UVC_IMAGE_FLIP_Y);
   m.attr("IMAGE_COLOR_ENCODED") = int(UVC_IMAGE_COLOR_ENCODED);
   m.def("encode_image", &encode_image, py::arg("pixels"), py::arg("mask").none(true), py::arg("options"));
-  m.def("decode_image", &decode_image, py::arg("data"), py::arg("floats"), py::arg("threads"));
+  m.def("decode_image", &decode_image, py::arg("data"), py::arg("floats"), py::arg("threads"), py::arg("max_count"));
 }
 
 }  // namespace uvcodec_py

@@ -115,17 +115,26 @@ py::dict info(const py::array& data) {
 
 // The file's vectors in a new numpy array (which owns its memory): uvc_inspect for the count, then
 // uvc_decode, as a C caller of a file of unknown size does.
-py::array_t<float> decode(const py::array& data, uint32_t threads) {
+py::array_t<float> decode(const py::array& data, uint32_t threads, uint64_t max_count) {
   const Bytes src = bytes_of(data);
-  const uvc_info i = inspect(src, threads);
-  py::array_t<float> out({py::ssize_t(i.count), py::ssize_t(3)});
-  float* xyz = out.mutable_data();
+  uvc_decode_params dp;
+  uvc_decode_params_init(&dp);
+  dp.threads = effective_threads(threads);
+  dp.max_count = max_count;
   uvc_status st;
   uvc_code code;
   {
+    // The limit before anything is allocated: capacity 0 reads the header and the chunk frames.
     CCall call;
-    ThreadCount t(threads);
-    code = uvc_decode(src.data, src.size, xyz, 3 * sizeof(float), size_t(i.count), &st);
+    code = uvc_decode_with_params(src.data, src.size, nullptr, 3 * sizeof(float), 0, &dp, &st);
+  }
+  if (code == UVC_ERROR_LIMIT) check(code, st);
+  const uvc_info i = inspect(src, threads);
+  py::array_t<float> out({py::ssize_t(i.count), py::ssize_t(3)});
+  float* xyz = out.mutable_data();
+  {
+    CCall call;
+    code = uvc_decode_with_params(src.data, src.size, xyz, 3 * sizeof(float), size_t(i.count), &dp, &st);
   }
   check(code, st);
   return out;
@@ -227,7 +236,7 @@ PYBIND11_MODULE(_core, m) {
   m.def("code_string", [](int code) { return std::string(uvc_code_string(uvc_code(code))); }, py::arg("code"));
   m.def("encode", &encode, py::arg("xyz"), py::arg("options"), py::arg("permutation").none(true));
   m.def("info", &info, py::arg("data"));
-  m.def("decode", &decode, py::arg("data"), py::arg("threads"));
+  m.def("decode", &decode, py::arg("data"), py::arg("threads"), py::arg("max_count"));
   m.def("file_order", &file_order, py::arg("data"), py::arg("xyz"), py::arg("permutation"), py::arg("threads"));
   bind_images(m);
   bind_clouds(m);

@@ -77,6 +77,18 @@ def _count(value: Any, name: str) -> int:
     return int(value)
 
 
+def _max_count(value: Any, data: Any) -> int:
+    """The output limit of a decode, as ``uvc decode --max-count``: None, the command line's
+    default, max(2^24, 64 x the file's bytes); 0, no limit; else at most that many vectors,
+    pixels or points (a file declaring more raises :class:`Error` with ``Code.LIMIT`` before
+    anything is allocated)."""
+    if value is None:
+        return max(1 << 24, 64 * len(data))
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or not 0 <= int(value) < 1 << 64:
+        raise argument_error(f"max_count must be None or an integer in 0 .. 2^64 - 1, got {value!r}")
+    return int(value)
+
+
 def _encode_options(max_error: Optional[float], quantizer: str, bits: int, window_bits: Optional[int], mapping: bool, precise: bool,
                     margin: Optional[float], keep_invalid: bool, threads: int) -> Dict[str, Any]:
     """encode()'s options, checked, as the dict the extension turns into uvc_encode_params."""
@@ -168,15 +180,19 @@ def info(data: Any) -> Dict[str, Any]:
     return _core.info(_as_bytes(data))
 
 
-def decode(data: Any, *, threads: int = 0) -> np.ndarray:
+def decode(data: Any, *, threads: int = 0, max_count: Optional[int] = None) -> np.ndarray:
     """Restores the vectors of a .uvc file: an (N, 3) float32 array of unit vectors in file order.
 
     Row i is input vector ``perm[i]`` (the permutation :func:`encode` returned), within the file's
     declared error in degrees; vectors kept as invalid come last, as (0, 0, 0). The array owns its
     memory. data: bytes-like; the file is checked before anything is written. Raises
     :class:`Error` (``Code.TRUNCATED``, ``CORRUPT``, ``VERSION``, ``NOT_UVC``...) on bad bytes.
+    max_count: a file declaring more than this many vectors raises :class:`Error` (``Code.LIMIT``)
+    before anything is allocated; None (default): max(2^24, 64 x the file's bytes), the command
+    line's default; 0: no limit. Set it when the bytes are untrusted and the default is too large.
     """
-    return _core.decode(_as_bytes(data), _count(threads, "threads"))
+    b = _as_bytes(data)
+    return _core.decode(b, _count(threads, "threads"), _max_count(max_count, b))
 
 
 def file_order(data: Any, vectors: Any, *, threads: int = 0) -> np.ndarray:
@@ -310,7 +326,7 @@ def encode_image(normals: Any, *, mask: Any = None, max_error: Optional[float] =
     return _core.encode_image(pixels, None if m is None else m.view(np.uint8), options)
 
 
-def decode_image(data: Any, *, floats: bool = False, threads: int = 0) -> Tuple[np.ndarray, np.ndarray]:
+def decode_image(data: Any, *, floats: bool = False, threads: int = 0, max_count: Optional[int] = None) -> Tuple[np.ndarray, np.ndarray]:
     """Restores an image file: (normals, mask), arrays that own their memory.
 
     normals: (H, W, 3), or (H, W, 4) with alpha, in the file's pixel type (float32, float16, uint8
@@ -320,8 +336,12 @@ def decode_image(data: Any, *, floats: bool = False, threads: int = 0) -> Tuple[
     whatever the pixel type (codes as 2 v / M - 1, not normalized), (0, 0, 0) where the mask is
     False. mask: (H, W) bool, True where a pixel holds a normal.
     Raises :class:`Error` on damaged bytes and on files of another layout (``Code.UNSUPPORTED``).
+    max_count: a file declaring more than this many pixels raises :class:`Error` (``Code.LIMIT``)
+    before anything is allocated; None (default): max(2^24, 64 x the file's bytes), the command
+    line's default; 0: no limit. Set it when the bytes are untrusted and the default is too large.
     """
-    return tuple(_core.decode_image(_as_bytes(data), bool(floats), _count(threads, "threads")))
+    b = _as_bytes(data)
+    return tuple(_core.decode_image(b, bool(floats), _count(threads, "threads"), _max_count(max_count, b)))
 
 
 # ---- clouds (layout 2) -------------------------------------------------------------------------
@@ -449,7 +469,7 @@ def encode_cloud(positions: Any, normals: Any, *, attributes: Optional[Mapping[s
     return (data, order.astype(np.uint64)) if return_permutation else data
 
 
-def decode_cloud(data: Any, *, threads: int = 0) -> Dict[str, Any]:
+def decode_cloud(data: Any, *, threads: int = 0, max_count: Optional[int] = None) -> Dict[str, Any]:
     """Restores a cloud file: a dict of arrays that own their memory, all in the file's order
     (the input's with ``keep_order=True``, else ``perm`` of :func:`encode_cloud`).
 
@@ -461,8 +481,12 @@ def decode_cloud(data: Any, *, threads: int = 0) -> Dict[str, Any]:
     "faces" (only when the file has faces): an (F, k) uint32 array when every face has k points,
     else a list of F uint32 arrays.
     Raises :class:`Error` on damaged bytes and on files of another layout (``Code.UNSUPPORTED``).
+    max_count: a file declaring more than this many points, faces or face indices raises :class:`Error` (``Code.LIMIT``)
+    before anything is allocated; None (default): max(2^24, 64 x the file's bytes), the command
+    line's default; 0: no limit. Set it when the bytes are untrusted and the default is too large.
     """
-    positions, normals, attrs, sizes, indices = _core.decode_cloud(_as_bytes(data), _count(threads, "threads"))
+    b = _as_bytes(data)
+    positions, normals, attrs, sizes, indices = _core.decode_cloud(b, _count(threads, "threads"), _max_count(max_count, b))
     out: Dict[str, Any] = {"positions": positions, "normals": normals}
     for name, values in attrs:
         out[f"property:{name}" if name in _CLOUD_KEYS else name] = values

@@ -65,6 +65,7 @@ int main(void) {
   { /* an image (layout 1): 3 x 2 float pixels, one without a normal (NaN, kept as held) */
     uvc_image_desc d, got;
     uvc_image_params ip;
+    uvc_decode_params dp;
     float px[6 * 3], vxyz[6 * 3], vals[6 * 3];
     uint8_t mask[6] = {1, 1, 1, 0, 1, 1}, gmask[6];
     unsigned char img[4096];
@@ -85,6 +86,13 @@ int main(void) {
     CHECK(uvc_image_inspect(img, written, &got, NULL, 0, &k, &st) == UVC_OK && k == 1 && got.pixel_type == UVC_PIXEL_F32);
     CHECK(uvc_image_decode(img, written, vxyz, vals, gmask, 6, 0, &st) == UVC_OK && gmask[3] == 0 && vals[9] != vals[9]);
     CHECK(uvc_image_decode(img, written, vxyz, NULL, NULL, 5, 0, &st) == UVC_ERROR_BUFFER_TOO_SMALL);
+    uvc_decode_params_init(&dp);
+    dp.max_count = 6;
+    CHECK(uvc_image_describe(img, written, &dp, &got, NULL, 0, &k, &st) == UVC_OK && k == 1 && got.width == 3);
+    CHECK(uvc_image_decode_with_params(img, written, vxyz, NULL, NULL, 6, &dp, &st) == UVC_OK);
+    dp.max_count = 5;
+    CHECK(uvc_image_describe(img, written, &dp, &got, NULL, 0, NULL, &st) == UVC_ERROR_LIMIT);
+    CHECK(uvc_image_decode_with_params(img, written, vxyz, NULL, NULL, 6, &dp, &st) == UVC_ERROR_LIMIT);
   }
   { /* clouds (layout 2): arrays in, bytes out, arrays back */
     uvc_cloud cloud;
@@ -92,6 +100,8 @@ int main(void) {
     uvc_cloud_info ci;
     uvc_cloud_out co;
     uvc_cloud_property prop, prop_back;
+    uvc_cloud_property_info pi;
+    uvc_decode_params dp;
     unsigned char red[N], red_back[N];
     float pos[3 * N], pos_back[3 * N], nrm_back[3 * N];
     void* cf = NULL;
@@ -127,6 +137,12 @@ int main(void) {
     co.properties = &prop_back;
     co.property_count = 1;
     CHECK(uvc_cloud_decode(cf, cs, &co, &st) == UVC_OK);
+    pi.struct_size = sizeof pi;
+    uvc_decode_params_init(&dp);
+    dp.max_count = N - 1;
+    CHECK(uvc_cloud_inspect_with_params(cf, cs, NULL, &ci, &pi, 1, &st) == UVC_OK && strcmp(pi.name, "red") == 0);
+    CHECK(uvc_cloud_inspect_with_params(cf, cs, &dp, &ci, NULL, 0, &st) == UVC_ERROR_LIMIT);
+    CHECK(uvc_cloud_decode_with_params(cf, cs, &co, &dp, &st) == UVC_ERROR_LIMIT);
     CHECK(memcmp(pos, pos_back, sizeof pos) == 0 && memcmp(red, red_back, sizeof red) == 0);
     CHECK(uvc_scalar_size(UVC_SCALAR_FLOAT64) == 8 && strcmp(uvc_layout_name(UVC_LAYOUT_CLOUD), "cloud") == 0);
     uvc_free(cf);

@@ -1075,6 +1075,45 @@ def one_cell(count, invalid=0):
     return set_file(count, invalid, 1, 0.0, [(1, count - invalid, len(block))], [block])
 
 
+def image_declaring(src, width, height):
+    """A 1.1 image file (a tests/golden/1.1 one) made to declare width x height pixels: IMAG's data
+    window, the header's count and the DATA payload's header say so, every checksum valid; its
+    stripes stay those of the small image, so only a full decode finds them short (SPEC.md 23)."""
+    f = File(read(os.path.join(HERE, "1.1", src)))
+    imag = f.chunk(b"IMAG")
+    struct.pack_into("<II", imag, 0, width, height)
+    struct.pack_into("<II", imag, 24, width, height)  # the display window: the data window
+    p = f.payload()
+    pos = 4
+    for _ in range(3):  # width, height, rows per stripe (varints)
+        while p[pos] & 0x80:
+            pos += 1
+        pos += 1
+    old_rows = ref_varints(p[4:pos])[2]
+    f.set_payload(p[:4] + varint(width) + varint(height) + varint(min(old_rows, height)) + p[pos:])
+    f.set(32, "Q", width * height)
+    return f.bytes()
+
+
+def ref_varints(b):
+    out, v, shift = [], 0, 0
+    for x in b:
+        v |= (x & 0x7F) << shift
+        shift += 7
+        if not x & 0x80:
+            out.append(v)
+            v, shift = 0, 0
+    return out
+
+
+def cloud_declaring(src, count):
+    """A 1.1 cloud file (a tests/golden/1.1 one) whose header declares count points, every checksum
+    valid: its streams hold the small cloud's points, so only decoding them finds them short."""
+    f = File(read(os.path.join(HERE, "1.1", src)))
+    f.set(32, "Q", count)
+    return f.bytes()
+
+
 def hostile(d):
     os.makedirs(d, exist_ok=True)
     rows = []
@@ -1083,13 +1122,15 @@ def hostile(d):
         """The codes of uvc_inspect, of uvc_decode into 16 vectors, and of a decode with an output
         limit of 16 vectors, which the reference decoder (decode(data, max_count=16)) must give too:
         the limit comes before the codec's data, so that even the files it would take hours to
-        read in Python are answered at once."""
+        read in Python are answered at once. The reference decoder reads format 1.0: a file of
+        layout 1 or 2 it refuses as UNSUPPORTED (its limit is libuvc's alone)."""
         try:
             ref.decode(data, max_count=16)
             got = "UVC_OK"
         except ref.UvcError as e:
             got = e.name
-        assert got == limited_code, "%s: the reference decoder says %s, expected %s" % (name, got, limited_code)
+        want = limited_code if data[12] == 0 else "UVC_ERROR_UNSUPPORTED"
+        assert got == want, "%s: the reference decoder says %s, expected %s" % (name, got, want)
         write(os.path.join(d, name + ".uvc"), data)
         rows.append((name + ".uvc", inspect_code, decode_code, limited_code, "%d bytes: %s" % (len(data), why)))
 
@@ -1123,6 +1164,20 @@ def hostile(d):
     add("set_counts_free_zeros", set_file(1 << 26, 0, 1 << 23, 32768.0, [(1 << 23, 1 << 26, len(counts_block))], [counts_block]), C, SMALL, LIMIT,
         "codec 1, per-cell counts over %d cells for 2^26 vectors, in a 10-byte stream of zero counts: they sum to 0 (M16; "
         "read in O(1), as the zero-cost stream it is)" % cells)
+    # Images and clouds (format 1.1): no bound in their size (SPEC.md 18.1), so the limit is the
+    # caller's; uvc_image_describe, uvc_cloud_inspect_with_params and their decoders take it too.
+    add("image_65535x65535", image_declaring("image-u8-alpha.uvc", 65535, 65535), OK, SMALL, LIMIT,
+        "layout 1, a 3 x 2 image's stripes under an IMAG declaring 65535 x 65535 pixels (about 2^32): its description is "
+        "valid, 48 GiB of float output; the stripes are short")
+    add("image_4096x4096", image_declaring("image-f32-background.uvc", 4096, 4096), C, SMALL, LIMIT,
+        "layout 1, a 2 x 2 image's stripes under an IMAG declaring 4096 x 4096 = 2^24 pixels (inspect decodes up to 2^24): "
+        "the stripes are short")
+    add("cloud_points_2p32m1", cloud_declaring("cloud-empty.uvc", (1 << 32) - 1), OK, SMALL, LIMIT,
+        "layout 2, an empty cloud's streams under a header declaring 2^32 - 1 points: its description is valid, "
+        "48 GiB of positions; the streams are short")
+    add("cloud_mesh_points_2p28", cloud_declaring("cloud-mesh.uvc", 1 << 28), OK, SMALL, LIMIT,
+        "layout 2, a 16-point mesh's streams under a header declaring 2^28 points: its description is valid, 3 GiB of "
+        "positions; the streams are short")
     with open(os.path.join(d, "MANIFEST.tsv"), "w") as fh:
         fh.write("# file\tuvc_inspect\tuvc_decode into 16 vectors\tdecoding with max_count 16 (libuvc and the reference decoder)\t"
                  "what it is (made by golden_tool.py hostile)\n")

@@ -86,21 +86,36 @@ struct DecodedCloud {
   std::vector<uint8_t> positions;
 };
 
+// The description and every property's, in one read of the file, under the output limit of
+// params (points, faces, face indices) before anything is allocated.
+std::vector<uvc_cloud_property_info> inspect_cloud(const std::vector<uint8_t>& bytes, const std::string& file, const uvc_decode_params* params,
+                                                   uvc_cloud_info& info) {
+  std::vector<uvc_cloud_property_info> props(16);  // one call for most clouds, two for more properties
+  uvc_status st;
+  info.struct_size = sizeof info;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    for (uvc_cloud_property_info& p : props) p.struct_size = sizeof p;
+    const uvc_code c = uvc_cloud_inspect_with_params(bytes.data(), bytes.size(), params, &info, props.data(), uint32_t(props.size()), &st);
+    if (c == UVC_ERROR_LIMIT) throw Error(file + ": " + st.message + "; to decode it anyway, raise --max-count (0: no limit)");
+    check(c, st, file);
+    if (info.property_count <= props.size()) break;
+    props.resize(info.property_count);
+  }
+  props.resize(info.property_count);
+  return props;
+}
+
 DecodedCloud decode_cloud(const std::vector<uint8_t>& bytes, const std::string& file, int threads, uint64_t max_count) {
   DecodedCloud out;
   uvc_status st;
   out.info.struct_size = sizeof out.info;
-  check(uvc_cloud_inspect(bytes.data(), bytes.size(), &out.info, &st), st, file);
+  uvc_decode_params dp;
+  uvc_decode_params_init(&dp);
+  dp.threads = uint32_t(threads);
+  dp.max_count = max_count;
+  out.props = inspect_cloud(bytes, file, &dp, out.info);
   const uvc_cloud_info& info = out.info;
-  if (max_count && (info.count > max_count || info.face_index_count > max_count || info.face_count > max_count))
-    throw Error(file + ": the file declares " + std::to_string(info.count) + " points and " + std::to_string(info.face_index_count) +
-                " face indices, more than the limit of " + std::to_string(max_count) + "; to decode it anyway, raise --max-count (0: no limit)");
   const size_t n = size_t(info.count);
-  out.props.resize(info.property_count);
-  for (uint32_t i = 0; i < info.property_count; ++i) {
-    out.props[i].struct_size = sizeof out.props[i];
-    check(uvc_cloud_property_at(bytes.data(), bytes.size(), i, &out.props[i], &st), st, file);
-  }
   CloudData& d = out.data;
   d.count = info.count;
   const size_t ncol = 6 + info.property_count;
@@ -130,7 +145,7 @@ DecodedCloud decode_cloud(const std::vector<uint8_t>& bytes, const std::string& 
   o.face_sizes = d.face_sizes.data();
   o.face_indices = d.face_indices.data();
   o.comments = comments.data();
-  check(uvc_cloud_decode(bytes.data(), bytes.size(), &o, &st), st, file);
+  check(uvc_cloud_decode_with_params(bytes.data(), bytes.size(), &o, &dp, &st), st, file);
   d.comments = comments.data();
   d.has_faces = info.face_count > 0;
   d.face_size_type = uint8_t(info.face_size_type);
@@ -280,8 +295,7 @@ int run_cloud_stat(const StatArgs& a) {
     uvc_status st;
     check(uvc_inspect(bytes.data(), bytes.size(), &base, &st), st, a.input);
     uvc_cloud_info info;
-    info.struct_size = sizeof info;
-    check(uvc_cloud_inspect(bytes.data(), bytes.size(), &info, &st), st, a.input);
+    const std::vector<uvc_cloud_property_info> props = inspect_cloud(bytes, a.input, nullptr, info);
     nlohmann::ordered_json j;
     const double n = info.count ? double(info.count) : 1.0;
     j["file"] = a.input;
@@ -306,10 +320,7 @@ int run_cloud_stat(const StatArgs& a) {
     nlohmann::ordered_json streams;
     streams["positions"] = info.positions_bytes;
     streams["normals"] = info.normals_bytes;
-    for (uint32_t i = 0; i < info.property_count; ++i) {
-      uvc_cloud_property_info pi;
-      pi.struct_size = sizeof pi;
-      check(uvc_cloud_property_at(bytes.data(), bytes.size(), i, &pi, &st), st, a.input);
+    for (const uvc_cloud_property_info& pi : props) {
       const std::string name = streams.contains(pi.name) ? std::string("property:") + pi.name : std::string(pi.name);
       streams[name] = pi.bytes;
     }

@@ -262,15 +262,25 @@ ImageInput read_image_input(const std::string& path, const io::ImageOptions& o) 
   return in;
 }
 
-uvc_image_desc inspect_image(const std::vector<uint8_t>& bytes, const std::string& file, std::vector<uint8_t>* meta) {
+// The file's description: checked in full (uvc_image_inspect) for stat; for a decode (limit not
+// NULL), read without its stripes under the output limit (uvc_image_describe), since the decode
+// checks every stripe before it writes anything.
+uvc_image_desc inspect_image(const std::vector<uint8_t>& bytes, const std::string& file, std::vector<uint8_t>* meta,
+                             const uvc_decode_params* limit = nullptr) {
   uvc_image_desc d;
   uvc_image_desc_init(&d);
   uvc_status st;
   size_t msize = 0;
-  if (uvc_image_inspect(bytes.data(), bytes.size(), &d, nullptr, 0, &msize, &st) != UVC_OK) throw Error(file + ": " + st.message);
+  auto call = [&](void* m, size_t cap) {
+    const uvc_code c = limit ? uvc_image_describe(bytes.data(), bytes.size(), limit, &d, m, cap, &msize, &st)
+                             : uvc_image_inspect(bytes.data(), bytes.size(), &d, m, cap, &msize, &st);
+    if (c == UVC_ERROR_LIMIT) throw Error(file + ": " + st.message + "; to decode it anyway, raise --max-count (0: no limit)");
+    if (c != UVC_OK) throw Error(file + ": " + st.message);
+  };
+  call(nullptr, 0);
   if (meta) {
     meta->resize(msize);
-    if (msize && uvc_image_inspect(bytes.data(), bytes.size(), &d, meta->data(), msize, &msize, &st) != UVC_OK) throw Error(file + ": " + st.message);
+    if (msize) call(meta->data(), msize);
   }
   return d;
 }
@@ -280,14 +290,19 @@ struct DecodedImage {
   std::vector<uint8_t> values, mask;
 };
 
-DecodedImage decode_image(const std::vector<uint8_t>& bytes, const uvc_image_desc& d, int threads, const std::string& file) {
+DecodedImage decode_image(const std::vector<uint8_t>& bytes, const uvc_image_desc& d, int threads, const std::string& file,
+                          uint64_t max_count = 0) {
   DecodedImage r;
   const size_t n = size_t(d.width) * d.height;
   r.xyz.resize(n * 3);
   r.values.resize(n * (3 + d.alpha) * value_size(d.pixel_type));
   r.mask.resize(n);
   uvc_status st;
-  if (uvc_image_decode(bytes.data(), bytes.size(), r.xyz.data(), r.values.data(), r.mask.data(), n, uint32_t(threads), &st) != UVC_OK)
+  uvc_decode_params dp;
+  uvc_decode_params_init(&dp);
+  dp.threads = uint32_t(threads);
+  dp.max_count = max_count;
+  if (uvc_image_decode_with_params(bytes.data(), bytes.size(), r.xyz.data(), r.values.data(), r.mask.data(), n, &dp, &st) != UVC_OK)
     throw Error(file + ": " + st.message);
   return r;
 }
@@ -435,17 +450,14 @@ int run_decode_image(const DecodeArgs& a, const std::vector<uint8_t>& bytes) {
     throw Error(a.input + ": an image file decodes alone: --like and --permutation are for sets");
   std::vector<std::string> inputs = {a.input};
   io::refuse_overwrite(a.output, inputs);
-  // The output limit before anything is decoded, as for sets (--max-count): capacity 0 reads the
-  // header and the chunk frames only. A stripe's bytes bound its pixels, so the default passes
-  // every file an encoder writes.
+  // The output limit before anything is allocated, as for sets (--max-count), and the description
+  // without decoding the stripes (the decode below checks them).
   uvc_decode_params dp;
   uvc_decode_params_init(&dp);
   dp.max_count = a.max_count >= 0 ? uint64_t(a.max_count) : default_max_count(bytes.size());
-  uvc_status lst;
-  if (uvc_decode_with_params(bytes.data(), bytes.size(), nullptr, 12, 0, &dp, &lst) == UVC_ERROR_LIMIT)
-    throw Error(a.input + ": " + lst.message + "; to decode it anyway, raise --max-count (0: no limit)");
+  dp.threads = uint32_t(a.threads);
   std::vector<uint8_t> meta;
-  const uvc_image_desc d = inspect_image(bytes, a.input, &meta);
+  const uvc_image_desc d = inspect_image(bytes, a.input, &meta, &dp);
   std::vector<io::ImageAttribute> attrs;
   if (!meta.empty() && !unpack_attributes(meta.data(), meta.size(), attrs)) {
     std::fprintf(stderr, "uvc: warning: %s: its attribute chunk (imta) is malformed: attributes not restored\n", a.input.c_str());
@@ -454,7 +466,7 @@ int run_decode_image(const DecodeArgs& a, const std::vector<uint8_t>& bytes) {
   const io::FileKind kind = io::file_kind(a.output);
   if (kind == io::FileKind::pointcloud) throw Error(a.output + ": an image file decodes to an image or to vectors, not to a point cloud");
   const size_t n = size_t(d.width) * d.height;
-  const DecodedImage img = decode_image(bytes, d, a.threads, a.input);
+  const DecodedImage img = decode_image(bytes, d, a.threads, a.input, dp.max_count);
   if (kind == io::FileKind::vectors) {  // one vector per pixel, row-major, (0, 0, 0) without a normal
     io::write_vectors(a.output, img.xyz.data(), n);
     if (a.verbose) std::printf("uvc: %s: %zu vectors, one per pixel, row-major\n", a.output.c_str(), n);

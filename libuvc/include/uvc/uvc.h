@@ -417,8 +417,10 @@ UVC_API uvc_code uvc_cloud_property_at(const void* src, size_t size, uint32_t in
  * properties[i].data (count values; NULL: skipped, properties may be NULL with property_count 0),
  * face_sizes / face_indices (NULL: skipped), comments (comments_bytes + 1 bytes, NUL-terminated;
  * NULL: skipped). Set what you want in *cloud (the pointers below), threads as in uvc_decode.
- * Nothing is written when the file is damaged. Errors: those of uvc_cloud_inspect,
- * UVC_ERROR_ARGUMENT (property_count does not match), UVC_ERROR_MEMORY. */
+ * Nothing is written when the file is damaged. A call asking for the comments alone (every array
+ * pointer NULL) decodes no stream: the file is checked as uvc_cloud_inspect checks it.
+ * Errors: those of uvc_cloud_inspect, UVC_ERROR_ARGUMENT (property_count does not match),
+ * UVC_ERROR_MEMORY. */
 typedef struct uvc_cloud_out {
   uint32_t struct_size;       /* sizeof(uvc_cloud_out) */
   uint32_t threads;
@@ -431,6 +433,24 @@ typedef struct uvc_cloud_out {
   char* comments;
 } uvc_cloud_out;
 UVC_API uvc_code uvc_cloud_decode(const void* src, size_t size, uvc_cloud_out* out, uvc_status* status);
+
+/* uvc_cloud_inspect with an output limit, and every property's description in the same call
+ * (one read of the file, where uvc_cloud_property_at reads it once per property). params
+ * (optional, NULL: no limit): max_count > 0 fails with UVC_ERROR_LIMIT when the file declares more
+ * points, faces or face indices than that, so a caller sizes nothing from an untrusted file above
+ * its limit (a cloud's output has no bound in its size, SPEC.md section 18.1). properties
+ * (optional): property_capacity entries, each filled (struct_size set) for the first
+ * min(property_capacity, info->property_count) properties; info->property_count says how many
+ * the file has. Errors: those of uvc_cloud_inspect, UVC_ERROR_LIMIT. */
+UVC_API uvc_code uvc_cloud_inspect_with_params(const void* src, size_t size, const uvc_decode_params* params,
+                                               uvc_cloud_info* info, uvc_cloud_property_info* properties,
+                                               uint32_t property_capacity, uvc_status* status);
+
+/* uvc_cloud_decode with params (NULL: the defaults; out->threads is used when params is NULL):
+ * threads, and max_count, checked on the points, faces and face indices the file declares before
+ * anything is allocated or decoded (UVC_ERROR_LIMIT). */
+UVC_API uvc_code uvc_cloud_decode_with_params(const void* src, size_t size, uvc_cloud_out* out,
+                                              const uvc_decode_params* params, uvc_status* status);
 
 /* The stored order of a cloud file, recomputed from its source's positions and normals (count
  * must equal the file's): stored point i is input point order[i]. The source is encoded again with
@@ -541,6 +561,22 @@ UVC_API uvc_code uvc_image_inspect(const void* src, size_t size, uvc_image_desc*
  * Nothing is written when the file is damaged. Errors: those of uvc_image_inspect. */
 UVC_API uvc_code uvc_image_decode(const void* src, size_t size, float* xyz, void* values, uint8_t* mask, size_t capacity,
                                   uint32_t threads, uvc_status* status);
+
+/* The description of an image file, cheaply: the header, every chunk's checksum, IMAG and the
+ * DATA payload's header, but none of its stripes (uvc_image_decode checks those before it writes
+ * anything), where uvc_image_inspect decodes every stripe of an image of up to 2^24 pixels. What a
+ * caller needs to size uvc_image_decode's arrays. desc, metadata, metadata_capacity, metadata_size:
+ * as uvc_image_inspect (desc->lossless comes from the payload's header). params (optional, NULL:
+ * no limit): max_count > 0 fails with UVC_ERROR_LIMIT when width * height is above it (an image's
+ * output has no bound in its size, SPEC.md section 18.1). Errors: those of uvc_image_inspect,
+ * UVC_ERROR_LIMIT. */
+UVC_API uvc_code uvc_image_describe(const void* src, size_t size, const uvc_decode_params* params, uvc_image_desc* desc,
+                                    void* metadata, size_t metadata_capacity, size_t* metadata_size, uvc_status* status);
+
+/* uvc_image_decode with params (NULL: the defaults): threads, and max_count, checked on
+ * width * height before anything is allocated or decoded (UVC_ERROR_LIMIT). */
+UVC_API uvc_code uvc_image_decode_with_params(const void* src, size_t size, float* xyz, void* values, uint8_t* mask,
+                                              size_t capacity, const uvc_decode_params* params, uvc_status* status);
 
 #ifdef __cplusplus
 }

@@ -241,6 +241,39 @@ Status open_cloud(const void* src, size_t size, ParsedFile& f, CloudFile& c) {
   return read_cloud(f, c);
 }
 
+// The output limit (max_count) on what a file declares, before anything sized by it is
+// allocated: points, faces and face indices each.
+Status check_limit(const ParsedFile& f, const CloudFile& c, uint64_t max_count) {
+  if (!max_count) return Status::success();
+  const uint64_t indices = c.faces ? load_le(c.faces->body, 8) : 0;
+  const struct { uint64_t n; const char* what; } declared[3] = {{f.header.count, "points"}, {c.d.face_count, "faces"}, {indices, "face indices"}};
+  for (const auto& k : declared)
+    if (k.n > max_count)
+      return fail(UVC_ERROR_LIMIT, "the cloud declares " + std::to_string(k.n) + " " + k.what + ", more than the limit (max_count) of " + std::to_string(max_count));
+  return Status::success();
+}
+
+void write_comments(const CloudFile& c, char* comments) {
+  if (!comments) return;
+  if (c.text && c.text->size) std::memcpy(comments, c.text->body, size_t(c.text->size));
+  comments[c.text ? size_t(c.text->size) : 0] = '\0';
+}
+
+void fill_property(const CloudFile& c, uint32_t index, uvc_cloud_property_info* info) {
+  uint32_t seen = 0;
+  for (uint32_t col = 0; col < c.d.columns.size(); ++col) {
+    const Column& k = c.d.columns[col];
+    if (k.role != 6 || seen++ != index) continue;
+    std::memset(info, 0, sizeof *info);
+    info->struct_size = sizeof *info;
+    info->type = k.type;
+    info->column = col;
+    info->bytes = c.property_size[index];
+    std::snprintf(info->name, sizeof info->name, "%s", k.name.c_str());
+    return;
+  }
+}
+
 }  // namespace
 
 extern "C" {
@@ -285,11 +318,22 @@ uvc_code uvc_cloud_encode(const uvc_cloud* cloud, const uvc_cloud_params* params
 }
 
 uvc_code uvc_cloud_inspect(const void* src, size_t size, uvc_cloud_info* info, uvc_status* status) {
+  return uvc_cloud_inspect_with_params(src, size, nullptr, info, nullptr, 0, status);
+}
+
+uvc_code uvc_cloud_inspect_with_params(const void* src, size_t size, const uvc_decode_params* params, uvc_cloud_info* info,
+                                       uvc_cloud_property_info* properties, uint32_t property_capacity, uvc_status* status) {
   return guarded(0, size / 2, status, [&]() -> Status {
     if (!info || info->struct_size < sizeof(uvc_cloud_info)) return fail(UVC_ERROR_ARGUMENT, "info is NULL or info->struct_size is too small");
+    if (properties)
+      for (uint32_t i = 0; i < property_capacity; ++i)
+        if (properties[i].struct_size < sizeof(uvc_cloud_property_info))
+          return fail(UVC_ERROR_ARGUMENT, "properties[" + std::to_string(i) + "].struct_size is too small");
+    UVC_TRY(decode_params_check(params));
     ParsedFile f;
     CloudFile c;
     UVC_TRY(open_cloud(src, size, f, c));
+    UVC_TRY(check_limit(f, c, decode_params_max_count(params)));
     const Description& d = c.d;
     std::memset(info, 0, sizeof *info);
     info->struct_size = sizeof *info;
@@ -317,6 +361,8 @@ uvc_code uvc_cloud_inspect(const void* src, size_t size, uvc_cloud_info* info, u
       else if (k.role < 6) info->normal_columns[k.role - 3] = col, copy_name(info->normal_names[k.role - 3], k.name);
     }
     std::snprintf(info->face_property, sizeof info->face_property, "%s", d.face_property.c_str());
+    if (properties)
+      for (uint32_t i = 0; i < property_capacity && i < info->property_count; ++i) fill_property(c, i, &properties[i]);
     return Status::success();
   });
 }
@@ -328,30 +374,32 @@ uvc_code uvc_cloud_property_at(const void* src, size_t size, uint32_t index, uvc
     CloudFile c;
     UVC_TRY(open_cloud(src, size, f, c));
     if (index >= c.d.property_count()) return fail(UVC_ERROR_ARGUMENT, "property " + std::to_string(index) + ": the file has " + std::to_string(c.d.property_count()));
-    uint32_t seen = 0;
-    for (uint32_t col = 0; col < c.d.columns.size(); ++col) {
-      const Column& k = c.d.columns[col];
-      if (k.role != 6 || seen++ != index) continue;
-      std::memset(info, 0, sizeof *info);
-      info->struct_size = sizeof *info;
-      info->type = k.type;
-      info->column = col;
-      info->bytes = c.property_size[index];
-      std::snprintf(info->name, sizeof info->name, "%s", k.name.c_str());
-    }
+    fill_property(c, index, info);
     return Status::success();
   });
 }
 
 uvc_code uvc_cloud_decode(const void* src, size_t size, uvc_cloud_out* out, uvc_status* status) {
-  return guarded(out ? out->threads : 0, size, status, [&]() -> Status {
+  return uvc_cloud_decode_with_params(src, size, out, nullptr, status);
+}
+
+uvc_code uvc_cloud_decode_with_params(const void* src, size_t size, uvc_cloud_out* out, const uvc_decode_params* params, uvc_status* status) {
+  return guarded(decode_params_threads(params, out ? out->threads : 0), size, status, [&]() -> Status {
     if (!out || out->struct_size < sizeof(uvc_cloud_out)) return fail(UVC_ERROR_ARGUMENT, "out is NULL or out->struct_size is too small");
+    UVC_TRY(decode_params_check(params));
     ParsedFile f;
     CloudFile c;
     UVC_TRY(open_cloud(src, size, f, c));
+    UVC_TRY(check_limit(f, c, decode_params_max_count(params)));
     const size_t n = size_t(f.header.count), np = c.d.property_count();
     if (out->properties && out->property_count != np)
       return fail(UVC_ERROR_ARGUMENT, "property_count is " + std::to_string(out->property_count) + ", the file has " + std::to_string(np));
+    bool arrays = out->positions || out->normals || out->face_sizes || out->face_indices;
+    for (size_t i = 0; out->properties && i < np; ++i) arrays = arrays || out->properties[i].data;
+    if (!arrays) {  // the comments alone: their chunk's checksum is checked, no stream is decoded
+      write_comments(c, out->comments);
+      return Status::success();
+    }
     // Everything decoded and checked before anything is written.
     Decoded dec;
     UVC_TRY(decode_points(f, c, int(team()), dec));
@@ -390,10 +438,7 @@ uvc_code uvc_cloud_decode(const void* src, size_t size, uvc_cloud_out* out, uvc_
         if (out->properties[i].data && n) std::memcpy(const_cast<void*>(out->properties[i].data), props[i].data(), props[i].size());
     if (out->face_sizes) std::memcpy(out->face_sizes, sizes.data(), sizes.size());
     if (out->face_indices) std::memcpy(out->face_indices, idx.data(), idx.size());
-    if (out->comments) {
-      if (c.text && c.text->size) std::memcpy(out->comments, c.text->body, size_t(c.text->size));
-      out->comments[c.text ? size_t(c.text->size) : 0] = '\0';
-    }
+    write_comments(c, out->comments);
     return Status::success();
   });
 }

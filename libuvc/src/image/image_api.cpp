@@ -36,6 +36,34 @@ Status parse_image(const void* src, size_t size, ParsedFile& f) {
   return Status::success();
 }
 
+// The output limit on the pixels a file declares (header count = width * height, check_file),
+// before anything sized by it is allocated.
+Status check_limit(const ParsedFile& f, uint64_t max_count) {
+  if (max_count && f.header.count > max_count)
+    return fail(UVC_ERROR_LIMIT, "the image has " + std::to_string(f.header.count) + " pixels, more than the limit (max_count) of " + std::to_string(max_count));
+  return Status::success();
+}
+
+// The description and the metadata of uvc_image_inspect and uvc_image_describe; decode_max as
+// inspect_file's (0: the payload's header only).
+Status describe_image(const void* src, size_t size, uint64_t max_count, uint64_t decode_max, uvc_image_desc* desc, void* metadata,
+                      size_t metadata_capacity, size_t* metadata_size) {
+  if (!desc || desc->struct_size < sizeof(uvc_image_desc)) return fail(UVC_ERROR_ARGUMENT, "desc is NULL or desc->struct_size is too small");
+  ParsedFile f;
+  UVC_TRY(parse_image(src, size, f));
+  UVC_TRY(check_limit(f, max_count));
+  FileDesc fd;
+  const Chunk* meta = nullptr;
+  UVC_TRY(inspect_file(f, team(), fd, meta, decode_max));
+  const uint64_t msize = meta ? meta->size : 0;
+  if (metadata_size) *metadata_size = size_t(msize);
+  if (metadata && msize > metadata_capacity)
+    return fail(UVC_ERROR_BUFFER_TOO_SMALL, "the metadata has " + std::to_string(msize) + " bytes, the buffer " + std::to_string(metadata_capacity));
+  if (metadata && msize) std::memcpy(metadata, meta->body, size_t(msize));
+  *desc = fd.d;
+  return Status::success();
+}
+
 }  // namespace
 
 extern "C" {
@@ -81,27 +109,34 @@ uvc_code uvc_image_encode(const uvc_image_desc* desc, const void* pixels, size_t
 uvc_code uvc_image_inspect(const void* src, size_t size, uvc_image_desc* desc, void* metadata, size_t metadata_capacity, size_t* metadata_size,
                            uvc_status* status) {
   return guarded_call(0, size / 2, status, [&]() -> Status {
-    if (!desc || desc->struct_size < sizeof(uvc_image_desc)) return fail(UVC_ERROR_ARGUMENT, "desc is NULL or desc->struct_size is too small");
-    ParsedFile f;
-    UVC_TRY(parse_image(src, size, f));
-    FileDesc fd;
-    const Chunk* meta = nullptr;
-    UVC_TRY(inspect_file(f, team(), fd, meta));
-    const uint64_t msize = meta ? meta->size : 0;
-    if (metadata_size) *metadata_size = size_t(msize);
-    if (metadata && msize > metadata_capacity)
-      return fail(UVC_ERROR_BUFFER_TOO_SMALL, "the metadata has " + std::to_string(msize) + " bytes, the buffer " + std::to_string(metadata_capacity));
-    if (metadata && msize) std::memcpy(metadata, meta->body, size_t(msize));
-    *desc = fd.d;
-    return Status::success();
+    return describe_image(src, size, 0, kInspectDecodeMax, desc, metadata, metadata_capacity, metadata_size);
+  });
+}
+
+uvc_code uvc_image_describe(const void* src, size_t size, const uvc_decode_params* params, uvc_image_desc* desc, void* metadata,
+                            size_t metadata_capacity, size_t* metadata_size, uvc_status* status) {
+  return guarded_call(0, size / 2, status, [&]() -> Status {
+    UVC_TRY(decode_params_check(params));
+    return describe_image(src, size, decode_params_max_count(params), 0, desc, metadata, metadata_capacity, metadata_size);
   });
 }
 
 uvc_code uvc_image_decode(const void* src, size_t size, float* xyz, void* values, uint8_t* mask, size_t capacity, uint32_t threads,
                           uvc_status* status) {
+  uvc_decode_params p;
+  uvc_decode_params_init(&p);
+  p.threads = threads;
+  return uvc_image_decode_with_params(src, size, xyz, values, mask, capacity, &p, status);
+}
+
+uvc_code uvc_image_decode_with_params(const void* src, size_t size, float* xyz, void* values, uint8_t* mask, size_t capacity,
+                                      const uvc_decode_params* params, uvc_status* status) {
+  const uint32_t threads = decode_params_threads(params, 0);
   return guarded_call(threads, size / 2 > capacity ? size / 2 : capacity, status, [&]() -> Status {
+    UVC_TRY(decode_params_check(params));
     ParsedFile f;
     UVC_TRY(parse_image(src, size, f));
+    UVC_TRY(check_limit(f, decode_params_max_count(params)));
     if (f.header.count > capacity)
       return fail(UVC_ERROR_BUFFER_TOO_SMALL, "the image has " + std::to_string(f.header.count) + " pixels, the buffers " + std::to_string(capacity));
     DecodedFile df;

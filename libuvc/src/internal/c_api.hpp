@@ -34,4 +34,15 @@ Status with_threads(uint32_t threads, uint64_t work, F&& f) noexcept {
   }
 }
 
+// The options of the layouts' *_with_params decoders (uvc_decode_params: threads, max_count).
+// NULL: the defaults (no limit); a struct_size too small is the caller's error.
+inline Status decode_params_check(const uvc_decode_params* p) {
+  if (p && p->struct_size < sizeof(uvc_decode_params)) return fail(UVC_ERROR_ARGUMENT, "params->struct_size is too small: call uvc_decode_params_init");
+  return Status::success();
+}
+inline uint64_t decode_params_max_count(const uvc_decode_params* p) { return p && p->struct_size >= sizeof *p ? p->max_count : 0; }
+inline uint32_t decode_params_threads(const uvc_decode_params* p, uint32_t fallback) {
+  return p && p->struct_size >= sizeof *p ? p->threads : fallback;
+}
+
 }  // namespace uvc::detail
