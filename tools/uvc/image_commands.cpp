@@ -285,9 +285,26 @@ uvc_image_desc inspect_image(const std::vector<uint8_t>& bytes, const std::strin
   return d;
 }
 
+// Leaves the elements of a resize uninitialized: the decoder writes every one of them or none,
+// so a file that declares a large image and fails its decode touches no page of these arrays.
+template <class T>
+struct Uninitialized : std::allocator<T> {
+  template <class U>
+  struct rebind {
+    using other = Uninitialized<U>;
+  };
+  Uninitialized() = default;
+  template <class U>
+  Uninitialized(const Uninitialized<U>&) noexcept {}
+  template <class U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;
+  }
+};
+
 struct DecodedImage {
-  std::vector<float> xyz;
-  std::vector<uint8_t> values, mask;
+  std::vector<float, Uninitialized<float>> xyz;
+  std::vector<uint8_t, Uninitialized<uint8_t>> values, mask;
 };
 
 DecodedImage decode_image(const std::vector<uint8_t>& bytes, const uvc_image_desc& d, int threads, const std::string& file,
