@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <new>
 #include <iostream>
 #include <limits>
 
@@ -311,9 +312,13 @@ DecodedImage decode_image(const std::vector<uint8_t>& bytes, const uvc_image_des
                           uint64_t max_count = 0) {
   DecodedImage r;
   const size_t n = size_t(d.width) * d.height;
-  r.xyz.resize(n * 3);
-  r.values.resize(n * (3 + d.alpha) * value_size(d.pixel_type));
-  r.mask.resize(n);
+  try {
+    r.xyz.resize(n * 3);
+    r.values.resize(n * (3 + d.alpha) * value_size(d.pixel_type));
+    r.mask.resize(n);
+  } catch (const std::bad_alloc&) {
+    throw Error(file + ": out of memory for the arrays of a " + std::to_string(d.width) + "x" + std::to_string(d.height) + " image");
+  }
   uvc_status st;
   uvc_decode_params dp;
   uvc_decode_params_init(&dp);
