@@ -15,6 +15,7 @@
 #include <cstring>
 #include <iostream>
 #include <memory>
+#include <new>
 
 namespace uvc::tools {
 
@@ -105,7 +106,18 @@ std::vector<uvc_cloud_property_info> inspect_cloud(const std::vector<uint8_t>& b
   return props;
 }
 
+DecodedCloud decode_arrays(const std::vector<uint8_t>& bytes, const std::string& file, int threads, uint64_t max_count);
+
+// A cloud too large for this machine's memory is refused with the file's name.
 DecodedCloud decode_cloud(const std::vector<uint8_t>& bytes, const std::string& file, int threads, uint64_t max_count) {
+  try {
+    return decode_arrays(bytes, file, threads, max_count);
+  } catch (const std::bad_alloc&) {
+    throw Error(file + ": out of memory for the cloud's arrays");
+  }
+}
+
+DecodedCloud decode_arrays(const std::vector<uint8_t>& bytes, const std::string& file, int threads, uint64_t max_count) {
   DecodedCloud out;
   uvc_status st;
   out.info.struct_size = sizeof out.info;
