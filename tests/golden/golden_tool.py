@@ -1175,8 +1175,8 @@ def hostile(d):
     add("cloud_points_2p32m1", cloud_declaring("cloud-empty.uvc", (1 << 32) - 1), OK, SMALL, LIMIT,
         "layout 2, an empty cloud's streams under a header declaring 2^32 - 1 points: its description is valid, "
         "48 GiB of positions; the streams are short")
-    add("cloud_mesh_points_2p28", cloud_declaring("cloud-mesh.uvc", 1 << 28), OK, SMALL, LIMIT,
-        "layout 2, a 16-point mesh's streams under a header declaring 2^28 points: its description is valid, 3 GiB of "
+    add("cloud_points_2p28", cloud_declaring("cloud-empty.uvc", 1 << 28), OK, SMALL, LIMIT,
+        "layout 2, an empty cloud's streams under a header declaring 2^28 points: its description is valid, 3 GiB of "
         "positions; the streams are short")
     with open(os.path.join(d, "MANIFEST.tsv"), "w") as fh:
         fh.write("# file\tuvc_inspect\tuvc_decode into 16 vectors\tdecoding with max_count 16 (libuvc and the reference decoder)\t"

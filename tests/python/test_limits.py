@@ -21,7 +21,7 @@ def limit_error(call, *args, **kwargs):
 @pytest.mark.parametrize("name, decode", [
     ("set_one_cell_2p32m1", uvcodec.decode), ("set_one_cell_2p26", uvcodec.decode),
     ("image_65535x65535", uvcodec.decode_image), ("image_4096x4096", uvcodec.decode_image),
-    ("cloud_points_2p32m1", uvcodec.decode_cloud), ("cloud_mesh_points_2p28", uvcodec.decode_cloud),
+    ("cloud_points_2p32m1", uvcodec.decode_cloud), ("cloud_points_2p28", uvcodec.decode_cloud),
 ])
 def test_hostile_files_stop_at_the_limit(name, decode):
     data = (HOSTILE / f"{name}.uvc").read_bytes()
