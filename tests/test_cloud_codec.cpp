@@ -4,6 +4,7 @@
 // that fail cleanly (or decode safely) on every prefix and many bit flips of their payloads.
 #include "cloud/cloud_codec.hpp"
 #include "uvc/uvc.h"
+#include "splitmix.hpp"
 
 #include <gtest/gtest.h>
 
@@ -17,20 +18,7 @@ using namespace uvc::detail::cloud;
 
 namespace {
 
-struct Rand {  // splitmix64: the same numbers everywhere
-  uint64_t s;
-  uint64_t next() {
-    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return double(next() >> 11) * 0x1.0p-53; }
-  double normal() {  // Box-Muller
-    const double u = uniform() + 1e-300, v = uniform();
-    return std::sqrt(-2 * std::log(u)) * std::cos(6.283185307179586 * v);
-  }
-};
+using uvc_test::Rand;
 
 // Points on a sphere of radius 0.5 and a wavy plane below it, with their exact normals, a little
 // position noise, in scan-like order (sorted by one coordinate); some normals flipped outward-in.

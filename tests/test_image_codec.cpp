@@ -8,6 +8,7 @@
 #ifdef UVC_HAVE_DATAGEN
 #include "normal_maps.hpp"
 #endif
+#include "splitmix.hpp"
 
 #include <gtest/gtest.h>
 
@@ -23,16 +24,7 @@ using namespace uvc::detail::image;
 
 namespace {
 
-struct Rand {  // splitmix64: the same numbers everywhere
-  uint64_t s;
-  uint64_t next() {
-    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return double(next() >> 11) * 0x1.0p-53; }
-};
+using uvc_test::Rand;
 
 // A world-space pass: spheres over a tilted floor, background where neither is hit, plus a little
 // noise so that residuals are not all zero.

@@ -6,6 +6,7 @@
 #include "internal/bytes.hpp"
 #include "image/image_file.hpp"
 #include "internal/container.hpp"
+#include "splitmix.hpp"
 
 #include <uvc/uvc.h>
 
@@ -30,16 +31,7 @@ using uvc::detail::image::half_to_float;
 
 namespace {
 
-struct Rand {  // splitmix64
-  uint64_t s;
-  uint64_t next() {
-    uint64_t z = (s += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return double(next() >> 11) * 0x1.0p-53; }
-};
+using uvc_test::Rand;
 
 size_t vsize(uint32_t t) { return t == UVC_PIXEL_F32 ? 4 : t == UVC_PIXEL_U8 ? 1 : 2; }
 bool is_code(uint32_t t) { return t == UVC_PIXEL_U8 || t == UVC_PIXEL_U16; }
