@@ -1,6 +1,7 @@
 // uvc encode / decode / stat of whole clouds (cloud_commands.hpp): converters' CloudData to the
 // C API's uvc_cloud and back. Everything about the format is libuvc's (uvc_cloud_*).
 #include "cloud_commands.hpp"
+#include "report.hpp"
 
 #include "cloud_data.hpp"
 #include "vector_io.hpp"
@@ -428,14 +429,7 @@ int run_cloud_stat(const StatArgs& a) {
         j["error_cloud_scale_deg"] = scale;
       }
     }
-    if (a.json) {
-      std::cout << j.dump(2) << "\n";
-    } else {
-      for (auto it = j.begin(); it != j.end(); ++it) {
-        const std::string v = it.value().is_string() ? it.value().get<std::string>() : it.value().dump();
-        std::printf("%-24s %s\n", it.key().c_str(), v.c_str());
-      }
-    }
+    print_report(j, a.json);
     return rc;
   });
 }

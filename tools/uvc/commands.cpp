@@ -1,4 +1,5 @@
 #include "commands.hpp"
+#include "report.hpp"
 
 #include "image_commands.hpp"  // layout hook: image
 #include "cloud_commands.hpp"  // layout hook: cloud
@@ -337,16 +338,20 @@ int run_stat(const StatArgs& a) {
     } else if (a.check) {
       throw Failure("--check needs --reference");
     }
-    if (a.json) {
-      std::cout << j.dump(2) << "\n";
-    } else {
-      for (auto it = j.begin(); it != j.end(); ++it) {
-        std::string v = it.value().is_string() ? it.value().get<std::string>() : it.value().dump();
-        std::printf("%-24s %s\n", it.key().c_str(), v.c_str());
-      }
-    }
+    print_report(j, a.json);
     return rc;
   });
+}
+
+void print_report(const nlohmann::ordered_json& j, bool json) {
+  if (json) {
+    std::cout << j.dump(2) << "\n";
+    return;
+  }
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string v = it.value().is_string() ? it.value().get<std::string>() : it.value().dump();
+    std::printf("%-24s %s\n", it.key().c_str(), v.c_str());
+  }
 }
 
 }  // namespace uvc::tools

@@ -1,4 +1,5 @@
 #include "image_commands.hpp"
+#include "report.hpp"
 
 #include "heatmap.hpp"
 #include "image_io.hpp"
@@ -667,14 +668,7 @@ int run_stat_image(const StatArgs& a, const std::vector<uint8_t>& bytes) {
     }
     if (want_images) j["error_scale_deg"] = scale;
   }
-  if (a.json) {
-    std::cout << j.dump(2) << "\n";
-  } else {
-    for (auto it = j.begin(); it != j.end(); ++it) {
-      const std::string v = it.value().is_string() ? it.value().get<std::string>() : it.value().dump();
-      std::printf("%-24s %s\n", it.key().c_str(), v.c_str());
-    }
-  }
+  print_report(j, a.json);
   return rc;
 }
 
