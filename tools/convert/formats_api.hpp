@@ -29,7 +29,13 @@ struct ImageAttribute {
   std::string name, type, value;
 };
 
-// An image as its file holds it: every channel of the first subimage, as float.
+// One part (subimage) of an image file, as its header gives it.
+struct ImagePart {
+  std::string name;                    // "" when the file names none
+  std::vector<std::string> channels;
+};
+
+// An image as its file holds it: every channel of one part (subimage), as float.
 struct RawImage {
   int width = 0, height = 0;                               // the data window
   int x = 0, y = 0, full_x = 0, full_y = 0, full_width = 0, full_height = 0;  // its origin; the display window
@@ -42,6 +48,8 @@ struct RawImage {
   std::vector<PixelType> channel_types;                    // per channel, in file order
   std::vector<ImageAttribute> attributes;                  // the header's, but OpenImageIO's own ("oiio:*")
   int tile_width = 0, tile_height = 0;                     // 0: scanlines
+  int part = 0;                                            // the part read
+  std::vector<ImagePart> parts;                            // every part of the file (one but for multi-part EXR, multi-page TIFF)
 };
 
 // A request to write an image into memory.
@@ -56,6 +64,8 @@ struct ImageWrite {
   int alpha_channel = -1;                    // -1: the channel named "A", if any
   std::vector<ImageAttribute> attributes;    // written after the writer's own ("Software": uvc)
   int tile_width = 0, tile_height = 0;       // 0: scanlines
+  std::string part_name;                     // EXR: the part's name, "" none
+  std::vector<ImageWrite> more_parts;        // EXR: further parts after this one (a multi-part file)
 };
 
 struct RawCloud {
@@ -70,7 +80,8 @@ struct ImageFormatsApi {
   const char* tag;        // UVC_FORMATS_TAG of the build: loader and module must agree
   const char* package;    // "OpenImageIO x.y.z"
   uint32_t sizes[3];      // sizeof RawImage, ImageWrite, std::string
-  bool (*read_image)(const std::string& path, RawImage& out, std::string& error);
+  // part >= 0: that part's pixels (and every part's header in out.parts); part < 0: out.parts only.
+  bool (*read_image)(const std::string& path, int part, RawImage& out, std::string& error);
   bool (*write_image)(const ImageWrite& request, std::vector<uint8_t>& bytes, std::string& error);
 };
 
@@ -85,7 +96,7 @@ struct CloudFormatsApi {
   bool (*estimate_normals)(const std::vector<double>& positions, int k, std::vector<double>& normals, std::string& error);
 };
 
-constexpr uint32_t kFormatsApiVersion = 3;  // 2: attributes, channel types, tiles; 3: raw cloud properties, normal estimation
+constexpr uint32_t kFormatsApiVersion = 4;  // 2: attributes, channel types, tiles; 3: raw cloud properties, normal estimation; 4: parts
 
 }  // namespace uvc::io
 

@@ -117,7 +117,10 @@ void out_attribute(const OIIO::ParamValue& p, std::vector<ImageAttribute>& out) 
   out.push_back(std::move(a));
 }
 
-bool read_image(const std::string& path, RawImage& out, std::string& error) {
+// The part's name as OpenImageIO reports it (EXR parts; "" for files without names).
+std::string part_name(const OIIO::ImageSpec& s) { return s.get_string_attribute("oiio:subimagename"); }
+
+bool read_image(const std::string& path, int part, RawImage& out, std::string& error) {
   const QuietStderr quiet;
   try {
     OIIO::ImageSpec config;
@@ -130,7 +133,23 @@ bool read_image(const std::string& path, RawImage& out, std::string& error) {
       if (error.empty()) error = "not an image file OpenImageIO can read";
       return false;
     }
-    const OIIO::ImageSpec& s = in->spec();
+    std::vector<ImagePart> parts;
+    for (int i = 0; in->seek_subimage(i, 0); ++i) {
+      const OIIO::ImageSpec& ps = in->spec();
+      ImagePart p;
+      p.name = part_name(ps);
+      for (int c = 0; c < ps.nchannels; ++c) p.channels.push_back(ps.channel_name(c));
+      parts.push_back(std::move(p));
+    }
+    (void)in->geterror();  // the failed seek past the last part
+    out = RawImage{};
+    out.parts = parts;
+    if (part < 0) return true;
+    if (size_t(part) >= parts.size() || !in->seek_subimage(part, 0)) {
+      error = "has no part " + std::to_string(part) + " (it has " + std::to_string(parts.size()) + ")";
+      return false;
+    }
+    const OIIO::ImageSpec s = in->spec();
     if (s.deep) {
       error = "deep images are not supported";
       return false;
@@ -148,7 +167,7 @@ bool read_image(const std::string& path, RawImage& out, std::string& error) {
       error = "the image is too large (" + std::to_string(s.width) + "x" + std::to_string(s.height) + ", " + std::to_string(s.nchannels) + " channels)";
       return false;
     }
-    out = RawImage{};
+    out.part = part;
     out.width = s.width;
     out.height = s.height;
     out.x = s.x;
@@ -169,7 +188,7 @@ bool read_image(const std::string& path, RawImage& out, std::string& error) {
     out.tile_height = s.tile_height;
     for (const OIIO::ParamValue& p : s.extra_attribs) out_attribute(p, out.attributes);
     out.pixels.resize(size_t(values));
-    if (!in->read_image(0, 0, 0, s.nchannels, OIIO::TypeDesc::FLOAT, out.pixels.data())) {
+    if (!in->read_image(part, 0, 0, s.nchannels, OIIO::TypeDesc::FLOAT, out.pixels.data())) {
       error = trimmed(in->geterror());
       if (error.empty()) error = "read error";
       out = RawImage{};
@@ -182,6 +201,35 @@ bool read_image(const std::string& path, RawImage& out, std::string& error) {
     error = e.what();
     return false;
   }
+}
+
+// The header of one image (or part) to write.
+OIIO::ImageSpec spec_of(const ImageWrite& r, const OIIO::ImageOutput& out) {
+  OIIO::ImageSpec spec(r.width, r.height, int(r.channels.size()), type_desc(r.file_type));
+  spec.x = r.x;
+  spec.y = r.y;
+  spec.full_x = r.full_x;
+  spec.full_y = r.full_y;
+  spec.full_width = r.full_width > 0 ? r.full_width : r.width;
+  spec.full_height = r.full_height > 0 ? r.full_height : r.height;
+  spec.channelnames = r.channels;
+  spec.alpha_channel = r.alpha_channel;
+  for (size_t c = 0; c < r.channels.size() && r.alpha_channel < 0; ++c)
+    if (r.channels[c] == "A") spec.alpha_channel = int(c);
+  if (r.tile_width > 0 && r.tile_height > 0 && out.supports("tiles")) {
+    spec.tile_width = r.tile_width;
+    spec.tile_height = r.tile_height;
+  }
+  if (spec.alpha_channel >= 0) spec.attribute("oiio:UnassociatedAlpha", 1);  // colour as given, not divided by alpha
+  spec.attribute("Software", "uvc");
+  if (!r.part_name.empty()) spec.attribute("oiio:subimagename", r.part_name);
+  for (const ImageAttribute& a : r.attributes) {
+    const OIIO::TypeDesc t(a.type);
+    if (t == OIIO::TypeDesc::STRING) spec.attribute(a.name, a.value);
+    else if (t.basetype != OIIO::TypeDesc::UNKNOWN && t.basetype != OIIO::TypeDesc::STRING && t.size() == a.value.size())
+      spec.attribute(a.name, t, a.value.data());
+  }
+  return spec;
 }
 
 bool write_image(const ImageWrite& r, std::vector<uint8_t>& bytes, std::string& error) {
@@ -197,34 +245,22 @@ bool write_image(const ImageWrite& r, std::vector<uint8_t>& bytes, std::string& 
       error = std::string("the ") + out->format_name() + " writer cannot write to memory";
       return false;
     }
-    OIIO::ImageSpec spec(r.width, r.height, int(r.channels.size()), type_desc(r.file_type));
-    spec.x = r.x;
-    spec.y = r.y;
-    spec.full_x = r.full_x;
-    spec.full_y = r.full_y;
-    spec.full_width = r.full_width > 0 ? r.full_width : r.width;
-    spec.full_height = r.full_height > 0 ? r.full_height : r.height;
-    spec.channelnames = r.channels;
-    spec.alpha_channel = r.alpha_channel;
-    for (size_t c = 0; c < r.channels.size() && r.alpha_channel < 0; ++c)
-      if (r.channels[c] == "A") spec.alpha_channel = int(c);
-    if (r.tile_width > 0 && r.tile_height > 0 && out->supports("tiles")) {
-      spec.tile_width = r.tile_width;
-      spec.tile_height = r.tile_height;
+    if (!r.more_parts.empty() && !out->supports("multiimage")) {
+      error = std::string("the ") + out->format_name() + " writer cannot write several parts";
+      return false;
     }
-    if (spec.alpha_channel >= 0) spec.attribute("oiio:UnassociatedAlpha", 1);  // colour as given, not divided by alpha
-    spec.attribute("Software", "uvc");
-    for (const ImageAttribute& a : r.attributes) {
-      const OIIO::TypeDesc t(a.type);
-      if (t == OIIO::TypeDesc::STRING) spec.attribute(a.name, a.value);
-      else if (t.basetype != OIIO::TypeDesc::UNKNOWN && t.basetype != OIIO::TypeDesc::STRING && t.size() == a.value.size())
-        spec.attribute(a.name, t, a.value.data());
-    }
+    std::vector<const ImageWrite*> parts = {&r};
+    for (const ImageWrite& p : r.more_parts) parts.push_back(&p);
+    std::vector<OIIO::ImageSpec> specs;
+    for (const ImageWrite* p : parts) specs.push_back(spec_of(*p, *out));
     const std::string name = "uvc-output." + r.format;
     // Success is what the calls return, not a pending message: OpenImageIO 2.4's TIFF writer records
     // "failed TIFFWriteCustomDirectory() of the Exif data" on close() for files without EXIF
     // metadata, and the file is complete all the same.
-    const bool ok = out->open(name, spec) && out->write_image(OIIO::TypeDesc::FLOAT, r.pixels) && out->close();
+    bool ok = parts.size() == 1 ? out->open(name, specs[0]) : out->open(name, int(specs.size()), specs.data());
+    for (size_t i = 0; i < parts.size() && ok; ++i)
+      ok = (i == 0 || out->open(name, specs[i], OIIO::ImageOutput::AppendSubimage)) && out->write_image(OIIO::TypeDesc::FLOAT, parts[i]->pixels);
+    ok = ok && out->close();
     const std::string why = trimmed(out->geterror());  // retrieved either way, so nothing stays pending
     if (!ok) {
       error = why.empty() ? "write failed" : why;

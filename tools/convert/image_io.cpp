@@ -198,11 +198,71 @@ ChannelChoice choose_channels(const std::vector<std::string>& names, const Image
   return r;
 }
 
-RawImage read_raw_image(const std::string& path) {
+RawImage read_raw_image(const std::string& path, int part) {
   check_readable(path);
   RawImage img;
   std::string why;
-  if (!image_formats(path).read_image(path, img, why)) throw Error(path + ": cannot read the image: " + why);
+  if (!image_formats(path).read_image(path, part, img, why)) throw Error(path + ": cannot read the image: " + why);
+  return img;
+}
+
+namespace {
+
+std::string part_text(const std::vector<ImagePart>& parts, size_t k) {
+  return std::to_string(k) + (parts[k].name.empty() ? "" : " '" + parts[k].name + "'");
+}
+
+std::string parts_text(const std::vector<ImagePart>& parts) {
+  std::string s;
+  for (size_t k = 0; k < parts.size(); ++k) s += (k ? "; " : "") + part_text(parts, k) + ": " + join(parts[k].channels);
+  return s;
+}
+
+// The part the options ask for, or the one that holds normals (image_io.hpp, "Parts").
+size_t choose_part(const std::string& path, const std::vector<ImagePart>& parts, const ImageOptions& o, std::string& note) {
+  const std::string n = std::to_string(parts.size()) + " parts (" + parts_text(parts) + ")";
+  auto check = [&](size_t k) {  // the part's channels, with the part named in the error
+    choose_channels(parts[k].channels, o, path + " part " + part_text(parts, k));
+    return k;
+  };
+  if (!o.part.empty()) {
+    for (size_t k = 0; k < parts.size(); ++k)
+      if (parts[k].name == o.part) return note = "part " + part_text(parts, k) + " of " + std::to_string(parts.size()) + " (--part)", check(k);
+    const bool digits = o.part.find_first_not_of("0123456789") == std::string::npos && o.part.size() < 10;
+    if (!digits || std::stoul(o.part) >= parts.size())
+      throw Error(path + ": has no part '" + o.part + "': its " + n + "; --part takes an index or a name");
+    const size_t k = std::stoul(o.part);
+    if (parts.size() > 1) note = "part " + part_text(parts, k) + " of " + std::to_string(parts.size()) + " (--part)";
+    return check(k);
+  }
+  if (parts.size() <= 1) return 0;
+  std::vector<size_t> usable, named;
+  for (size_t k = 0; k < parts.size(); ++k) {
+    ChannelChoice c;
+    try {
+      c = choose_channels(parts[k].channels, o, path);
+    } catch (const Error&) {
+      continue;
+    }
+    usable.push_back(k);
+    if (normal_like(parts[k].name) || normal_like(split_name(parts[k].channels[size_t(c.x)]).layer)) named.push_back(k);
+  }
+  if (usable.size() == 1)
+    return note = "part " + part_text(parts, usable[0]) + " of " + std::to_string(parts.size()) + " (the only one with normal channels)", usable[0];
+  if (named.size() == 1)
+    return note = "part " + part_text(parts, named[0]) + " of " + std::to_string(parts.size()) + " (the only one named for normals)", named[0];
+  if (usable.empty()) throw Error(path + ": none of its " + n + " has channels to read normals from; name them with --part and --channels");
+  throw Error(path + ": several of its " + n + " could hold the normals: choose one with --part (an index or a name)");
+}
+
+}  // namespace
+
+RawImage read_raw_image(const std::string& path, const ImageOptions& o, std::string* note) {
+  RawImage img = read_raw_image(path, 0);
+  std::string why;
+  const size_t k = choose_part(path, img.parts, o, why);
+  if (k != 0) img = read_raw_image(path, int(k));
+  if (note) *note = why;
   return img;
 }
 
@@ -215,7 +275,7 @@ void write_raw_image(const std::string& path, const ImageWrite& request, const s
 }
 
 NormalImage read_normal_image(const std::string& path, const ImageOptions& o) {
-  const RawImage raw = read_raw_image(path);
+  const RawImage raw = read_raw_image(path, o, nullptr);
   const ChannelChoice ch = choose_channels(raw.channels, o, path);
   NormalImage img;
   ImageLayout& L = img.layout;
@@ -240,8 +300,10 @@ NormalImage read_normal_image(const std::string& path, const ImageOptions& o) {
   const bool unorm = is_unsigned_int(raw.type);
   const double top = max_code(raw.type);
   const float nan = std::numeric_limits<float>::quiet_NaN();
+  if (o.color_encoded && unorm) throw Error(path + ": --color-encoded is for float and half channels; " + pixel_type_name(raw.type) + " codes are colour already");
   auto component = [&](const float* px, int c) -> double {
     const double v = px[c];
+    if (o.color_encoded) return 2.0 * v - 1.0;  // c = (n + 1) / 2
     if (!unorm || !std::isfinite(v)) return v;
     if (raw.type == PixelType::other_unsigned) return 2.0 * v - 1.0;
     const double code = std::nearbyint(v * top);  // the stored integer, exactly
@@ -264,7 +326,7 @@ NormalImage read_normal_image(const std::string& path, const ImageOptions& o) {
     }
     if (o.reconstruct_z) {
       z = std::sqrt(std::max(0.0, 1.0 - x * x - y * y));
-    } else if (x == 0.0 && y == 0.0 && z == 0.0) {
+    } else if ((x == 0.0 && y == 0.0 && z == 0.0) || (o.color_encoded && px[ch.x] == 0.0f && px[ch.y] == 0.0f && px[ch.z] == 0.0f)) {
       img.state[p] = kPixelZero;
       continue;
     }

@@ -12,10 +12,15 @@
 // exactly like red and green: the flat tangent-space normal (0, 0, 1) is stored as (128, 128, 255)
 // in 8 bits. --flip-y negates y after decoding (green pointing down, the DirectX convention).
 // --reconstruct-z reads only x and y (two-channel maps, e.g. BC5/RG) and sets
-// z = sqrt(max(0, 1 - x^2 - y^2)).
+// z = sqrt(max(0, 1 - x^2 - y^2)). --color-encoded: float or half channels hold c = (n + 1) / 2,
+// as some renderers write their normal pass, and decode as n = 2c - 1.
+// Parts. A multi-part EXR (or multi-page TIFF) is read one part at a time: --part names it (an
+// index or a name); else the only part with channels to read normals from, or among several the
+// only one whose part or layer name says normal (as for layers); any other case is an error that
+// lists the parts.
 // Mask. A pixel has no normal when the selected layer's alpha channel ("A") is 0, when a
 // component is NaN or infinite, or when all three components are 0 (float images; with
-// --reconstruct-z x = y = 0 is the flat normal, not a hole).
+// --reconstruct-z x = y = 0 is the flat normal, not a hole; with --color-encoded c = 0 or n = 0).
 //
 // Writing. Channels R, G, B. EXR stores the components (half or float); masked pixels are written
 // as the vectors given (0, or NaN). PNG and TIFF store v = round((n + 1) / 2 * (2^b - 1)),
@@ -36,6 +41,8 @@ struct ImageOptions {
   std::string channels;       // "N.x,N.y,N.z"; empty: chosen by name
   bool reconstruct_z = false; // two channels, z reconstructed
   bool flip_y = false;        // y = -y on reading (and on writing)
+  std::string part;           // a part (subimage) by index or name; empty: the one part that holds normals
+  bool color_encoded = false; // float channels hold c = (n + 1) / 2: n = 2c - 1 (the image layout)
 };
 
 // Why a pixel holds no normal; 0 when it holds one.
@@ -93,7 +100,10 @@ bool is_error_image_path(const std::string& path);  // .exr or .png
 
 // Raw access to the image files, as the module reads and writes them (tests make their inputs
 // with these; the normal-map functions above are built on them).
-RawImage read_raw_image(const std::string& path);
+RawImage read_raw_image(const std::string& path, int part = 0);
+// The part that options pick (see "Parts" above), read; note (may be null) says which and why
+// for a file of several parts, "" for one.
+RawImage read_raw_image(const std::string& path, const ImageOptions& options, std::string* note);
 void write_raw_image(const std::string& path, const ImageWrite& request, const std::vector<std::string>& inputs = {});
 
 }  // namespace uvc::io

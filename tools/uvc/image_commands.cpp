@@ -156,6 +156,28 @@ double angle_deg(double a[3], const double b[3]) {
   return (d > 0 ? std::atan(c / d) : std::atan2(c, d)) * (180.0 / M_PI);  // 90 degrees or more: beyond any bound
 }
 
+// A colour-encoded float value, c = (n + 1) / 2 in the pixel type (half: rounded here, so that
+// OpenImageIO writes it as given). What `uvc decode` writes and the encoder checks.
+double colour_value(double n, uint32_t t) {
+  const float c = float((n + 1.0) * 0.5);
+  return t == UVC_PIXEL_F16 ? double(from_half(to_half(c))) : double(c);
+}
+
+// The normal a reader takes from what `uvc decode` writes of a pixel with a normal, in the file's
+// own pixel type, from its stored values v (y-up; flip-y applied here, as decode does): the
+// components, colour-decoded, or x and y with z reconstructed.
+void written_normal(const uint8_t* stored, uint32_t t, uint32_t flags, bool reconstruct_z, double w[3]) {
+  const size_t vb = value_size(t);
+  uint8_t v[12];
+  std::memcpy(v, stored, 3 * vb);
+  if (flags & UVC_IMAGE_FLIP_Y) negate_value(v + vb, t);
+  for (int k = 0; k < 3; ++k) {
+    w[k] = component(v + size_t(k) * vb, t);
+    if (flags & UVC_IMAGE_COLOR_ENCODED) w[k] = 2.0 * colour_value(w[k], t) - 1.0;
+  }
+  if (reconstruct_z) w[2] = std::sqrt(std::max(0.0, 1.0 - w[0] * w[0] - w[1] * w[1]));
+}
+
 // --- the source image as the image layout reads it ------------------------------------------
 
 struct ImageInput {
@@ -165,7 +187,12 @@ struct ImageInput {
   std::vector<uint8_t> mask;    // 1: holds a normal
   size_t invalid = 0;
   std::vector<std::string> notes;  // what was picked, for -v
+  int idx[4] = {-1, -1, -1, -1};   // the source channels of x, y, z (-1: reconstructed) and alpha
+  bool reconstruct_z = false;
   int components() const { return 3 + int(desc.alpha); }
+  // Whether what `uvc decode` writes differs from the stored components (colour, or x and y
+  // alone), so that the encoder checks it (run_encode_image).
+  bool written_differs() const { return reconstruct_z || (desc.flags & UVC_IMAGE_COLOR_ENCODED); }
 };
 
 std::string layer_of(const std::string& channel) {
@@ -179,18 +206,43 @@ void copy_name(char* dst, size_t cap, const std::string& s, const std::string& w
   dst[s.size()] = 0;
 }
 
-// Pixels without a normal follow image_io.hpp's rule: alpha 0, a component not finite, or all
-// three 0 (float images). They keep their values as held; the others take the conventions
+// The source's normal at pixel p, in double, as the file holds it (y not flipped): codes
+// 2 v / M - 1, colour 2c - 1, z reconstructed; false without one (image_io.hpp's rule: alpha 0,
+// a component not finite, or, float images, all three 0; colour-encoded also c all 0).
+bool source_normal(const ImageInput& in, size_t p, double v[3]) {
+  const float* px = in.raw.pixels.data() + p * in.raw.channels.size();
+  const uint32_t t = in.desc.pixel_type;
+  if (in.idx[3] >= 0 && px[in.idx[3]] == 0.0f) return false;
+  const bool colour = (in.desc.flags & UVC_IMAGE_COLOR_ENCODED) != 0;
+  bool zero = true, black = true;
+  for (int k = 0; k < 3; ++k) {
+    if (in.idx[k] < 0) continue;
+    const double c = px[in.idx[k]];
+    v[k] = is_code(t) ? 2.0 * std::nearbyint(std::min(1.0, std::max(0.0, c)) * code_max(t)) / code_max(t) - 1.0 : colour ? 2.0 * c - 1.0 : c;
+    if (!std::isfinite(v[k])) return false;
+    zero = zero && v[k] == 0;
+    black = black && c == 0;
+  }
+  if (in.reconstruct_z) return v[2] = std::sqrt(std::max(0.0, 1.0 - v[0] * v[0] - v[1] * v[1])), true;  // x = y = 0: the flat normal
+  return is_code(t) || !(zero || (colour && black));
+}
+
+// Pixels without a normal keep their values as held (a reconstructed z: 0); the others hold the
+// normal in the pixel type (as read, colour decoded, z reconstructed) and take the conventions
 // (--flip-y) so that the codec sees y-up normals.
 ImageInput read_image_input(const std::string& path, const io::ImageOptions& o) {
   ImageInput in;
-  in.raw = io::read_raw_image(path);
+  std::string part_note;
+  in.raw = io::read_raw_image(path, o, &part_note);
+  if (!part_note.empty()) in.notes.push_back(part_note);
   const io::RawImage& raw = in.raw;
   const io::ChannelChoice ch = io::choose_channels(raw.channels, o, path);
-  if (ch.z < 0) throw Error(path + ": a two-channel map is stored as a set (--as-set)");
-  const int idx[4] = {ch.x, ch.y, ch.z, ch.alpha};
+  in.reconstruct_z = ch.z < 0;
+  const int* idx = in.idx;
+  in.idx[0] = ch.x, in.idx[1] = ch.y, in.idx[2] = ch.z, in.idx[3] = ch.alpha;
   io::PixelType widest = io::PixelType::unknown;
   for (int k = 0; k < 3; ++k) {
+    if (idx[k] < 0) continue;
     const io::PixelType t = size_t(idx[k]) < raw.channel_types.size() ? raw.channel_types[size_t(idx[k])] : raw.type;
     if (widest == io::PixelType::unknown || int(t) > int(widest)) widest = t;  // the enum runs from narrow to wide
   }
@@ -199,6 +251,8 @@ ImageInput read_image_input(const std::string& path, const io::ImageOptions& o) 
   d.pixel_type = file_type_of(widest);
   if (widest == io::PixelType::other_signed || widest == io::PixelType::other_unsigned)
     in.notes.push_back(std::string("its ") + io::pixel_type_name(widest) + " channels are stored as float");
+  if (o.color_encoded && is_code(d.pixel_type))
+    throw Error(path + ": --color-encoded is for float and half channels; " + type_name(d.pixel_type) + " codes are colour already");
   d.width = uint32_t(raw.width);
   d.height = uint32_t(raw.height);
   d.x = raw.x;
@@ -207,37 +261,48 @@ ImageInput read_image_input(const std::string& path, const io::ImageOptions& o) 
   d.full_y = raw.full_y;
   d.full_width = uint32_t(raw.full_width > 0 ? raw.full_width : raw.width);
   d.full_height = uint32_t(raw.full_height > 0 ? raw.full_height : raw.height);
-  d.space = is_code(d.pixel_type) ? UVC_SPACE_TANGENT : UVC_SPACE_UNKNOWN;
-  d.flags = o.flip_y ? UVC_IMAGE_FLIP_Y : 0;
+  d.space = is_code(d.pixel_type) || in.reconstruct_z ? UVC_SPACE_TANGENT : UVC_SPACE_UNKNOWN;
+  d.flags = (o.flip_y ? UVC_IMAGE_FLIP_Y : 0) | (o.color_encoded ? UVC_IMAGE_COLOR_ENCODED : 0);
+  d.part = uint32_t(raw.part);
   d.alpha = ch.alpha >= 0 ? 1 : 0;
-  for (int k = 0; k < 3 + int(d.alpha); ++k) copy_name(d.channels[k], UVC_IMAGE_NAME_MAX, raw.channels[size_t(idx[k])], path);
-  const std::string layer = layer_of(raw.channels[size_t(ch.x)]);
+  for (int k = 0; k < 3 + int(d.alpha); ++k) copy_name(d.channels[k], UVC_IMAGE_NAME_MAX, idx[k] < 0 ? std::string("(z)") : raw.channels[size_t(idx[k])], path);
+  // The layer, or for a file of several parts the part's name (IMAG's layer field holds either).
+  const std::string part_name = raw.parts.size() > 1 ? raw.parts[size_t(raw.part)].name : "";
+  const std::string layer = part_name.empty() ? layer_of(raw.channels[size_t(ch.x)]) : part_name;
   if (layer.size() < UVC_IMAGE_LAYER_MAX) std::memcpy(d.layer, layer.c_str(), layer.size() + 1);
 
   const size_t n = size_t(raw.width) * size_t(raw.height), nc = raw.channels.size();
   const uint32_t t = d.pixel_type;
   const size_t vb = value_size(t);
+  const bool store_normal = in.written_differs();  // the values read are not the normal's components
+  size_t looks_colour = 0, looks_unit = 0;  // float pixels in [0, 1]: unit as 2c - 1, unit as they are
   auto fill = [&](int nb) {
     in.values.assign(n * size_t(nb) * vb, 0);
     in.mask.assign(n, 1);
     in.invalid = 0;
+    looks_colour = looks_unit = 0;
     for (size_t p = 0; p < n; ++p) {
       const float* px = raw.pixels.data() + p * nc;
       uint8_t* o8 = in.values.data() + p * size_t(nb) * vb;
       // Codes: OpenImageIO gives v / M; floats as they are.
-      for (int k = 0; k < nb; ++k) put_value(o8 + size_t(k) * vb, px[idx[k]], t);
-      bool valid = !(ch.alpha >= 0 && px[ch.alpha] == 0.0f);
+      for (int k = 0; k < nb; ++k)
+        if (idx[k] >= 0) put_value(o8 + size_t(k) * vb, px[idx[k]], t);
       double v[3];
-      for (int k = 0; k < 3 && valid; ++k) {
-        v[k] = component(o8 + size_t(k) * vb, t);
-        valid = std::isfinite(v[k]);
-      }
-      if (valid && !is_code(t) && v[0] == 0 && v[1] == 0 && v[2] == 0) valid = false;
-      if (!valid) {
+      if (!source_normal(in, p, v)) {
         in.mask[p] = 0;
         ++in.invalid;
         continue;
       }
+      if (!is_code(t) && !o.color_encoded) {
+        bool unit01 = true;
+        for (int k = 0; k < 3; ++k) unit01 = unit01 && v[k] >= 0 && v[k] <= 1;
+        const double l = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        const double c0 = 2 * v[0] - 1, c1 = 2 * v[1] - 1, c2 = 2 * v[2] - 1;
+        looks_unit += std::fabs(l - 1) < 0.01 ? 1 : 0;
+        looks_colour += unit01 && std::fabs(std::sqrt(c0 * c0 + c1 * c1 + c2 * c2) - 1) < 0.01 ? 1 : 0;
+      }
+      for (int k = 0; k < 3 && store_normal; ++k)
+        if (!is_code(t) || idx[k] < 0) put_value(o8 + size_t(k) * vb, is_code(t) ? (v[k] + 1.0) * 0.5 : v[k], t);
       if (o.flip_y) negate_value(o8 + vb, t);
     }
   };
@@ -255,12 +320,16 @@ ImageInput read_image_input(const std::string& path, const io::ImageOptions& o) 
     if (!constant) {
       std::fprintf(stderr, "uvc: warning: %s: alpha channel %s varies over the pixels with a normal: it is not stored (only the mask it makes)\n",
                    path.c_str(), d.channels[3]);
-      // The mask stays alpha's (fill reads it); the values are read again without it.
+      // The mask stays alpha's (source_normal reads it); the values are read again without it.
       d.alpha = 0;
       d.channels[3][0] = 0;
       fill(3);
     }
   }
+  const size_t valid = n - in.invalid;
+  if (valid && looks_unit == 0 && looks_colour == valid)  // a hint, never a guess
+    std::fprintf(stderr, "uvc: warning: %s: every normal lies in [0, 1] and is unit length as 2c - 1, none as it is: if the channels hold (n + 1) / 2, add --color-encoded\n",
+                 path.c_str());
   return in;
 }
 
@@ -410,7 +479,6 @@ bool encode_as_image(const EncodeArgs& a, std::string& why) {
   if (!io::is_image_path(a.input)) return why = "not an image input", false;
   if (a.as_set) return why = "--as-set", false;
   if (!a.permutation.empty()) return why = "--permutation asks for a set", false;
-  if (a.image.reconstruct_z) return why = "a two-channel (--reconstruct-z) map is stored as a set", false;
   if (!(a.max_error_deg > 0) && !a.lossless) return why = "fixed rate (no --max-error or --lossless) is the set codec's", false;
   why = "an image input, error-bounded";
   return true;
@@ -428,6 +496,9 @@ int run_encode_image(const EncodeArgs& a) {
     const int32_t tiles[2] = {in.raw.tile_width, in.raw.tile_height};
     attrs.push_back({"uvc:tiles", "int[2]", std::string(reinterpret_cast<const char*>(tiles), 8)});
   }
+  const int32_t one = 1, nparts = int32_t(in.raw.parts.size());
+  if (nparts > 1) attrs.push_back({"uvc:parts", "int", std::string(reinterpret_cast<const char*>(&nparts), 4)});
+  if (in.reconstruct_z) attrs.push_back({"uvc:reconstruct-z", "int", std::string(reinterpret_cast<const char*>(&one), 4)});
   const std::vector<uint8_t> meta = pack_attributes(attrs);
   uvc_image_params p;
   uvc_image_params_init(&p);
@@ -438,13 +509,39 @@ int run_encode_image(const EncodeArgs& a) {
   std::vector<uint8_t> out(in.values.size() + meta.size() + 65536);
   size_t written = 0;
   uvc_status st;
-  uvc_code rc = UVC_OK;
-  for (int attempt = 0; attempt < 2; ++attempt) {
-    rc = uvc_image_encode(&d, in.values.data(), nb * vb, 0, in.mask.data(), &p, meta.data(), meta.size(), out.data(), out.size(), &written, &st);
-    if (rc != UVC_ERROR_BUFFER_TOO_SMALL) break;
-    out.resize(written);
+  // Colour-encoded values and two-channel maps: what decode writes is not what the codec checked
+  // (the colour's rounding, z reconstructed from the decoded x and y). Each pixel of it is checked
+  // against the source, and the codec's bound tightened until all are within --max-error (codes
+  // fall back to lossless).
+  double written_max = 0;
+  for (int tries = 0;; ++tries) {
+    uvc_code rc = UVC_OK;
+    for (int attempt = 0; attempt < 2; ++attempt) {
+      rc = uvc_image_encode(&d, in.values.data(), nb * vb, 0, in.mask.data(), &p, meta.data(), meta.size(), out.data(), out.size(), &written, &st);
+      if (rc != UVC_ERROR_BUFFER_TOO_SMALL) break;
+      out.resize(written);
+    }
+    if (rc != UVC_OK) throw Error(a.input + ": " + st.message);
+    if (!in.written_differs() || p.lossless) break;
+    const DecodedImage img = decode_image(std::vector<uint8_t>(out.begin(), out.begin() + std::ptrdiff_t(written)), d, a.threads, a.output);
+    written_max = 0;
+    for (size_t q = 0; q < in.mask.size(); ++q) {
+      double s[3], w[3];
+      if (!img.mask[q] || !source_normal(in, q, s)) continue;
+      written_normal(img.values.data() + q * nb * vb, d.pixel_type, d.flags, in.reconstruct_z, w);
+      written_max = std::max(written_max, angle_deg(s, w));
+    }
+    if (written_max <= a.max_error_deg) break;
+    if (tries == 5 && !is_code(d.pixel_type))
+      throw Error(a.input + ": what uvc decode writes (" + (in.reconstruct_z ? "x and y, z reconstructed" : "colour in " + std::string(type_name(d.pixel_type))) +
+                  ") stays " + std::to_string(written_max) + " deg from the source at best: ask for a larger --max-error");
+    if (tries == 5) p.lossless = 1;
+    p.max_error_deg *= 0.9 * a.max_error_deg / written_max;
   }
-  if (rc != UVC_OK) throw Error(a.input + ": " + st.message);
+  if (in.written_differs() && !a.lossless)
+    in.notes.push_back("what decode writes (" + std::string(in.reconstruct_z ? "x and y; z reconstructed" : "colour") + ") checked: max " +
+                       std::to_string(written_max) + " deg" + (p.lossless && !a.lossless ? " (lossless: no lossy bound held it)" : "") +
+                       (p.max_error_deg < a.max_error_deg ? ", the codec's bound tightened to " + std::to_string(p.max_error_deg) + " deg" : ""));
   io::write_file_atomic(a.output, out.data(), written, {a.input});
   if (!a.quiet) {
     uvc_info info;
@@ -501,37 +598,56 @@ int run_decode_image(const DecodeArgs& a, const std::vector<uint8_t>& bytes) {
   const bool same = file_type_of(out_type) == d.pixel_type && out_type != io::PixelType::unknown;
   const uint32_t t = d.pixel_type;
   const size_t vb = value_size(t), nb = 3 + d.alpha;
-  const bool flip = (d.flags & UVC_IMAGE_FLIP_Y) != 0;
-  std::vector<float> px(n * nb);
+  const bool flip = (d.flags & UVC_IMAGE_FLIP_Y) != 0, colour = (d.flags & UVC_IMAGE_COLOR_ENCODED) != 0;
+  const bool out_codes = out_type == io::PixelType::uint8 || out_type == io::PixelType::uint16;
+  bool recz = false;
+  int32_t parts = 0;
+  for (const io::ImageAttribute& at : attrs) {
+    if (at.name == "uvc:reconstruct-z") recz = true;
+    if (at.name == "uvc:parts" && at.value.size() == 4) std::memcpy(&parts, at.value.data(), 4);
+  }
+  // A reconstructed z is not written to an EXR; PNG and TIFF, whose two channels would read as
+  // grey and alpha, get the stored z as their blue.
+  recz = recz && format_of_extension(a.output) == "openexr";
+  const size_t nw = nb - (recz ? 1 : 0);
+  std::vector<float> px(n * nw);
   for (size_t p = 0; p < n; ++p) {
     uint8_t v[16];
     std::memcpy(v, img.values.data() + p * nb * vb, nb * vb);
     if (img.mask[p] && flip) negate_value(v + vb, t);  // back to the source's convention
+    float* o = px.data() + p * nw;
     for (size_t k = 0; k < nb; ++k) {
+      if (recz && k == 2) continue;
+      float& out = o[k - (recz && k > 2 ? 1 : 0)];
       double x = get_value(v + k * vb, t);
-      if (same) {
-        px[p * nb + k] = float(is_code(t) ? x / code_max(t) : x);  // codes as v / M: written back exactly
+      if (same && (!img.mask[p] || k == 3 || !colour)) {
+        out = float(is_code(t) ? x / code_max(t) : x);  // codes as v / M: written back exactly
+        continue;
+      }
+      if (same) {  // colour-encoded: c = (n + 1) / 2 in the pixel type, as the encoder checked it
+        out = float(colour_value(x, t));
         continue;
       }
       // Another pixel type: the normal converted (the bound is the file's own type's).
       if (!img.mask[p]) {
-        px[p * nb + k] = 0.0f;
+        out = 0.0f;
         continue;
       }
       if (k == 3) {
-        px[p * nb + k] = float(is_code(t) ? x / code_max(t) : x);
-        if (is_code(t) != (out_type == io::PixelType::uint8 || out_type == io::PixelType::uint16)) px[p * nb + k] = 1.0f;
+        out = float(is_code(t) ? x / code_max(t) : x);
+        if (is_code(t) != out_codes) out = 1.0f;
         continue;
       }
       const double c = component(v + k * vb, t);
-      px[p * nb + k] = float(out_type == io::PixelType::uint8 || out_type == io::PixelType::uint16 ? (c + 1.0) * 0.5 : c);
+      out = float(out_codes || colour ? (c + 1.0) * 0.5 : c);
     }
   }
   io::ImageWrite w;
   w.format = a.output.substr(a.output.find_last_of('.') + 1);
   set_windows(w, d);
-  for (size_t k = 0; k < nb; ++k) w.channels.push_back(d.channels[k]);
-  w.alpha_channel = d.alpha ? 3 : -1;
+  for (size_t k = 0; k < nb; ++k)
+    if (!(recz && k == 2)) w.channels.push_back(d.channels[k]);
+  w.alpha_channel = d.alpha ? int(nw) - 1 : -1;
   w.file_type = out_type;
   w.pixels = px.data();
   std::string source_format;
@@ -549,11 +665,17 @@ int run_decode_image(const DecodeArgs& a, const std::vector<uint8_t>& bytes) {
     for (const io::ImageAttribute& at : attrs)
       if (at.name.rfind("uvc:", 0) != 0) w.attributes.push_back(at);
   if (!same_format) w.tile_width = w.tile_height = 0;
+  // One part of a multi-part source: written as a single-part file named as the part (the other
+  // parts are not in the .uvc file).
+  if (parts > 1 && format_of_extension(a.output) == "openexr") w.part_name = d.layer;
   io::write_raw_image(a.output, w, inputs);
   if (a.verbose) {
     std::printf("uvc: %s: %s image %s, channels %s, %s%s\n", a.output.c_str(), io::pixel_type_name(out_type), window_text(d).c_str(), channels_text(d).c_str(),
                 same ? "the file's own pixel type (the bound holds for what is written)" : "converted from the file's pixel type (the bound is the file's: add this type's rounding)",
                 flip ? ", y flipped back" : "");
+    if (colour) std::printf("uvc:   colour-encoded: (n + 1) / 2 written\n");
+    if (recz) std::printf("uvc:   x and y written, z is the reader's to reconstruct\n");
+    if (parts > 1) std::printf("uvc:   part %u '%s' of %d, written as a single-part file (the other parts are not stored)\n", d.part, d.layer, parts);
     std::printf("uvc:   %llu pixels without a normal, %s; %zu attributes %s\n", (unsigned long long)(n - d.valid_count),
                 d.background ? "restored pixel by pixel" : "restored as one background value", same_format ? w.attributes.size() : size_t(0),
                 same_format ? "restored" : ("left out (the source was " + (source_format.empty() ? std::string("unknown") : source_format) + ")").c_str());
@@ -566,7 +688,11 @@ int run_stat_image(const StatArgs& a, const std::vector<uint8_t>& bytes) {
   info.struct_size = sizeof info;
   uvc_status st;
   if (uvc_inspect(bytes.data(), bytes.size(), &info, &st) != UVC_OK) throw Error(a.input + ": " + st.message);
-  const uvc_image_desc d = inspect_image(bytes, a.input, nullptr);
+  std::vector<uint8_t> meta;
+  const uvc_image_desc d = inspect_image(bytes, a.input, &meta);
+  std::vector<io::ImageAttribute> attrs;
+  const bool recz = unpack_attributes(meta.data(), meta.size(), attrs) &&
+                    std::any_of(attrs.begin(), attrs.end(), [](const io::ImageAttribute& at) { return at.name == "uvc:reconstruct-z"; });
   nlohmann::ordered_json j;
   j["file"] = a.input;
   j["format_version"] = std::to_string(info.format_major) + "." + std::to_string(info.format_minor);
@@ -597,8 +723,11 @@ int run_stat_image(const StatArgs& a, const std::vector<uint8_t>& bytes) {
   if (a.check && a.reference.empty()) throw Error("--check needs --reference");
   if (!a.reference.empty()) {
     io::ImageOptions o = a.image;  // the file's channels and conventions unless the command line names others
-    if (o.channels.empty()) o.channels = std::string(d.channels[0]) + "," + d.channels[1] + "," + d.channels[2];
-    if (d.flags & UVC_IMAGE_FLIP_Y) o.flip_y = true;
+    if (o.channels.empty()) o.channels = std::string(d.channels[0]) + "," + d.channels[1] + (recz ? "" : std::string(",") + d.channels[2]);
+    if (o.part.empty()) o.part = std::to_string(d.part);
+    o.flip_y = o.flip_y || (d.flags & UVC_IMAGE_FLIP_Y);
+    o.color_encoded = o.color_encoded || (d.flags & UVC_IMAGE_COLOR_ENCODED);
+    o.reconstruct_z = o.reconstruct_z || recz;
     const ImageInput ref = read_image_input(a.reference, o);
     if (ref.desc.width != d.width || ref.desc.height != d.height)
       throw Error(a.reference + ": a " + std::to_string(ref.desc.width) + "x" + std::to_string(ref.desc.height) + " image, " + a.input + " holds " +

@@ -11,8 +11,8 @@
 namespace uvc::tools {
 
 // Whether encode stores this input with the image layout: an image input, error-bounded
-// (--max-error or --lossless), neither --as-set nor --permutation (which ask for a set), and
-// three channels (a --reconstruct-z map is stored as a set). why: the reason, for -v.
+// (--max-error or --lossless), neither --as-set nor --permutation (which ask for a set). A
+// --reconstruct-z map is stored with its z and decodes to its two channels. why: the reason, for -v.
 bool encode_as_image(const EncodeArgs& a, std::string& why);
 int run_encode_image(const EncodeArgs& a);
 

@@ -16,6 +16,8 @@ void add_image_options(CLI::App* cmd, uvc::io::ImageOptions& o, const char* whic
   cmd->add_option("--channels", o.channels, "channels of " + w + " holding x,y,z (or x,y with --reconstruct-z), e.g. N.x,N.y,N.z (default: found by name)");
   cmd->add_flag("--reconstruct-z", o.reconstruct_z, "two-channel tangent-space map: read x,y only, z = sqrt(1 - x^2 - y^2)");
   cmd->add_flag("--flip-y", o.flip_y, "green points down (DirectX convention): y = -(2g - 1)");
+  cmd->add_option("--part", o.part, "the part (subimage) of a multi-part EXR holding the normals, by index or name (default: the one part with normal channels)");
+  cmd->add_flag("--color-encoded", o.color_encoded, "float or half channels hold (n + 1) / 2, as some renderers write the normal pass: n = 2c - 1 (written back so)");
 }
 }  // namespace
 
