@@ -2,7 +2,8 @@
 // 23), in-process: a PNG with alpha, a half EXR with a data window, attributes and NaN and zero
 // background, 16-bit lossless, flip-y, tiles; each decoded alone to the source's size, window,
 // channel names, pixel type and attributes, its background as held and every written pixel within
-// the declared bound; stat --check, --json, --error-image and --heatmap; --as-set; refusals.
+// the declared bound; stat --check, --json, --error-image and --heatmap; --as-set; refusals;
+// multi-part EXR (--part), colour-encoded float maps, two-channel (--reconstruct-z) maps.
 #include "commands.hpp"
 #include "image_io.hpp"
 #include "vector_io.hpp"
@@ -329,4 +330,257 @@ TEST_F(ImageCli, AsSetVectorsAndRefusals) {
   EXPECT_NE(captured(err, [&] { return tools::run_stat(s); }), 0);
   EXPECT_NE(err.find("need --reference"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(path("h.png")));
+}
+
+namespace {
+
+// The image description of a .uvc file.
+uvc_image_desc describe(const std::string& file) {
+  const std::vector<uint8_t> b = io::read_file(file);
+  uvc_image_desc d;
+  uvc_image_desc_init(&d);
+  EXPECT_EQ(uvc_image_inspect(b.data(), b.size(), &d, nullptr, 0, nullptr, nullptr), UVC_OK);
+  return d;
+}
+
+// An encode's exit code, with -v's lines (or the error) in text.
+int encode_verbose(std::string& text, const std::string& in, const std::string& out, double bound, const io::ImageOptions& o) {
+  tools::EncodeArgs a;
+  a.input = in;
+  a.output = out;
+  a.max_error_deg = bound;
+  a.image = o;
+  a.verbose = true;
+  return captured(text, [&] { return tools::run_encode(a); });
+}
+
+// The normals of normal_at as float channels: (n + 1) / 2 when colour, else n; pixels with
+// x % 5 == 0 hold 0 (no normal).
+std::vector<float> normal_pixels(int w, int h, bool colour) {
+  std::vector<float> px(size_t(w) * h * 3);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      double n[3];
+      normal_at(x, y, n);
+      for (int c = 0; c < 3; ++c) px[(size_t(y) * w + x) * 3 + size_t(c)] = x % 5 == 0 ? 0.0f : float(colour ? (n[c] + 1) * 0.5 : n[c]);
+    }
+  return px;
+}
+
+}  // namespace
+
+TEST_F(ImageCli, MultiPartExrPicksThePartWithNormalsAndWritesItBack) {
+  const int w = 21, h = 13;
+  std::vector<float> beauty(size_t(w) * h * 4, 0.25f), depth(size_t(w) * h, 7.0f);
+  const std::vector<float> normals = normal_pixels(w, h, false);
+  io::ImageWrite req = request("exr", w, h, {"R", "G", "B", "A"}, PixelType::half, beauty);
+  req.part_name = "beauty";
+  req.more_parts.push_back(request("exr", w, h, {"Z"}, PixelType::float32, depth));
+  req.more_parts.back().part_name = "depth";
+  req.more_parts.push_back(request("exr", w, h, {"N.x", "N.y", "N.z"}, PixelType::half, normals));
+  req.more_parts.back().part_name = "normals";
+  io::write_raw_image(path("mp.exr"), req);
+  ASSERT_EQ(io::read_raw_image(path("mp.exr")).parts.size(), 3u);
+
+  // Parts 0 (R, G, B) and 2 could hold normals: the one named for them is picked, and -v says so.
+  std::string text;
+  ASSERT_EQ(encode_verbose(text, path("mp.exr"), path("mp.uvc"), 0.1, {}), 0) << text;
+  EXPECT_NE(text.find("part 2 'normals' of 3 (the only one named for normals)"), std::string::npos) << text;
+  const uvc_image_desc d = describe(path("mp.uvc"));
+  EXPECT_EQ(d.part, 2u);
+  EXPECT_STREQ(d.layer, "normals");
+  EXPECT_STREQ(d.channels[0], "N.x");
+  // --part by index and by name pick the same part: the same bytes.
+  io::ImageOptions by_index, by_name;
+  by_index.part = "2";
+  by_name.part = "normals";
+  ASSERT_EQ(encode(path("mp.exr"), path("i.uvc"), 0.1, false, by_index), 0);
+  ASSERT_EQ(encode(path("mp.exr"), path("n.uvc"), 0.1, false, by_name), 0);
+  EXPECT_EQ(io::read_file(path("i.uvc")), io::read_file(path("mp.uvc")));
+  EXPECT_EQ(io::read_file(path("n.uvc")), io::read_file(path("mp.uvc")));
+
+  // Decoded: a single-part EXR named as the part, its channels and type, within the bound.
+  ASSERT_EQ(decode(path("mp.uvc"), path("back.exr")), 0);
+  const io::RawImage back = io::read_raw_image(path("back.exr"));
+  ASSERT_EQ(back.parts.size(), 1u);
+  EXPECT_EQ(back.parts[0].name, "normals");
+  ASSERT_EQ(back.channels, (std::vector<std::string>{"N.x", "N.y", "N.z"}));
+  EXPECT_EQ(back.type, PixelType::half);
+  const io::RawImage src = io::read_raw_image(path("mp.exr"), 2);
+  double worst = 0;
+  size_t holes = 0;
+  for (size_t p = 0; p < size_t(w) * h; ++p) {
+    double a[3], g[3];
+    for (int c = 0; c < 3; ++c) a[c] = src.pixels[3 * p + size_t(c)], g[c] = back.pixels[3 * p + size_t(c)];
+    if (a[0] == 0 && a[1] == 0 && a[2] == 0) {
+      ++holes;
+      EXPECT_TRUE(g[0] == 0 && g[1] == 0 && g[2] == 0) << p;
+      continue;
+    }
+    worst = std::max(worst, angle_deg(a, g));
+  }
+  EXPECT_EQ(holes, inspect(path("mp.uvc")).invalid_count);
+  EXPECT_GT(worst, 0.0);
+  EXPECT_LE(worst, d.max_error_deg + 1e-9);
+  // stat reads the reference's part from the file.
+  tools::StatArgs s;
+  s.input = path("mp.uvc");
+  s.reference = path("mp.exr");
+  s.check = true;
+  ASSERT_EQ(captured(text, [&] { return tools::run_stat(s); }), 0) << text;
+
+  // Refusals name the file and list its parts; nothing is written.
+  struct Bad {
+    std::string part, says;
+  };
+  for (const Bad& b : {Bad{"3", "has no part '3'"}, Bad{"depth", "part 1 'depth': no 3 channels"}, Bad{"-1", "has no part '-1'"}}) {
+    io::ImageOptions o;
+    o.part = b.part;
+    EXPECT_NE(encode_verbose(text, path("mp.exr"), path("bad.uvc"), 0.1, o), 0) << b.part;
+    EXPECT_NE(text.find(path("mp.exr")), std::string::npos) << text;
+    EXPECT_NE(text.find(b.says), std::string::npos) << text;
+    if (b.part != "depth") {
+      EXPECT_NE(text.find("0 'beauty': R, G, B, A; 1 'depth': Z; 2 'normals': N.x, N.y, N.z"), std::string::npos) << text;
+    }
+    EXPECT_FALSE(fs::exists(path("bad.uvc")));
+  }
+  // Two parts named for normals: no guess.
+  io::ImageWrite two = request("exr", w, h, {"R", "G", "B"}, PixelType::half, normals);
+  two.part_name = "normals_a";
+  two.more_parts.push_back(request("exr", w, h, {"R", "G", "B"}, PixelType::half, normals));
+  two.more_parts.back().part_name = "normals_b";
+  io::write_raw_image(path("two.exr"), two);
+  EXPECT_NE(encode_verbose(text, path("two.exr"), path("bad.uvc"), 0.1, {}), 0);
+  EXPECT_NE(text.find("several of its 2 parts (0 'normals_a': R, G, B; 1 'normals_b': R, G, B) could hold the normals: choose one with --part"),
+            std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(path("bad.uvc")));
+}
+
+// (n + 1) / 2 in half and float channels: read as n = 2c - 1, written back as colour, and every
+// pixel as written within the bound asked for.
+TEST_F(ImageCli, ColourEncodedFloatMapsRoundTripWithinTheBound) {
+  const int w = 25, h = 14;
+  const std::vector<float> px = normal_pixels(w, h, true);
+  for (PixelType type : {PixelType::half, PixelType::float32}) {
+    SCOPED_TRACE(io::pixel_type_name(type));
+    const std::string src = path(std::string("c-") + io::pixel_type_name(type) + ".exr");
+    io::write_raw_image(src, request("exr", w, h, {"R", "G", "B"}, type, px));
+    // Read as they are, the values look like colour: a warning says so, and nothing is guessed.
+    std::string text;
+    ASSERT_EQ(encode_verbose(text, src, path("plain.uvc"), 0.5, {}), 0);
+    EXPECT_NE(text.find("add --color-encoded"), std::string::npos) << text;
+    EXPECT_EQ(describe(path("plain.uvc")).flags & UVC_IMAGE_COLOR_ENCODED, 0u);
+    io::ImageOptions o;
+    o.color_encoded = true;
+    for (double bound : {0.5, 0.08}) {
+      SCOPED_TRACE(bound);
+      fs::remove(path("c.uvc"));
+      fs::remove(path("back.exr"));
+      ASSERT_EQ(encode_verbose(text, src, path("c.uvc"), bound, o), 0) << text;
+      EXPECT_EQ(text.find("add --color-encoded"), std::string::npos) << text;
+      EXPECT_NE(text.find("what decode writes (colour) checked"), std::string::npos) << text;
+      const uvc_image_desc d = describe(path("c.uvc"));
+      EXPECT_NE(d.flags & UVC_IMAGE_COLOR_ENCODED, 0u);
+      ASSERT_EQ(decode(path("c.uvc"), path("back.exr")), 0);
+      const io::RawImage s = io::read_raw_image(src), b = io::read_raw_image(path("back.exr"));
+      ASSERT_EQ(b.channel_types, (std::vector<PixelType>{type, type, type}));
+      double worst = 0;
+      for (size_t p = 0; p < size_t(w) * h; ++p) {
+        const float* sc = s.pixels.data() + 3 * p;
+        const float* bc = b.pixels.data() + 3 * p;
+        if (sc[0] == 0 && sc[1] == 0 && sc[2] == 0) {  // no normal: the colour as held
+          EXPECT_TRUE(bc[0] == 0 && bc[1] == 0 && bc[2] == 0) << p;
+          continue;
+        }
+        double a[3], g[3];
+        for (int c = 0; c < 3; ++c) a[c] = 2.0 * sc[c] - 1.0, g[c] = 2.0 * bc[c] - 1.0;
+        worst = std::max(worst, angle_deg(a, g));
+      }
+      EXPECT_GT(worst, 0.0);
+      EXPECT_LE(worst, bound);
+      // The vectors are the normals, not the colours.
+      std::vector<float> v(size_t(w) * h * 3);
+      const std::vector<uint8_t> bytes = io::read_file(path("c.uvc"));
+      ASSERT_EQ(uvc_decode(bytes.data(), bytes.size(), v.data(), 12, v.size() / 3, nullptr), UVC_OK);
+      EXPECT_NEAR(v[3 * 1 + 2], 2.0 * s.pixels[3 * 1 + 2] - 1.0, 0.01);
+    }
+  }
+  // 8-bit codes are colour already.
+  std::vector<float> codes(px.size());
+  for (size_t i = 0; i < px.size(); ++i) codes[i] = float(std::nearbyint(px[i] * 255) / 255);
+  io::write_raw_image(path("c8.png"), request("png", w, h, {"R", "G", "B"}, PixelType::uint8, codes));
+  io::ImageOptions o;
+  o.color_encoded = true;
+  std::string text;
+  EXPECT_NE(encode_verbose(text, path("c8.png"), path("bad.uvc"), 0.5, o), 0);
+  EXPECT_NE(text.find(path("c8.png") + ": --color-encoded is for float and half channels"), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(path("bad.uvc")));
+}
+
+// Two-channel maps: stored with the image layout, decoded to their two channels (EXR), every
+// pixel's x, y with z reconstructed within the bound; 8-bit: lossless restores the codes.
+TEST_F(ImageCli, ReconstructZMapsRoundTripInTheImageLayout) {
+  const int w = 22, h = 15;
+  std::vector<float> rg(size_t(w) * h * 2);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {  // out to 18 degrees from the horizon, where z's reconstruction magnifies x and y's errors
+      const double r = 0.3 + 0.65 * x / (w - 1), t = 0.3 * x + 0.2 * y;
+      rg[(size_t(y) * w + x) * 2] = float(r * std::cos(t));
+      rg[(size_t(y) * w + x) * 2 + 1] = float(r * std::sin(t));
+    }
+  io::write_raw_image(path("rg.exr"), request("exr", w, h, {"R", "G"}, PixelType::float32, rg));
+  io::ImageOptions o;
+  o.reconstruct_z = true;
+  std::string text;
+  ASSERT_EQ(encode_verbose(text, path("rg.exr"), path("rg.uvc"), 0.2, o), 0) << text;
+  EXPECT_NE(text.find("what decode writes (x and y; z reconstructed) checked"), std::string::npos) << text;
+  EXPECT_EQ(inspect(path("rg.uvc")).layout, uint32_t(UVC_LAYOUT_IMAGE));
+  EXPECT_EQ(describe(path("rg.uvc")).space, uint32_t(UVC_SPACE_TANGENT));
+  ASSERT_EQ(decode(path("rg.uvc"), path("back.exr")), 0);
+  const io::RawImage b = io::read_raw_image(path("back.exr"));
+  ASSERT_EQ(b.channels, (std::vector<std::string>{"R", "G"}));
+  auto with_z = [](double x, double y, double n[3]) { n[0] = x, n[1] = y, n[2] = std::sqrt(std::max(0.0, 1.0 - x * x - y * y)); };
+  double worst = 0;
+  for (size_t p = 0; p < size_t(w) * h; ++p) {
+    double a[3], g[3];
+    with_z(rg[2 * p], rg[2 * p + 1], a);
+    with_z(b.pixels[2 * p], b.pixels[2 * p + 1], g);
+    worst = std::max(worst, angle_deg(a, g));
+  }
+  EXPECT_GT(worst, 0.0);
+  EXPECT_LE(worst, 0.2);
+  tools::StatArgs s;
+  s.input = path("rg.uvc");
+  s.reference = path("rg.exr");
+  s.check = true;
+  ASSERT_EQ(captured(text, [&] { return tools::run_stat(s); }), 0) << text;
+
+  // 8 bits, x and y from the red and green of an RGB PNG. The codes' z differs from the one
+  // reconstructed from them, so the encoder's check of x and y alone is what holds the bound;
+  // lossless restores the codes. The PNG written has three channels (two would read as grey and
+  // alpha), blue the stored z.
+  std::vector<float> rgb(size_t(w) * h * 3);
+  for (size_t p = 0; p < size_t(w) * h; ++p)
+    for (int c = 0; c < 3; ++c) rgb[3 * p + size_t(c)] = c == 2 ? 0.0f : float(std::nearbyint((rg[2 * p + size_t(c)] + 1) * 0.5 * 255) / 255);
+  io::write_raw_image(path("rg.png"), request("png", w, h, {"R", "G", "B"}, PixelType::uint8, rgb));
+  o.channels = "R,G";
+  auto from_codes = [&](const float* px, double n[3]) { with_z(2 * code(px[0], 255) / 255 - 1, 2 * code(px[1], 255) / 255 - 1, n); };
+  for (bool lossless : {false, true}) {
+    SCOPED_TRACE(lossless);
+    fs::remove(path("back.png"));
+    ASSERT_EQ(encode(path("rg.png"), path("rg8.uvc"), 3.0, lossless, o), 0);
+    ASSERT_EQ(decode(path("rg8.uvc"), path("back.png")), 0);
+    const io::RawImage b8 = io::read_raw_image(path("back.png"));
+    ASSERT_EQ(b8.channels.size(), 3u);
+    worst = 0;
+    for (size_t p = 0; p < size_t(w) * h; ++p) {
+      double a[3], g[3];
+      from_codes(&rgb[3 * p], a);
+      from_codes(&b8.pixels[3 * p], g);
+      worst = std::max(worst, angle_deg(a, g));
+    }
+    if (lossless) EXPECT_EQ(worst, 0.0);
+    else EXPECT_GT(worst, 0.0);
+    EXPECT_LE(worst, 3.0);
+  }
 }

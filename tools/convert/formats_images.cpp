@@ -9,8 +9,13 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <exception>
+#include <fstream>
+#include <iterator>
 
 #ifndef UVC_FORMATS_TAG
 #error "UVC_FORMATS_TAG must be defined by the build"
@@ -235,17 +240,18 @@ OIIO::ImageSpec spec_of(const ImageWrite& r, const OIIO::ImageOutput& out) {
 bool write_image(const ImageWrite& r, std::vector<uint8_t>& bytes, std::string& error) {
   try {
     OIIO::Filesystem::IOVecOutput proxy;
-    auto out = OIIO::ImageOutput::create(r.format, &proxy);
+    const bool several = !r.more_parts.empty();  // to a temporary file (below)
+    auto out = OIIO::ImageOutput::create(r.format, several ? nullptr : &proxy);
     if (!out) {
       error = trimmed(OIIO::geterror());
       if (error.empty()) error = "no writer for the format '" + r.format + "'";
       return false;
     }
-    if (!out->supports("ioproxy")) {
+    if (!several && !out->supports("ioproxy")) {
       error = std::string("the ") + out->format_name() + " writer cannot write to memory";
       return false;
     }
-    if (!r.more_parts.empty() && !out->supports("multiimage")) {
+    if (several && !out->supports("multiimage")) {
       error = std::string("the ") + out->format_name() + " writer cannot write several parts";
       return false;
     }
@@ -253,7 +259,27 @@ bool write_image(const ImageWrite& r, std::vector<uint8_t>& bytes, std::string& 
     for (const ImageWrite& p : r.more_parts) parts.push_back(&p);
     std::vector<OIIO::ImageSpec> specs;
     for (const ImageWrite* p : parts) specs.push_back(spec_of(*p, *out));
-    const std::string name = "uvc-output." + r.format;
+    // OpenImageIO 2.4 writes a multi-part EXR to the file named, never to a proxy: a temporary
+    // file then, read back and removed.
+    std::string name = "uvc-output." + r.format;
+    if (several) {
+      const char* tmp = std::getenv("TMPDIR");
+      std::string tmpl = std::string(tmp && *tmp ? tmp : "/tmp") + "/uvc-parts-XXXXXX";
+      const int fd = ::mkstemp(&tmpl[0]);
+      if (fd < 0) {
+        error = "cannot create a temporary file for the parts: " + std::string(std::strerror(errno));
+        return false;
+      }
+      ::close(fd);
+      name = tmpl;
+    }
+    struct Remove {
+      const std::string& name;
+      bool temporary;
+      ~Remove() {
+        if (temporary) ::unlink(name.c_str());
+      }
+    } remove{name, several};
     // Success is what the calls return, not a pending message: OpenImageIO 2.4's TIFF writer records
     // "failed TIFFWriteCustomDirectory() of the Exif data" on close() for files without EXIF
     // metadata, and the file is complete all the same.
@@ -266,7 +292,13 @@ bool write_image(const ImageWrite& r, std::vector<uint8_t>& bytes, std::string& 
       error = why.empty() ? "write failed" : why;
       return false;
     }
-    bytes = proxy.buffer();
+    if (!several) {
+      bytes = proxy.buffer();
+      return true;
+    }
+    std::ifstream in(name, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    if (!in.good() && !in.eof()) return error = "cannot read back the temporary file " + name, false;
     return true;
   } catch (const std::exception& e) {
     error = e.what();
