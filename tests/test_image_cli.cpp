@@ -505,6 +505,20 @@ TEST_F(ImageCli, ColourEncodedFloatMapsRoundTripWithinTheBound) {
       EXPECT_NEAR(v[3 * 1 + 2], 2.0 * s.pixels[3 * 1 + 2] - 1.0, 0.01);
     }
   }
+  // Half colour below 0.25 (n below -0.5) is finer than half n there: c = 1639 / 2^13 gives
+  // n = 2c - 1 between two halves, 2^-12 from either, so no stored half writes it back within
+  // 0.003 degrees (0.011 at best): refused, and nothing is written.
+  const float c0 = float(1639.0 / 8192.0), z = float(std::sqrt(1.0 - (2.0 * c0 - 1) * (2.0 * c0 - 1)));
+  std::vector<float> odd(size_t(8) * 8 * 3);
+  for (size_t p = 0; p < odd.size() / 3; ++p) odd[3 * p] = c0, odd[3 * p + 1] = 0.5f, odd[3 * p + 2] = (z + 1) * 0.5f;
+  io::write_raw_image(path("odd.exr"), request("exr", 8, 8, {"R", "G", "B"}, PixelType::half, odd));
+  io::ImageOptions ce;
+  ce.color_encoded = true;
+  std::string msg;
+  EXPECT_NE(encode_verbose(msg, path("odd.exr"), path("bad.uvc"), 0.003, ce), 0);
+  EXPECT_NE(msg.find(path("odd.exr") + ": what uvc decode writes (colour in half) is still"), std::string::npos) << msg;
+  EXPECT_FALSE(fs::exists(path("bad.uvc")));
+  ASSERT_EQ(encode_verbose(msg, path("odd.exr"), path("odd.uvc"), 0.02, ce), 0) << msg;
   // 8-bit codes are colour already.
   std::vector<float> codes(px.size());
   for (size_t i = 0; i < px.size(); ++i) codes[i] = float(std::nearbyint(px[i] * 255) / 255);

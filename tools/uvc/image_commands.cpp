@@ -534,7 +534,8 @@ int run_encode_image(const EncodeArgs& a) {
     if (written_max <= a.max_error_deg) break;
     if (tries == 5 && !is_code(d.pixel_type))
       throw Error(a.input + ": what uvc decode writes (" + (in.reconstruct_z ? "x and y, z reconstructed" : "colour in " + std::string(type_name(d.pixel_type))) +
-                  ") stays " + std::to_string(written_max) + " deg from the source at best: ask for a larger --max-error");
+                  ") is still " + std::to_string(written_max) + " deg from the source with the codec's bound tightened to " + std::to_string(p.max_error_deg) +
+                  " deg: ask for a larger --max-error");
     if (tries == 5) p.lossless = 1;
     p.max_error_deg *= 0.9 * a.max_error_deg / written_max;
   }
