@@ -68,14 +68,19 @@ int captured(std::string& text, F&& f) {
   return rc;
 }
 
-int encode(const std::string& in, const std::string& out, double bound, bool lossless = false, io::ImageOptions o = {}, bool as_set = false) {
+tools::EncodeArgs encode_args(const std::string& in, const std::string& out, double bound, const io::ImageOptions& o) {
   tools::EncodeArgs a;
   a.input = in;
   a.output = out;
   a.max_error_deg = bound;
+  a.image = o;
+  return a;
+}
+
+int encode(const std::string& in, const std::string& out, double bound, bool lossless = false, io::ImageOptions o = {}, bool as_set = false) {
+  tools::EncodeArgs a = encode_args(in, out, bound, o);
   a.lossless = lossless;
   a.as_set = as_set;
-  a.image = o;
   a.quiet = true;
   return tools::run_encode(a);
 }
@@ -345,13 +350,19 @@ uvc_image_desc describe(const std::string& file) {
 
 // An encode's exit code, with -v's lines (or the error) in text.
 int encode_verbose(std::string& text, const std::string& in, const std::string& out, double bound, const io::ImageOptions& o) {
-  tools::EncodeArgs a;
-  a.input = in;
-  a.output = out;
-  a.max_error_deg = bound;
-  a.image = o;
+  tools::EncodeArgs a = encode_args(in, out, bound, o);
   a.verbose = true;
   return captured(text, [&] { return tools::run_encode(a); });
+}
+
+// An encode that must fail: its message names the file and says `says`, and nothing is written.
+std::string expect_refused(const std::string& in, const std::string& out, double bound, const io::ImageOptions& o, const std::string& says) {
+  std::string text;
+  EXPECT_NE(encode_verbose(text, in, out, bound, o), 0);
+  EXPECT_NE(text.find(in), std::string::npos) << text;
+  EXPECT_NE(text.find(says), std::string::npos) << text;
+  EXPECT_FALSE(fs::exists(out));
+  return text;
 }
 
 // The normals of normal_at as float channels: (n + 1) / 2 when colour, else n; pixels with
@@ -436,13 +447,10 @@ TEST_F(ImageCli, MultiPartExrPicksThePartWithNormalsAndWritesItBack) {
   for (const Bad& b : {Bad{"3", "has no part '3'"}, Bad{"depth", "part 1 'depth': no 3 channels"}, Bad{"-1", "has no part '-1'"}}) {
     io::ImageOptions o;
     o.part = b.part;
-    EXPECT_NE(encode_verbose(text, path("mp.exr"), path("bad.uvc"), 0.1, o), 0) << b.part;
-    EXPECT_NE(text.find(path("mp.exr")), std::string::npos) << text;
-    EXPECT_NE(text.find(b.says), std::string::npos) << text;
+    text = expect_refused(path("mp.exr"), path("bad.uvc"), 0.1, o, b.says);
     if (b.part != "depth") {
       EXPECT_NE(text.find("0 'beauty': R, G, B, A; 1 'depth': Z; 2 'normals': N.x, N.y, N.z"), std::string::npos) << text;
     }
-    EXPECT_FALSE(fs::exists(path("bad.uvc")));
   }
   // Two parts named for normals: no guess.
   io::ImageWrite two = request("exr", w, h, {"R", "G", "B"}, PixelType::half, normals);
@@ -450,10 +458,8 @@ TEST_F(ImageCli, MultiPartExrPicksThePartWithNormalsAndWritesItBack) {
   two.more_parts.push_back(request("exr", w, h, {"R", "G", "B"}, PixelType::half, normals));
   two.more_parts.back().part_name = "normals_b";
   io::write_raw_image(path("two.exr"), two);
-  EXPECT_NE(encode_verbose(text, path("two.exr"), path("bad.uvc"), 0.1, {}), 0);
-  EXPECT_NE(text.find("several of its 2 parts (0 'normals_a': R, G, B; 1 'normals_b': R, G, B) could hold the normals: choose one with --part"),
-            std::string::npos) << text;
-  EXPECT_FALSE(fs::exists(path("bad.uvc")));
+  expect_refused(path("two.exr"), path("bad.uvc"), 0.1, {},
+                 "several of its 2 parts (0 'normals_a': R, G, B; 1 'normals_b': R, G, B) could hold the normals: choose one with --part");
 }
 
 // (n + 1) / 2 in half and float channels: read as n = 2c - 1, written back as colour, and every
@@ -514,21 +520,14 @@ TEST_F(ImageCli, ColourEncodedFloatMapsRoundTripWithinTheBound) {
   io::write_raw_image(path("odd.exr"), request("exr", 8, 8, {"R", "G", "B"}, PixelType::half, odd));
   io::ImageOptions ce;
   ce.color_encoded = true;
+  expect_refused(path("odd.exr"), path("bad.uvc"), 0.003, ce, path("odd.exr") + ": what uvc decode writes (colour in half) is still");
   std::string msg;
-  EXPECT_NE(encode_verbose(msg, path("odd.exr"), path("bad.uvc"), 0.003, ce), 0);
-  EXPECT_NE(msg.find(path("odd.exr") + ": what uvc decode writes (colour in half) is still"), std::string::npos) << msg;
-  EXPECT_FALSE(fs::exists(path("bad.uvc")));
   ASSERT_EQ(encode_verbose(msg, path("odd.exr"), path("odd.uvc"), 0.02, ce), 0) << msg;
   // 8-bit codes are colour already.
   std::vector<float> codes(px.size());
   for (size_t i = 0; i < px.size(); ++i) codes[i] = float(std::nearbyint(px[i] * 255) / 255);
   io::write_raw_image(path("c8.png"), request("png", w, h, {"R", "G", "B"}, PixelType::uint8, codes));
-  io::ImageOptions o;
-  o.color_encoded = true;
-  std::string text;
-  EXPECT_NE(encode_verbose(text, path("c8.png"), path("bad.uvc"), 0.5, o), 0);
-  EXPECT_NE(text.find(path("c8.png") + ": --color-encoded is for float and half channels"), std::string::npos) << text;
-  EXPECT_FALSE(fs::exists(path("bad.uvc")));
+  expect_refused(path("c8.png"), path("bad.uvc"), 0.5, ce, path("c8.png") + ": --color-encoded is for float and half channels");
 }
 
 // Two-channel maps: stored with the image layout, decoded to their two channels (EXR), every
