@@ -258,12 +258,10 @@ size_t choose_part(const std::string& path, const std::vector<ImagePart>& parts,
 }  // namespace
 
 RawImage read_raw_image(const std::string& path, const ImageOptions& o, std::string* note) {
-  RawImage img = read_raw_image(path, 0);
   std::string why;
-  const size_t k = choose_part(path, img.parts, o, why);
-  if (k != 0) img = read_raw_image(path, int(k));
+  const size_t k = choose_part(path, read_raw_image(path, -1).parts, o, why);  // the headers, then the part's pixels
   if (note) *note = why;
-  return img;
+  return read_raw_image(path, int(k));
 }
 
 void write_raw_image(const std::string& path, const ImageWrite& request, const std::vector<std::string>& inputs) {

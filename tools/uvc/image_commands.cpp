@@ -671,7 +671,9 @@ int run_decode_image(const DecodeArgs& a, const std::vector<uint8_t>& bytes) {
   if (parts > 1 && format_of_extension(a.output) == "openexr") w.part_name = d.layer;
   io::write_raw_image(a.output, w, inputs);
   if (a.verbose) {
-    std::printf("uvc: %s: %s image %s, channels %s, %s%s\n", a.output.c_str(), io::pixel_type_name(out_type), window_text(d).c_str(), channels_text(d).c_str(),
+    std::string names;
+    for (const std::string& c : w.channels) names += (names.empty() ? "" : ",") + c;
+    std::printf("uvc: %s: %s image %s, channels %s, %s%s\n", a.output.c_str(), io::pixel_type_name(out_type), window_text(d).c_str(), names.c_str(),
                 same ? "the file's own pixel type (the bound holds for what is written)" : "converted from the file's pixel type (the bound is the file's: add this type's rounding)",
                 flip ? ", y flipped back" : "");
     if (colour) std::printf("uvc:   colour-encoded: (n + 1) / 2 written\n");
