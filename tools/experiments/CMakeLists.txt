@@ -8,3 +8,11 @@ target_link_libraries(uvc_image_bench PRIVATE uvc::uvc uvc_warnings)
 # docs/cloud-codec.md's figures: the cloud codec on raw arrays against Draco's (tools/experiments/cloud_measure.py)
 add_executable(uvc_cloud_bench cloud_bench.cpp)
 target_link_libraries(uvc_cloud_bench PRIVATE uvc_internal uvc_warnings)
+# docs/image-codec.md's decode speed table: uvc_image_decode against libpng on the oct8 PNG
+# (tools/experiments/image_speed.sh runs a before and an after build interleaved).
+find_package(PNG)
+if(PNG_FOUND)
+  add_executable(uvc_image_speed image_speed.cpp)
+  target_include_directories(uvc_image_speed PRIVATE ${PROJECT_SOURCE_DIR}/libuvc/src)
+  target_link_libraries(uvc_image_speed PRIVATE uvc::uvc uvc_datagen_lib PNG::PNG uvc_warnings)
+endif()

@@ -64,6 +64,33 @@ Status describe_image(const void* src, size_t size, uint64_t max_count, uint64_t
   return Status::success();
 }
 
+// uvc_image_decode's values: the decoded components, the constant alpha after them, and at pixels
+// without a normal their values as held. The constant parts are converted to the pixel type once.
+void write_values(const DecodedFile& df, uint8_t* o) {
+  const uvc_image_desc& d = df.desc.d;
+  const int nb = df.desc.components();
+  const size_t vb = size_t(pixel_bytes(PixelType(d.pixel_type))), pb = vb * size_t(nb), n = df.img.mask.size();
+  const uint8_t* typed = df.img.typed.data();
+  const uint8_t* mask = df.img.mask.data();
+  uint8_t alpha[4], bg[16];
+  store_value(alpha, d.alpha_value, d.pixel_type);
+  for (int c = 0; c < nb; ++c) store_value(bg + size_t(c) * vb, d.background_value[c], d.pixel_type);
+  if (d.alpha) {
+    for (size_t p = 0; p < n; ++p)
+      if (mask[p]) std::memcpy(o + p * pb, typed + p * 3 * vb, 3 * vb), std::memcpy(o + p * pb + 3 * vb, alpha, vb);
+  } else {
+    std::memcpy(o, typed, n * pb);  // invalid pixels are overwritten below
+  }
+  size_t k = 0;  // the next per-pixel background value
+  for (size_t p = 0; p < n; ++p) {
+    if (mask[p]) continue;
+    if (d.background)
+      for (int c = 0; c < nb; ++c) store_value(o + p * pb + size_t(c) * vb, df.desc.background[k++], d.pixel_type);
+    else
+      std::memcpy(o + p * pb, bg, pb);
+  }
+}
+
 }  // namespace
 
 extern "C" {
@@ -141,27 +168,10 @@ uvc_code uvc_image_decode_with_params(const void* src, size_t size, float* xyz, 
       return fail(UVC_ERROR_BUFFER_TOO_SMALL, "the image has " + std::to_string(f.header.count) + " pixels, the buffers " + std::to_string(capacity));
     DecodedFile df;
     UVC_TRY(decode_file(f, team(), df));
-    const uvc_image_desc& d = df.desc.d;
     const size_t n = df.img.mask.size();
     if (xyz) std::memcpy(xyz, df.img.xyz.data(), n * 12);
     if (mask) std::memcpy(mask, df.img.mask.data(), n);
-    if (values) {
-      const int nb = df.desc.components();
-      const size_t vb = size_t(pixel_bytes(PixelType(d.pixel_type)));
-      uint8_t* o = static_cast<uint8_t*>(values);
-      size_t k = 0;  // the next per-pixel background value
-      for (size_t p = 0; p < n; ++p, o += vb * size_t(nb)) {
-        if (df.img.mask[p]) {
-          std::memcpy(o, df.img.typed.data() + p * 3 * vb, 3 * vb);
-          if (d.alpha) store_value(o + 3 * vb, d.alpha_value, d.pixel_type);
-          continue;
-        }
-        for (int c = 0; c < nb; ++c) {
-          const float v = d.background ? df.desc.background[k++] : d.background_value[c];
-          store_value(o + size_t(c) * vb, v, d.pixel_type);
-        }
-      }
-    }
+    if (values) write_values(df, static_cast<uint8_t*>(values));
     return Status::success();
   });
 }
