@@ -57,6 +57,8 @@ target_link_libraries(uvc_objects PRIVATE ${UVC_PRIVATE_LIBS} uvc_warnings)
 # (neither changes any rounding).
 if(UVC_GNU_LIKE)
   set_source_files_properties(src/kernels.cpp src/rings.cpp PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math")
+  # The image codec's stripe loops: the same (its square roots need no errno branch).
+  set_source_files_properties(src/image/tangent.cpp src/image/lattice.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
   # The cloud codec's decoder recomputes the encoder's predictions: no contraction into FMA, so
   # every build rounds them alike.
   set_source_files_properties(src/cloud/normals.cpp src/cloud/knn.cpp src/cloud/positions.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")

@@ -143,6 +143,35 @@ Source source_of(const Scene& sc, bool with_mask = true) {
 
 }  // namespace
 
+// round_to_half is the decoder's shortcut for half_to_float(float_to_half(f)): the same bits on
+// every 61st float pattern (all exponents, both signs, NaN and Inf), every half and the midpoints
+// around each (checked on all 2^32 patterns when written).
+TEST(ImageHalf, RoundToHalfIsFloatToHalfAndBack) {
+  auto same = [](float f) {
+    uint16_t h = 0;
+    const float r = round_to_half(f, h);
+    const float want = half_to_float(float_to_half(f));
+    return h == float_to_half(f) && std::memcmp(&r, &want, 4) == 0;
+  };
+  for (uint64_t x = 0; x < (uint64_t(1) << 32); x += 61) {
+    float f;
+    const uint32_t b = uint32_t(x);
+    std::memcpy(&f, &b, 4);
+    ASSERT_TRUE(same(f)) << std::hex << b;
+  }
+  for (uint32_t h = 0; h < 0x7c00; ++h)
+    for (uint32_t s : {0u, 0x8000u}) {
+      const float f = half_to_float(uint16_t(h | s));
+      uint32_t b;
+      std::memcpy(&b, &f, 4);
+      for (uint32_t d : {b, b + 0xfffu, b + 0x1000u, b + 0x1001u, b - 1}) {
+        float g;
+        std::memcpy(&g, &d, 4);
+        ASSERT_TRUE(same(g)) << std::hex << d;
+      }
+    }
+}
+
 TEST(ImageHalf, EveryHalfRoundTripsAndTiesGoToEven) {
   for (uint32_t h = 0; h < 65536; ++h) {
     const float f = half_to_float(uint16_t(h));

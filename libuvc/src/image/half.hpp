@@ -43,4 +43,21 @@ inline float half_to_float(uint16_t h) {
   return f;
 }
 
+// f rounded to the nearest half: its bits in h, its value back as float; the same as
+// half_to_float(float_to_half(f)), with the common case (a normal half) in a few integer steps.
+inline float round_to_half(float f, uint16_t& h) {
+  uint32_t x;
+  std::memcpy(&x, &f, 4);
+  const uint32_t sign = x & 0x80000000u, a = x & 0x7fffffffu;
+  if (a < 0x38800000u || a >= 0x477ff000u) {  // subnormal or zero, rounds past 65504, Inf, NaN
+    h = float_to_half(f);
+    return half_to_float(h);
+  }
+  const uint32_t r = (a + 0xfffu + ((a >> 13) & 1u)) & ~0x1fffu;  // float_to_half's rounding
+  h = uint16_t((sign >> 16) | ((r - 0x38000000u) >> 13));
+  const uint32_t b = sign | r;
+  std::memcpy(&f, &b, 4);
+  return f;
+}
+
 }  // namespace uvc::detail::image
