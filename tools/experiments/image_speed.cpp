@@ -3,15 +3,16 @@
 // docs/image-codec.md's speed table comes from here (tools/experiments/image_speed.sh alternates
 // two builds of it, before and after a change).
 //
-//   uvc_image_speed [repeat=N] [only=NAME] [save=DIR]
+//   uvc_image_speed [repeat=N] [only=NAME] [save=DIR] [bounds=0.94,0.06]
 //   uvc_image_speed decode=FILE.uvc [repeat=N] [threads=N]   (decode only: for a profiler)
 //
 // Images: bumps (tangent 1024^2, seed 3), grain (tangent 512^2, grain 0.8, seed 4), render
 // (960 x 540 world-space pass, seed 5) as half and as float; bounds 0.94 and 0.06 degrees and
 // lossless for the 8-bit maps. Per row: a hash of the file (1 thread; 2 and 7 threads are checked
 // to give the same bytes), a hash of the decoded xyz and values, and the median over interleaved
-// repeats of process CPU time and wall time for uvc 1 thread, uvc 2 threads and libpng + oct
-// decoding to float. save=DIR writes the files.
+// repeats of process CPU time and wall time for uvc 1 thread, uvc 2 threads, libpng + oct
+// decoding to float (as uvc bench times it) and libpng alone (the rows read, CPU time only).
+// save=DIR writes the files.
 #include "image/half.hpp"
 #include "normal_maps.hpp"
 #include "uvc/uvc.h"
@@ -158,12 +159,14 @@ struct Reader {
   size_t at;
 };
 
-void png_rows(png_structp png, png_infop info, uint32_t w, uint32_t h, std::vector<float>& out) {
+// oct: the codes decoded to float vectors (what uvc bench times), else the rows read only.
+void png_rows(png_structp png, png_infop info, uint32_t w, uint32_t h, bool oct, std::vector<float>& out) {
   const size_t ch = png_get_channels(png, info);
   std::vector<uint8_t> row(size_t(w) * ch);
   out.assign(size_t(w) * h * 3, 0.0f);
   for (uint32_t y = 0; y < h; ++y) {
     png_read_row(png, row.data(), nullptr);
+    if (!oct) continue;
     for (uint32_t x = 0; x < w; ++x) {
       uint32_t c[3];
       for (size_t k = 0; k < ch; ++k) c[k] = row[x * ch + k];
@@ -173,7 +176,7 @@ void png_rows(png_structp png, png_infop info, uint32_t w, uint32_t h, std::vect
   }
 }
 
-void png_read(const std::vector<uint8_t>& file, uint32_t w, uint32_t h, std::vector<float>& out) {
+void png_read(const std::vector<uint8_t>& file, uint32_t w, uint32_t h, bool oct, std::vector<float>& out) {
   Reader rd{&file, 0};
   png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png_create_info_struct(png);
@@ -188,7 +191,7 @@ void png_read(const std::vector<uint8_t>& file, uint32_t w, uint32_t h, std::vec
     r->at += n;
   });
   png_read_info(png, info);
-  png_rows(png, info, w, h, out);
+  png_rows(png, info, w, h, oct, out);
   png_read_end(png, nullptr);
   png_destroy_read_struct(&png, &info, nullptr);
 }
@@ -259,6 +262,7 @@ int decode_only(const std::string& path, int repeat, int threads) {
 int main(int argc, char** argv) {
   int repeat = 9;
   std::string only, save, decode_path;
+  std::vector<double> bound_list = {0.94, 0.06};
   int threads = 1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -266,6 +270,14 @@ int main(int argc, char** argv) {
     else if (a.rfind("only=", 0) == 0) only = a.substr(5);
     else if (a.rfind("save=", 0) == 0) save = a.substr(5);
     else if (a.rfind("decode=", 0) == 0) decode_path = a.substr(7);
+    else if (a.rfind("bounds=", 0) == 0) {
+      bound_list.clear();
+      for (size_t at = 7; at < a.size();) {
+        const size_t comma = std::min(a.find(',', at), a.size());
+        bound_list.push_back(std::atof(a.substr(at, comma - at).c_str()));
+        at = comma + 1;
+      }
+    }
     else if (a.rfind("threads=", 0) == 0) threads = std::max(1, std::atoi(a.c_str() + 8));
     else return std::fprintf(stderr, "usage: %s [repeat=N] [only=NAME] [save=DIR]\n", argv[0]), 2;
   }
@@ -276,13 +288,13 @@ int main(int argc, char** argv) {
       const size_t px = size_t(im.width) * im.height;
       std::vector<uint8_t> png;
       png_write(im, png);
-      std::vector<double> bounds = {0.94, 0.06};
+      std::vector<double> bounds = bound_list;
       if (im.type == UVC_PIXEL_U8) bounds.push_back(0);  // 0: lossless
       for (double bound : bounds) {
         const bool lossless = bound == 0;
         const std::vector<uint8_t> file = encode(im, lossless ? 0.5 : bound, lossless, 1);
         const bool same = encode(im, bound ? bound : 0.5, lossless, 2) == file && encode(im, bound ? bound : 0.5, lossless, 7) == file;
-        const std::string tag = im.name + "-" + (lossless ? std::string("lossless") : std::to_string(bound).substr(0, 4));
+        const std::string tag = im.name + "-" + (lossless ? std::string("lossless") : std::to_string(bound).substr(0, 5));
         if (!save.empty()) std::ofstream(save + "/" + tag + ".uvc", std::ios::binary).write(reinterpret_cast<const char*>(file.data()), std::streamsize(file.size()));
         const size_t vb = im.type == UVC_PIXEL_U8 ? 1 : im.type == UVC_PIXEL_F16 ? 2 : 4;
         std::vector<float> xyz(px * 3);
@@ -295,20 +307,21 @@ int main(int argc, char** argv) {
         };
         dec(1);
         const uint64_t hash = fnv(mask.data(), mask.size(), fnv(values.data(), values.size(), fnv(xyz.data(), xyz.size() * 4)));
-        Times t1, t2, tp;
+        Times t1, t2, tp, tr;
         for (int r = 0; r < repeat; ++r) {
           t1.run([&] { dec(1); });
           t2.run([&] { dec(2); });
-          tp.run([&] { png_read(png, im.width, im.height, pngout); });
+          tp.run([&] { png_read(png, im.width, im.height, true, pngout); });
+          tr.run([&] { png_read(png, im.width, im.height, false, pngout); });
         }
         const double mpx = double(px) / 1e6;
         std::printf("{\"image\": \"%s\", \"bound\": \"%s\", \"bpp\": %.4f, \"png_bpp\": %.4f, \"file\": \"%016llx\", \"same_bytes_2_7\": %s, "
                     "\"decoded\": \"%016llx\", \"uvc1_cpu\": %.2f, \"uvc1_wall\": %.2f, \"uvc2_cpu\": %.2f, \"uvc2_wall\": %.2f, "
-                    "\"png_cpu\": %.2f, \"png_wall\": %.2f}\n",
-                    im.name.c_str(), lossless ? "lossless" : std::to_string(bound).substr(0, 4).c_str(), 8.0 * double(file.size()) / double(px),
+                    "\"png_cpu\": %.2f, \"png_wall\": %.2f, \"png_raw_cpu\": %.2f}\n",
+                    im.name.c_str(), lossless ? "lossless" : std::to_string(bound).substr(0, 5).c_str(), 8.0 * double(file.size()) / double(px),
                     8.0 * double(png.size()) / double(px), (unsigned long long)fnv(file.data(), file.size()), same ? "true" : "false",
                     (unsigned long long)hash, mpx / median(t1.cpu), mpx / median(t1.wall), mpx / median(t2.cpu), mpx / median(t2.wall),
-                    mpx / median(tp.cpu), mpx / median(tp.wall));
+                    mpx / median(tp.cpu), mpx / median(tp.wall), mpx / median(tr.cpu));
         std::fflush(stdout);
       }
     }

@@ -79,6 +79,22 @@ const double* unit_table(int32_t M) {
   return t16.data();
 }
 
+// The same values as float: what the decoder writes (one conversion per lattice value, not per pixel).
+std::vector<float> make_unit_table_f(int32_t M) {
+  const double* u = unit_table(M);
+  std::vector<float> t(size_t(M) + 1);
+  for (size_t v = 0; v < t.size(); ++v) t[v] = float(u[v]);
+  return t;
+}
+const float* unit_table_f(int32_t M) {
+  if (M == 255) {
+    static const std::vector<float> t8 = make_unit_table_f(255);
+    return t8.data();
+  }
+  static const std::vector<float> t16 = make_unit_table_f(65535);
+  return t16.data();
+}
+
 // z predicted from unit length at lattice x, y (sign of the neighbours' z), or pz near the equator.
 int32_t z_from_unit_formula(int32_t X, int32_t Y, bool negative, int32_t pz, int32_t M) {
   const double* u = unit_table(M);
@@ -234,7 +250,7 @@ bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decod
   const int64_t q = 2 * int64_t(p.delta) + 1;
   auto m = std::make_unique<Models>();
   RowWindow<Px> rows(W);
-  const double* unit = unit_table(M);
+  const float* unit = unit_table_f(M);
   for (uint32_t y = p.y0; y < p.y1; ++y) {
     const auto [cur, prev, prev2, mc, mp, zc, zp, vc, vp] = rows.at(y - p.y0);
     for (uint32_t x = 0; x < W; ++x) {
@@ -280,7 +296,7 @@ bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decod
       if (R[2] < 0 || R[2] > M || !rd.ok()) return false;
       for (int k = 0; k < 3; ++k) {
         cur[x].v[k] = int32_t(R[k]);
-        out.xyz[3 * i + k] = float(unit[R[k]]);
+        out.xyz[3 * i + k] = unit[R[k]];
         if (p.type == PixelType::u8) {
           out.typed[3 * i + k] = uint8_t(R[k]);
         } else {

@@ -124,7 +124,7 @@ class RangeDecoder {
       const uint32_t bit = code_ >= range_;
       if (bit) code_ -= range_;
       v = (v << 1) | bit;
-      while (range_ < kTop) {
+      if (range_ < kTop) {  // once at most: range_ was at least kTop before the halving
         range_ <<= 8;
         code_ = (code_ << 8) | next();
       }

@@ -296,30 +296,6 @@ void encode_tangent(const Source& s, const StripeParams& p, StripeOut& out) {
   out.bytes = rc.finish();
 }
 
-namespace {
-
-// The decoder in two passes per band of rows (same values as one pass, in the same operations):
-// the entropy decoding of a pixel depends only on earlier symbols (validity, cell magnitudes,
-// escapes), never on reconstructed values, so pass 1 decodes the band's symbols and pass 2
-// reconstructs them. Pass 2 runs the band's rows as a wavefront, row j two pixels behind row
-// j - 1 (its NE is then done): each pixel's prediction waits on its W neighbour's, a chain of
-// about a hundred cycles of double arithmetic, and kBand rows give the core kBand independent
-// chains to overlap.
-constexpr uint32_t kBand = 1;
-constexpr uint32_t kRing = 8;  // rows of reconstructed pixels kept: the band and the two above it
-
-enum : uint8_t { kSymInvalid = 0, kSymZero = 1, kSymCell = 2, kSymEscape = 3 };
-struct Sym {
-  int32_t a = 0, b = 0;  // cell; for an escape, a is its index in the band's escapes
-  uint8_t kind = kSymInvalid;
-};
-struct Escape {
-  float o[3];
-  uint16_t h[3];
-};
-
-}  // namespace
-
 bool decode_tangent(const uint8_t* data, size_t n, const StripeParams& sp, Decoded& out) {
   const uint32_t W = sp.width;
   RangeDecoder rd(data, n);
@@ -332,95 +308,57 @@ bool decode_tangent(const uint8_t* data, size_t n, const StripeParams& sp, Decod
   std::memcpy(&p.step, &step_bits, 8);
   if (!(p.step > 0 && p.step <= 4)) return false;
   auto m = std::make_unique<Models>();
+  RowWindow<Px> rows(W);
   const double eps = 0.05 * p.step * p.step;  // the adaptive predictor's floor (measured: 0.01..0.05 alike, 1 worse)
-  // Pass 1's context rows (magnitude, validity; this row and the one above) and the band's symbols.
-  std::vector<uint32_t> mag[2] = {std::vector<uint32_t>(W, 0), std::vector<uint32_t>(W, 0)};
-  std::vector<uint8_t> val[2] = {std::vector<uint8_t>(W, 0), std::vector<uint8_t>(W, 0)};
-  std::vector<Sym> sym(size_t(kBand) * W);
-  std::vector<Escape> esc;
-  std::vector<Px> ring(size_t(kRing) * W);
-  for (uint32_t yb = p.y0; yb < p.y1; yb += kBand) {
-    const uint32_t rows = std::min(kBand, p.y1 - yb);
-    esc.clear();
-    for (uint32_t j = 0; j < rows; ++j) {
-      const uint32_t row = yb + j - p.y0;
-      uint32_t* mc = mag[row & 1].data();
-      uint8_t* vc = val[row & 1].data();
-      const uint32_t* mp = row ? mag[(row & 1) ^ 1].data() : nullptr;
-      const uint8_t* vp = row ? val[(row & 1) ^ 1].data() : nullptr;
-      Sym* sr = &sym[size_t(j) * W];
-      uint8_t* mask = &out.mask[size_t(yb + j) * W];
-      for (uint32_t x = 0; x < W; ++x) {
-        const bool v = p.has_mask ? rd.decode(m->mask.at(vc, vp, x, W)) != 0 : true;
-        vc[x] = v;
-        mc[x] = 0;
-        mask[x] = v;
-        Sym& s = sr[x];
-        if (!v) {
-          s.kind = kSymInvalid;
-          continue;
-        }
-        const uint32_t act = activity(mc, mp, x, W);
-        const int escaped_near = (x > 0 && mc[x - 1] == kEscapeMag) || (mp && mp[x] == kEscapeMag);
-        const int ba = bucket(act);
-        if (!rd.decode(m->zero_cell[ba])) {
-          s.kind = kSymZero;
-        } else if (!rd.decode(m->escape[escaped_near])) {
-          int64_t a = 0, b = 0;
+  for (uint32_t y = p.y0; y < p.y1; ++y) {
+    [[maybe_unused]] const auto [cur, prev, prev2, mc, mp, zc, zp, vc, vp] = rows.at(y - p.y0);
+    for (uint32_t x = 0; x < W; ++x) {
+      const size_t i = size_t(y) * W + x;
+      const bool v = p.has_mask ? rd.decode(m->mask.at(vc, vp, x, W)) != 0 : true;
+      vc[x] = v;
+      cur[x].valid = v;
+      mc[x] = 0;
+      out.mask[i] = v;
+      if (!v) continue;
+      const uint32_t act = activity(mc, mp, x, W);
+      const int escaped_near = (x > 0 && mc[x - 1] == kEscapeMag) || (mp && mp[x] == kEscapeMag);
+      float o[3];
+      uint16_t h[3];
+      Parts parts;
+      const dvec3 pred = p.predictor == Predictor::adaptive ? predict_adaptive(cur, prev, prev2, x, W, eps, parts)
+                                                            : predict(cur, prev, prev2, x, W, p.predictor);
+      const int ba = bucket(act);
+      const bool zero_cell = !rd.decode(m->zero_cell[ba]);
+      dvec3 rec;  // the reconstruction before output rounding: what later predictions use
+      if (zero_cell || !rd.decode(m->escape[escaped_near])) {
+        int64_t a = 0, b = 0;
+        if (!zero_cell) {
           decode_int(rd, m->a[ba], a);
           decode_int(rd, m->b[ba][std::min<int64_t>(std::abs(a), 2)], b, a == 0);
-          s.kind = kSymCell, s.a = int32_t(a), s.b = int32_t(b);  // |a|, |b| < 2^31
-          mc[x] = uint32_t(std::min<int64_t>(std::abs(a) + std::abs(b), kEscapeMag - 1));
-        } else {
-          Escape e;
-          for (int k = 0; k < 3; ++k) {
-            if (p.type == PixelType::f16) {
-              e.h[k] = uint16_t(rd.decode_direct(16));
-              e.o[k] = half_to_float(e.h[k]);
-            } else {
-              const uint32_t bits = (rd.decode_direct(16) << 16) | rd.decode_direct(16);
-              std::memcpy(&e.o[k], &bits, 4);
-              e.h[k] = 0;
-            }
-          }
-          if (!std::isfinite(e.o[0]) || !std::isfinite(e.o[1]) || !std::isfinite(e.o[2])) return false;
-          if (e.o[0] == 0 && e.o[1] == 0 && e.o[2] == 0) return false;
-          s.kind = kSymEscape, s.a = int32_t(esc.size());
-          esc.push_back(e);
-          mc[x] = kEscapeMag;
         }
+        rec = zero_cell ? pred : Frame(pred).from_cell(p.step, p.hex, a, b);
+        round_out(rec, p.type, o, h);
+        mc[x] = uint32_t(std::min<int64_t>(std::abs(a) + std::abs(b), kEscapeMag - 1));
+      } else {
+        for (int k = 0; k < 3; ++k) {
+          if (p.type == PixelType::f16) {
+            h[k] = uint16_t(rd.decode_direct(16));
+            o[k] = half_to_float(h[k]);
+          } else {
+            const uint32_t bits = (rd.decode_direct(16) << 16) | rd.decode_direct(16);
+            std::memcpy(&o[k], &bits, 4);
+          }
+        }
+        if (!std::isfinite(o[0]) || !std::isfinite(o[1]) || !std::isfinite(o[2])) return false;
+        if (o[0] == 0 && o[1] == 0 && o[2] == 0) return false;
+        mc[x] = kEscapeMag;
+        rec = glm::normalize(as_dvec(o));
       }
       if (!rd.ok()) return false;
+      store(out, p.type, i, o, h);
+      cur[x].n = rec;
+      if (p.predictor == Predictor::adaptive) record_errors(cur[x], parts);
     }
-    // Pass 2: row j of the band at x = t - 2 j.
-    for (uint32_t t = 0; t < W + 2 * (rows - 1); ++t)
-      for (uint32_t j = 0; j < rows; ++j) {
-        if (t < 2 * j || t - 2 * j >= W) continue;
-        const uint32_t x = t - 2 * j, y = yb + j, row = y - p.y0;
-        Px* cur = &ring[size_t(row % kRing) * W];
-        const Px* prev = row >= 1 ? &ring[size_t((row - 1) % kRing) * W] : nullptr;
-        const Px* prev2 = row >= 2 ? &ring[size_t((row - 2) % kRing) * W] : nullptr;
-        const Sym& s = sym[size_t(j) * W + x];
-        cur[x].valid = s.kind != kSymInvalid;
-        if (!cur[x].valid) continue;
-        float o[3];
-        uint16_t h[3];
-        Parts parts;
-        const dvec3 pred = p.predictor == Predictor::adaptive ? predict_adaptive(cur, prev, prev2, x, W, eps, parts)
-                                                              : predict(cur, prev, prev2, x, W, p.predictor);
-        dvec3 rec;  // the reconstruction before output rounding: what later predictions use
-        if (s.kind != kSymEscape) {
-          rec = s.kind == kSymZero ? pred : Frame(pred).from_cell(p.step, p.hex, s.a, s.b);
-          round_out(rec, p.type, o, h);
-        } else {
-          const Escape& e = esc[size_t(s.a)];
-          std::memcpy(o, e.o, 12), std::memcpy(h, e.h, 6);
-          rec = glm::normalize(as_dvec(o));
-        }
-        store(out, p.type, size_t(y) * W + x, o, h);
-        cur[x].n = rec;
-        if (p.predictor == Predictor::adaptive) record_errors(cur[x], parts);
-      }
   }
   return rd.ok();
 }
