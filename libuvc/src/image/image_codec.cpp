@@ -289,9 +289,17 @@ Status decode(const uint8_t* data, size_t size, int threads, Decoded& out) {
   std::vector<size_t> offsets(sizes.size(), 0);
   for (size_t k = 1; k < sizes.size(); ++k) offsets[k] = offsets[k - 1] + size_t(sizes[k - 1]);
   std::vector<uint8_t> failed(sizes.size(), 0);
+  // The largest stripes first (their bytes follow their valid pixels and residuals), so that the
+  // last ones handed out are small. data-gen's render pass has 4 stripes 11, 37, 75 and 100 %
+  // valid: counting work by valid pixels, two threads taking them in index order reach 1.6 x one
+  // thread, largest first 2.0 x. The output does not depend on the order.
+  std::vector<uint32_t> order(sizes.size());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = uint32_t(k);
+  std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return sizes[a] > sizes[b]; });
   std::atomic<bool> no_memory{false};
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-  for (int64_t k = 0; k < int64_t(sizes.size()); ++k) {
+  for (int64_t j = 0; j < int64_t(sizes.size()); ++j) {
+    const int64_t k = int64_t(order[size_t(j)]);
     try {
       const StripeParams p = stripe_params(h, uint32_t(k));
       const bool ok = h.mode == kModeTangent ? decode_tangent(base + offsets[size_t(k)], size_t(sizes[size_t(k)]), p, out)

@@ -64,34 +64,21 @@ UVC_PIXEL_INLINE void predict(const Px* cur, const Px* prev, const Px* prev2, ui
   for (int c = 0; c < 3; ++c) out[c] = one ? one->v[c] : c == 2 ? M : (M + 1) / 2;
 }
 
-// 2 v / M - 1 for every lattice value v (computed once per type, the same doubles as the formula).
-std::vector<double> make_unit_table(int32_t M) {
-  std::vector<double> t(size_t(M) + 1);
-  for (int32_t v = 0; v <= M; ++v) t[size_t(v)] = 2.0 * v / double(M) - 1.0;
+// 2 v / M - 1 for every lattice value v (computed once per type, the same doubles as the formula);
+// as float, what the decoder writes (one conversion per lattice value, not three per pixel).
+template <class T>
+std::vector<T> make_unit_table(int32_t M) {
+  std::vector<T> t(size_t(M) + 1);
+  for (int32_t v = 0; v <= M; ++v) t[size_t(v)] = T(2.0 * v / double(M) - 1.0);
   return t;
 }
-const double* unit_table(int32_t M) {
+template <class T = double>
+const T* unit_table(int32_t M) {
   if (M == 255) {
-    static const std::vector<double> t8 = make_unit_table(255);
+    static const std::vector<T> t8 = make_unit_table<T>(255);
     return t8.data();
   }
-  static const std::vector<double> t16 = make_unit_table(65535);
-  return t16.data();
-}
-
-// The same values as float: what the decoder writes (one conversion per lattice value, not per pixel).
-std::vector<float> make_unit_table_f(int32_t M) {
-  const double* u = unit_table(M);
-  std::vector<float> t(size_t(M) + 1);
-  for (size_t v = 0; v < t.size(); ++v) t[v] = float(u[v]);
-  return t;
-}
-const float* unit_table_f(int32_t M) {
-  if (M == 255) {
-    static const std::vector<float> t8 = make_unit_table_f(255);
-    return t8.data();
-  }
-  static const std::vector<float> t16 = make_unit_table_f(65535);
+  static const std::vector<T> t16 = make_unit_table<T>(65535);
   return t16.data();
 }
 
@@ -250,7 +237,7 @@ bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decod
   const int64_t q = 2 * int64_t(p.delta) + 1;
   auto m = std::make_unique<Models>();
   RowWindow<Px> rows(W);
-  const float* unit = unit_table_f(M);
+  const float* unit = unit_table<float>(M);
   for (uint32_t y = p.y0; y < p.y1; ++y) {
     const auto [cur, prev, prev2, mc, mp, zc, zp, vc, vp] = rows.at(y - p.y0);
     for (uint32_t x = 0; x < W; ++x) {
