@@ -9,7 +9,7 @@ target_link_libraries(uvc_image_bench PRIVATE uvc::uvc uvc_warnings)
 add_executable(uvc_cloud_bench cloud_bench.cpp)
 target_link_libraries(uvc_cloud_bench PRIVATE uvc_internal uvc_warnings)
 # docs/image-codec.md's decode speed table: uvc_image_decode against libpng on the oct8 PNG
-# (tools/experiments/image_speed.sh runs a before and an after build interleaved).
+# (tools/experiments/image_speed_ab.py runs a before and an after build alternately).
 find_package(PNG)
 if(PNG_FOUND)
   add_executable(uvc_image_speed image_speed.cpp)

@@ -1,6 +1,6 @@
-// uvc-image-speed: decode speed of image files (uvc_image_decode, 1 and 2 threads) against libpng
+// uvc_image_speed: decode speed of image files (uvc_image_decode, 1 and 2 threads) against libpng
 // decoding the oct8 PNG of the same image (what issue 8's decode goal names), on data-gen's maps.
-// docs/image-codec.md's speed table comes from here (tools/experiments/image_speed.sh alternates
+// docs/image-codec.md's speed table comes from here (tools/experiments/image_speed_ab.py alternates
 // two builds of it, before and after a change).
 //
 //   uvc_image_speed [repeat=N] [only=NAME] [save=DIR] [bounds=0.94,0.06]
