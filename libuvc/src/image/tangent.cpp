@@ -152,10 +152,7 @@ UVC_PIXEL_INLINE void round_out(const dvec3& r, PixelType t, float o[3], uint16_
   const double c[3] = {r.x, r.y, r.z};
   for (int i = 0; i < 3; ++i) {
     o[i] = float(c[i]);
-    if (t == PixelType::f16) {
-      h[i] = float_to_half(o[i]);
-      o[i] = half_to_float(h[i]);
-    }
+    if (t == PixelType::f16) o[i] = round_to_half(o[i], h[i]);
   }
 }
 
