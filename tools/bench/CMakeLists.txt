@@ -11,6 +11,7 @@ add_library(uvc_bench STATIC
   bench_peers.cpp     # the peers: meshoptimizer, Draco, zfp, LZ4, zstd
   bench_stability.cpp # uvc bench --stability: where each method breaks
   bench_layouts.cpp   # uvc bench --images / --clouds: the 1.1 layouts against their peers
+  bench_image_peers.cpp  # the image peers: PNG, JPEG XL, OpenEXR, BC5
 )
 target_include_directories(uvc_bench PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(uvc_bench PUBLIC uvc::uvc uvc_convert PRIVATE uvc_bench_probe uvc_datagen_lib nlohmann_json::nlohmann_json
@@ -78,6 +79,16 @@ endfunction()
 uvc_bench_lossless_peer(lz4 liblz4 lz4.h lz4)
 uvc_bench_lossless_peer(png libpng png.h png)  # oct codes in PNG, the image peers
 uvc_bench_lossless_peer(zstd libzstd zstd.h zstd)
+uvc_bench_lossless_peer(nvtt nvtt nvtt/nvtt.h nvtt)  # BC5 (Debian's libnvtt-dev has no pkg-config file)
+# JPEG XL lossless (the image peers): the codec and its thread runner, both by pkg-config.
+if(PKG_CONFIG_FOUND)
+  pkg_check_modules(UVC_JXL QUIET IMPORTED_TARGET libjxl libjxl_threads)
+endif()
+if(TARGET PkgConfig::UVC_JXL)
+  target_link_libraries(uvc_bench PRIVATE PkgConfig::UVC_JXL)
+  target_compile_definitions(uvc_bench PRIVATE UVC_BENCH_JXL=1)
+  list(APPEND UVC_BENCH_PEERS jxl)
+endif()
 message(STATUS "uvc bench peers found: ${UVC_BENCH_PEERS}")
 
 # The chart script: found next to the sources in a build tree, in share/uvc once installed.

@@ -11,6 +11,7 @@
 // qn 8/10/12, qp 14) through the library.
 // Inputs: generated (uvc-datagen's tangent map and render pass, its scanner cloud) and files.
 #include "bench.hpp"
+#include "bench_image_peers.hpp"
 #include "bench_peers.hpp"
 #include "bench_report.hpp"
 #include "cloud_data.hpp"
@@ -22,22 +23,17 @@
 #include <nlohmann/json.hpp>
 #include <omp.h>
 
-#ifdef UVC_BENCH_PNG
-#include <png.h>
-#endif
-#ifdef UVC_BENCH_OPENEXR
-#include <ImfChannelList.h>
-#include <ImfFrameBuffer.h>
-#include <ImfHeader.h>
-#include <ImfIO.h>
-#include <ImfInputFile.h>
-#include <ImfOutputFile.h>
-#include <half.h>
-#endif
 #ifdef UVC_BENCH_DRACO
 #include <draco/compression/decode.h>
 #include <draco/compression/encode.h>
 #include <draco/point_cloud/point_cloud_builder.h>
+#endif
+
+#ifdef UVC_BENCH_MESHOPT
+#include <meshoptimizer.h>
+#endif
+#ifdef UVC_BENCH_ZSTD
+#include <zstd.h>
 #endif
 
 #include <cmath>
@@ -50,15 +46,42 @@ namespace uvc::tools {
 
 namespace {
 
+constexpr int kMeshoptZstdLevel = 9;  // zstd after meshoptimizer's vertex codec
+
+bool zstd_built() {
+#ifdef UVC_BENCH_ZSTD
+  return true;
+#else
+  return false;
+#endif
+}
+
 double mps(uint64_t n, double s) { return s > 0 ? double(n) / s / 1e6 : 0.0; }
 
-// Max angular error of decoded against reference (invalid references skipped), through the C API.
-double max_error(const float* decoded, const float* reference, size_t count, const uint64_t* perm = nullptr) {
+// Max and mean angular error of decoded against reference (invalid references skipped), through
+// the C API.
+struct Errors {
+  double max_deg = 0, mean_deg = 0;
+};
+Errors errors(const float* decoded, const float* reference, size_t count, const uint64_t* perm = nullptr) {
   uvc_error_stats s;
   s.struct_size = sizeof s;
   if (uvc_angular_errors(decoded, 12, reference, 12, count, perm, 0, nullptr, &s, nullptr) != UVC_OK)
     throw std::runtime_error("measuring the errors failed");
-  return s.max_deg;
+  return {s.max_deg, s.mean_deg};
+}
+
+// Medians of a and b timed in turns (a, b, a, b, ...), so that both see the same machine load.
+template <class A, class B>
+std::pair<double, double> interleaved_seconds(int runs, A&& a, B&& b) {
+  std::vector<double> ta, tb;
+  for (int r = 0; r < std::max(1, runs); ++r) {
+    ta.push_back(median_seconds(1, a));
+    tb.push_back(median_seconds(1, b));
+  }
+  std::sort(ta.begin(), ta.end());
+  std::sort(tb.begin(), tb.end());
+  return {ta[ta.size() / 2], tb[tb.size() / 2]};
 }
 
 std::vector<double> parse_bounds(const std::string& s) {
@@ -86,9 +109,16 @@ struct Row {
   uint64_t count = 0;         // pixels or points
   double bits_per_unit = 0;   // images: per pixel (the whole file); clouds: per point (the whole file)
   double bits_per_normal = -1, bits_per_position = -1;  // clouds
-  double max_deg = 0, max_position_error = -1;
+  Errors err;
+  double max_position_error = -1;
   double enc_1t = 0, enc_nt = 0, dec_1t = 0, dec_nt = 0;  // seconds, medians
   int threads_nt = 1;
+  // uvc's rows against the peer of the issue's goal: bits (images: per pixel, the bits peer of the
+  // bound; clouds: per normal, Draco -cl 0 at the error targeted) and speed (peer's time over
+  // uvc's, all threads: images encode against oct12-jxl, decode against oct8-png, timed in turns;
+  // clouds against the Draco row's medians). 0 where there is none.
+  std::string goal_peer;
+  double bits_x_goal = 0, encode_x_goal = 0, decode_x_goal = 0;
   std::string note;
 };
 
@@ -100,13 +130,18 @@ nlohmann::ordered_json row_json(const Row& r) {
     j["bits_per_position"] = r.bits_per_position;
     j["max_position_error"] = r.max_position_error;
   }
-  j["max_error_deg"] = r.max_deg;
+  j["max_error_deg"] = r.err.max_deg;
+  j["mean_error_deg"] = r.err.mean_deg;
   j["threads_nt"] = r.threads_nt;
   const char* unit = r.cloud ? "mpts" : "mpx";
   j[std::string("encode_") + unit + "_s_1t"] = mps(r.count, r.enc_1t);
   j[std::string("encode_") + unit + "_s_nt"] = mps(r.count, r.enc_nt);
   j[std::string("decode_") + unit + "_s_1t"] = mps(r.count, r.dec_1t);
   j[std::string("decode_") + unit + "_s_nt"] = mps(r.count, r.dec_nt);
+  j["goal_peer"] = r.goal_peer;
+  j["bits_x_goal"] = r.bits_x_goal;
+  j["encode_x_goal"] = r.encode_x_goal;
+  j["decode_x_goal"] = r.decode_x_goal;
   if (!r.note.empty()) j["note"] = r.note;
   return j;
 }
@@ -158,128 +193,29 @@ void write_tables(const std::string& dir, const std::string& name, const std::ve
   std::printf("\n%s", md.c_str());
 }
 
-// ---- octahedral codes (the image peers) --------------------------------------------------------
-
-// n -> two codes of `bits` bits each (rounded to the nearest grid point of the octahedral square).
-void oct_encode(const float* n, int bits, uint32_t* c) {
-  double x = n[0], y = n[1], z = n[2];
-  const double l1 = std::fabs(x) + std::fabs(y) + std::fabs(z);
-  x /= l1, y /= l1, z /= l1;
-  if (z < 0) {
-    const double ox = (1 - std::fabs(y)) * (x >= 0 ? 1 : -1), oy = (1 - std::fabs(x)) * (y >= 0 ? 1 : -1);
-    x = ox, y = oy;
-  }
-  const double m = double((1u << bits) - 1);
-  c[0] = uint32_t(std::lround((x * 0.5 + 0.5) * m));
-  c[1] = uint32_t(std::lround((y * 0.5 + 0.5) * m));
-}
-
-void oct_decode(const uint32_t* c, int bits, float* n) {
-  const double m = double((1u << bits) - 1);
-  double x = c[0] / m * 2 - 1, y = c[1] / m * 2 - 1;
-  const double z = 1 - std::fabs(x) - std::fabs(y);
-  if (z < 0) {
-    const double ox = (1 - std::fabs(y)) * (x >= 0 ? 1 : -1), oy = (1 - std::fabs(x)) * (y >= 0 ? 1 : -1);
-    x = ox, y = oy;
-  }
-  const double l = std::sqrt(x * x + y * y + z * z);
-  n[0] = float(x / l), n[1] = float(y / l), n[2] = float(z / l);
-}
-
-struct ImageInput {
-  std::string name;
-  uint32_t width = 0, height = 0;
-  std::vector<float> xyz;       // 3 per pixel, the reference (codes as 2 v / 255 - 1); 0 where masked
-  std::vector<uint8_t> codes;   // u8 sources: the codes, given to uvc as U8
-  std::vector<uint8_t> mask;    // empty: every pixel holds a normal
+// --file arguments, a folder standing for the normal maps and clouds in it (sorted by name, so
+// that the report's order does not depend on the file system; each run takes its own kind).
+struct InputFile {
+  std::string path;
+  bool in_folder = false;
 };
-
-#ifdef UVC_BENCH_PNG
-// Octahedral codes in PNG: 8-bit (bits <= 8) or 16-bit samples, two channels, a third holding the
-// mask for images with a background (the codes alone cannot say "no normal").
-struct PngOct {
-  int bits;
-  std::vector<uint8_t> file;
-
-  // (its own frame, taking only what it never changes: nothing is live across its setjmp but those)
-  static void write_png(const uint8_t* raw, uint32_t w, uint32_t h, int depth, int color, size_t stride, std::vector<uint8_t>* file) {
-    file->clear();
-    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-    png_infop info = png_create_info_struct(png);
-    if (setjmp(png_jmpbuf(png))) {
-      png_destroy_write_struct(&png, &info);
-      throw std::runtime_error("libpng: encoding failed");
+std::vector<InputFile> input_files(const BenchArgs& a) {
+  std::vector<InputFile> out;
+  for (const std::string& f : a.files) {
+    std::error_code ec;
+    if (!std::filesystem::is_directory(f, ec)) {
+      out.push_back({f, false});
+      continue;
     }
-    png_set_write_fn(
-        png, file, [](png_structp p, png_bytep d, png_size_t n) { static_cast<std::vector<uint8_t>*>(png_get_io_ptr(p))->insert(
-                                                                       static_cast<std::vector<uint8_t>*>(png_get_io_ptr(p))->end(), d, d + n); },
-        nullptr);
-    png_set_IHDR(png, info, w, h, depth, color, PNG_INTERLACE_NONE,
-                 PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-    png_set_compression_level(png, 9);
-    png_write_info(png, info);
-    for (uint32_t y = 0; y < h; ++y) png_write_row(png, raw + size_t(y) * stride);
-    png_write_end(png, nullptr);
-    png_destroy_write_struct(&png, &info);
+    std::vector<std::string> in;
+    for (const auto& e : std::filesystem::directory_iterator(f))
+      if (e.is_regular_file() && (io::is_image_path(e.path().string()) || io::is_cloud_path(e.path().string()))) in.push_back(e.path().string());
+    if (in.empty()) throw io::Error(f + ": a folder with no normal map or cloud uvc bench reads");
+    std::sort(in.begin(), in.end());
+    for (const std::string& p : in) out.push_back({p, true});
   }
-
-  void encode(const ImageInput& im) {
-    const bool wide = bits > 8, masked = !im.mask.empty();
-    const int ch = masked ? 3 : 2, bps = wide ? 2 : 1;
-    const size_t px = size_t(im.width) * im.height;
-    std::vector<uint8_t> raw(px * size_t(ch * bps), 0);
-    for (size_t i = 0; i < px; ++i) {
-      uint32_t c[3] = {0, 0, 0};
-      if (!masked || im.mask[i]) oct_encode(&im.xyz[3 * i], bits, c), c[2] = wide ? 65535 : 255;
-      for (int k = 0; k < ch; ++k) {
-        uint8_t* p = &raw[(i * size_t(ch) + size_t(k)) * size_t(bps)];
-        if (wide) p[0] = uint8_t(c[k] >> 8), p[1] = uint8_t(c[k]);  // PNG is big-endian
-        else p[0] = uint8_t(c[k]);
-      }
-    }
-    write_png(raw.data(), im.width, im.height, wide ? 16 : 8, masked ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY_ALPHA, size_t(im.width) * size_t(ch * bps), &file);
-  }
-
-  // (its own frame: nothing here is live across the caller's setjmp)
-  void read_rows(png_structp png, png_infop info, const ImageInput& im, std::vector<float>& out) const {
-      const size_t ch = png_get_channels(png, info), bps = png_get_bit_depth(png, info) / 8;
-      std::vector<uint8_t> row(size_t(im.width) * ch * bps);
-      out.assign(size_t(im.width) * im.height * 3, 0.0f);
-      for (uint32_t y = 0; y < im.height; ++y) {
-        png_read_row(png, row.data(), nullptr);
-        for (uint32_t x = 0; x < im.width; ++x) {
-          uint32_t c[3];
-          for (size_t k = 0; k < ch; ++k) c[k] = bps == 2 ? uint32_t(row[(x * ch + k) * 2]) << 8 | row[(x * ch + k) * 2 + 1] : row[x * ch + k];
-          if (ch == 3 && c[2] == 0) continue;  // no normal
-          oct_decode(c, bits, &out[3 * (size_t(y) * im.width + x)]);
-        }
-      }
-  }
-
-  void decode(const ImageInput& im, std::vector<float>& out) const {
-    struct Reader {
-      const std::vector<uint8_t>* f;
-      size_t at;
-    } rd{&file, 0};
-    png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-    png_infop info = png_create_info_struct(png);
-    if (setjmp(png_jmpbuf(png))) {
-      png_destroy_read_struct(&png, &info, nullptr);
-      throw std::runtime_error("libpng: decoding failed");
-    }
-    png_set_read_fn(png, &rd, [](png_structp p, png_bytep d, png_size_t n) {
-      Reader* r = static_cast<Reader*>(png_get_io_ptr(p));
-      if (r->at + n > r->f->size()) png_error(p, "truncated");
-      std::memcpy(d, r->f->data() + r->at, n);
-      r->at += n;
-    });
-    png_read_info(png, info);
-    read_rows(png, info, im, out);
-    png_read_end(png, nullptr);
-    png_destroy_read_struct(&png, &info, nullptr);
-  }
-};
-#endif
+  return out;
+}
 
 std::vector<ImageInput> image_inputs(const BenchArgs& a) {
   std::vector<ImageInput> out;
@@ -308,9 +244,10 @@ std::vector<ImageInput> image_inputs(const BenchArgs& a) {
     im.mask = std::move(p.mask);
     out.push_back(std::move(im));
   }
-  for (const std::string& path : a.files) {
+  for (const InputFile& in : input_files(a)) {
+    const std::string& path = in.path;
     if (!io::is_image_path(path)) {
-      if (a.clouds && io::is_cloud_path(path)) continue;  // the clouds' run takes it
+      if ((a.clouds || in.in_folder) && io::is_cloud_path(path)) continue;  // the clouds' run takes it
       throw io::Error(path + ": not a normal map uvc bench --images reads (.exr, .png, .tif, .tiff)");
     }
     io::NormalImage n = io::read_normal_image(path, io::ImageOptions());
@@ -326,139 +263,66 @@ std::vector<ImageInput> image_inputs(const BenchArgs& a) {
       if (!im.mask[i]) im.xyz[3 * i] = im.xyz[3 * i + 1] = im.xyz[3 * i + 2] = 0;
     }
     if (!any) im.mask.clear();
+    if (n.layout.type == io::PixelType::uint8 && !any) {  // 8-bit RGB: uvc and the lossless peers get its codes
+      im.codes.resize(im.xyz.size());
+      for (size_t i = 0; i < im.xyz.size(); ++i) im.codes[i] = uint8_t(std::nearbyint((double(im.xyz[i]) + 1.0) * 127.5));
+    }
     out.push_back(std::move(im));
   }
   return out;
 }
 
-Row bench_uvc_image(const ImageInput& im, double bound, const BenchArgs& a) {
-  uvc_image_desc d;
-  uvc_image_desc_init(&d);
-  d.width = im.width, d.height = im.height;
-  const bool u8 = !im.codes.empty();
-  d.pixel_type = u8 ? UVC_PIXEL_U8 : UVC_PIXEL_F32;
-  const void* pixels = u8 ? static_cast<const void*>(im.codes.data()) : static_cast<const void*>(im.xyz.data());
-  const size_t pstride = u8 ? 3 : 12, px = size_t(im.width) * im.height;
-  uvc_image_params p;
-  uvc_image_params_init(&p);
-  p.max_error_deg = bound;
-  std::vector<uint8_t> file(px * 16 + 65536);
-  size_t written = 0;
-  uvc_status st;
-  auto encode = [&](int threads) {
-    p.threads = uint32_t(threads);
-    if (uvc_image_encode(&d, pixels, pstride, 0, im.mask.empty() ? nullptr : im.mask.data(), &p, nullptr, 0, file.data(), file.size(), &written, &st) != UVC_OK)
+// uvc's image codec through the C API, as one more coder of the same images.
+class UvcImage final : public ImageCoder {
+ public:
+  UvcImage(const ImageInput& im, double bound) : file_(im.pixels() * 16 + 65536) {
+    method = "uvc", family = "uvc", threaded = true;
+    if (!im.codes.empty()) note = "U8 codes";
+    uvc_image_desc_init(&d_);
+    d_.width = im.width, d_.height = im.height;
+    d_.pixel_type = im.codes.empty() ? UVC_PIXEL_F32 : UVC_PIXEL_U8;
+    uvc_image_params_init(&p_);
+    p_.max_error_deg = bound;
+  }
+  void encode(const ImageInput& im, int threads) override {
+    const bool u8 = d_.pixel_type == UVC_PIXEL_U8;
+    const void* pixels = u8 ? static_cast<const void*>(im.codes.data()) : static_cast<const void*>(im.xyz.data());
+    p_.threads = uint32_t(threads);
+    uvc_status st;
+    if (uvc_image_encode(&d_, pixels, u8 ? 3 : 12, 0, im.mask.empty() ? nullptr : im.mask.data(), &p_, nullptr, 0, file_.data(), file_.size(), &written_, &st) !=
+        UVC_OK)
       throw std::runtime_error(im.name + ": uvc_image_encode: " + st.message);
-  };
-  std::vector<float> dec(px * 3);
-  auto decode = [&](int threads) {
-    if (uvc_image_decode(file.data(), written, dec.data(), nullptr, nullptr, px, uint32_t(threads), &st) != UVC_OK)
+  }
+  void decode(const ImageInput& im, std::vector<float>& out, int threads) override {
+    out.resize(im.pixels() * 3);
+    uvc_status st;
+    if (uvc_image_decode(file_.data(), written_, out.data(), nullptr, nullptr, im.pixels(), uint32_t(threads), &st) != UVC_OK)
       throw std::runtime_error(im.name + ": uvc_image_decode: " + st.message);
-  };
-  Row r;
-  r.input = im.name, r.method = "uvc", r.family = "uvc", r.bound = bound, r.count = px;
-  r.threads_nt = bench_threads(a.threads);
-  r.enc_1t = median_seconds(a.runs, [&] { encode(1); });
-  r.enc_nt = median_seconds(a.runs, [&] { encode(r.threads_nt); });
-  r.dec_1t = median_seconds(a.runs, [&] { decode(1); });
-  r.dec_nt = median_seconds(a.runs, [&] { decode(r.threads_nt); });
-  r.bits_per_unit = 8.0 * double(written) / double(px);
-  r.max_deg = max_error(dec.data(), im.xyz.data(), px);
-  if (u8) r.note = "U8 codes";
-  return r;
-}
+  }
+  size_t bytes() const override { return written_; }
 
-#ifdef UVC_BENCH_PNG
-Row bench_png_oct(const ImageInput& im, int bits, const BenchArgs& a) {
-  PngOct c{bits, {}};
+ private:
+  uvc_image_desc d_;
+  uvc_image_params p_;
+  std::vector<uint8_t> file_;
+  size_t written_ = 0;
+};
+
+// One coder's row: encode and decode medians with one thread and all threads (the same for a
+// coder that runs on one), the file's bits per pixel and the errors of what it decodes.
+Row bench_image_coder(ImageCoder& c, const ImageInput& im, double bound, const BenchArgs& a) {
+  Row r;
+  r.input = im.name, r.method = c.method, r.family = c.family, r.bound = bound, r.count = im.pixels(), r.note = c.note;
+  r.threads_nt = c.threaded ? bench_threads(a.threads) : 1;
   std::vector<float> dec;
-  Row r;
-  r.input = im.name, r.method = "oct" + std::to_string(bits) + "-png", r.family = "png", r.count = size_t(im.width) * im.height;
-  r.enc_1t = r.enc_nt = median_seconds(a.runs, [&] { c.encode(im); });
-  r.dec_1t = r.dec_nt = median_seconds(a.runs, [&] { c.decode(im, dec); });
-  r.bits_per_unit = 8.0 * double(c.file.size()) / double(r.count);
-  r.max_deg = max_error(dec.data(), im.xyz.data(), r.count);
-  r.note = std::string("libpng level 9, one thread, ") + (bits > 8 ? "16-bit samples" : "8-bit samples") + (im.mask.empty() ? "" : ", mask as a 3rd channel");
+  r.enc_1t = median_seconds(a.runs, [&] { c.encode(im, 1); });
+  r.enc_nt = c.threaded ? median_seconds(a.runs, [&] { c.encode(im, r.threads_nt); }) : r.enc_1t;
+  r.dec_1t = median_seconds(a.runs, [&] { c.decode(im, dec, 1); });
+  r.dec_nt = c.threaded ? median_seconds(a.runs, [&] { c.decode(im, dec, r.threads_nt); }) : r.dec_1t;
+  r.bits_per_unit = 8.0 * double(c.bytes()) / double(r.count);
+  r.err = errors(dec.data(), im.xyz.data(), r.count);
   return r;
 }
-#endif
-
-#ifdef UVC_BENCH_OPENEXR
-// The normals as half floats in an OpenEXR file held in memory (channels R, G, B; 0 where there
-// is no normal), with one of its lossless or lossy compressions, one thread.
-class MemoryOut final : public Imf::OStream {
- public:
-  MemoryOut() : Imf::OStream("memory") {}
-  void write(const char c[], int n) override {
-    if (at_ + size_t(n) > bytes.size()) bytes.resize(at_ + size_t(n));
-    std::memcpy(bytes.data() + at_, c, size_t(n));
-    at_ += size_t(n);
-  }
-  uint64_t tellp() override { return at_; }
-  void seekp(uint64_t pos) override { at_ = size_t(pos); }
-  std::vector<char> bytes;
-
- private:
-  size_t at_ = 0;
-};
-
-class MemoryIn final : public Imf::IStream {
- public:
-  explicit MemoryIn(const std::vector<char>& b) : Imf::IStream("memory"), b_(b) {}
-  bool read(char c[], int n) override {
-    if (at_ + size_t(n) > b_.size()) throw std::runtime_error("OpenEXR: read past the end");
-    std::memcpy(c, b_.data() + at_, size_t(n));
-    at_ += size_t(n);
-    return at_ < b_.size();
-  }
-  uint64_t tellg() override { return at_; }
-  void seekg(uint64_t pos) override { at_ = size_t(pos); }
-
- private:
-  const std::vector<char>& b_;
-  size_t at_ = 0;
-};
-
-Row bench_exr(const ImageInput& im, Imf::Compression comp, const char* name, const BenchArgs& a) {
-  const size_t px = size_t(im.width) * im.height;
-  std::vector<half> h(px * 3), back(px * 3);
-  std::vector<char> file;
-  static const char* ch[3] = {"R", "G", "B"};  // DWAA is lossy on colour-named channels only
-  auto encode = [&] {
-    for (size_t i = 0; i < 3 * px; ++i) h[i] = half(im.xyz[i]);
-    Imf::Header hd(int(im.width), int(im.height));
-    hd.compression() = comp;
-    for (const char* c : ch) hd.channels().insert(c, Imf::Channel(Imf::HALF));
-    Imf::FrameBuffer fb;
-    for (int k = 0; k < 3; ++k) fb.insert(ch[k], Imf::Slice(Imf::HALF, reinterpret_cast<char*>(h.data() + k), 6, 6 * size_t(im.width)));
-    MemoryOut out;
-    {
-      Imf::OutputFile f(out, hd, 1);
-      f.setFrameBuffer(fb);
-      f.writePixels(int(im.height));
-    }
-    file = std::move(out.bytes);
-  };
-  std::vector<float> dec(px * 3);
-  auto decode = [&] {
-    MemoryIn in(file);
-    Imf::InputFile f(in, 1);
-    Imf::FrameBuffer fb;
-    for (int k = 0; k < 3; ++k) fb.insert(ch[k], Imf::Slice(Imf::HALF, reinterpret_cast<char*>(back.data() + k), 6, 6 * size_t(im.width)));
-    f.setFrameBuffer(fb);
-    f.readPixels(0, int(im.height) - 1);
-    for (size_t i = 0; i < 3 * px; ++i) dec[i] = float(back[i]);
-  };
-  Row r;
-  r.input = im.name, r.method = std::string("exr-half-") + name, r.family = "openexr", r.count = px;
-  r.enc_1t = r.enc_nt = median_seconds(a.runs, encode);
-  r.dec_1t = r.dec_nt = median_seconds(a.runs, decode);
-  r.bits_per_unit = 8.0 * double(file.size()) / double(px);
-  r.max_deg = max_error(dec.data(), im.xyz.data(), px);
-  r.note = "OpenEXR; one thread; background as 0";
-  return r;
-}
-#endif
 
 // ---- clouds --------------------------------------------------------------------------------
 
@@ -473,9 +337,10 @@ std::vector<CloudInput> cloud_inputs(const BenchArgs& a) {
   sp.count = a.count ? a.count : (a.quick ? 50000 : 200000);
   datagen::ScanCloud sc = datagen::scan_cloud(a.seed, sp);
   out.push_back({"scan-" + std::to_string(sp.count) + " (datagen)", std::move(sc.positions), std::move(sc.normals)});
-  for (const std::string& path : a.files) {
+  for (const InputFile& in : input_files(a)) {
+    const std::string& path = in.path;
     if (!io::is_cloud_path(path)) {
-      if (a.images && io::is_image_path(path)) continue;  // the images' run took it
+      if ((a.images || in.in_folder) && io::is_image_path(path)) continue;  // the images' run took it
       throw io::Error(path + ": not a cloud uvc bench --clouds reads (.ply, .pcd, .xyzn, .obj)");
     }
     const io::CloudData c = io::read_cloud_data(path);
@@ -560,7 +425,7 @@ Row bench_uvc_cloud(const CloudInput& c, double bound, bool keep, double positio
     r.bits_per_normal = 8.0 * double(info.normals_bytes) / double(n);
     r.bits_per_position = 8.0 * double(info.positions_bytes) / double(n);
     std::vector<uint64_t> perm(order.begin(), order.end());
-    r.max_deg = max_error(nrm.data(), c.normals.data(), n, perm.data());
+    r.err = errors(nrm.data(), c.normals.data(), n, perm.data());
     double mp = 0;
     for (size_t s = 0; s < n; ++s)
       for (int k = 0; k < 3; ++k) mp = std::max(mp, std::fabs(double(pos[3 * s + size_t(k)]) - c.positions[3 * order[s] + size_t(k)]));
@@ -651,7 +516,7 @@ Row bench_draco(const CloudInput& c, int cl, int qp, int qn, const BenchArgs& a)
     na->ConvertValue<float>(na->mapped_index(draco::PointIndex(i)), 3, &nrm[3 * i]);
     for (int k = 0; k < 3; ++k) mp = std::max(mp, std::fabs(double(pos[3 * i + size_t(k)]) - c.positions[3 * src + size_t(k)]));
   }
-  r.max_deg = max_error(nrm.data(), c.normals.data(), n, perm.data());
+  r.err = errors(nrm.data(), c.normals.data(), n, perm.data());
   r.max_position_error = mp;
   r.note = "bits per normal: the file less a positions-only file; one thread";
   return r;
@@ -669,7 +534,7 @@ Row bench_meshopt(const CloudInput& c, const PeerConfig& pc, const BenchArgs& a)
   r.input = c.name, r.method = pc.method, r.family = "meshopt", r.cloud = true, r.count = m.count;
   r.bits_per_unit = r.bits_per_normal = m.bits_per_vector;
   r.bits_per_position = 0;
-  r.max_deg = m.max_deg;
+  r.err.max_deg = m.max_deg, r.err.mean_deg = m.mean_deg;
   r.enc_1t = m.encode.seconds_1t * double(m.count) / double(m.timed_count);
   r.enc_nt = m.encode.seconds_nt * double(m.count) / double(m.timed_count);
   r.dec_1t = m.decode.seconds_1t * double(m.count) / double(m.timed_count);
@@ -678,6 +543,93 @@ Row bench_meshopt(const CloudInput& c, const PeerConfig& pc, const BenchArgs& a)
   r.note = "the filter on the normals alone (no positions; no vertex codec)";
   return r;
 }
+
+#ifdef UVC_BENCH_MESHOPT
+// meshoptimizer as its documentation recommends for vertex data: positions as float32 (lossless)
+// and the normal through the octahedral filter (bits a component in 8- or 16-bit lanes) in one
+// vertex, the vertex codec on the cloud in its input order, then zstd at kMeshoptZstdLevel when
+// zstd_level > 0; one thread. Its bits per normal are the file less a positions-only file coded
+// alike.
+std::vector<uint8_t> meshopt_vertex_encode(const CloudInput& c, int bits, int zstd_level, bool normals) {
+  const size_t n = c.normals.size() / 3, lane = bits <= 8 ? 4 : 8, stride = 12 + (normals ? lane : 0);
+  std::vector<uint8_t> v(n * stride);
+  std::vector<float> xyzw(4 * n, 0.0f);
+  std::vector<uint8_t> oct(n * lane);
+  if (normals) {
+    for (size_t i = 0; i < n; ++i) std::memcpy(&xyzw[4 * i], &c.normals[3 * i], 12);
+    meshopt_encodeFilterOct(oct.data(), n, lane, bits, xyzw.data());
+  }
+  for (size_t i = 0; i < n; ++i) {
+    std::memcpy(&v[i * stride], &c.positions[3 * i], 12);
+    if (normals) std::memcpy(&v[i * stride + 12], &oct[i * lane], lane);
+  }
+  std::vector<uint8_t> out(meshopt_encodeVertexBufferBound(n, stride));
+  out.resize(meshopt_encodeVertexBuffer(out.data(), out.size(), v.data(), n, stride));
+  if (out.empty()) throw std::runtime_error("meshopt: the vertex codec failed");
+#ifdef UVC_BENCH_ZSTD
+  if (zstd_level > 0) {
+    std::vector<uint8_t> z(ZSTD_compressBound(out.size()));
+    const size_t zn = ZSTD_compress(z.data(), z.size(), out.data(), out.size(), zstd_level);
+    if (ZSTD_isError(zn)) throw std::runtime_error("zstd: compression failed");
+    z.resize(zn);
+    return z;
+  }
+#else
+  (void)zstd_level;
+#endif
+  return out;
+}
+
+Row bench_meshopt_vertex(const CloudInput& c, int bits, int zstd_level, const BenchArgs& a) {
+  const size_t n = c.normals.size() / 3, lane = bits <= 8 ? 4 : 8, stride = 12 + lane;
+  Row r;
+  r.input = c.name, r.family = "meshopt", r.cloud = true, r.count = n;
+  r.method = "meshopt-vtx-oct" + std::to_string(bits) + (zstd_level > 0 ? "-zstd" + std::to_string(zstd_level) : "");
+  std::vector<uint8_t> f, v(n * stride), raw;
+  std::vector<float> pos(3 * n), nrm(3 * n);
+  r.enc_1t = r.enc_nt = median_seconds(a.runs, [&] { f = meshopt_vertex_encode(c, bits, zstd_level, true); });
+  r.dec_1t = r.dec_nt = median_seconds(a.runs, [&] {
+    const uint8_t* in = f.data();
+    size_t size = f.size();
+#ifdef UVC_BENCH_ZSTD
+    if (zstd_level > 0) {
+      const unsigned long long rn = ZSTD_getFrameContentSize(f.data(), f.size());
+      if (rn == ZSTD_CONTENTSIZE_ERROR || rn == ZSTD_CONTENTSIZE_UNKNOWN) throw std::runtime_error("zstd: no content size");
+      raw.resize(size_t(rn));
+      if (ZSTD_isError(ZSTD_decompress(raw.data(), raw.size(), f.data(), f.size()))) throw std::runtime_error("zstd: decompression failed");
+      in = raw.data(), size = raw.size();
+    }
+#endif
+    if (meshopt_decodeVertexBuffer(v.data(), n, stride, in, size) != 0) throw std::runtime_error("meshopt: the vertex decoder failed");
+    std::vector<uint8_t> oct(n * lane);
+    for (size_t i = 0; i < n; ++i) {
+      std::memcpy(&pos[3 * i], &v[i * stride], 12);
+      std::memcpy(&oct[i * lane], &v[i * stride + 12], lane);
+    }
+    meshopt_decodeFilterOct(oct.data(), n, lane);
+    for (size_t i = 0; i < n; ++i)
+      for (size_t k = 0; k < 3; ++k) {
+        if (lane == 4) nrm[3 * i + k] = float(int8_t(oct[4 * i + k])) / 127.0f;
+        else {
+          int16_t q;
+          std::memcpy(&q, &oct[8 * i + 2 * k], 2);
+          nrm[3 * i + k] = float(q) / 32767.0f;
+        }
+      }
+  });
+  const size_t pos_only = meshopt_vertex_encode(c, bits, zstd_level, false).size();
+  r.bits_per_unit = 8.0 * double(f.size()) / double(n);
+  r.bits_per_position = 8.0 * double(pos_only) / double(n);
+  r.bits_per_normal = r.bits_per_unit - r.bits_per_position;
+  r.err = errors(nrm.data(), c.normals.data(), n);
+  double mp = 0;
+  for (size_t i = 0; i < 3 * n; ++i) mp = std::max(mp, std::fabs(double(pos[i]) - c.positions[i]));
+  r.max_position_error = mp;
+  r.note = "vertex codec on positions (float32) + oct-filtered normal" + std::string(zstd_level > 0 ? ", then zstd" : "") +
+           "; bits per normal: the file less a positions-only file; one thread";
+  return r;
+}
+#endif
 
 nlohmann::ordered_json report_head(const BenchArgs& a) {
   return {{"machine", machine_description()}, {"threads_nt", bench_threads(a.threads)}, {"runs", a.runs}, {"seed", a.seed}};
@@ -703,26 +655,38 @@ int run_bench_images(const BenchArgs& a) {
     std::vector<Row> rows;
     for (const ImageInput& im : image_inputs(a)) {
       if (!a.no_progress) std::fprintf(stderr, "uvc bench --images: %s\n", im.name.c_str());
-      for (double b : bounds) rows.push_back(bench_uvc_image(im, b, a));
-#ifdef UVC_BENCH_PNG
-      rows.push_back(bench_png_oct(im, 8, a));
-      rows.push_back(bench_png_oct(im, 12, a));
-#endif
-#ifdef UVC_BENCH_OPENEXR
-      rows.push_back(bench_exr(im, Imf::ZIP_COMPRESSION, "zip", a));
-      rows.push_back(bench_exr(im, Imf::PXR24_COMPRESSION, "pxr24", a));
-      rows.push_back(bench_exr(im, Imf::DWAA_COMPRESSION, "dwaa", a));
-#endif
+      std::vector<std::unique_ptr<ImageCoder>> peers = image_peers(im);
+      std::vector<Row> peer_rows;
+      for (auto& c : peers) peer_rows.push_back(bench_image_coder(*c, im, 0, a));
+      auto peer = [&](const char* method) -> int {
+        for (size_t i = 0; i < peers.size(); ++i)
+          if (peers[i]->method == method) return int(i);
+        return -1;
+      };
+      const int png8 = peer("oct8-png"), jxl12 = peer("oct12-jxl") >= 0 ? peer("oct12-jxl") : peer("oct12-png");
+      for (double b : bounds) {
+        UvcImage u(im, b);
+        Row r = bench_image_coder(u, im, b, a);
+        // the issue's goals: within 0.94 degrees against oct8 in PNG, within 0.06 against oct12 in JPEG XL
+        const int bits_peer = b >= 0.5 ? png8 : jxl12;
+        if (bits_peer >= 0) r.goal_peer = peers[size_t(bits_peer)]->method, r.bits_x_goal = r.bits_per_unit / peer_rows[size_t(bits_peer)].bits_per_unit;
+        std::vector<float> dec;
+        if (png8 >= 0) {
+          const auto t = interleaved_seconds(a.runs, [&] { u.decode(im, dec, r.threads_nt); }, [&] { peers[size_t(png8)]->decode(im, dec, 1); });
+          r.decode_x_goal = t.second / t.first;
+        }
+        if (jxl12 >= 0) {
+          ImageCoder& j = *peers[size_t(jxl12)];
+          const int jt = j.threaded ? r.threads_nt : 1;
+          const auto t = interleaved_seconds(a.runs, [&] { u.encode(im, r.threads_nt); }, [&] { j.encode(im, jt); });
+          r.encode_x_goal = t.second / t.first;
+        }
+        rows.push_back(r);
+      }
+      rows.insert(rows.end(), peer_rows.begin(), peer_rows.end());
     }
     nlohmann::ordered_json head = report_head(a);
-    head["left_out"] = {
-#ifndef UVC_BENCH_PNG
-        "oct codes in PNG (libpng not found at configure time)",
-#endif
-#ifndef UVC_BENCH_OPENEXR
-        "OpenEXR half ZIP/PXR24/DWAA (OpenEXR not found at configure time)",
-#endif
-        "oct12 in JPEG XL lossless (libjxl-dev not installed; oct12 in 16-bit PNG stands in)", "OpenEXR B44", "BC5"};
+    head["left_out"] = image_peers_left_out();
     write_tables(a.out, "images", rows, head);
     if (!a.no_charts) run_charts(a.out, a.python, a.no_progress);
   });
@@ -736,28 +700,49 @@ int run_bench_clouds(const BenchArgs& a) {
       if (!a.no_progress) std::fprintf(stderr, "uvc bench --clouds: %s\n", c.name.c_str());
       const double step = draco_step(c.positions, 14);
       std::vector<std::pair<double, std::string>> targets;
-      for (double b : bounds) targets.push_back({b, ""});
+      std::vector<Row> peer_rows;
+      std::vector<const Row*> goal;  // per target: the Draco row whose error it matches, or none
+      for (double b : bounds) targets.push_back({b, ""}), goal.push_back(nullptr);
 #ifdef UVC_BENCH_DRACO
       for (int cl : {0, 7})
-        for (int qn : {8, 10, 12}) {
-          rows.push_back(bench_draco(c, cl, 14, qn, a));
-          if (cl == 0) targets.push_back({rows.back().max_deg, "at " + rows.back().method + "'s max error"});
-        }
+        for (int qp : {11, 14})
+          for (int qn : {8, 10, 12}) peer_rows.push_back(bench_draco(c, cl, qp, qn, a));
 #endif
+#ifdef UVC_BENCH_MESHOPT
       for (const PeerConfig& pc : peer_configs({16}, false))
-        if (pc.family == "meshopt") rows.push_back(bench_meshopt(c, pc, a));
-      for (const auto& t : targets)
+        if (pc.family == "meshopt") peer_rows.push_back(bench_meshopt(c, pc, a));
+      for (int bits : {8, 12, 16})
+        for (int level : {0, kMeshoptZstdLevel})
+          if (level == 0 || zstd_built()) peer_rows.push_back(bench_meshopt_vertex(c, bits, level, a));
+#endif
+      for (const Row& p : peer_rows)  // the issue's goal: Draco's sequential coder at qp 14
+        if (p.method.rfind("draco-cl0-", 0) == 0 && p.method.find("-qp14") != std::string::npos)
+          targets.push_back({p.err.max_deg, "at " + p.method + "'s max error"}), goal.push_back(&p);
+      for (size_t t = 0; t < targets.size(); ++t)
         for (int keep = 0; keep < 2; ++keep)
           for (double pe : {0.0, step / 2})
-            if (pe == 0 || step > 0)  // (a cloud of one point, or of one place, has no step)
-              rows.push_back(bench_uvc_cloud(c, t.first, keep != 0, pe, a, t.second));
+            if (pe == 0 || step > 0) {  // (a cloud of one point, or of one place, has no step)
+              Row r = bench_uvc_cloud(c, targets[t].first, keep != 0, pe, a, targets[t].second);
+              if (const Row* g = goal[t]) {
+                r.goal_peer = g->method;
+                r.bits_x_goal = r.bits_per_normal / g->bits_per_normal;
+                r.encode_x_goal = g->enc_nt / r.enc_nt;
+                r.decode_x_goal = g->dec_nt / r.dec_nt;
+              }
+              rows.push_back(r);
+            }
+      rows.insert(rows.end(), peer_rows.begin(), peer_rows.end());
     }
     nlohmann::ordered_json head = report_head(a);
-    head["left_out"] = {
+    std::vector<std::string> left_out;
 #ifndef UVC_BENCH_DRACO
-        "Draco (not found at configure time)",
+    left_out.push_back("Draco (not found at configure time)");
 #endif
-        "meshoptimizer's vertex codec (with and without zstd)"};
+#ifndef UVC_BENCH_MESHOPT
+    left_out.push_back("meshoptimizer (not found at configure time)");
+#endif
+    if (!zstd_built()) left_out.push_back("meshoptimizer's vertex codec with zstd (zstd not found at configure time)");
+    head["left_out"] = left_out;
     write_tables(a.out, "clouds", rows, head);
     if (!a.no_charts) run_charts(a.out, a.python, a.no_progress);
   });

@@ -7,6 +7,7 @@ pkgs=(
   libglm-dev libcli11-dev libxxhash-dev nlohmann-json3-dev libgtest-dev
   libopenimageio-dev openimageio-tools libopencv-dev libopenexr-dev libopen3d-dev
   libmeshoptimizer-dev libdraco-dev libzfp-dev liblz4-dev libzstd-dev
+  libjxl-dev libnvtt-dev  # the image peers of uvc bench: JPEG XL lossless, BC5 (optional at configure time)
   python3 python3-numpy python3-matplotlib
   python3-pytest python3-dev pybind11-dev  # the Python package uvcodec: built and tested with Debian's python3
   python3-venv  # .ci/run's pip install . of the package
