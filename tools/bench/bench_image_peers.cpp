@@ -7,9 +7,9 @@
 #include <png.h>
 #endif
 #ifdef UVC_BENCH_JXL
-#include <jxl/decode.h>
-#include <jxl/encode.h>
-#include <jxl/thread_parallel_runner.h>
+#include <jxl/decode_cxx.h>
+#include <jxl/encode_cxx.h>
+#include <jxl/thread_parallel_runner_cxx.h>
 #endif
 #ifdef UVC_BENCH_OPENEXR
 #include <ImfChannelList.h>
@@ -59,7 +59,7 @@ void oct_decode(const uint32_t* c, int bits, float* n) {
 namespace {
 
 // The source's 8-bit RGB (u8 sources only).
-bool has_codes(const ImageInput& im) { return !im.codes.empty(); }
+[[maybe_unused]] bool has_codes(const ImageInput& im) { return !im.codes.empty(); }
 
 #ifdef UVC_BENCH_PNG
 // libpng at level 9, one thread, in memory: rows of `depth`-bit samples (big-endian when 16).
@@ -187,81 +187,73 @@ struct JxlImage {
 
   size_t sample_size() const { return type == JXL_TYPE_FLOAT ? 4 : type == JXL_TYPE_UINT16 ? 2 : 1; }
 
+  static JxlThreadParallelRunnerPtr runner(int threads) {
+    return threads > 1 ? JxlThreadParallelRunnerMake(nullptr, size_t(threads)) : JxlThreadParallelRunnerPtr();
+  }
+
   void encode(const void* pixels, int threads) {
-    JxlEncoder* enc = JxlEncoderCreate(nullptr);
-    void* runner = threads > 1 ? JxlThreadParallelRunnerCreate(nullptr, size_t(threads)) : nullptr;
-    try {
-      if (runner) jxl_check(JxlEncoderSetParallelRunner(enc, JxlThreadParallelRunner, runner) == JXL_ENC_SUCCESS, "setting the runner");
-      JxlBasicInfo info;
-      JxlEncoderInitBasicInfo(&info);
-      info.xsize = width, info.ysize = height;
-      info.bits_per_sample = bits;
-      info.exponent_bits_per_sample = type == JXL_TYPE_FLOAT ? 8 : 0;
-      info.num_color_channels = channels >= 3 ? 3 : 1;
-      info.num_extra_channels = channels % 2 == 0 ? 1 : 0;
-      info.alpha_bits = info.num_extra_channels ? bits : 0;
-      info.alpha_exponent_bits = info.num_extra_channels ? info.exponent_bits_per_sample : 0;
-      info.uses_original_profile = JXL_TRUE;  // lossless: no colour transform
-      jxl_check(JxlEncoderSetBasicInfo(enc, &info) == JXL_ENC_SUCCESS, "setting the basic info");
-      JxlColorEncoding ce;
-      JxlColorEncodingSetToLinearSRGB(&ce, info.num_color_channels == 1 ? JXL_TRUE : JXL_FALSE);
-      jxl_check(JxlEncoderSetColorEncoding(enc, &ce) == JXL_ENC_SUCCESS, "setting the colour encoding");
-      JxlEncoderFrameSettings* fs = JxlEncoderFrameSettingsCreate(enc, nullptr);
-      jxl_check(JxlEncoderSetFrameLossless(fs, JXL_TRUE) == JXL_ENC_SUCCESS, "lossless");
-      jxl_check(JxlEncoderFrameSettingsSetOption(fs, JXL_ENC_FRAME_SETTING_EFFORT, 7) == JXL_ENC_SUCCESS, "effort 7");
-      const JxlPixelFormat pf = {channels, type, JXL_LITTLE_ENDIAN, 0};
-      jxl_check(JxlEncoderAddImageFrame(fs, &pf, pixels, size_t(width) * height * channels * sample_size()) == JXL_ENC_SUCCESS, "adding the frame");
-      JxlEncoderCloseInput(enc);
-      file.resize(65536);
-      size_t used = 0;
-      for (;;) {
-        uint8_t* next = file.data() + used;
-        size_t avail = file.size() - used;
-        const JxlEncoderStatus st = JxlEncoderProcessOutput(enc, &next, &avail);
-        used = size_t(next - file.data());
-        if (st == JXL_ENC_SUCCESS) break;
-        jxl_check(st == JXL_ENC_NEED_MORE_OUTPUT, "encoding");
-        file.resize(file.size() * 2);
-      }
-      file.resize(used);
-    } catch (...) {
-      if (runner) JxlThreadParallelRunnerDestroy(runner);
-      JxlEncoderDestroy(enc);
-      throw;
+    const JxlEncoderPtr e = JxlEncoderMake(nullptr);
+    const JxlThreadParallelRunnerPtr r = runner(threads);
+    JxlEncoder* enc = e.get();
+    jxl_check(enc != nullptr, "creating the encoder");
+    if (r) jxl_check(JxlEncoderSetParallelRunner(enc, JxlThreadParallelRunner, r.get()) == JXL_ENC_SUCCESS, "setting the runner");
+    JxlBasicInfo info;
+    JxlEncoderInitBasicInfo(&info);
+    info.xsize = width, info.ysize = height;
+    info.bits_per_sample = bits;
+    info.exponent_bits_per_sample = type == JXL_TYPE_FLOAT ? 8 : 0;
+    info.num_color_channels = channels >= 3 ? 3 : 1;
+    info.num_extra_channels = channels % 2 == 0 ? 1 : 0;
+    info.alpha_bits = info.num_extra_channels ? bits : 0;
+    info.alpha_exponent_bits = info.num_extra_channels ? info.exponent_bits_per_sample : 0;
+    info.uses_original_profile = JXL_TRUE;  // lossless: no colour transform
+    jxl_check(JxlEncoderSetBasicInfo(enc, &info) == JXL_ENC_SUCCESS, "setting the basic info");
+    JxlColorEncoding ce;
+    JxlColorEncodingSetToLinearSRGB(&ce, info.num_color_channels == 1 ? JXL_TRUE : JXL_FALSE);
+    jxl_check(JxlEncoderSetColorEncoding(enc, &ce) == JXL_ENC_SUCCESS, "setting the colour encoding");
+    JxlEncoderFrameSettings* fs = JxlEncoderFrameSettingsCreate(enc, nullptr);
+    jxl_check(JxlEncoderSetFrameLossless(fs, JXL_TRUE) == JXL_ENC_SUCCESS, "lossless");
+    jxl_check(JxlEncoderFrameSettingsSetOption(fs, JXL_ENC_FRAME_SETTING_EFFORT, 7) == JXL_ENC_SUCCESS, "effort 7");
+    const JxlPixelFormat pf = {channels, type, JXL_LITTLE_ENDIAN, 0};
+    jxl_check(JxlEncoderAddImageFrame(fs, &pf, pixels, size_t(width) * height * channels * sample_size()) == JXL_ENC_SUCCESS, "adding the frame");
+    JxlEncoderCloseInput(enc);
+    file.resize(65536);
+    size_t used = 0;
+    for (;;) {
+      uint8_t* next = file.data() + used;
+      size_t avail = file.size() - used;
+      const JxlEncoderStatus st = JxlEncoderProcessOutput(enc, &next, &avail);
+      used = size_t(next - file.data());
+      if (st == JXL_ENC_SUCCESS) break;
+      jxl_check(st == JXL_ENC_NEED_MORE_OUTPUT, "encoding");
+      file.resize(file.size() * 2);
     }
-    if (runner) JxlThreadParallelRunnerDestroy(runner);
-    JxlEncoderDestroy(enc);
+    file.resize(used);
   }
 
   void decode(std::vector<uint8_t>& out, int threads) const {
-    JxlDecoder* dec = JxlDecoderCreate(nullptr);
-    void* runner = threads > 1 ? JxlThreadParallelRunnerCreate(nullptr, size_t(threads)) : nullptr;
-    try {
-      if (runner) jxl_check(JxlDecoderSetParallelRunner(dec, JxlThreadParallelRunner, runner) == JXL_DEC_SUCCESS, "setting the runner");
-      jxl_check(JxlDecoderSubscribeEvents(dec, JXL_DEC_FULL_IMAGE) == JXL_DEC_SUCCESS, "subscribing");
-      jxl_check(JxlDecoderSetInput(dec, file.data(), file.size()) == JXL_DEC_SUCCESS, "input");
-      JxlDecoderCloseInput(dec);
-      const JxlPixelFormat pf = {channels, type, JXL_LITTLE_ENDIAN, 0};
-      out.resize(size_t(width) * height * channels * sample_size());
-      for (bool done = false; !done;) {
-        const JxlDecoderStatus st = JxlDecoderProcessInput(dec);
-        if (st == JXL_DEC_NEED_IMAGE_OUT_BUFFER) {
-          size_t need = 0;
-          jxl_check(JxlDecoderImageOutBufferSize(dec, &pf, &need) == JXL_DEC_SUCCESS && need == out.size(), "sizing the output");
-          jxl_check(JxlDecoderSetImageOutBuffer(dec, &pf, out.data(), out.size()) == JXL_DEC_SUCCESS, "setting the output");
-        } else if (st == JXL_DEC_SUCCESS) {
-          done = true;
-        } else {
-          jxl_check(st == JXL_DEC_FULL_IMAGE, "decoding");
-        }
+    const JxlDecoderPtr d = JxlDecoderMake(nullptr);
+    const JxlThreadParallelRunnerPtr r = runner(threads);
+    JxlDecoder* dec = d.get();
+    jxl_check(dec != nullptr, "creating the decoder");
+    if (r) jxl_check(JxlDecoderSetParallelRunner(dec, JxlThreadParallelRunner, r.get()) == JXL_DEC_SUCCESS, "setting the runner");
+    jxl_check(JxlDecoderSubscribeEvents(dec, JXL_DEC_FULL_IMAGE) == JXL_DEC_SUCCESS, "subscribing");
+    jxl_check(JxlDecoderSetInput(dec, file.data(), file.size()) == JXL_DEC_SUCCESS, "input");
+    JxlDecoderCloseInput(dec);
+    const JxlPixelFormat pf = {channels, type, JXL_LITTLE_ENDIAN, 0};
+    out.resize(size_t(width) * height * channels * sample_size());
+    for (bool done = false; !done;) {
+      const JxlDecoderStatus st = JxlDecoderProcessInput(dec);
+      if (st == JXL_DEC_NEED_IMAGE_OUT_BUFFER) {
+        size_t need = 0;
+        jxl_check(JxlDecoderImageOutBufferSize(dec, &pf, &need) == JXL_DEC_SUCCESS && need == out.size(), "sizing the output");
+        jxl_check(JxlDecoderSetImageOutBuffer(dec, &pf, out.data(), out.size()) == JXL_DEC_SUCCESS, "setting the output");
+      } else if (st == JXL_DEC_SUCCESS) {
+        done = true;
+      } else {
+        jxl_check(st == JXL_DEC_FULL_IMAGE, "decoding");
       }
-    } catch (...) {
-      if (runner) JxlThreadParallelRunnerDestroy(runner);
-      JxlDecoderDestroy(dec);
-      throw;
     }
-    if (runner) JxlThreadParallelRunnerDestroy(runner);
-    JxlDecoderDestroy(dec);
   }
 };
 
