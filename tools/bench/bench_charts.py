@@ -393,11 +393,15 @@ def layout_chart(j, out, name, field, ylabel):
     for ax, name_in in zip(axes[0], inputs):
         series = {}
         for r in rows:
-            if r["input"] == name_in and r.get("max_error_deg", 0) > 0:
+            if r["input"] == name_in and r.get("max_error_deg", -1) >= 0:
                 series.setdefault(r["method"], []).append((r["max_error_deg"], r[field]))
-        for method, pts in series.items():
+        for i, (method, pts) in enumerate(series.items()):
             pts.sort()
-            ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", label=method)
+            colour = "C%d" % (i % 10)
+            if all(p[0] < 1e-9 for p in pts):  # lossless (float noise only): a level, not a point on the log axis
+                ax.axhline(pts[0][1], color=colour, ls=":", lw=1.2, label=method + " (lossless)")
+            else:
+                ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o" if i < 10 else "s", color=colour, ls="-" if i < 10 else "--", label=method)
         ax.set_xscale("log")
         ax.set_xlabel("max error (degrees, measured)")
         ax.set_ylabel(ylabel)
