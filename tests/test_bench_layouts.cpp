@@ -54,7 +54,9 @@ bool built(const std::string& family) {
 }  // namespace
 
 // Which of the image peers' libraries the report says were not built.
-bool image_peer_built(const nlohmann::json& j, const char* missing) { return j["left_out"].dump().find(missing) == std::string::npos; }
+bool image_peer_built(const nlohmann::json& j, const char* library) {
+  return j["left_out"].dump().find(std::string("not built: ") + library) == std::string::npos;
+}
 
 const nlohmann::json* find_row(const nlohmann::json& j, const std::string& input, const std::string& method) {
   for (const auto& r : j["rows"])
@@ -69,15 +71,21 @@ TEST(BenchImages, WritesItsTables) {
   ASSERT_EQ(tools::run_bench(a), 0);
   const nlohmann::json j = nlohmann::json::parse(read_text(out + "/images.json"));
   ASSERT_TRUE(j.contains("rows") && j.contains("machine") && j.contains("left_out"));
-  const bool png = image_peer_built(j, "libpng not found"), jxl = image_peer_built(j, "libjxl not found");
-  const bool exr = image_peer_built(j, "OpenEXR not found"), bc5 = image_peer_built(j, "nvtt not found");
+  const bool png = image_peer_built(j, "libpng"), jxl = image_peer_built(j, "libjxl");
+  const bool exr = image_peer_built(j, "OpenEXR"), bc5 = image_peer_built(j, "nvtt");
   std::vector<std::string> inputs;
-  size_t uvc_rows = 0, png_rows = 0, jxl_rows = 0, exr_rows = 0, bc5_rows = 0;
+  size_t uvc_rows = 0, png_rows = 0, jxl_rows = 0, exr_rows = 0, bc5_rows = 0, not_built_rows = 0;
   for (const auto& r : j["rows"]) {
     for (const char* k : {"input", "method", "bits_per_pixel", "max_error_deg", "mean_error_deg", "encode_mpx_s_1t", "encode_mpx_s_nt", "decode_mpx_s_1t",
                           "decode_mpx_s_nt", "goal_peer", "bits_x_goal", "encode_x_goal", "decode_x_goal"})
       EXPECT_TRUE(r.contains(k)) << k;
     if (std::find(inputs.begin(), inputs.end(), r["input"]) == inputs.end()) inputs.push_back(r["input"]);
+    if (r.value("note", std::string()).rfind("not built: ", 0) == 0) {  // a peer whose library is missing: a row saying so
+      ++not_built_rows;
+      EXPECT_EQ(r["bits_per_pixel"].get<double>(), 0.0);
+      EXPECT_EQ(r["max_error_deg"].get<double>(), -1.0);
+      continue;
+    }
     EXPECT_GT(r["bits_per_pixel"].get<double>(), 0.0);
     EXPECT_EQ(r["count"].get<uint64_t>() > 0, true);
     EXPECT_LE(r["mean_error_deg"].get<double>(), r["max_error_deg"].get<double>()) << r.dump();
@@ -129,6 +137,7 @@ TEST(BenchImages, WritesItsTables) {
   EXPECT_EQ(jxl_rows, jxl ? 2u * 2u : 0u);       // oct12, the source
   EXPECT_EQ(exr_rows, exr ? 2u * 5u : 0u);       // ZIP, PXR24, B44, B44A, DWAA
   EXPECT_EQ(bc5_rows, bc5 ? 2u : 0u);
+  EXPECT_EQ(not_built_rows, (png ? 0u : 5u) + (jxl ? 0u : 4u) + (exr ? 0u : 10u) + (bc5 ? 0u : 2u));
   // CSV and markdown: a header and one line per row
   EXPECT_EQ(lines(read_text(out + "/images.csv")), 1 + j["rows"].size());
   EXPECT_EQ(lines(read_text(out + "/images.md")), 2 + j["rows"].size());
@@ -155,7 +164,7 @@ TEST(BenchImages, ReadsAFolder) {
   ASSERT_NE(u, nullptr);
   EXPECT_EQ((*u)["note"], "U8 codes");
   EXPECT_EQ((*u)["count"].get<uint64_t>(), 32u);
-  if (image_peer_built(j, "libpng not found")) {
+  if (image_peer_built(j, "libpng")) {
     EXPECT_NE(find_row(j, "map.png", "source-rgb8-png"), nullptr);
   }
   std::filesystem::remove_all(dir);

@@ -523,19 +523,23 @@ std::vector<std::unique_ptr<ImageCoder>> image_peers(const ImageInput& im) {
   return out;
 }
 
-std::vector<std::string> image_peers_left_out() {
-  std::vector<std::string> out;
+std::vector<MissingPeer> image_peers_not_built(const ImageInput& im) {
+  std::vector<MissingPeer> out;
+  (void)im;
 #ifndef UVC_BENCH_PNG
-  out.push_back("oct codes and the source in PNG (libpng not found at configure time)");
+  for (const char* m : {"oct8-png", "oct12-png"}) out.push_back({m, "png", "not built: libpng not found at configure time"});
+  if (has_codes(im)) out.push_back({"source-rgb8-png", "png", "not built: libpng not found at configure time"});
 #endif
 #ifndef UVC_BENCH_JXL
-  out.push_back("oct12 codes and the source in JPEG XL lossless (libjxl not found at configure time)");
+  out.push_back({"oct12-jxl", "jxl", "not built: libjxl (libjxl-dev) not found at configure time"});
+  out.push_back({has_codes(im) ? "source-rgb8-jxl" : "source-f32-jxl", "jxl", "not built: libjxl (libjxl-dev) not found at configure time"});
 #endif
 #ifndef UVC_BENCH_OPENEXR
-  out.push_back("OpenEXR half ZIP/PXR24/B44/B44A/DWAA (OpenEXR not found at configure time)");
+  for (const char* m : {"exr-half-zip", "exr-half-pxr24", "exr-half-b44", "exr-half-b44a", "exr-half-dwaa"})
+    out.push_back({m, "openexr", "not built: OpenEXR not found at configure time"});
 #endif
 #ifndef UVC_BENCH_NVTT
-  out.push_back("BC5 (nvtt not found at configure time)");
+  out.push_back({"bc5-nvtt", "bc5", "not built: nvtt (libnvtt-dev) not found at configure time"});
 #endif
   return out;
 }

@@ -1,7 +1,7 @@
 // The image peers of uvc bench --images (bench_layouts.cpp), each through its library's public API,
 // on the same pixels as uvc: octahedral codes in PNG (libpng) and in JPEG XL lossless (libjxl), the
 // source's own values in PNG and JPEG XL lossless, OpenEXR half (ZIP, PXR24, B44, B44A, DWAA) and
-// BC5 (nvtt). Each is optional at build time; image_peers_left_out() names those not built.
+// BC5 (nvtt). Each is optional at build time; image_peers_not_built() names those left out.
 #pragma once
 
 #include <cstddef>
@@ -35,8 +35,11 @@ class ImageCoder {
 
 // The peers built in, for this image, in the report's order.
 std::vector<std::unique_ptr<ImageCoder>> image_peers(const ImageInput& im);
-// What is left out of every report (missing at configure time, or not added).
-std::vector<std::string> image_peers_left_out();
+// The peers whose library was missing at configure time: the report gives each a row saying so.
+struct MissingPeer {
+  std::string method, family, why;
+};
+std::vector<MissingPeer> image_peers_not_built(const ImageInput& im);
 
 // Octahedral codes of `bits` bits a component, rounded to nearest (ties to even, as the acceptance
 // checks' numpy rint), and back.

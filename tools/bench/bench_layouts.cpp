@@ -2,14 +2,17 @@
 // the same inputs, in one run, through the public C API only (uvc_image_*, uvc_cloud_*,
 // uvc_angular_errors).
 //
-// Images (per image, per bound): uvc's file (bits per pixel of the whole file, measured max error,
-// encode and decode Mpx/s with one thread and all threads) against octahedral codes in PNG: oct8
-// (8 bits a component) and oct12 (12 bits in 16-bit samples; the stand-in for JPEG XL lossless,
-// whose development package is not installed here), libpng at level 9, one thread.
+// Images (per image, per bound): uvc's file (bits per pixel of the whole file, measured max and
+// mean error, encode and decode Mpx/s with one thread and all threads) against the image peers of
+// bench_image_peers.cpp (oct codes in PNG and JPEG XL lossless, the source's values losslessly,
+// OpenEXR half, BC5), with the goals side by side (bits against the bound's peer, decode
+// against libpng's oct8, encode against libjxl's oct12, the speeds timed in turns).
 // Clouds (per cloud): uvc in both orders, positions lossless and within Draco's qp14 step, at each
-// bound and at each Draco configuration's measured max error, against Draco (-cl 0 and -cl 7,
-// qn 8/10/12, qp 14) through the library.
-// Inputs: generated (uvc-datagen's tangent map and render pass, its scanner cloud) and files.
+// bound and at each Draco -cl 0 qp 14 row's measured max error, against Draco (-cl 0 and -cl 7,
+// qn 8/10/12, qp 11 and 14) through the library and meshoptimizer (its oct filter on the normals
+// alone; its vertex codec on positions and filtered normals, with and without zstd).
+// Inputs: generated (uvc-datagen's tangent map and render pass, its scanner cloud) and files or
+// folders of them.
 #include "bench.hpp"
 #include "bench_image_peers.hpp"
 #include "bench_peers.hpp"
@@ -653,6 +656,7 @@ int run_bench_images(const BenchArgs& a) {
   return guarded([&] {
     const std::vector<double> bounds = parse_bounds(a.bounds);
     std::vector<Row> rows;
+    std::vector<std::string> left_out;
     for (const ImageInput& im : image_inputs(a)) {
       if (!a.no_progress) std::fprintf(stderr, "uvc bench --images: %s\n", im.name.c_str());
       std::vector<std::unique_ptr<ImageCoder>> peers = image_peers(im);
@@ -684,9 +688,16 @@ int run_bench_images(const BenchArgs& a) {
         rows.push_back(r);
       }
       rows.insert(rows.end(), peer_rows.begin(), peer_rows.end());
+      for (const MissingPeer& m : image_peers_not_built(im)) {  // a row each, saying so (no figures)
+        Row r;
+        r.input = im.name, r.method = m.method, r.family = m.family, r.count = im.pixels(), r.note = m.why;
+        r.err.max_deg = r.err.mean_deg = -1;
+        rows.push_back(r);
+        if (std::find(left_out.begin(), left_out.end(), m.why) == left_out.end()) left_out.push_back(m.why);
+      }
     }
     nlohmann::ordered_json head = report_head(a);
-    head["left_out"] = image_peers_left_out();
+    head["left_out"] = left_out;
     write_tables(a.out, "images", rows, head);
     if (!a.no_charts) run_charts(a.out, a.python, a.no_progress);
   });
