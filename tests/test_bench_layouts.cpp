@@ -2,6 +2,7 @@
 // report has the rows and columns it should, uvc's rows keep their bounds, a bad argument or
 // input fails cleanly with nothing written. Structure only: no timing is checked.
 #include "bench.hpp"
+#include "bench_image_peers.hpp"
 #include "bench_peers.hpp"
 #include "image_io.hpp"
 
@@ -9,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -168,6 +170,30 @@ TEST(BenchImages, ReadsAFolder) {
     EXPECT_NE(find_row(j, "map.png", "source-rgb8-png"), nullptr);
   }
   std::filesystem::remove_all(dir);
+}
+
+// Every image peer writes the same file with one thread and with three, and decodes it alike (the
+// report's sizes and errors do not depend on the thread count).
+TEST(BenchImages, PeersAreDeterministic) {
+  tools::ImageInput im;
+  im.name = "pattern";
+  im.width = 19, im.height = 7;  // not a multiple of 4 (BC5's blocks) or of 8
+  for (size_t i = 0; i < im.pixels(); ++i) {
+    const double a = 0.37 * double(i), x = 0.6 * std::cos(a), y = 0.6 * std::sin(a), z = std::sqrt(1 - x * x - y * y);
+    for (double v : {x, y, z}) im.codes.push_back(uint8_t(std::nearbyint((v + 1) * 127.5)));
+  }
+  for (uint8_t c : im.codes) im.xyz.push_back(float(2.0 * c / 255.0 - 1.0));
+  for (auto& p : tools::image_peers(im)) {
+    p->encode(im, 1);
+    const size_t one = p->bytes();
+    std::vector<float> a, b;
+    p->decode(im, a, 1);
+    p->encode(im, 3);
+    p->decode(im, b, 3);
+    EXPECT_EQ(p->bytes(), one) << p->method;
+    EXPECT_EQ(a, b) << p->method;
+    EXPECT_EQ(a.size(), 3 * im.pixels()) << p->method;
+  }
 }
 
 TEST(BenchClouds, WritesItsTables) {
