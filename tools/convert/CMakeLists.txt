@@ -16,9 +16,10 @@ find_package(Open3D CONFIG REQUIRED)
 
 set(UVC_FORMATS_TAG "uvc ${PROJECT_VERSION} formats api 1, ${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}")
 
-add_library(uvc_convert STATIC vector_bytes.cpp vector_io.cpp sources.cpp image_io.cpp heatmap.cpp pointcloud_io.cpp cloud_data.cpp formats_loader.cpp)
+add_library(uvc_convert STATIC vector_bytes.cpp vector_io.cpp sources.cpp image_io.cpp heatmap.cpp pointcloud_io.cpp cloud_data.cpp cloud_codec.cpp
+                               formats_loader.cpp)
 target_include_directories(uvc_convert PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(uvc_convert PRIVATE uvc_warnings)
+target_link_libraries(uvc_convert PUBLIC uvc PRIVATE uvc_warnings)
 target_compile_definitions(uvc_convert PRIVATE "UVC_FORMATS_TAG=\"${UVC_FORMATS_TAG}\"")
 
 if(UVC_CONVERT_MODULE)
@@ -34,7 +35,9 @@ if(UVC_CONVERT_MODULE)
   endforeach()
   target_link_libraries(uvc_images PRIVATE OpenImageIO::OpenImageIO)
   target_link_libraries(uvc_clouds PRIVATE Open3D::Open3D)
+  file(RELATIVE_PATH UVC_MODULE_LIB_REL ${CMAKE_INSTALL_FULL_LIBDIR} ${CMAKE_INSTALL_PREFIX}/${UVC_MODULE_INSTALL_DIR})
   target_compile_definitions(uvc_convert PRIVATE UVC_CONVERT_MODULE=1 "UVC_MODULE_INSTALL_REL=\"${UVC_MODULE_INSTALL_REL}\""
+                                                 "UVC_MODULE_LIB_REL=\"${UVC_MODULE_LIB_REL}\""
                                                  "UVC_MODULE_BUILD_DIR=\"$<TARGET_FILE_DIR:uvc_images>\"")
   target_link_libraries(uvc_convert PRIVATE ${CMAKE_DL_LIBS})
 else()
@@ -56,3 +59,23 @@ else()
   target_compile_definitions(uvc_convert PRIVATE UVC_CONVERT_MODULE=0)
   target_link_libraries(uvc_convert PRIVATE OpenImageIO::OpenImageIO Open3D::Open3D)
 endif()
+
+# uvc::convert, the installed library for pipelines (include/uvc/convert.hpp; README.md). Shared:
+# the module loader finds <libdir>/uvc beside the library's own file (dladdr), wherever the
+# package is installed or moved, and a consumer needs neither OpenImageIO nor Open3D to build or
+# link (a static archive would carry both, or the modules' path from build time). It exports
+# uvc::convert's functions only: the converters and the libuvc it links are hidden inside.
+add_library(uvc_convert_shared SHARED convert.cpp)
+add_library(uvc::convert ALIAS uvc_convert_shared)
+set_target_properties(uvc_convert_shared PROPERTIES OUTPUT_NAME uvcconvert EXPORT_NAME convert VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR} CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON INSTALL_RPATH "$ORIGIN")
+target_include_directories(uvc_convert_shared PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(uvc_convert_shared PUBLIC uvc PRIVATE uvc_convert uvc_warnings)
+if(UVC_GNU_LIKE AND NOT APPLE)
+  target_link_options(uvc_convert_shared PRIVATE "LINKER:--exclude-libs,ALL")
+endif()
+install(TARGETS uvc_convert_shared EXPORT uvcTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES include/uvc/convert.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/uvc)

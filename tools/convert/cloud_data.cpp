@@ -6,6 +6,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <sstream>
@@ -135,6 +136,7 @@ CloudData parse_ply_cloud(const uint8_t* data, size_t size, const std::string& p
   bool have_format = false, ended = false;
   bool binary = false, big = false;
   int line_no = 0;
+  uint32_t header_lines = 0;  // element and property lines so far (where a comment sits)
   while (pos < size && !ended) {
     size_t eol = pos;
     while (eol < size && data[eol] != '\n') ++eol;
@@ -149,6 +151,7 @@ CloudData parse_ply_cloud(const uint8_t* data, size_t size, const std::string& p
     if (w.empty()) continue;
     if (w[0] == "comment" || w[0] == "obj_info") {
       c.comments += line + "\n";
+      c.comment_places.push_back(header_lines);
     } else if (w[0] == "format") {
       if (w.size() != 3 || w[2] != "1.0") throw bad(where + ": not 'format <ascii|binary_little_endian|binary_big_endian> 1.0'");
       if (w[1] == "ascii") binary = false;
@@ -166,6 +169,7 @@ CloudData parse_ply_cloud(const uint8_t* data, size_t size, const std::string& p
       e.count = std::strtoull(w[2].c_str(), &stop, 10);
       if (*stop || errno || w[2][0] == '-') throw bad(where + ": bad element count");
       elements.push_back(e);
+      ++header_lines;
     } else if (w[0] == "property") {
       if (elements.empty()) throw bad(where + ": a property before any element");
       PlyProperty p;
@@ -180,6 +184,7 @@ CloudData parse_ply_cloud(const uint8_t* data, size_t size, const std::string& p
         throw bad(where + ": not 'property <type> <name>' or 'property list <type> <type> <name>'");
       }
       elements.back().props.push_back(p);
+      ++header_lines;
     } else if (w[0] == "end_header") {
       ended = true;
     } else {
@@ -285,15 +290,88 @@ CloudData read_ply_cloud(const std::string& path) {
   return parse_ply_cloud(bytes.data(), bytes.size(), path);
 }
 
-std::vector<uint8_t> ply_cloud_bytes(const CloudData& c) {
-  std::string h = "ply\nformat binary_little_endian 1.0\n" + c.comments;
-  h += "element vertex " + std::to_string(c.count) + "\n";
-  for (const CloudColumn& col : c.columns) h += std::string("property ") + ply_type_name(col.type) + " " + col.name + "\n";
-  if (c.has_faces) {
-    h += "element face " + std::to_string(c.face_sizes.size()) + "\n";
-    h += std::string("property list ") + ply_type_name(c.face_size_type) + " " + ply_type_name(c.face_index_type) + " " + c.face_property + "\n";
+namespace {
+
+// One little-endian value of a PLY type as ascii text that reads back to the same value.
+void append_ascii(std::string& o, const uint8_t* v, uint8_t type) {
+  char buf[40];
+  bool neg;
+  if (type == kFloat32) {
+    float f;
+    std::memcpy(&f, v, 4);
+    std::snprintf(buf, sizeof buf, "%.9g", double(f));
+  } else if (type == kFloat64) {
+    double d;
+    std::memcpy(&d, v, 8);
+    std::snprintf(buf, sizeof buf, "%.17g", d);
+  } else {
+    const uint64_t u = unsigned_of(v, type, neg);
+    if (neg) {  // a negative integer: its two's complement back to a signed value
+      const size_t n = scalar_bytes(type);
+      uint64_t raw = 0;
+      for (size_t b = 0; b < n; ++b) raw |= uint64_t(v[b]) << (8 * b);
+      std::snprintf(buf, sizeof buf, "%lld", (long long)(int64_t(raw | (~uint64_t(0) << (8 * n - 1)))));
+    } else {
+      std::snprintf(buf, sizeof buf, "%llu", (unsigned long long)u);
+    }
   }
+  o += buf;
+}
+
+void append_le(std::vector<uint8_t>& o, uint64_t v, size_t n) {
+  for (size_t b = 0; b < n; ++b) o.push_back(uint8_t(v >> (8 * b)));
+}
+
+}  // namespace
+
+std::vector<uint8_t> ply_cloud_bytes(const CloudData& c, bool ascii) {
+  // Comments at their places when there is one per comment line, else all before the elements.
+  std::vector<std::string> lines;
+  for (size_t a = 0, b; a < c.comments.size(); a = b + 1) {
+    b = c.comments.find('\n', a);
+    if (b == std::string::npos) b = c.comments.size();
+    lines.push_back(c.comments.substr(a, b - a));
+  }
+  const bool placed = c.comment_places.size() == lines.size();
+  std::string h = std::string("ply\nformat ") + (ascii ? "ascii" : "binary_little_endian") + " 1.0\n";
+  uint32_t written = 0;  // element and property lines so far
+  size_t next = 0;
+  auto comments_here = [&] {
+    while (next < lines.size() && (!placed || c.comment_places[next] <= written)) h += lines[next++] + "\n";
+  };
+  auto header_line = [&](const std::string& line) {
+    comments_here();
+    h += line + "\n";
+    ++written;
+  };
+  header_line("element vertex " + std::to_string(c.count));
+  for (const CloudColumn& col : c.columns) header_line(std::string("property ") + ply_type_name(col.type) + " " + col.name);
+  if (c.has_faces) {
+    header_line("element face " + std::to_string(c.face_sizes.size()));
+    header_line(std::string("property list ") + ply_type_name(c.face_size_type) + " " + ply_type_name(c.face_index_type) + " " + c.face_property);
+  }
+  while (next < lines.size()) h += lines[next++] + "\n";  // those after the last property line
   h += "end_header\n";
+  const size_t cn = scalar_bytes(c.face_size_type), in = scalar_bytes(c.face_index_type);
+  if (ascii) {
+    std::string body;
+    for (size_t i = 0; i < size_t(c.count); ++i) {
+      for (size_t k = 0; k < c.columns.size(); ++k) {
+        if (k) body += ' ';
+        const CloudColumn& col = c.columns[k];
+        append_ascii(body, col.values.data() + i * scalar_bytes(col.type), col.type);
+      }
+      body += '\n';
+    }
+    size_t k = 0;
+    for (uint32_t len : c.face_sizes) {
+      body += std::to_string(len);
+      for (uint32_t j = 0; j < len; ++j, ++k) body += " " + std::to_string(c.face_indices[k]);
+      body += '\n';
+    }
+    h += body;
+    return std::vector<uint8_t>(h.begin(), h.end());
+  }
   size_t row = 0;
   for (const CloudColumn& col : c.columns) row += scalar_bytes(col.type);
   std::vector<uint8_t> out(h.begin(), h.end());
@@ -306,12 +384,10 @@ std::vector<uint8_t> ply_cloud_bytes(const CloudData& c) {
       at += n;
     }
   if (c.has_faces) {
-    const size_t cn = scalar_bytes(c.face_size_type), in = scalar_bytes(c.face_index_type);
     size_t k = 0;
     for (uint32_t len : c.face_sizes) {
-      for (size_t b = 0; b < cn; ++b) out.push_back(uint8_t(uint64_t(len) >> (8 * b)));
-      for (uint32_t j = 0; j < len; ++j, ++k)
-        for (size_t b = 0; b < in; ++b) out.push_back(uint8_t(uint64_t(c.face_indices[k]) >> (8 * b)));
+      append_le(out, len, cn);
+      for (uint32_t j = 0; j < len; ++j, ++k) append_le(out, c.face_indices[k], in);
     }
   }
   return out;

@@ -31,6 +31,10 @@ struct CloudData {
   uint8_t face_size_type = kUint8, face_index_type = kInt32;
   std::string face_property = "vertex_indices";
   std::string comments;              // the header's comment and obj_info lines, one a line
+  // Per comment line, how many element/property lines came before it in the source's header, so
+  // a PLY written back keeps each where it was; empty (a decoded .uvc, which stores the comments
+  // only): all before the first element.
+  std::vector<uint32_t> comment_places;
   std::string format = "binary_little_endian";  // of the source, for messages
 
   int find(const std::string& name) const;  // column index, or -1
@@ -39,8 +43,11 @@ struct CloudData {
 // A PLY file's vertex element (every property a scalar) and face element (one list property).
 CloudData read_ply_cloud(const std::string& path);
 CloudData parse_ply_cloud(const uint8_t* data, size_t size, const std::string& path);  // bytes in memory
-// A binary little-endian PLY of the cloud: its columns in order with their types, its faces.
-std::vector<uint8_t> ply_cloud_bytes(const CloudData& c);
+// A PLY of the cloud: its columns in order with their types, its faces, its comments (where
+// comment_places puts them). Binary little-endian, or ascii: integers in decimal, float and double
+// in the fewest digits that read back to the same value (%.9g, %.17g; a NaN comes back as a quiet
+// NaN of its sign, its payload not kept).
+std::vector<uint8_t> ply_cloud_bytes(const CloudData& c, bool ascii = false);
 
 // .ply (exact), .pcd, .xyzn and .obj (a mesh: its triangles as faces) through Open3D (positions
 // as float32 where every value is one, else float64, and normals as float32), by extension.

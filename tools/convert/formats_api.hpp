@@ -97,4 +97,7 @@ namespace uvc::io {
 // The loaded modules' functions; throw io::Error (naming `for_file`) when they cannot be loaded.
 const ImageFormatsApi& image_formats(const std::string& for_file);
 const CloudFormatsApi& cloud_formats(const std::string& for_file);
+// "OpenImageIO 2.4.7 (<the module's path>)", loading it first: what serves the files, for messages.
+std::string image_formats_origin(const std::string& for_file);
+std::string cloud_formats_origin(const std::string& for_file);
 }  // namespace uvc::io

@@ -1,7 +1,10 @@
 // Finds and loads uvc_images.so / uvc_clouds.so on first use (see formats_api.hpp), from:
 //   1. $UVC_MODULE_DIR, when set (the folder holding them);
 //   2. beside an installed executable: <exe dir>/UVC_MODULE_INSTALL_REL (../lib/uvc);
-//   3. the build tree, UVC_MODULE_BUILD_DIR.
+//   3. beside the installed shared library uvc::convert (libuvcconvert.so), when this code is in
+//      it: <its dir>/UVC_MODULE_LIB_REL (uvc), so a pipeline linking it finds them wherever the
+//      package was installed or moved;
+//   4. the build tree, UVC_MODULE_BUILD_DIR.
 #include "formats_api.hpp"
 #include "vector_io.hpp"
 
@@ -44,14 +47,32 @@ std::string check_api(const Api* api, const uint32_t (&sizes)[3], const std::str
   return "";
 }
 
+// The file each module was loaded from ("linked in" without modules), for messages.
+template <class Api>
+std::string& loaded_from() {
+  static std::string path;
+  return path;
+}
+
 #if UVC_CONVERT_MODULE
-std::string exe_dir() {
-  char buf[PATH_MAX];
-  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
-  if (n <= 0) return "";
-  const std::string p(buf, size_t(n));
+std::string dir_of(const std::string& p) {
   const size_t slash = p.rfind('/');
   return slash == std::string::npos ? "" : p.substr(0, slash);
+}
+
+std::string exe_path() {
+  char buf[PATH_MAX];
+  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
+  return n <= 0 ? "" : std::string(buf, size_t(n));
+}
+
+// The shared object holding this code, when it is not the executable (libuvcconvert.so).
+std::string library_path() {
+  Dl_info info;
+  if (::dladdr(reinterpret_cast<void*>(&exe_path), &info) == 0 || !info.dli_fname || !std::strchr(info.dli_fname, '/')) return "";
+  char real[PATH_MAX];
+  if (!::realpath(info.dli_fname, real)) return "";
+  return std::string(real) == exe_path() ? "" : std::string(real);
 }
 
 bool exists(const std::string& p) {
@@ -65,8 +86,12 @@ const Api* load(const char* file, const char* entry_name, const uint32_t (&sizes
   if (const char* env = std::getenv("UVC_MODULE_DIR"); env && *env) {
     dirs.push_back(env);
   } else {
-    const std::string dir = exe_dir();
+    const std::string dir = dir_of(exe_path());
     if (!dir.empty()) dirs.push_back(dir + "/" UVC_MODULE_INSTALL_REL);
+#ifdef UVC_MODULE_LIB_REL
+    const std::string lib = dir_of(library_path());
+    if (!lib.empty()) dirs.push_back(lib + "/" UVC_MODULE_LIB_REL);
+#endif
     dirs.push_back(UVC_MODULE_BUILD_DIR);
   }
   std::string tried;
@@ -89,6 +114,7 @@ const Api* load(const char* file, const char* entry_name, const uint32_t (&sizes
     }
     const Api* api = entry();
     why = check_api(api, sizes, c);
+    loaded_from<Api>() = c;
     return why.empty() ? api : nullptr;  // the module stays loaded for the life of the process
   }
   why = std::string(file) + " was not found (looked for " + tried + "; set UVC_MODULE_DIR to its folder)";
@@ -112,6 +138,7 @@ const Api& get(const std::string& for_file, const char* what, const char* file, 
   if (!api && why.empty()) {
     api = linked();
     why = check_api(api, sizes, "the linked-in formats code");
+    loaded_from<Api>() = "linked in";
     if (!why.empty()) api = nullptr;
   }
 #endif
@@ -120,6 +147,16 @@ const Api& get(const std::string& for_file, const char* what, const char* file, 
 }
 
 }  // namespace
+
+std::string image_formats_origin(const std::string& for_file) {
+  const ImageFormatsApi& api = image_formats(for_file);
+  return std::string(api.package) + " (" + loaded_from<ImageFormatsApi>() + ")";
+}
+
+std::string cloud_formats_origin(const std::string& for_file) {
+  const CloudFormatsApi& api = cloud_formats(for_file);
+  return std::string(api.package) + " (" + loaded_from<CloudFormatsApi>() + ")";
+}
 
 const ImageFormatsApi& image_formats(const std::string& for_file) {
   static const uint32_t sizes[3] = {uint32_t(sizeof(RawImage)), uint32_t(sizeof(ImageWrite)), uint32_t(sizeof(std::string))};

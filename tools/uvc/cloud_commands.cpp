@@ -1,8 +1,9 @@
 // uvc encode / decode / stat of whole clouds (cloud_commands.hpp): converters' CloudData to the
-// C API's uvc_cloud and back. Everything about the format is libuvc's (uvc_cloud_*).
+// C API's uvc_cloud and back (tools/convert/cloud_codec.hpp). Everything about the format is libuvc's (uvc_cloud_*).
 #include "cloud_commands.hpp"
 #include "report.hpp"
 
+#include "cloud_codec.hpp"
 #include "cloud_data.hpp"
 #include "vector_io.hpp"
 
@@ -23,168 +24,12 @@ namespace uvc::tools {
 namespace {
 
 using io::CloudData;
+using io::CloudView;
+using io::DecodedCloud;
 using io::Error;
 
 void check(uvc_code code, const uvc_status& st, const std::string& file) {
   if (code != UVC_OK) throw Error(file + ": " + st.message);
-}
-
-// The C API's view of a CloudData: interleaved positions, float normals, one property per other
-// column, every column's place kept.
-struct CloudView {
-  uvc_cloud c;
-  std::vector<uint8_t> positions;
-  std::vector<float> normals;
-  std::vector<uvc_cloud_property> props;
-  std::vector<uint32_t> face_sizes, face_indices;
-};
-
-void fill_view(const CloudData& d, const io::CloudRoles& r, CloudView& v) {
-  uvc_cloud_init(&v.c);
-  const uint8_t pt = d.columns[size_t(r.position[0])].type;
-  const size_t ps = io::scalar_bytes(pt), n = size_t(d.count);
-  v.positions.resize(n * 3 * ps);
-  for (int k = 0; k < 3; ++k) {
-    const io::CloudColumn& col = d.columns[size_t(r.position[k])];
-    for (size_t i = 0; i < n; ++i) std::memcpy(v.positions.data() + (3 * i + size_t(k)) * ps, col.values.data() + i * ps, ps);
-    v.c.position_columns[k] = uint32_t(r.position[k]);
-    v.c.normal_columns[k] = uint32_t(r.normal[k]);
-    std::snprintf(v.c.position_names[k], sizeof v.c.position_names[k], "%s", col.name.c_str());
-    std::snprintf(v.c.normal_names[k], sizeof v.c.normal_names[k], "%s", d.columns[size_t(r.normal[k])].name.c_str());
-  }
-  v.normals = io::cloud_normals(d, r);
-  v.c.position_type = pt;
-  v.c.normal_type = d.columns[size_t(r.normal[0])].type;
-  v.c.count = d.count;
-  v.c.positions = v.positions.data();
-  v.c.normals = v.normals.data();
-  for (size_t k = 0; k < d.columns.size(); ++k) {
-    bool role = false;
-    for (int a = 0; a < 3; ++a) role = role || int(k) == r.position[a] || int(k) == r.normal[a];
-    if (role) continue;
-    const io::CloudColumn& col = d.columns[k];
-    v.props.push_back(uvc_cloud_property{col.name.c_str(), col.type, uint32_t(k), col.values.data()});
-  }
-  v.c.properties = v.props.data();
-  v.c.property_count = uint32_t(v.props.size());
-  if (d.has_faces) {
-    v.c.face_count = d.face_sizes.size();
-    v.c.face_sizes = d.face_sizes.data();
-    v.c.face_indices = d.face_indices.data();
-    v.c.face_size_type = d.face_size_type;
-    v.c.face_index_type = d.face_index_type;
-    v.c.face_property = d.face_property.c_str();
-  }
-  v.c.comments = d.comments.c_str();
-}
-
-// A decoded cloud file, in stored order, as the converters' CloudData (its columns in the
-// source's order, with their names and types).
-struct DecodedCloud {
-  uvc_cloud_info info;
-  std::vector<uvc_cloud_property_info> props;
-  CloudData data;
-  std::vector<float> normals;    // 3 per point, stored order
-  std::vector<uint8_t> positions;
-};
-
-// The description and every property's, in one read of the file, under the output limit of
-// params (points, faces, face indices) before anything is allocated.
-std::vector<uvc_cloud_property_info> inspect_cloud(const std::vector<uint8_t>& bytes, const std::string& file, const uvc_decode_params* params,
-                                                   uvc_cloud_info& info) {
-  std::vector<uvc_cloud_property_info> props(16);  // one call for most clouds, two for more properties
-  uvc_status st;
-  info.struct_size = sizeof info;
-  for (int attempt = 0; attempt < 2; ++attempt) {
-    for (uvc_cloud_property_info& p : props) p.struct_size = sizeof p;
-    const uvc_code c = uvc_cloud_inspect_with_params(bytes.data(), bytes.size(), params, &info, props.data(), uint32_t(props.size()), &st);
-    if (c == UVC_ERROR_LIMIT) throw Error(file + ": " + st.message + "; to decode it anyway, raise --max-count (0: no limit)");
-    check(c, st, file);
-    if (info.property_count <= props.size()) break;
-    props.resize(info.property_count);
-  }
-  props.resize(info.property_count);
-  return props;
-}
-
-DecodedCloud decode_arrays(const std::vector<uint8_t>& bytes, const std::string& file, int threads, uint64_t max_count);
-
-// A cloud too large for this machine's memory is refused with the file's name.
-DecodedCloud decode_cloud(const std::vector<uint8_t>& bytes, const std::string& file, int threads, uint64_t max_count) {
-  try {
-    return decode_arrays(bytes, file, threads, max_count);
-  } catch (const std::bad_alloc&) {
-    throw Error(file + ": out of memory for the cloud's arrays");
-  }
-}
-
-DecodedCloud decode_arrays(const std::vector<uint8_t>& bytes, const std::string& file, int threads, uint64_t max_count) {
-  DecodedCloud out;
-  uvc_status st;
-  out.info.struct_size = sizeof out.info;
-  uvc_decode_params dp;
-  uvc_decode_params_init(&dp);
-  dp.threads = uint32_t(threads);
-  dp.max_count = max_count;
-  out.props = inspect_cloud(bytes, file, &dp, out.info);
-  const uvc_cloud_info& info = out.info;
-  const size_t n = size_t(info.count);
-  CloudData& d = out.data;
-  d.count = info.count;
-  const size_t ncol = 6 + info.property_count;
-  d.columns.resize(ncol);
-  std::vector<uvc_cloud_property> dst(info.property_count);
-  for (uint32_t i = 0; i < info.property_count; ++i) {
-    io::CloudColumn& col = d.columns[out.props[i].column];
-    col.name = out.props[i].name;
-    col.type = uint8_t(out.props[i].type);
-    col.values.resize(n * io::scalar_bytes(col.type));
-    dst[i] = uvc_cloud_property{nullptr, col.type, out.props[i].column, col.values.data()};
-  }
-  const size_t ps = uvc_scalar_size(info.position_type);
-  out.positions.resize(n * 3 * ps);
-  out.normals.resize(n * 3);
-  d.face_sizes.resize(size_t(info.face_count));
-  d.face_indices.resize(size_t(info.face_index_count));
-  std::vector<char> comments(size_t(info.comments_bytes) + 1);
-  uvc_cloud_out o;
-  std::memset(&o, 0, sizeof o);
-  o.struct_size = sizeof o;
-  o.threads = uint32_t(threads);
-  o.positions = out.positions.data();
-  o.normals = out.normals.data();
-  o.properties = dst.data();
-  o.property_count = info.property_count;
-  o.face_sizes = d.face_sizes.data();
-  o.face_indices = d.face_indices.data();
-  o.comments = comments.data();
-  check(uvc_cloud_decode_with_params(bytes.data(), bytes.size(), &o, &dp, &st), st, file);
-  d.comments = comments.data();
-  d.has_faces = info.face_count > 0;
-  d.face_size_type = uint8_t(info.face_size_type);
-  d.face_index_type = uint8_t(info.face_index_type);
-  d.face_property = info.face_property;
-  for (int k = 0; k < 3; ++k) {
-    io::CloudColumn& pc = d.columns[info.position_columns[k]];
-    pc.name = info.position_names[k];
-    pc.type = uint8_t(info.position_type);
-    pc.values.resize(n * ps);
-    for (size_t i = 0; i < n; ++i) std::memcpy(pc.values.data() + i * ps, out.positions.data() + (3 * i + size_t(k)) * ps, ps);
-    io::CloudColumn& nc = d.columns[info.normal_columns[k]];
-    nc.name = info.normal_names[k];
-    nc.type = uint8_t(info.normal_type);
-    nc.values.resize(n * io::scalar_bytes(nc.type));
-    for (size_t i = 0; i < n; ++i) {
-      const float f = out.normals[3 * i + size_t(k)];
-      if (nc.type == io::kFloat32) {
-        std::memcpy(nc.values.data() + 4 * i, &f, 4);
-      } else {
-        const double v = f;
-        std::memcpy(nc.values.data() + 8 * i, &v, 8);
-      }
-    }
-  }
-  return out;
 }
 
 std::string position_text(const uvc_cloud_info& info) {
@@ -246,19 +91,16 @@ int run_cloud_encode(const EncodeArgs& a) {
     } else if (a.estimate_normals > 0) {
       throw Error(a.input + ": --estimate-normals: the point cloud already has normals");
     }
-    CloudView v;
-    fill_view(d, r, v);
     uvc_cloud_params p;
     uvc_cloud_params_init(&p);
     if (a.max_error_deg > 0) p.max_error_deg = a.max_error_deg;
     p.position_error = a.position_error;
     p.keep_order = a.keep_order ? 1 : 0;
     p.threads = uint32_t(a.threads);
-    void* out = nullptr;
-    size_t size = 0;
+    const std::vector<uint8_t> bytes = io::encode_cloud(d, r, p, a.input);
+    const uint8_t* out = bytes.data();
+    const size_t size = bytes.size();
     uvc_status st;
-    check(uvc_cloud_encode(&v.c, &p, &out, &size, nullptr, &st), st, a.input);
-    std::unique_ptr<void, void (*)(void*)> hold(out, uvc_free);
     io::write_file_atomic(a.output, out, size, {a.input});
     if (!a.quiet) {
       uvc_cloud_info info;
@@ -279,7 +121,7 @@ int run_cloud_decode(const DecodeArgs& a) {
     if (!a.like.empty() || !a.permutation.empty()) throw Error(a.input + ": a cloud file decodes alone (every point and property): no --like or --permutation");
     const std::vector<uint8_t> bytes = io::read_file(a.input);
     const uint64_t limit = a.max_count >= 0 ? uint64_t(a.max_count) : default_max_count(bytes.size());
-    DecodedCloud c = decode_cloud(bytes, a.input, a.threads, limit);
+    DecodedCloud c = io::decode_cloud(bytes, a.input, a.threads, limit);
     if (io::ends_with(a.output, ".ply")) {
       const std::vector<uint8_t> ply = io::ply_cloud_bytes(c.data);
       io::write_file_atomic(a.output, ply.data(), ply.size(), {a.input});
@@ -308,7 +150,7 @@ int run_cloud_stat(const StatArgs& a) {
     uvc_status st;
     check(uvc_inspect(bytes.data(), bytes.size(), &base, &st), st, a.input);
     uvc_cloud_info info;
-    const std::vector<uvc_cloud_property_info> props = inspect_cloud(bytes, a.input, nullptr, info);
+    const std::vector<uvc_cloud_property_info> props = io::inspect_cloud(bytes, a.input, nullptr, info);
     nlohmann::ordered_json j;
     const double n = info.count ? double(info.count) : 1.0;
     j["file"] = a.input;
@@ -341,13 +183,13 @@ int run_cloud_stat(const StatArgs& a) {
     j["streams"] = streams;
     int rc = 0;
     if (!a.reference.empty()) {
-      DecodedCloud c = decode_cloud(bytes, a.input, a.threads, 0);
+      DecodedCloud c = io::decode_cloud(bytes, a.input, a.threads, 0);
       CloudData ref = io::read_cloud_data(a.reference);
       const io::CloudRoles rr = io::cloud_roles(ref, a.reference);
       if (rr.normal[0] < 0) throw Error(a.reference + ": the reference has no normals");
       if (ref.count != info.count) throw Error(a.reference + ": holds " + std::to_string(ref.count) + " points, " + a.input + " holds " + std::to_string(info.count));
       CloudView v;
-      fill_view(ref, rr, v);
+      io::fill_view(ref, rr, v);
       std::vector<uint32_t> order(size_t(info.count));
       check(uvc_cloud_order(bytes.data(), bytes.size(), v.positions.data(), v.c.position_type, v.normals.data(), size_t(info.count), order.data(), &st), st,
             a.reference);
