@@ -140,6 +140,56 @@ out=$("$UVC" encode "$d/bare.ply" -o "$d/bare.uvc" --estimate-normals 10 --quiet
 # PCD through Open3D
 "$UVC" encode "$d/cloud.pcd" -o "$d/pcd.uvc" --quiet || fail "encode PCD"
 "$UVC" stat "$d/pcd.uvc" --reference "$d/cloud.pcd" --check >/dev/null || fail "stat --check PCD"
+# A PCD's other fields (Open3D's tensor reader): every one back bit for bit, after x y z nx ny nz,
+# in the file's order, rgb as red green blue; a field of COUNT > 1 is refused with the file named
+$PY - "$d" <<'PY' || fail "could not write the PCD with fields"
+import sys, numpy as np
+d = sys.argv[1]; n = 40; g = np.random.default_rng(3)
+t = np.dtype([('x', '<f4'), ('y', '<f4'), ('z', '<f4'), ('intensity', '<f4'), ('normal_x', '<f4'), ('normal_y', '<f4'), ('normal_z', '<f4'),
+              ('label', '<u4'), ('rgb', '<u4'), ('curvature', '<f8'), ('tag', '<i2')])
+a = np.zeros(n, t)
+for c in 'xyz': a[c] = g.uniform(-1, 1, n)
+nr = g.standard_normal((n, 3)); nr /= np.linalg.norm(nr, axis=1, keepdims=True)
+a['normal_x'], a['normal_y'], a['normal_z'] = nr.astype('f4').T
+a['intensity'] = g.standard_normal(n); a['label'] = g.integers(0, 2**32, n); a['curvature'] = g.standard_normal(n) * 1e-7; a['tag'] = g.integers(-32768, 32768, n)
+a['rgb'] = g.integers(0, 2**24, n)  # packed 0x00RRGGBB
+head = lambda count: (f"# .PCD v0.7\nVERSION 0.7\nFIELDS {' '.join(t.names)}\nSIZE 4 4 4 4 4 4 4 4 4 8 2\nTYPE F F F F F F F U U F I\n"
+                      f"COUNT {count}\nWIDTH {n}\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS {n}\nDATA binary\n").encode()
+open(f'{d}/fields.pcd', 'wb').write(head('1 ' * 10 + '1') + a.tobytes())
+np.save(f'{d}/fields.npy', a)
+open(f'{d}/count3.pcd', 'wb').write(head('1 1 1 3 1 1 1 1 1 1 1') + a.tobytes())
+PY
+"$UVC" encode "$d/fields.pcd" -o "$d/fields.uvc" --keep-order --max-error 0.3 --quiet || fail "encode a PCD with fields"
+"$UVC" decode "$d/fields.uvc" -o "$d/fields.ply" || fail "decode a PCD with fields"
+$PY - "$d/fields.npy" "$d/fields.ply" <<'PY' || fail "a PCD's fields back bit for bit"
+import sys, numpy as np
+a = np.load(sys.argv[1]); raw = open(sys.argv[2], 'rb').read(); h, body = raw.split(b'end_header\n', 1)
+t = {'float': '<f4', 'double': '<f8', 'uchar': 'u1', 'short': '<i2', 'uint': '<u4'}
+props = [(l.split()[2], t[l.split()[1]]) for l in h.decode().splitlines() if l.startswith('property')]
+names = [p[0] for p in props]
+assert names == ['x', 'y', 'z', 'nx', 'ny', 'nz', 'intensity', 'label', 'red', 'green', 'blue', 'curvature', 'tag'], names
+b = np.frombuffer(body, dtype=props)
+for c in ('x', 'y', 'z', 'intensity', 'label', 'curvature', 'tag'): assert a[c].tobytes() == b[c].tobytes(), c
+for k, c in enumerate(('red', 'green', 'blue')): assert np.array_equal((a['rgb'] >> (16 - 8 * k)) & 255, b[c]), c
+PY
+out=$("$UVC" encode "$d/count3.pcd" -o "$d/count3.uvc" 2>&1); rc=$?
+{ [ $rc -ge 1 ] && [ $rc -le 127 ] && [[ $out == *count3.pcd*intensity*COUNT\ 3* ]] && [ ! -e "$d/count3.uvc" ]; } || fail "PCD field of COUNT 3: rc $rc, '$out'"
+# decode --ply-ascii: an ascii PLY whose every value reads back the same (compare reads ascii)
+"$UVC" decode "$d/ascii-k.uvc" -o "$d/ascii-back.ply" --ply-ascii || fail "decode --ply-ascii"
+sed -n 2p "$d/ascii-back.ply" | grep -q "^format ascii 1.0" || fail "--ply-ascii did not write ascii"
+compare "$d/ascii.ply" "$d/ascii-back.ply" 1 0.3 || fail "round trip through --ply-ascii"
+"$UVC" encode "$d/ascii-back.ply" -o "$d/ascii-again.uvc" --max-error 0.3 --keep-order --quiet || fail "encode the ascii written back"
+"$UVC" decode "$d/ascii-again.uvc" -o "$d/ascii-again.ply" || fail "decode the ascii written back"
+"$UVC" decode "$d/ascii-k.uvc" -o "$d/ascii-bin.ply" || fail "decode ascii-k binary"
+$PY - "$d/ascii-bin.ply" "$d/ascii-again.ply" <<'PY' || fail "ascii written back: values not bit for bit (other than the normals)"
+import sys
+a, b = (open(f, 'rb').read().split(b'end_header\n', 1) for f in sys.argv[1:])
+assert a[0] == b[0]
+row = 4 * 3 + 1 + 12 + 8 + 2 + 1
+for i in range(len(a[1]) // row):
+    ra, rb = a[1][row * i:row * (i + 1)], b[1][row * i:row * (i + 1)]
+    assert ra[:13] == rb[:13] and ra[25:] == rb[25:], i
+PY
 # OBJ meshes through Open3D: the vertices with their normals, the triangles as faces
 "$UVC" encode "$d/mesh.obj" -o "$d/obj.uvc" --quiet || fail "encode OBJ"
 "$UVC" stat "$d/obj.uvc" --reference "$d/mesh.obj" --check --json >"$d/o.json" || fail "stat --check OBJ"

@@ -447,6 +447,11 @@ CloudData read_cloud_data(const std::string& path) {
       }
       c.columns.push_back(std::move(col));
     }
+  for (RawColumn& r : raw.columns) {  // a PCD's other fields, after the positions and normals
+    if (r.type > kFloat64 || r.values.size() != size_t(c.count) * scalar_bytes(r.type)) throw Error(path + ": field '" + r.name + "': bad values from Open3D");
+    if (c.find(r.name) >= 0) throw Error(path + ": field '" + r.name + "' appears twice");
+    c.columns.push_back(CloudColumn{std::move(r.name), r.type, std::move(r.values)});
+  }
   return c;
 }
 

@@ -58,10 +58,19 @@ struct ImageWrite {
   int tile_width = 0, tile_height = 0;       // 0: scanlines
 };
 
+// A per-point field besides positions and normals (a PCD's intensity, label, colour, ...): its
+// name, its type (cloud_data.hpp's ScalarType, uvc_scalar_type) and count little-endian values.
+struct RawColumn {
+  std::string name;
+  uint8_t type = 0;
+  std::vector<uint8_t> values;
+};
+
 struct RawCloud {
   std::vector<double> positions;  // 3 per point
   std::vector<double> normals;    // 3 per point, or empty when the file has none
   std::vector<uint32_t> triangles;  // a mesh's (format "obj"): 3 vertex indices each
+  std::vector<RawColumn> columns;   // PCD: every other field, in the file's order
 };
 
 struct ImageFormatsApi {
@@ -85,7 +94,8 @@ struct CloudFormatsApi {
   bool (*estimate_normals)(const std::vector<double>& positions, int k, std::vector<double>& normals, std::string& error);
 };
 
-constexpr uint32_t kFormatsApiVersion = 3;  // 2: attributes, channel types, tiles; 3: raw cloud properties, normal estimation
+constexpr uint32_t kFormatsApiVersion = 4;  // 2: attributes, channel types, tiles; 3: raw cloud properties, normal estimation;
+                                            // 4: a PCD's other fields (RawCloud::columns)
 
 }  // namespace uvc::io
 

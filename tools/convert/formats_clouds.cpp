@@ -8,13 +8,18 @@
 #include <open3d/geometry/TriangleMesh.h>
 #include <open3d/io/PointCloudIO.h>
 #include <open3d/io/TriangleMeshIO.h>
+#include <open3d/t/geometry/PointCloud.h>
+#include <open3d/t/io/PointCloudIO.h>
 #include <open3d/utility/Logging.h>
 
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstring>
 #include <exception>
+#include <fstream>
 #include <mutex>
+#include <sstream>
 
 #ifndef UVC_FORMATS_TAG
 #error "UVC_FORMATS_TAG must be defined by the build"
@@ -85,6 +90,81 @@ class StderrCapture {
   int saved_ = -1;
 };
 
+// A PCD header's FIELDS and COUNT lines (Open3D's tensor map forgets the order; it keeps only
+// the first value of a field whose COUNT is above 1, so such a field is refused).
+bool pcd_fields(const std::string& path, std::vector<std::string>& fields, std::string& error) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  std::vector<std::string> counts;
+  for (int n = 0; n < 64 && std::getline(in, line); ++n) {
+    std::istringstream w(line);
+    std::string key, v;
+    w >> key;
+    if (key == "FIELDS") {
+      while (w >> v) fields.push_back(v);
+    } else if (key == "COUNT") {
+      while (w >> v) counts.push_back(v);
+    } else if (key == "DATA") {
+      break;
+    }
+  }
+  for (size_t i = 0; i < counts.size() && i < fields.size(); ++i)
+    if (counts[i] != "1") {
+      error = "field '" + fields[i] + "' has COUNT " + counts[i] + ": Open3D 0.16 reads only its first value (not supported)";
+      return false;
+    }
+  return true;
+}
+
+bool scalar_of(const open3d::core::Dtype& t, uint8_t& type) {
+  using open3d::core::Dtype;
+  const Dtype kinds[8] = {Dtype::Int8, Dtype::UInt8, Dtype::Int16, Dtype::UInt16, Dtype::Int32, Dtype::UInt32, Dtype::Float32, Dtype::Float64};
+  for (uint8_t k = 0; k < 8; ++k)
+    if (t == kinds[k]) return type = k, true;
+  return false;
+}
+
+std::vector<double> as_doubles(const open3d::core::Tensor& t) {
+  const open3d::core::Tensor d = t.To(open3d::core::Dtype::Float64).Contiguous();
+  const double* p = d.GetDataPtr<double>();
+  return std::vector<double>(p, p + d.NumElements());
+}
+
+// A PCD through the tensor API, which keeps the fields besides x y z and the normals: each as a
+// column of its type, in the FIELDS line's order; rgb / rgba (Open3D's colours) as red, green, blue.
+bool read_pcd(const std::string& path, RawCloud& out, std::string& error) {
+  std::vector<std::string> fields;
+  if (!pcd_fields(path, fields, error)) return false;
+  open3d::t::geometry::PointCloud pc;
+  if (!open3d::t::io::ReadPointCloud(path, pc, open3d::io::ReadPointCloudOption("pcd", false, false, false))) return false;
+  out = RawCloud{};
+  if (!pc.HasPointPositions()) return true;  // no points
+  out.positions = as_doubles(pc.GetPointPositions());
+  const size_t n = out.positions.size() / 3;
+  if (pc.HasPointNormals()) out.normals = as_doubles(pc.GetPointNormals());
+  for (const std::string& f : fields) {
+    const bool colour = f == "rgb" || f == "rgba";
+    const std::string key = colour ? "colors" : f;
+    if (key == "x" || key == "y" || key == "z" || key.rfind("normal_", 0) == 0 || !pc.HasPointAttr(key)) continue;
+    const open3d::core::Tensor t = pc.GetPointAttr(key).Contiguous();
+    uint8_t type;
+    const int64_t width = t.NumDims() == 2 ? t.GetShape(1) : 1;
+    if (!scalar_of(t.GetDtype(), type) || size_t(t.GetShape(0)) != n || (colour ? width != 3 : width != 1)) {
+      error = "field '" + f + "': Open3D gave it as " + t.GetDtype().ToString() + " " + t.GetShape().ToString() + " (not supported)";
+      return false;
+    }
+    const size_t es = t.GetDtype().ByteSize();
+    const auto* p = static_cast<const uint8_t*>(t.GetDataPtr());
+    static const char* const kColour[3] = {"red", "green", "blue"};
+    for (int64_t c = 0; c < width; ++c) {
+      RawColumn col{colour ? kColour[c] : f, type, std::vector<uint8_t>(n * es)};
+      for (size_t i = 0; i < n; ++i) std::memcpy(col.values.data() + i * es, p + (i * size_t(width) + size_t(c)) * es, es);
+      out.columns.push_back(std::move(col));
+    }
+  }
+  return true;
+}
+
 bool read_cloud(const std::string& path, const std::string& format, RawCloud& out, std::string& error) {
   const std::lock_guard<std::mutex> lock(g_cloud_mutex);
   try {
@@ -103,9 +183,13 @@ bool read_cloud(const std::string& path, const std::string& format, RawCloud& ou
     const open3d::io::ReadPointCloudOption option(format, false, false, false);
     StderrCapture capture;
     // A mesh (OBJ) is read as one: its vertices, their normals and its triangles.
-    const bool is_mesh = format == "obj";
-    const bool ok = is_mesh ? open3d::io::ReadTriangleMesh(path, mesh, open3d::io::ReadTriangleMeshOptions{})
-                            : open3d::io::ReadPointCloud(path, pc, option);
+    // A PCD through the tensor API (its other fields); XYZN has none and OBJ's tensor reader
+    // (0.16) gives one normal per face corner, not per vertex: both through the legacy readers.
+    const bool is_mesh = format == "obj", is_pcd = format == "pcd";
+    RawCloud pcd;
+    const bool ok = is_pcd    ? read_pcd(path, pcd, error)
+                    : is_mesh ? open3d::io::ReadTriangleMesh(path, mesh, open3d::io::ReadTriangleMeshOptions{})
+                              : open3d::io::ReadPointCloud(path, pc, option);
     if (is_mesh) {
       pc.points_ = mesh.vertices_;
       pc.normals_ = mesh.vertex_normals_;
@@ -116,9 +200,13 @@ bool read_cloud(const std::string& path, const std::string& format, RawCloud& ou
     const std::string log = without_escapes(g_cloud_log);
     g_cloud_log.clear();
     if (!ok) {
-      error = log.empty() ? "cannot read the point cloud" : log;
+      if (error.empty()) error = log.empty() ? "cannot read the point cloud" : log;
       if (!printed.empty()) error += " (" + printed + ")";
       return false;
+    }
+    if (is_pcd) {
+      out = std::move(pcd);
+      return true;
     }
     out = RawCloud{};
     out.positions.resize(pc.points_.size() * 3);

@@ -122,8 +122,9 @@ int run_cloud_decode(const DecodeArgs& a) {
     const std::vector<uint8_t> bytes = io::read_file(a.input);
     const uint64_t limit = a.max_count >= 0 ? uint64_t(a.max_count) : default_max_count(bytes.size());
     DecodedCloud c = io::decode_cloud(bytes, a.input, a.threads, limit);
+    if (a.ply_ascii && !io::ends_with(a.output, ".ply")) throw Error(a.output + ": --ply-ascii is for a .ply output");
     if (io::ends_with(a.output, ".ply")) {
-      const std::vector<uint8_t> ply = io::ply_cloud_bytes(c.data);
+      const std::vector<uint8_t> ply = io::ply_cloud_bytes(c.data, a.ply_ascii);
       io::write_file_atomic(a.output, ply.data(), ply.size(), {a.input});
     } else if (io::ends_with(a.output, ".npy") || io::ends_with(a.output, ".f32") || io::ends_with(a.output, ".bin")) {
       io::write_vectors(a.output, c.normals.data(), size_t(c.info.count));  // the normals, in stored order

@@ -47,6 +47,7 @@ struct DecodeArgs {
   std::string pixel_type;     // images written: uint8, uint16, half, float ("": like --like, else uint8/float)
   int64_t max_count = -1;     // the most vectors decoded; -1: default_max_count(file size); 0: no limit
   bool verbose = false;       // image files: say what was written
+  bool ply_ascii = false;     // cloud files written as .ply: ascii (else binary little-endian)
 };
 // uvc decode's default output limit for a file of `bytes` bytes: max(2^24, 64 * bytes) vectors.
 // A file of codec 0 holds at least 8 bits per valid vector and codec 1 about 1 bit or more on real

@@ -81,6 +81,7 @@ int main(int argc, char** argv) {
   dec->add_option("--pixel-type", d.pixel_type, "images written: uint8 or uint16 (PNG, TIFF), half or float (EXR, TIFF float); default: as --like")
       ->check(CLI::IsMember({"uint8", "uint16", "half", "float"}));
   add_image_options(dec, d.image, "--like");
+  dec->add_flag("--ply-ascii", d.ply_ascii, "a cloud file written as .ply: ascii (default binary little-endian; every value reads back the same)");
   dec->add_flag("-v,--verbose", d.verbose, "image files: say what was written (pixel type, channels, background, attributes)");
 
   StatArgs s;
