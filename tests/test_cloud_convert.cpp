@@ -1,11 +1,12 @@
 // The exact PLY reader and writer of whole clouds (tools/convert/cloud_data.hpp): every scalar
-// type bit for bit in ascii and both binary byte orders, faces, comments, and damaged files
-// refused with a message (never a crash).
+// type bit for bit in ascii and both binary byte orders, written back binary or ascii, faces,
+// comments (in their places), and damaged files refused with a message (never a crash).
 #include "cloud_data.hpp"
 #include "vector_bytes.hpp"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <limits>
 #include <random>
@@ -138,6 +139,53 @@ TEST(CloudConvert, DamageIsRefusedWithAMessage) {
   EXPECT_THROW(parse("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nelement edge 1\nproperty int a\nend_header\n1\n2\n"), Error);
   EXPECT_THROW(parse("ply\nformat ascii 1.0\nelement vertex 1\nproperty uchar x\nend_header\n300\n"), Error);
   EXPECT_THROW(parse("ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nelement face 1\nproperty list uchar int v\nend_header\n1\n2\n3 0 1 2\n"), Error);
+}
+
+
+TEST(CloudConvert, AsciiWrittenBackReadsTheSameValues) {
+  for (const char* format : {"ascii", "binary_little_endian", "binary_big_endian"}) {
+    SCOPED_TRACE(format);
+    std::vector<std::vector<uint8_t>> values;
+    CloudData c = parse(make_ply(format, values));
+    // the edges of the text: negative zero, the largest and smallest values, NaN of either sign
+    const float fl[3] = {-std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::denorm_min(), -std::numeric_limits<float>::max()};
+    for (int i = 0; i < 3; ++i) std::memcpy(c.columns[9].values.data() + 4 * i, &fl[i], 4);
+    const double dl[2] = {std::numeric_limits<double>::denorm_min(), -std::numeric_limits<double>::max()};
+    for (int i = 0; i < 2; ++i) std::memcpy(c.columns[10].values.data() + 8 * i, &dl[i], 8);
+    const std::vector<uint8_t> out = ply_cloud_bytes(c, true);
+    ASSERT_EQ(std::string(out.begin(), out.begin() + 21), "ply\nformat ascii 1.0\n");
+    const CloudData again = parse_ply_cloud(out.data(), out.size(), "back.ply");
+    ASSERT_EQ(again.columns.size(), c.columns.size());
+    for (size_t k = 0; k < c.columns.size(); ++k) {
+      if (k == 9) {  // the NaN comes back a NaN of its sign (its payload is not text)
+        float f;
+        std::memcpy(&f, again.columns[k].values.data(), 4);
+        EXPECT_TRUE(std::isnan(f) && std::signbit(f));
+        EXPECT_EQ(std::vector<uint8_t>(again.columns[k].values.begin() + 4, again.columns[k].values.end()),
+                  std::vector<uint8_t>(c.columns[k].values.begin() + 4, c.columns[k].values.end()));
+        continue;
+      }
+      EXPECT_EQ(again.columns[k].values, c.columns[k].values) << c.columns[k].name;
+    }
+    EXPECT_EQ(again.face_sizes, c.face_sizes);
+    EXPECT_EQ(again.face_indices, c.face_indices);
+  }
+}
+
+TEST(CloudConvert, CommentsStayWhereTheyWere) {
+  const std::string src =
+      "ply\nformat ascii 1.0\ncomment top\nelement vertex 1\nproperty float x\ncomment after x\nproperty float y\nproperty float z\n"
+      "element face 0\ncomment in face\nproperty list uchar int vertex_indices\nobj_info last\nend_header\n1 2 3\n";
+  const CloudData c = parse(src);
+  EXPECT_EQ(c.comment_places, (std::vector<uint32_t>{0, 2, 5, 6}));
+  const std::vector<uint8_t> out = ply_cloud_bytes(c, true);
+  EXPECT_EQ(std::string(out.begin(), out.end()), src);  // ascii from ascii: the very same file
+  // Without places (a decoded .uvc stores the comments only): all before the first element.
+  CloudData d = c;
+  d.comment_places.clear();
+  const std::vector<uint8_t> top = ply_cloud_bytes(d);
+  const std::string h(top.begin(), top.end());
+  EXPECT_EQ(h.substr(0, h.find("element")), "ply\nformat binary_little_endian 1.0\ncomment top\ncomment after x\ncomment in face\nobj_info last\n");
 }
 
 }  // namespace

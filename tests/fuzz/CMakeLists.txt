@@ -40,6 +40,9 @@ uvc_fuzz_target(roundtrip SOURCES roundtrip.cpp)
 uvc_fuzz_target(image SOURCES image.cpp)
 uvc_fuzz_target(npy SOURCES npy.cpp ${vector_bytes})
 uvc_fuzz_target(f32 SOURCES f32.cpp ${vector_bytes})
+# The PLY reader and writer (cloud_data.cpp); the file and Open3D functions it also calls are
+# stubs in ply.cpp, which the parser never reaches.
+uvc_fuzz_target(ply SOURCES ply.cpp ${PROJECT_SOURCE_DIR}/tools/convert/cloud_data.cpp ${vector_bytes})
 
 # fuzz.sh reads the list of targets from here.
 get_property(names GLOBAL PROPERTY UVC_FUZZ_TARGETS)

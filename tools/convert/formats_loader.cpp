@@ -43,7 +43,8 @@ std::string check_api(const Api* api, const uint32_t (&sizes)[3], const std::str
   if (!api) return where + ": returned no interface";
   if (api->struct_size != sizeof(Api) || api->version != kFormatsApiVersion || std::strcmp(api->tag, UVC_FORMATS_TAG) != 0 ||
       std::memcmp(api->sizes, sizes, sizeof sizes) != 0)
-    return where + ": built for another version of uvc (" + std::string(api->tag) + "; this is " UVC_FORMATS_TAG ")";
+    return where + ": built for another version of uvc (" + std::string(api->tag) + ", interface " + std::to_string(api->version) + "; this is " UVC_FORMATS_TAG +
+           ", interface " + std::to_string(kFormatsApiVersion) + ")";
   return "";
 }
 
@@ -66,6 +67,7 @@ std::string exe_path() {
   return n <= 0 ? "" : std::string(buf, size_t(n));
 }
 
+#ifdef UVC_MODULE_LIB_REL
 // The shared object holding this code, when it is not the executable (libuvcconvert.so).
 std::string library_path() {
   Dl_info info;
@@ -74,6 +76,7 @@ std::string library_path() {
   if (!::realpath(info.dli_fname, real)) return "";
   return std::string(real) == exe_path() ? "" : std::string(real);
 }
+#endif
 
 bool exists(const std::string& p) {
   struct stat st;
