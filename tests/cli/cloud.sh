@@ -197,6 +197,8 @@ $PY -c "import json,sys; j=json.load(open('$d/o.json')); sys.exit(0 if j['count'
 # --as-set: today's set of normals
 "$UVC" encode "$d/mesh_le.ply" -o "$d/set.uvc" --max-error 0.5 --as-set --quiet || fail "--as-set"
 "$UVC" stat "$d/set.uvc" --json | grep -q '"layout": "set"' || fail "--as-set did not write a set"
+out=$("$UVC" decode "$d/set.uvc" -o "$d/set-ascii.ply" --ply-ascii 2>&1); rc=$?
+{ [ $rc -ge 1 ] && [ $rc -le 127 ] && [[ $out == *set.uvc*--ply-ascii* ]] && [ ! -e "$d/set-ascii.ply" ]; } || fail "--ply-ascii of a set: rc $rc, '$out'"
 # the input is never overwritten; damage is refused with the file named, nothing written
 cp "$d/mesh_le.ply" "$d/keep.ply"
 "$UVC" encode "$d/keep.ply" -o "$d/keep.ply" --quiet 2>/dev/null && fail "encode onto its input"

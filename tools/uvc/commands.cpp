@@ -167,6 +167,7 @@ int run_encode(const EncodeArgs& a) {
 int run_decode(const DecodeArgs& a) {
   if (is_cloud_file(a.input)) return run_cloud_decode(a);  // layout hook: cloud
   return guarded([&] {
+    if (a.ply_ascii) throw io::Error(a.input + ": --ply-ascii is for cloud files (layout 2); this one is not");  // layout hook: cloud
     std::vector<std::string> inputs = {a.input};
     if (!a.like.empty()) inputs.push_back(a.like);
     if (!a.permutation.empty()) inputs.push_back(a.permutation);
