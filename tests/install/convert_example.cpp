@@ -78,6 +78,16 @@ int main(int argc, char** argv) {
       if (cback.columns[k].values != cin.columns[k].values) return std::printf("cloud: positions differ\n"), 1;
     if (cback.columns[6].values != cin.columns[6].values) return std::printf("cloud: red differs\n"), 1;
     std::printf("cloud: %llu points from an %s PLY, %zu columns back\n", (unsigned long long)cin.count, cin.format.c_str(), cback.columns.size());
+    // bad input: an Error naming the file, nothing written
+    for (const std::string& bad : {dir + "/missing.png", dir + "/cloud.uvc"}) {
+      try {
+        if (bad.size() > 4 && bad.compare(bad.size() - 4, 4, ".png") == 0) cv::read_normal_image(bad);
+        else cv::decode_cloud(std::vector<uint8_t>(file.begin(), file.begin() + 40), bad);  // a cut image file, not a cloud
+        return std::printf("%s: no error\n", bad.c_str()), 1;
+      } catch (const cv::Error& x) {
+        if (std::string(x.what()).find(bad) == std::string::npos) return std::printf("the message does not name %s: %s\n", bad.c_str(), x.what()), 1;
+      }
+    }
     std::printf("modules: %s; %s\n", cv::format_support("images").c_str(), cv::format_support("clouds").c_str());
     return e.max_deg <= bound && valid + 1 == in.pixels() ? 0 : 1;
   } catch (const cv::Error& x) {

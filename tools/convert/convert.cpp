@@ -50,16 +50,25 @@ PixelType public_type(io::PixelType t) {
   }
 }
 
+// The data and display windows between NormalImage, io::ImageLayout and uvc_image_desc (a display
+// window of size 0 is the data window).
+template <class To, class From>
+void copy_windows(To& t, const From& f) {
+  using Size = decltype(t.width);
+  using Full = decltype(t.full_width);
+  t.width = Size(f.width);
+  t.height = Size(f.height);
+  t.x = f.x;
+  t.y = f.y;
+  t.full_x = f.full_x;
+  t.full_y = f.full_y;
+  t.full_width = Full(f.full_width > 0 ? f.full_width : f.width);
+  t.full_height = Full(f.full_height > 0 ? f.full_height : f.height);
+}
+
 io::ImageLayout layout_of(const NormalImage& m) {
   io::ImageLayout l;
-  l.width = m.width;
-  l.height = m.height;
-  l.x = m.x;
-  l.y = m.y;
-  l.full_x = m.full_x;
-  l.full_y = m.full_y;
-  l.full_width = m.full_width;
-  l.full_height = m.full_height;
+  copy_windows(l, m);
   l.type = io_type(m.type);
   l.format = m.format;
   l.channels = m.channels;
@@ -72,36 +81,27 @@ void check_arrays(const NormalImage& m, const std::string& what) {
     throw Error(what + ": xyz must hold 3 floats and valid 1 byte per pixel of the " + std::to_string(m.width) + "x" + std::to_string(m.height) + " image");
 }
 
-io::CloudData io_cloud(const Cloud& c) {
-  io::CloudData d;
+// Cloud <-> io::CloudData: the same fields, the scalar types as an enum or a byte.
+template <class To, class From>
+To copy_cloud(const From& c) {
+  To d;
   d.count = c.count;
-  for (const Column& col : c.columns) d.columns.push_back(io::CloudColumn{col.name, uint8_t(col.type), col.values});
+  for (const auto& col : c.columns) {
+    d.columns.emplace_back();
+    d.columns.back().name = col.name;
+    d.columns.back().type = decltype(d.columns.back().type)(col.type);
+    d.columns.back().values = col.values;
+  }
   d.has_faces = c.has_faces;
   d.face_sizes = c.face_sizes;
   d.face_indices = c.face_indices;
-  d.face_size_type = uint8_t(c.face_size_type);
-  d.face_index_type = uint8_t(c.face_index_type);
+  d.face_size_type = decltype(d.face_size_type)(c.face_size_type);
+  d.face_index_type = decltype(d.face_index_type)(c.face_index_type);
   d.face_property = c.face_property;
   d.comments = c.comments;
   d.comment_places = c.comment_places;
   d.format = c.format;
   return d;
-}
-
-Cloud public_cloud(io::CloudData&& d) {
-  Cloud c;
-  c.count = d.count;
-  for (io::CloudColumn& col : d.columns) c.columns.push_back(Column{std::move(col.name), Scalar(col.type), std::move(col.values)});
-  c.has_faces = d.has_faces;
-  c.face_sizes = std::move(d.face_sizes);
-  c.face_indices = std::move(d.face_indices);
-  c.face_size_type = Scalar(d.face_size_type);
-  c.face_index_type = Scalar(d.face_index_type);
-  c.face_property = std::move(d.face_property);
-  c.comments = std::move(d.comments);
-  c.comment_places = std::move(d.comment_places);
-  c.format = std::move(d.format);
-  return c;
 }
 
 void check_cloud(const Cloud& c, const std::string& what) {
@@ -136,14 +136,7 @@ NormalImage read_normal_image(const std::string& path, const ImageOptions& optio
     io::NormalImage src = io::read_normal_image(path, o);
     const io::ImageLayout& l = src.layout;
     NormalImage m;
-    m.width = l.width;
-    m.height = l.height;
-    m.x = l.x;
-    m.y = l.y;
-    m.full_x = l.full_x;
-    m.full_y = l.full_y;
-    m.full_width = l.full_width > 0 ? l.full_width : l.width;
-    m.full_height = l.full_height > 0 ? l.full_height : l.height;
+    copy_windows(m, l);
     m.type = public_type(l.type);
     m.format = l.format;
     m.channels = l.channels;
@@ -167,7 +160,7 @@ void write_normal_image(const std::string& path, const NormalImage& image, Pixel
 }
 
 Cloud read_cloud(const std::string& path) {
-  return guarded([&] { return public_cloud(io::read_cloud_data(path)); });
+  return guarded([&] { return copy_cloud<Cloud>(io::read_cloud_data(path)); });
 }
 
 void write_cloud(const std::string& path, const Cloud& cloud, PlyEncoding encoding) {
@@ -175,7 +168,7 @@ void write_cloud(const std::string& path, const Cloud& cloud, PlyEncoding encodi
     if (!io::ends_with(path, ".ply")) throw Error(path + ": clouds are written as .ply");
     check_cloud(cloud, path);
     const bool ascii = encoding == PlyEncoding::ascii || (encoding == PlyEncoding::like_source && cloud.format == "ascii");
-    const std::vector<uint8_t> bytes = io::ply_cloud_bytes(io_cloud(cloud), ascii);
+    const std::vector<uint8_t> bytes = io::ply_cloud_bytes(copy_cloud<io::CloudData>(cloud), ascii);
     io::write_file_atomic(path, bytes.data(), bytes.size());
   });
 }
@@ -189,14 +182,7 @@ std::vector<uint8_t> encode_image(const NormalImage& image, const EncodeOptions&
     uvc_image_desc_init(&d);
     const bool codes = image.type == PixelType::uint8 || image.type == PixelType::uint16;
     d.pixel_type = image.type == PixelType::uint8 ? UVC_PIXEL_U8 : image.type == PixelType::uint16 ? UVC_PIXEL_U16 : UVC_PIXEL_F32;
-    d.width = uint32_t(image.width);
-    d.height = uint32_t(image.height);
-    d.x = image.x;
-    d.y = image.y;
-    d.full_x = image.full_x;
-    d.full_y = image.full_y;
-    d.full_width = uint32_t(image.full_width > 0 ? image.full_width : image.width);
-    d.full_height = uint32_t(image.full_height > 0 ? image.full_height : image.height);
+    copy_windows(d, image);
     d.space = codes ? UVC_SPACE_TANGENT : UVC_SPACE_UNKNOWN;
     d.flags = image.flip_y ? UVC_IMAGE_FLIP_Y : 0;
     for (size_t k = 0; k < 3 && k < image.channels.size(); ++k) {
@@ -254,14 +240,7 @@ NormalImage decode_image(const std::vector<uint8_t>& bytes, const std::string& n
     uvc_status st;
     if (uvc_image_inspect(bytes.data(), bytes.size(), &d, nullptr, 0, nullptr, &st) != UVC_OK) throw Error(name + ": " + st.message);
     NormalImage m;
-    m.width = int(d.width);
-    m.height = int(d.height);
-    m.x = d.x;
-    m.y = d.y;
-    m.full_x = d.full_x;
-    m.full_y = d.full_y;
-    m.full_width = int(d.full_width);
-    m.full_height = int(d.full_height);
+    copy_windows(m, d);
     m.type = d.pixel_type == UVC_PIXEL_U8 ? PixelType::uint8 : d.pixel_type == UVC_PIXEL_U16 ? PixelType::uint16 : d.pixel_type == UVC_PIXEL_F16 ? PixelType::half : PixelType::float32;
     m.flip_y = (d.flags & UVC_IMAGE_FLIP_Y) != 0;
     for (int k = 0; k < 3; ++k) m.channels.emplace_back(d.channels[k]);
@@ -278,7 +257,7 @@ std::vector<uint8_t> encode_cloud(const Cloud& cloud, const EncodeOptions& optio
   return guarded([&] {
     const std::string what = "cloud (" + (cloud.format.empty() ? std::string("in memory") : cloud.format) + ")";
     check_cloud(cloud, what);
-    const io::CloudData d = io_cloud(cloud);
+    const io::CloudData d = copy_cloud<io::CloudData>(cloud);
     const io::CloudRoles r = io::cloud_roles(d, what);
     if (r.normal[0] < 0) throw Error(what + ": the cloud has no normals (columns nx, ny, nz or normal_x, normal_y, normal_z)");
     uvc_cloud_params p;
@@ -292,7 +271,7 @@ std::vector<uint8_t> encode_cloud(const Cloud& cloud, const EncodeOptions& optio
 }
 
 Cloud decode_cloud(const std::vector<uint8_t>& bytes, const std::string& name, int threads) {
-  return guarded([&] { return public_cloud(std::move(io::decode_cloud(bytes, name, threads < 0 ? 0 : threads, 0).data)); });
+  return guarded([&] { return copy_cloud<Cloud>(io::decode_cloud(bytes, name, threads < 0 ? 0 : threads, 0).data); });
 }
 
 std::vector<uint8_t> read_file(const std::string& path) {
