@@ -172,6 +172,24 @@ b = np.frombuffer(body, dtype=props)
 for c in ('x', 'y', 'z', 'intensity', 'label', 'curvature', 'tag'): assert a[c].tobytes() == b[c].tobytes(), c
 for k, c in enumerate(('red', 'green', 'blue')): assert np.array_equal((a['rgb'] >> (16 - 8 * k)) & 255, b[c]), c
 PY
+# written back as PCD (Open3D's tensor writer) and read again: every field, bit for bit, by name
+"$UVC" decode "$d/fields.uvc" -o "$d/fields-back.pcd" || fail "decode to .pcd"
+"$UVC" encode "$d/fields-back.pcd" -o "$d/fields-again.uvc" --keep-order --max-error 0.3 --quiet || fail "encode the PCD written back"
+"$UVC" decode "$d/fields-again.uvc" -o "$d/fields-again.ply" || fail "decode the PCD written back"
+$PY - "$d/fields.ply" "$d/fields-again.ply" <<'PY' || fail "PCD written back: fields not bit for bit"
+import sys, numpy as np
+t = {'float': '<f4', 'double': '<f8', 'uchar': 'u1', 'short': '<i2', 'uint': '<u4'}
+def read(f):
+    h, body = open(f, 'rb').read().split(b'end_header\n', 1)
+    props = [(l.split()[2], t[l.split()[1]]) for l in h.decode().splitlines() if l.startswith('property')]
+    return np.frombuffer(body, dtype=props)
+a, b = read(sys.argv[1]), read(sys.argv[2])
+assert sorted(a.dtype.names) == sorted(b.dtype.names), (a.dtype.names, b.dtype.names)
+for c in a.dtype.names:
+    if c not in ('nx', 'ny', 'nz'): assert a[c].tobytes() == b[c].tobytes(), c
+PY
+out=$("$UVC" decode "$d/mesh_le-k.uvc" -o "$d/mesh.pcd" 2>&1); rc=$?
+{ [ $rc -ge 1 ] && [ $rc -le 127 ] && [[ $out == *mesh.pcd*faces* ]] && [ ! -e "$d/mesh.pcd" ]; } || fail "a mesh written as PCD: rc $rc, '$out'"
 out=$("$UVC" encode "$d/count3.pcd" -o "$d/count3.uvc" 2>&1); rc=$?
 { [ $rc -ge 1 ] && [ $rc -le 127 ] && [[ $out == *count3.pcd*intensity*COUNT\ 3* ]] && [ ! -e "$d/count3.uvc" ]; } || fail "PCD field of COUNT 3: rc $rc, '$out'"
 # decode --ply-ascii: an ascii PLY whose every value reads back the same (compare reads ascii)

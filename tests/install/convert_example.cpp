@@ -77,6 +77,9 @@ int main(int argc, char** argv) {
     for (size_t k = 0; k < 3; ++k)
       if (cback.columns[k].values != cin.columns[k].values) return std::printf("cloud: positions differ\n"), 1;
     if (cback.columns[6].values != cin.columns[6].values) return std::printf("cloud: red differs\n"), 1;
+    cv::write_cloud(dir + "/cloud.pcd", cback);  // and through Open3D's PCD writer, by name
+    const cv::Cloud pcd = cv::read_cloud(dir + "/cloud.pcd");
+    if (pcd.find("red") < 0 || pcd.columns[size_t(pcd.find("red"))].values != cin.columns[6].values) return std::printf("cloud.pcd: red differs\n"), 1;
     std::printf("cloud: %llu points from an %s PLY, %zu columns back\n", (unsigned long long)cin.count, cin.format.c_str(), cback.columns.size());
     // bad input: an Error naming the file, nothing written
     for (const std::string& bad : {dir + "/missing.png", dir + "/cloud.uvc"}) {

@@ -393,6 +393,16 @@ std::vector<uint8_t> ply_cloud_bytes(const CloudData& c, bool ascii) {
   return out;
 }
 
+std::vector<uint8_t> pcd_cloud_bytes(const CloudData& c, const std::string& path) {
+  if (c.has_faces) throw Error(path + ": a PCD holds no faces; write the mesh as .ply");
+  std::vector<RawColumn> cols;
+  for (const CloudColumn& col : c.columns) cols.push_back(RawColumn{col.name, col.type, col.values});
+  std::vector<uint8_t> bytes;
+  std::string why;
+  if (!cloud_formats(path).write_pcd(cols, c.count, bytes, why)) throw Error(path + ": cannot write the PCD: " + why);
+  return bytes;
+}
+
 bool is_cloud_path(const std::string& path) {
   return ends_with(path, ".ply") || ends_with(path, ".pcd") || ends_with(path, ".xyzn") || ends_with(path, ".obj");
 }

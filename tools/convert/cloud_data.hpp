@@ -49,6 +49,11 @@ CloudData parse_ply_cloud(const uint8_t* data, size_t size, const std::string& p
 // NaN of its sign, its payload not kept).
 std::vector<uint8_t> ply_cloud_bytes(const CloudData& c, bool ascii = false);
 
+// A binary PCD of the cloud through Open3D's tensor writer (`path` names it in errors): x y z,
+// the normals as normal_x normal_y normal_z, red green blue (uint8) as rgb, and every other column
+// with its type; Open3D orders the fields itself and drops comments and faces (refused here).
+std::vector<uint8_t> pcd_cloud_bytes(const CloudData& c, const std::string& path);
+
 // .ply (exact), .pcd, .xyzn and .obj (a mesh: its triangles as faces) through Open3D (positions
 // as float32 where every value is one, else float64, and normals as float32), by extension.
 bool is_cloud_path(const std::string& path);

@@ -165,10 +165,12 @@ Cloud read_cloud(const std::string& path) {
 
 void write_cloud(const std::string& path, const Cloud& cloud, PlyEncoding encoding) {
   guarded([&] {
-    if (!io::ends_with(path, ".ply")) throw Error(path + ": clouds are written as .ply");
+    const bool pcd = io::ends_with(path, ".pcd");
+    if (!pcd && !io::ends_with(path, ".ply")) throw Error(path + ": clouds are written as .ply or .pcd");
     check_cloud(cloud, path);
     const bool ascii = encoding == PlyEncoding::ascii || (encoding == PlyEncoding::like_source && cloud.format == "ascii");
-    const std::vector<uint8_t> bytes = io::ply_cloud_bytes(copy_cloud<io::CloudData>(cloud), ascii);
+    const io::CloudData d = copy_cloud<io::CloudData>(cloud);
+    const std::vector<uint8_t> bytes = pcd ? io::pcd_cloud_bytes(d, path) : io::ply_cloud_bytes(d, ascii);
     io::write_file_atomic(path, bytes.data(), bytes.size());
   });
 }

@@ -92,10 +92,13 @@ struct CloudFormatsApi {
   bool (*read_cloud)(const std::string& path, const std::string& format, RawCloud& out, std::string& error);
   // Normals of the k nearest points' plane (3 per point, oriented towards +z), for clouds without.
   bool (*estimate_normals)(const std::vector<double>& positions, int k, std::vector<double>& normals, std::string& error);
+  // A binary PCD of count points through Open3D's tensor writer: columns x y z, nx ny nz (or
+  // normal_*), red green blue (uint8) and any others, each of its type.
+  bool (*write_pcd)(const std::vector<RawColumn>& columns, uint64_t count, std::vector<uint8_t>& bytes, std::string& error);
 };
 
 constexpr uint32_t kFormatsApiVersion = 4;  // 2: attributes, channel types, tiles; 3: raw cloud properties, normal estimation;
-                                            // 4: a PCD's other fields (RawCloud::columns)
+                                            // 4: a PCD's other fields (RawCloud::columns), write_pcd
 
 }  // namespace uvc::io
 

@@ -14,7 +14,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <fstream>
@@ -89,6 +91,20 @@ class StderrCapture {
   std::FILE* file_ = nullptr;
   int saved_ = -1;
 };
+
+// Open3D's log into g_cloud_log (cleared), set up on first use; under g_cloud_mutex.
+void route_log() {
+  static const bool logger_set = [] {
+    open3d::utility::Logger::GetInstance().SetPrintFunction([](const std::string& m) {
+      if (!g_cloud_log.empty()) g_cloud_log += "; ";
+      g_cloud_log += m;
+    });
+    open3d::utility::SetVerbosityLevel(open3d::utility::VerbosityLevel::Warning);
+    return true;
+  }();
+  (void)logger_set;
+  g_cloud_log.clear();
+}
 
 // A PCD header's FIELDS and COUNT lines (Open3D's tensor map forgets the order; it keeps only
 // the first value of a field whose COUNT is above 1, so such a field is refused).
@@ -168,16 +184,7 @@ bool read_pcd(const std::string& path, RawCloud& out, std::string& error) {
 bool read_cloud(const std::string& path, const std::string& format, RawCloud& out, std::string& error) {
   const std::lock_guard<std::mutex> lock(g_cloud_mutex);
   try {
-    static const bool logger_set = [] {
-      open3d::utility::Logger::GetInstance().SetPrintFunction([](const std::string& m) {
-        if (!g_cloud_log.empty()) g_cloud_log += "; ";
-        g_cloud_log += m;
-      });
-      open3d::utility::SetVerbosityLevel(open3d::utility::VerbosityLevel::Warning);
-      return true;
-    }();
-    (void)logger_set;
-    g_cloud_log.clear();
+    route_log();
     open3d::geometry::PointCloud pc;
     open3d::geometry::TriangleMesh mesh;
     const open3d::io::ReadPointCloudOption option(format, false, false, false);
@@ -249,6 +256,87 @@ bool estimate_normals(const std::vector<double>& positions, int k, std::vector<d
   }
 }
 
+// Columns of one type side by side as an {n, k} tensor (k = names.size()), or an error.
+bool stack(const std::vector<RawColumn>& cols, const std::vector<int>& idx, uint64_t n, open3d::core::Tensor& out, std::string& error) {
+  using open3d::core::Dtype;
+  const Dtype kinds[8] = {Dtype::Int8, Dtype::UInt8, Dtype::Int16, Dtype::UInt16, Dtype::Int32, Dtype::UInt32, Dtype::Float32, Dtype::Float64};
+  const uint8_t type = cols[size_t(idx[0])].type;
+  for (int i : idx)
+    if (cols[size_t(i)].type != type || type > 7) return error = "columns " + cols[size_t(idx[0])].name + " .. " + cols[size_t(i)].name + " differ in type", false;
+  const size_t k = idx.size(), es = kinds[type].ByteSize();
+  out = open3d::core::Tensor::Empty({int64_t(n), int64_t(k)}, kinds[type]);
+  auto* p = static_cast<uint8_t*>(out.GetDataPtr());
+  for (size_t c = 0; c < k; ++c)
+    for (size_t i = 0; i < size_t(n); ++i) std::memcpy(p + (i * k + c) * es, cols[size_t(idx[c])].values.data() + i * es, es);
+  return true;
+}
+
+bool write_pcd(const std::vector<RawColumn>& cols, uint64_t n, std::vector<uint8_t>& bytes, std::string& error) {
+  const std::lock_guard<std::mutex> lock(g_cloud_mutex);
+  try {
+    auto find = [&](const char* name) {
+      for (size_t i = 0; i < cols.size(); ++i)
+        if (cols[i].name == name) return int(i);
+      return -1;
+    };
+    auto group = [&](std::initializer_list<const char*> names, std::vector<int>& idx) {
+      idx.clear();
+      for (const char* nm : names) idx.push_back(find(nm));
+      return idx[0] >= 0 && idx[1] >= 0 && idx[2] >= 0;
+    };
+    open3d::t::geometry::PointCloud pc;
+    std::vector<int> pos, nrm, rgb, used;
+    if (!group({"x", "y", "z"}, pos)) return error = "the cloud has no positions x, y, z", false;
+    open3d::core::Tensor t;
+    if (!stack(cols, pos, n, t, error)) return false;
+    pc.SetPointPositions(t);
+    used = pos;
+    if (group({"nx", "ny", "nz"}, nrm) || group({"normal_x", "normal_y", "normal_z"}, nrm)) {
+      if (!stack(cols, nrm, n, t, error)) return false;
+      pc.SetPointNormals(t);
+      used.insert(used.end(), nrm.begin(), nrm.end());
+    }
+    if (group({"red", "green", "blue"}, rgb) && cols[size_t(rgb[0])].type == 1 /* uint8 */) {
+      if (!stack(cols, rgb, n, t, error)) return false;
+      pc.SetPointColors(t);
+      used.insert(used.end(), rgb.begin(), rgb.end());
+    }
+    for (size_t i = 0; i < cols.size(); ++i) {
+      if (std::find(used.begin(), used.end(), int(i)) != used.end()) continue;
+      const std::string& nm = cols[i].name;
+      if (nm == "positions" || nm == "normals" || nm == "colors" || nm == "rgb" || nm == "rgba" || nm.rfind("normal_", 0) == 0 || nm == "x" || nm == "y" || nm == "z")
+        return error = "column '" + nm + "' has a name Open3D's PCD writer reserves", false;
+      if (!stack(cols, {int(i)}, n, t, error)) return false;
+      pc.SetPointAttr(nm, t);
+    }
+    // Open3D writes to a named file only: a private temporary one, read back and removed.
+    char name[] = "/tmp/uvc-pcd-XXXXXX.pcd";
+    const int fd = ::mkstemps(name, 4);
+    if (fd < 0) return error = "cannot make a temporary file", false;
+    ::close(fd);
+    route_log();
+    const bool ok = open3d::t::io::WritePointCloud(name, pc, open3d::io::WritePointCloudOption(false, false, false));
+    std::FILE* f = ok ? std::fopen(name, "rb") : nullptr;
+    bytes.clear();
+    if (f) {
+      char buf[65536];
+      size_t got;
+      while ((got = std::fread(buf, 1, sizeof buf, f)) > 0) bytes.insert(bytes.end(), buf, buf + got);
+      std::fclose(f);
+    }
+    ::unlink(name);
+    if (!ok || !f) {
+      error = without_escapes(g_cloud_log);
+      if (error.empty()) error = "Open3D could not write the PCD";
+      return false;
+    }
+    return true;
+  } catch (const std::exception& e) {
+    error = without_escapes(e.what());
+    return false;
+  }
+}
+
 }  // namespace
 }  // namespace uvc::io
 
@@ -262,6 +350,7 @@ extern "C" __attribute__((visibility("default"))) const uvc::io::CloudFormatsApi
       {uint32_t(sizeof(RawCloud)), uint32_t(sizeof(std::string)), uint32_t(sizeof(std::vector<double>))},
       &read_cloud,
       &estimate_normals,
+      &write_pcd,
   };
   return &api;
 }

@@ -126,10 +126,13 @@ int run_cloud_decode(const DecodeArgs& a) {
     if (io::ends_with(a.output, ".ply")) {
       const std::vector<uint8_t> ply = io::ply_cloud_bytes(c.data, a.ply_ascii);
       io::write_file_atomic(a.output, ply.data(), ply.size(), {a.input});
+    } else if (io::ends_with(a.output, ".pcd")) {
+      const std::vector<uint8_t> pcd = io::pcd_cloud_bytes(c.data, a.output);
+      io::write_file_atomic(a.output, pcd.data(), pcd.size(), {a.input});
     } else if (io::ends_with(a.output, ".npy") || io::ends_with(a.output, ".f32") || io::ends_with(a.output, ".bin")) {
       io::write_vectors(a.output, c.normals.data(), size_t(c.info.count));  // the normals, in stored order
     } else {
-      throw Error(a.output + ": a cloud is written as .ply (or its normals as .npy, .f32)");
+      throw Error(a.output + ": a cloud is written as .ply or .pcd (or its normals as .npy, .f32)");
     }
     return 0;
   });

@@ -75,7 +75,7 @@ struct Column {
   std::vector<uint8_t> values;  // count little-endian values, packed
 };
 
-struct Cloud {
+struct UVC_CONVERT_API Cloud {
   uint64_t count = 0;
   std::vector<Column> columns;  // every per-point column, the source's order: x y z, nx ny nz, others
   bool has_faces = false;       // a mesh: face f has face_sizes[f] indices, in face_indices
@@ -92,8 +92,9 @@ struct Cloud {
 UVC_CONVERT_API Cloud read_cloud(const std::string& path);
 
 enum class PlyEncoding : uint8_t { like_source = 0, binary, ascii };
-// A PLY (the only cloud format written): every column with its type, the faces and comments.
-// like_source: ascii when cloud.format is "ascii", else binary little-endian.
+// By the name: a PLY, every column with its type, the faces and comments (like_source: ascii when
+// cloud.format is "ascii", else binary little-endian); or a binary PCD through Open3D, every
+// column with its type, in Open3D's field order (no faces, no comments; encoding ignored).
 UVC_CONVERT_API void write_cloud(const std::string& path, const Cloud& cloud, PlyEncoding encoding = PlyEncoding::like_source);
 
 // ---- Encoding and decoding (libuvc's layouts 1 and 2) ---------------------------------------
