@@ -132,11 +132,16 @@ bool pcd_fields(const std::string& path, std::vector<std::string>& fields, std::
   return true;
 }
 
-bool scalar_of(const open3d::core::Dtype& t, uint8_t& type) {
+// Open3D's dtypes in the order of the PLY scalar types (cloud_data.hpp's ScalarType).
+const open3d::core::Dtype* dtypes() {
   using open3d::core::Dtype;
-  const Dtype kinds[8] = {Dtype::Int8, Dtype::UInt8, Dtype::Int16, Dtype::UInt16, Dtype::Int32, Dtype::UInt32, Dtype::Float32, Dtype::Float64};
+  static const Dtype kinds[8] = {Dtype::Int8, Dtype::UInt8, Dtype::Int16, Dtype::UInt16, Dtype::Int32, Dtype::UInt32, Dtype::Float32, Dtype::Float64};
+  return kinds;
+}
+
+bool scalar_of(const open3d::core::Dtype& t, uint8_t& type) {
   for (uint8_t k = 0; k < 8; ++k)
-    if (t == kinds[k]) return type = k, true;
+    if (t == dtypes()[k]) return type = k, true;
   return false;
 }
 
@@ -256,15 +261,13 @@ bool estimate_normals(const std::vector<double>& positions, int k, std::vector<d
   }
 }
 
-// Columns of one type side by side as an {n, k} tensor (k = names.size()), or an error.
+// Columns of one type side by side as an {n, k} tensor (k = idx.size()), or an error.
 bool stack(const std::vector<RawColumn>& cols, const std::vector<int>& idx, uint64_t n, open3d::core::Tensor& out, std::string& error) {
-  using open3d::core::Dtype;
-  const Dtype kinds[8] = {Dtype::Int8, Dtype::UInt8, Dtype::Int16, Dtype::UInt16, Dtype::Int32, Dtype::UInt32, Dtype::Float32, Dtype::Float64};
   const uint8_t type = cols[size_t(idx[0])].type;
   for (int i : idx)
     if (cols[size_t(i)].type != type || type > 7) return error = "columns " + cols[size_t(idx[0])].name + " .. " + cols[size_t(i)].name + " differ in type", false;
-  const size_t k = idx.size(), es = kinds[type].ByteSize();
-  out = open3d::core::Tensor::Empty({int64_t(n), int64_t(k)}, kinds[type]);
+  const size_t k = idx.size(), es = dtypes()[type].ByteSize();
+  out = open3d::core::Tensor::Empty({int64_t(n), int64_t(k)}, dtypes()[type]);
   auto* p = static_cast<uint8_t*>(out.GetDataPtr());
   for (size_t c = 0; c < k; ++c)
     for (size_t i = 0; i < size_t(n); ++i) std::memcpy(p + (i * k + c) * es, cols[size_t(idx[c])].values.data() + i * es, es);
