@@ -68,10 +68,19 @@ struct ImageWrite {
   std::vector<ImageWrite> more_parts;        // EXR: further parts after this one (a multi-part file)
 };
 
+// A per-point field besides positions and normals (a PCD's intensity, label, colour, ...): its
+// name, its type (cloud_data.hpp's ScalarType, uvc_scalar_type) and count little-endian values.
+struct RawColumn {
+  std::string name;
+  uint8_t type = 0;
+  std::vector<uint8_t> values;
+};
+
 struct RawCloud {
   std::vector<double> positions;  // 3 per point
   std::vector<double> normals;    // 3 per point, or empty when the file has none
   std::vector<uint32_t> triangles;  // a mesh's (format "obj"): 3 vertex indices each
+  std::vector<RawColumn> columns;   // PCD: every other field, in the file's order
 };
 
 struct ImageFormatsApi {
@@ -94,9 +103,13 @@ struct CloudFormatsApi {
   bool (*read_cloud)(const std::string& path, const std::string& format, RawCloud& out, std::string& error);
   // Normals of the k nearest points' plane (3 per point, oriented towards +z), for clouds without.
   bool (*estimate_normals)(const std::vector<double>& positions, int k, std::vector<double>& normals, std::string& error);
+  // A binary PCD of count points through Open3D's tensor writer: columns x y z, nx ny nz (or
+  // normal_*), red green blue (uint8) and any others, each of its type.
+  bool (*write_pcd)(const std::vector<RawColumn>& columns, uint64_t count, std::vector<uint8_t>& bytes, std::string& error);
 };
 
-constexpr uint32_t kFormatsApiVersion = 4;  // 2: attributes, channel types, tiles; 3: raw cloud properties, normal estimation; 4: parts
+constexpr uint32_t kFormatsApiVersion = 5;  // 2: attributes, channel types, tiles; 3: raw cloud properties, normal estimation;
+                                            // 4: parts; 5: a PCD's other fields (RawCloud::columns), write_pcd
 
 }  // namespace uvc::io
 
@@ -108,4 +121,7 @@ namespace uvc::io {
 // The loaded modules' functions; throw io::Error (naming `for_file`) when they cannot be loaded.
 const ImageFormatsApi& image_formats(const std::string& for_file);
 const CloudFormatsApi& cloud_formats(const std::string& for_file);
+// "OpenImageIO 2.4.7 (<the module's path>)", loading it first: what serves the files, for messages.
+std::string image_formats_origin(const std::string& for_file);
+std::string cloud_formats_origin(const std::string& for_file);
 }  // namespace uvc::io
