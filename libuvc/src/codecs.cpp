@@ -19,6 +19,7 @@ const Codec kCodecs[] = {
     {UVC_LAYOUT_SET, UVC_CODEC_FIXED_RATE, "fixed-rate", check_fixed, fixed_stats, &kFixedRateSet},
     {UVC_LAYOUT_SET, UVC_CODEC_ORDER_FREE, "order-free", check_orderfree, orderfree_stats, &kOrderFreeSet},
     {UVC_LAYOUT_IMAGE, UVC_CODEC_IMAGE, "predictive-image", image::check_file, image::stats, nullptr, image::decode_vectors, image::file_order},
+    {UVC_LAYOUT_IMAGE, UVC_CODEC_IMAGE_TILES, "fixed-rate-tiles", image::check_file, image::stats, nullptr, image::decode_vectors, image::file_order},  // format 1.2
     {UVC_LAYOUT_CLOUD, UVC_CODEC_CLOUD, "predictive-cloud", cloud::check_cloud, cloud::stats, nullptr, cloud::decode_cloud_normals, cloud::file_order},
 };
 

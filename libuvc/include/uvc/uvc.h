@@ -116,7 +116,8 @@ typedef enum uvc_codec {
   UVC_CODEC_FIXED_RATE = 0, /* the paper's codec: windows, uniform mapping, fixed-width codes */
   UVC_CODEC_ORDER_FREE = 1, /* error-bounded: sorted cells of the coarsest grid within the bound */
   UVC_CODEC_IMAGE = 2,      /* error-bounded, predictive: each pixel from its decoded neighbours (layout 1) */
-  UVC_CODEC_CLOUD = 3       /* error-bounded, predictive: each normal from its decoded neighbours' positions (layout 2) */
+  UVC_CODEC_CLOUD = 3,      /* error-bounded, predictive: each normal from its decoded neighbours' positions (layout 2) */
+  UVC_CODEC_IMAGE_TILES = 4 /* fixed rate, layout 1: each tile its cap, the uniform mapping, b-bit codes (format 1.2) */
 } uvc_codec;
 
 typedef enum uvc_invalid_policy {
@@ -522,9 +523,20 @@ typedef struct uvc_image_params {
   uint32_t lossless;     /* 1: U8 and U16 codes restored bit for bit (max_error_deg ignored) */
   double max_error_deg;  /* the bound, in (0, 90) degrees */
   uint32_t threads;      /* 0 (default): OpenMP's default; the bytes do not depend on it */
+  /* Format 1.2, read when struct_size covers them (uvc_image_params_init sets it): */
+  uint32_t tile_size;    /* 0 (default): the predictive codec (codec 2). 8..256, a power of two: fixed-rate
+                            tiles (codec 4, SPEC.md section 25): each tile_size x tile_size tile its own cap
+                            and `bits`-bit codes, decodable alone (uvc_image_decode_tile); lossless must be 0
+                            and max_error_deg is ignored (the file declares the measured maximum) */
+  uint32_t bits;         /* tiles: bits per pixel's code, 8..32 (default 16) */
+  uint32_t quantizer;    /* tiles: UVC_QUANTIZER_OCT (default) or UVC_QUANTIZER_SF */
 } uvc_image_params;
+/* The least struct_size accepted: a caller built before format 1.2 (its sizeof, 24, is below the
+ * current one) gets the predictive codec; the tile fields are read only when struct_size is the
+ * current sizeof. */
+#define UVC_IMAGE_PARAMS_SIZE_1_1 ((uint32_t)offsetof(uvc_image_params, tile_size))
 
-/* Defaults: not lossless, max_error_deg 0.5, threads 0. */
+/* Defaults: not lossless, max_error_deg 0.5, threads 0, tile_size 0, bits 16, quantizer oct. */
 UVC_API void uvc_image_params_init(uvc_image_params* params);
 
 /* Encodes an image. Pixel (x, y) component c is read at pixels + y * row_stride + x * pixel_stride
@@ -577,6 +589,19 @@ UVC_API uvc_code uvc_image_describe(const void* src, size_t size, const uvc_deco
  * width * height before anything is allocated or decoded (UVC_ERROR_LIMIT). */
 UVC_API uvc_code uvc_image_decode_with_params(const void* src, size_t size, float* xyz, void* values, uint8_t* mask,
                                               size_t capacity, const uvc_decode_params* params, uvc_status* status);
+
+/* One tile of a tiled image file (codec 4) decoded alone: the header, every chunk's checksum, IMAG,
+ * the payload's header and the payload blocks that hold the tile are checked, no other tile is
+ * read. Tile (tile_x, tile_y) covers pixels x in [tile_x T, min(width, (tile_x + 1) T)), y likewise,
+ * T = 2^info.window_bits of uvc_inspect (info.bits: the code width); its w x h pixels are written
+ * row-major and packed into xyz, values and mask (each optional, as uvc_image_decode's, of capacity
+ * pixels, at least w * h, else UVC_ERROR_BUFFER_TOO_SMALL). The values of a pixel without a normal
+ * are the background when the file has one set for all (desc.background 0); with one set per pixel
+ * (background 1) they need the whole image (uvc_image_decode) and are written as 0. The same pixels
+ * as uvc_image_decode gives, bit for bit. Errors: those of uvc_image_inspect, UVC_ERROR_UNSUPPORTED
+ * for an image file that is not tiled, UVC_ERROR_ARGUMENT for a tile outside the image. */
+UVC_API uvc_code uvc_image_decode_tile(const void* src, size_t size, uint32_t tile_x, uint32_t tile_y, float* xyz, void* values,
+                                       uint8_t* mask, size_t capacity, uvc_status* status);
 
 #ifdef __cplusplus
 }

@@ -28,7 +28,8 @@ Status parse_image(const void* src, size_t size, ParsedFile& f) {
   UVC_TRY(parse_file(static_cast<const uint8_t*>(src), size, f));
   if (f.header.layout != kLayoutImage)
     return fail(UVC_ERROR_UNSUPPORTED, "layout " + std::to_string(f.header.layout) + ": not an image file (layout 1)");
-  if (f.header.codec != kCodecImage) return fail(UVC_ERROR_UNSUPPORTED, "codec " + std::to_string(f.header.codec) + " is not the image codec (2)");
+  if (f.header.codec != kCodecImage && f.header.codec != tiles::kCodecTiles)
+    return fail(UVC_ERROR_UNSUPPORTED, "codec " + std::to_string(f.header.codec) + " is not an image codec (2, or 4: tiles)");
   UVC_TRY(check_file(f));
   for (const Chunk& c : f.chunks)  // C41: the payload blocks of the chunks this reader skips
     if (c.block_checks && c.tag != kTagData && first_bad_block(c) >= 0)
@@ -82,6 +83,8 @@ void uvc_image_params_init(uvc_image_params* p) {
   std::memset(p, 0, sizeof *p);
   p->struct_size = sizeof *p;
   p->max_error_deg = 0.5;
+  p->bits = 16;
+  p->quantizer = UVC_QUANTIZER_OCT;
 }
 
 uvc_code uvc_image_encode(const uvc_image_desc* desc, const void* pixels, size_t pixel_stride, size_t row_stride, const uint8_t* mask,
@@ -91,12 +94,15 @@ uvc_code uvc_image_encode(const uvc_image_desc* desc, const void* pixels, size_t
   return guarded_call(params ? params->threads : 0, work, status, [&]() -> Status {
     if (!written) return fail(UVC_ERROR_ARGUMENT, "written is NULL");
     *written = 0;
-    if (!params || params->struct_size < sizeof(uvc_image_params)) return fail(UVC_ERROR_ARGUMENT, "params is NULL or params->struct_size is too small: call uvc_image_params_init");
+    if (!params || params->struct_size < UVC_IMAGE_PARAMS_SIZE_1_1) return fail(UVC_ERROR_ARGUMENT, "params is NULL or params->struct_size is too small: call uvc_image_params_init");
+    uvc_image_params prm;  // a caller built before format 1.2: no tiles
+    uvc_image_params_init(&prm);
+    std::memcpy(&prm, params, params->struct_size < sizeof prm ? UVC_IMAGE_PARAMS_SIZE_1_1 : sizeof prm);
     if (!metadata && metadata_size) return fail(UVC_ERROR_ARGUMENT, "metadata is NULL but metadata_size is not 0");
     uvc_image_desc d;
     UVC_TRY(check_desc(desc, d));
     std::vector<uint8_t> file;
-    UVC_TRY(encode_file(d, static_cast<const uint8_t*>(pixels), pixel_stride, row_stride, mask, *params,
+    UVC_TRY(encode_file(d, static_cast<const uint8_t*>(pixels), pixel_stride, row_stride, mask, prm,
                         static_cast<const uint8_t*>(metadata), metadata_size, team(), file));
     *written = file.size();
     if (!dst || capacity < file.size())
@@ -160,6 +166,55 @@ uvc_code uvc_image_decode_with_params(const void* src, size_t size, float* xyz, 
           const float v = d.background ? df.desc.background[k++] : d.background_value[c];
           store_value(o + size_t(c) * vb, v, d.pixel_type);
         }
+      }
+    }
+    return Status::success();
+  });
+}
+
+uvc_code uvc_image_decode_tile(const void* src, size_t size, uint32_t tile_x, uint32_t tile_y, float* xyz, void* values, uint8_t* mask,
+                               size_t capacity, uvc_status* status) {
+  return guarded_call(1, 0, status, [&]() -> Status {
+    if (!src && size) return fail(UVC_ERROR_ARGUMENT, "src is NULL");
+    ParsedFile f;
+    UVC_TRY(parse_file(static_cast<const uint8_t*>(src), size, f));
+    if (f.header.layout != kLayoutImage || f.header.codec != tiles::kCodecTiles)
+      return fail(UVC_ERROR_UNSUPPORTED, "layout " + std::to_string(f.header.layout) + ", codec " + std::to_string(f.header.codec) + ": not a tiled image file (layout 1, codec 4)");
+    // What uvc_image_inspect checks but the payload blocks, then the blocks this tile reads only.
+    UVC_TRY(check_structure(f));
+    for (const Chunk& c : f.chunks)
+      if (c.block_checks && c.tag != kTagData && first_bad_block(c) >= 0)
+        return fail(UVC_ERROR_CORRUPT, "checksum mismatch in a payload block of chunk '" + tag_name(c.tag) + "'");
+    const Chunk* data = f.find(kTagData);
+    tiles::Layout L;
+    if (data->payload_size < tiles::kPayloadHeader) return fail(UVC_ERROR_CORRUPT, "tiled image payload: shorter than its 24-byte header");
+    UVC_TRY(check_blocks(*data, 0, tiles::kPayloadHeader));
+    UVC_TRY(tiles_match(f, data, &L));
+    if (tile_x >= L.tiles_x || tile_y >= L.tiles_y)
+      return fail(UVC_ERROR_ARGUMENT, "tile " + std::to_string(tile_x) + "," + std::to_string(tile_y) + " is outside the image's " + std::to_string(L.tiles_x) + " x " +
+                                          std::to_string(L.tiles_y) + " tiles");
+    const uint32_t w = L.tile_width(tile_x), h = L.tile_height(tile_y);
+    const size_t n = size_t(w) * h;
+    if (capacity < n) return fail(UVC_ERROR_BUFFER_TOO_SMALL, "the tile has " + std::to_string(n) + " pixels, the buffers " + std::to_string(capacity));
+    const uint64_t at = L.offset(tile_x, tile_y);
+    UVC_TRY(check_blocks(*data, at, at + L.record_bytes(w, h)));
+    FileDesc fd;
+    UVC_TRY(parse_desc(f, fd));
+    const uvc_image_desc& d = fd.d;
+    const int nb = fd.components();
+    const size_t vb = size_t(pixel_bytes(PixelType(d.pixel_type)));
+    std::vector<float> txyz(3 * n);
+    std::vector<uint8_t> typed(3 * vb * n), tmask(n);
+    uint64_t invalid = 0;
+    UVC_TRY(tiles::decode_tile(data->payload, L, tile_x, tile_y, txyz.data(), typed.data(), tmask.data(), w, invalid));
+    if (xyz) std::memcpy(xyz, txyz.data(), 12 * n);
+    if (mask) std::memcpy(mask, tmask.data(), n);
+    if (values) {
+      uint8_t* o = static_cast<uint8_t*>(values);
+      for (size_t p = 0; p < n; ++p, o += vb * size_t(nb)) {
+        if (tmask[p]) std::memcpy(o, typed.data() + p * 3 * vb, 3 * vb);
+        for (int c = tmask[p] ? 3 : 0; c < nb; ++c)
+          store_value(o + size_t(c) * vb, c == 3 && tmask[p] ? d.alpha_value : d.background ? 0.0f : d.background_value[c], d.pixel_type);
       }
     }
     return Status::success();

@@ -2,10 +2,12 @@
 #include "image/image_file.hpp"
 
 #include "image/half.hpp"
+#include "image/tiles.hpp"
 #include "internal/bytes.hpp"
 #include "internal/entropy.hpp"
 #include "internal/parallel.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -209,9 +211,24 @@ Status encode_file(const uvc_image_desc& desc, const uint8_t* pixels, size_t pix
   cp.max_error_deg = prm.max_error_deg;
   cp.threads = threads;
   if (cp.lossless && !ints) return fail(UVC_ERROR_ARGUMENT, "lossless needs 8- or 16-bit codes (pixel type U8 or U16)");
-  if (!cp.lossless && !(prm.max_error_deg > 0 && prm.max_error_deg < 90)) return fail(UVC_ERROR_ARGUMENT, "max_error_deg must be in (0, 90) degrees");
+  const bool tiled = prm.tile_size != 0;  // format 1.2: fixed-rate tiles (tiles.hpp)
+  if (!cp.lossless && !tiled && !(prm.max_error_deg > 0 && prm.max_error_deg < 90)) return fail(UVC_ERROR_ARGUMENT, "max_error_deg must be in (0, 90) degrees");
   Encoded enc;
-  UVC_TRY(encode(s, cp, enc));
+  tiles::Params tp;
+  if (tiled) {
+    tp.tile_log2 = 0;
+    while (tp.tile_log2 < 31 && (1u << tp.tile_log2) < prm.tile_size) ++tp.tile_log2;
+    if (prm.tile_size != (1u << tp.tile_log2) || tp.tile_log2 < tiles::kMinTileLog2 || tp.tile_log2 > tiles::kMaxTileLog2)
+      return fail(UVC_ERROR_ARGUMENT, "tile size " + std::to_string(prm.tile_size) + " is not a power of two in 8..256");
+    if (cp.lossless) return fail(UVC_ERROR_ARGUMENT, "tiles are fixed rate: lossless must be 0");
+    tp.type = cp.type;
+    tp.quantizer = int(std::min<uint32_t>(prm.quantizer, 255));
+    tp.bits = int(std::min<uint32_t>(prm.bits, 255));
+    tp.threads = threads;
+    UVC_TRY(tiles::encode(s, tp, enc));
+  } else {
+    UVC_TRY(encode(s, cp, enc));
+  }
   const std::vector<uint8_t> imag = imag_body(fd);
 
   const uint64_t payload = enc.payload.size();
@@ -219,12 +236,12 @@ Status encode_file(const uvc_image_desc& desc, const uint8_t* pixels, size_t pix
   const uint64_t total = kHeaderSize + (kChunkOverhead + imag.size()) + (kChunkOverhead + data_body) + (meta_size ? kChunkOverhead + meta_size : 0);
   out.assign(size_t(total), 0);
   Header hd;
-  hd.minor = 1;
+  hd.minor = tiled ? 2 : 1;
   hd.layout = kLayoutImage;
-  hd.codec = kCodecImage;
-  hd.quantizer = kQuantizerImageGrid;
-  hd.bits = 0;
-  hd.window_bits = 0;
+  hd.codec = tiled ? tiles::kCodecTiles : uint8_t(kCodecImage);
+  hd.quantizer = tiled ? uint8_t(tp.quantizer) : uint8_t(kQuantizerImageGrid);
+  hd.bits = tiled ? uint8_t(tp.bits) : 0;
+  hd.window_bits = tiled ? uint8_t(tp.tile_log2) : 0;  // the tile size's log2 (SPEC.md 25.1)
   hd.chunk_count = meta_size ? 3 : 2;
   hd.file_size = total;
   hd.count = n;
@@ -315,12 +332,18 @@ Status parse_desc(const ParsedFile& f, FileDesc& fd) {
   return Status::success();
 }
 
-Status check_file(const ParsedFile& f) {
+Status check_structure(const ParsedFile& f) {
   const Header& h = f.header;
-  if (h.layout != kLayoutImage) return fail(UVC_ERROR_UNSUPPORTED, "codec 2 (predictive image) with layout " + std::to_string(h.layout) + ": it codes layout 1 only");
-  if (h.quantizer != kQuantizerImageGrid) return fail(UVC_ERROR_UNSUPPORTED, "quantizer " + std::to_string(h.quantizer) + " is unknown to this reader for codec 2 (written by a newer uvc?)");
-  if (h.bits != 0 || h.window_bits != 0 || h.required_flags != 0 || h.margin != 0.0)
-    return corrupt("codec 2 requires bits 0, window bits 0, required flags 0 and margin 0");
+  if (h.layout != kLayoutImage) return fail(UVC_ERROR_UNSUPPORTED, "codec " + std::to_string(h.codec) + " (an image codec) with layout " + std::to_string(h.layout) + ": it codes layout 1 only");
+  if (h.codec == tiles::kCodecTiles) {  // SPEC.md 25.5, T1: the header's fields of codec 4
+    if (h.quantizer != UVC_QUANTIZER_OCT && h.quantizer != UVC_QUANTIZER_SF) return fail(UVC_ERROR_UNSUPPORTED, "quantizer " + std::to_string(h.quantizer) + " is unknown to this reader for codec 4 (tiles)");
+    if (h.bits < 8 || h.bits > 32 || h.window_bits < tiles::kMinTileLog2 || h.window_bits > tiles::kMaxTileLog2 || h.required_flags != 0 || h.margin != 0.0)
+      return corrupt("codec 4 requires bits 8..32, window bits (the tile size's log2) 3..8, required flags 0 and margin 0");
+  } else {
+    if (h.quantizer != kQuantizerImageGrid) return fail(UVC_ERROR_UNSUPPORTED, "quantizer " + std::to_string(h.quantizer) + " is unknown to this reader for codec 2 (written by a newer uvc?)");
+    if (h.bits != 0 || h.window_bits != 0 || h.required_flags != 0 || h.margin != 0.0)
+      return corrupt("codec 2 requires bits 0, window bits 0, required flags 0 and margin 0");
+  }
   if (!f.find(kTagImage)) return corrupt("no IMAG chunk");
   const Chunk* data = f.find(kTagData);
   if (!data) return corrupt("no DATA chunk");
@@ -329,15 +352,48 @@ Status check_file(const ParsedFile& f) {
   UVC_TRY(parse_desc(f, fd));
   if (uint64_t(fd.d.width) * fd.d.height != h.count)
     return corrupt("the header's count " + std::to_string(h.count) + " is not width * height = " + std::to_string(uint64_t(fd.d.width) * fd.d.height));
+  return Status::success();
+}
+
+Status check_file(const ParsedFile& f) {
+  UVC_TRY(check_structure(f));
+  const Chunk* data = f.find(kTagData);
   const int64_t bad = first_bad_block(*data);
   if (bad >= 0) return fail(UVC_ERROR_CORRUPT, "checksum mismatch in payload block " + std::to_string(bad) + " of chunk 'DATA'");
+  return Status::success();
+}
+
+Status check_blocks(const Chunk& c, uint64_t begin, uint64_t end) {
+  if (end <= begin) return Status::success();
+  const uint64_t bs = uint64_t(1) << c.block_log2;
+  for (uint64_t b = begin >> c.block_log2; b <= (end - 1) >> c.block_log2; ++b) {
+    const uint64_t at = b * bs, len = std::min(bs, c.payload_size - at);
+    if (check32(c.payload + at, size_t(len)) != uint32_t(load_le(c.block_checks + 4 * b, 4)))
+      return fail(UVC_ERROR_CORRUPT, "checksum mismatch in payload block " + std::to_string(b) + " of chunk '" + tag_name(c.tag) + "'");
+  }
+  return Status::success();
+}
+
+Status tiles_match(const ParsedFile& f, const Chunk* data, tiles::Layout* layout) {
+  tiles::Layout L;
+  UVC_TRY(tiles::read_layout(data->payload, size_t(data->payload_size), L));
+  FileDesc fd;
+  UVC_TRY(parse_desc(f, fd));
+  const Header& h = f.header;
+  if (L.width != fd.d.width || L.height != fd.d.height || uint32_t(L.type) != fd.d.pixel_type || L.quantizer != h.quantizer || L.bits != h.bits ||
+      L.tile_log2 != h.window_bits)
+    return corrupt("the tiled payload's size, pixel type, quantizer, bits or tile size differs from IMAG's or the header's");
+  if (!(L.max_error_deg == h.max_error_deg)) return corrupt("the payload's declared max error differs from the header's");
+  if (layout) *layout = L;
   return Status::success();
 }
 
 Status decode_file(const ParsedFile& f, int threads, DecodedFile& out) {
   UVC_TRY(parse_desc(f, out.desc));
   const Chunk* data = f.find(kTagData);
-  Status s = decode(data->payload, size_t(data->payload_size), threads, out.img);
+  const bool tiled = f.header.codec == tiles::kCodecTiles;
+  Status s = tiled ? tiles::decode(data->payload, size_t(data->payload_size), threads, out.img)
+                   : decode(data->payload, size_t(data->payload_size), threads, out.img);
   if (!s.ok()) return fail(s.code == UVC_ERROR_TRUNCATED ? UVC_ERROR_CORRUPT : s.code, s.message);
   const uvc_image_desc& d = out.desc.d;
   if (out.img.width != d.width || out.img.height != d.height || uint32_t(out.img.type) != d.pixel_type)
@@ -347,7 +403,8 @@ Status decode_file(const ParsedFile& f, int threads, DecodedFile& out) {
   if (invalid != f.header.invalid_count)
     return corrupt("the payload's mask has " + std::to_string(invalid) + " pixels without a normal, the header declares " + std::to_string(f.header.invalid_count));
   if (!(out.img.max_error_deg == f.header.max_error_deg)) return corrupt("the payload's declared max error differs from the header's");
-  out.desc.d.lossless = data->payload_size > 3 && (data->payload[3] & 2) ? 1 : 0;  // the payload's lossless flag
+  if (tiled) UVC_TRY(tiles_match(f, data));
+  out.desc.d.lossless = !tiled && data->payload_size > 3 && (data->payload[3] & 2) ? 1 : 0;  // the payload's lossless flag
   out.meta = f.find(kTagImageMeta);
   return Status::success();
 }
@@ -364,6 +421,7 @@ Status inspect_file(const ParsedFile& f, int threads, FileDesc& out, const Chunk
   // stripes are checked by the decoder, before it writes anything.
   UVC_TRY(parse_desc(f, out));
   const Chunk* data = f.find(kTagData);
+  if (f.header.codec == tiles::kCodecTiles) return tiles_match(f, data);
   ByteReader r(data->payload, size_t(data->payload_size));
   const uint8_t version = r.u8(), type = r.u8(), mode = r.u8(), flags = r.u8();
   const uint64_t w = r.varint(), h = r.varint(), rows = r.varint();

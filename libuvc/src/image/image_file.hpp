@@ -7,6 +7,7 @@
 #pragma once
 
 #include "image/image_codec.hpp"
+#include "image/tiles.hpp"
 #include "internal/codec.hpp"
 #include "internal/container.hpp"
 #include "uvc/uvc.h"
@@ -42,6 +43,12 @@ Status encode_file(const uvc_image_desc& desc, const uint8_t* pixels, size_t pix
 // The checks that need no decoding (SPEC.md 23.6, I1..I8): header fields, chunks, the IMAG body,
 // the DATA payload blocks. The codec table's check for codec 2.
 Status check_file(const ParsedFile& f);
+// check_file without the DATA payload blocks (uvc_image_decode_tile checks the ones it reads).
+Status check_structure(const ParsedFile& f);
+// The payload blocks of c that hold payload bytes [begin, end): CORRUPT naming the first damaged one.
+Status check_blocks(const Chunk& c, uint64_t begin, uint64_t end);
+// Codec 4 (tiles.hpp): the payload's header against IMAG's and the file header's (SPEC.md 25.5, T3).
+Status tiles_match(const ParsedFile& f, const Chunk* data, tiles::Layout* layout = nullptr);
 Status parse_desc(const ParsedFile& f, FileDesc& out);
 
 // A checked file decoded (I9, I10 after check_file): the description, the codec's output and
