@@ -7,6 +7,7 @@
 #include "internal/bytes.hpp"
 #include "internal/container.hpp"
 #include "splitmix.hpp"
+#include "support/golden.hpp"
 
 #include <uvc/uvc.h>
 
@@ -17,7 +18,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -484,30 +484,23 @@ std::string expected_text(const uvc_image_desc& d, const std::vector<uint8_t>& m
   return o.str();
 }
 
-std::vector<uint8_t> read_all(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::vector<uint8_t>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
 }  // namespace
 
 TEST(ImageTilesGolden, DecodeAsStoredAndWriterUnchanged) {
-  const bool write = std::getenv("UVC_WRITE_GOLDEN") != nullptr;
   for (const Golden& g : golden_sources()) {
     SCOPED_TRACE(g.name);
     const std::vector<uint8_t> bytes = encode(g.img, g.p);
     Decoded d;
     ASSERT_EQ(decode(bytes, d), UVC_OK);
-    if (write) {
-      std::ofstream(kGolden / (g.name + ".uvc"), std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), long(bytes.size()));
-      std::ofstream(kGolden / (g.name + ".expect")) << expected_text(d.d, d.mask, d.values);
+    if (uvc_test::writing_golden()) {
+      uvc_test::write_golden(kGolden, g.name, "expect", bytes, expected_text(d.d, d.mask, d.values));
       continue;
     }
-    const std::vector<uint8_t> stored = read_all(kGolden / (g.name + ".uvc"));
+    const std::vector<uint8_t> stored = uvc_test::read_bytes(kGolden / (g.name + ".uvc"));
     ASSERT_FALSE(stored.empty()) << "missing " << (kGolden / (g.name + ".uvc"));
     Decoded s;
     ASSERT_EQ(decode(stored, s), UVC_OK);
-    const std::vector<uint8_t> expect = read_all(kGolden / (g.name + ".expect"));
+    const std::vector<uint8_t> expect = uvc_test::read_bytes(kGolden / (g.name + ".expect"));
     EXPECT_EQ(expected_text(s.d, s.mask, s.values), std::string(expect.begin(), expect.end()));
     EXPECT_EQ(bytes, stored) << "the writer's bytes changed: a change to bytes written needs a new minor version";
     EXPECT_GE(largest_error(g.img, s), 0.0);

@@ -93,6 +93,16 @@ int main(void) {
     dp.max_count = 5;
     CHECK(uvc_image_describe(img, written, &dp, &got, NULL, 0, NULL, &st) == UVC_ERROR_LIMIT);
     CHECK(uvc_image_decode_with_params(img, written, vxyz, NULL, NULL, 6, &dp, &st) == UVC_ERROR_LIMIT);
+    CHECK(uvc_image_decode_tile(img, written, 0, 0, vxyz, NULL, NULL, 6, &st) == UVC_ERROR_UNSUPPORTED);
+    /* format 1.2: the same image in fixed-rate tiles, one tile decoded alone */
+    ip.tile_size = 8;
+    ip.bits = 12;
+    ip.quantizer = UVC_QUANTIZER_SF;
+    CHECK(uvc_image_encode(&d, px, 12, 0, mask, &ip, NULL, 0, img, sizeof img, &written, &st) == UVC_OK);
+    CHECK(uvc_inspect(img, written, &info, &st) == UVC_OK && info.codec == UVC_CODEC_IMAGE_TILES && info.format_minor == 2 &&
+          info.bits == 12 && info.window_bits == 3 && info.quantizer == UVC_QUANTIZER_SF && info.invalid_count == 1);
+    CHECK(uvc_image_decode_tile(img, written, 0, 0, vxyz, vals, gmask, 6, &st) == UVC_OK && gmask[3] == 0 && gmask[0] == 1 && vals[9] != vals[9]);
+    CHECK(UVC_IMAGE_PARAMS_SIZE_1_1 < sizeof ip);
   }
   { /* clouds (layout 2): arrays in, bytes out, arrays back */
     uvc_cloud cloud;

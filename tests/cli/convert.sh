@@ -89,16 +89,6 @@ if [ $modules = 1 ]; then
 fi
 
 # --- bad input -----------------------------------------------------------------------------------
-expect_fail() {  # name pattern command...: exit 1..127, stderr names the pattern, no $d/out*
-  local name=$1 pattern=$2; shift 2
-  rm -f "$d"/out*
-  "$@" >"$d/o.txt" 2>"$d/e.txt"; local rc=$?
-  if [ $rc -eq 0 ] || [ $rc -ge 128 ]; then fail "$name: exit $rc"; fi
-  grep -qi -- "$pattern" "$d/e.txt" || fail "$name: stderr lacks '$pattern': $(cat "$d/e.txt")"
-  ls "$d" | grep -q '^out' && fail "$name: left an output file"
-  ls "$d" | grep -q 'tmp-' && fail "$name: left a temporary file"
-  return 0
-}
 expect_fail missing     "nope.png: cannot open"         "$UVC" encode "$d/nope.png" -o "$d/out.uvc"
 expect_fail unreadable  "text.exr: cannot read"         "$UVC" encode "$d/text.exr" -o "$d/out.uvc"
 expect_fail nonormals   "nonormals.ply: .*no normals"   "$UVC" encode "$d/nonormals.ply" -o "$d/out.uvc"

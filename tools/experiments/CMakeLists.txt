@@ -8,3 +8,6 @@ target_link_libraries(uvc_image_bench PRIVATE uvc::uvc uvc_warnings)
 # docs/cloud-codec.md's figures: the cloud codec on raw arrays against Draco's (tools/experiments/cloud_measure.py)
 add_executable(uvc_cloud_bench cloud_bench.cpp)
 target_link_libraries(uvc_cloud_bench PRIVATE uvc_internal uvc_warnings)
+# SPEC.md 25.7's figures: fixed-rate tiles against plain per-pixel oct on data-gen's maps
+add_executable(uvc_tiles_measure tiles_measure.cpp)
+target_link_libraries(uvc_tiles_measure PRIVATE uvc_internal uvc_datagen_lib uvc_warnings)

@@ -27,6 +27,7 @@ struct EncodeArgs {
   bool as_set = false, lossless = false, verbose = false;  // image inputs: the set layout; bit for bit; say what was picked
   double margin = -1.0;
   double max_error_deg = 0.0;
+  int tile = 0;               // image inputs: fixed-rate tiles of tile x tile pixels (format 1.2); 0: none
   int permutation_width = 0;  // 0: 32 bits when the count allows, else 64
   int threads = 0;
   io::ImageOptions image;     // normal-map inputs: channels, --reconstruct-z, --flip-y

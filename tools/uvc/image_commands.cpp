@@ -406,7 +406,21 @@ bool unpack_attributes(const uint8_t* p, size_t size, std::vector<io::ImageAttri
   return pos == size;
 }
 
+// --tile: fixed-rate tiles (codec 4), refused with what it cannot be combined with.
+bool encode_as_tiles(const EncodeArgs& a) {
+  if (a.tile == 0) return false;
+  const std::string t = "--tile " + std::to_string(a.tile);
+  if (a.tile < 8 || a.tile > 256 || (a.tile & (a.tile - 1))) throw Error(t + ": the tile size must be a power of two, 8..256");
+  if (!io::is_image_path(a.input)) throw Error(a.input + ": " + t + " is for normal-map inputs (.exr, .png, .tif)");
+  const char* other = a.max_error_deg > 0 ? "--max-error (the predictive codec: give one of them)" : a.lossless ? "--lossless" : a.as_set ? "--as-set"
+                      : !a.permutation.empty() ? "--permutation" : a.image.reconstruct_z ? "--reconstruct-z" : a.window_bits >= 0 ? "--window-bits (the tile is the window)"
+                      : a.no_mapping ? "--no-mapping" : a.precise ? "--precise" : a.margin >= 0 ? "--margin" : nullptr;
+  if (other) throw Error(t + ": fixed-rate tiles do not take " + other);
+  return true;
+}
+
 bool encode_as_image(const EncodeArgs& a, std::string& why) {
+  if (encode_as_tiles(a)) return why = "an image input, fixed-rate tiles (--tile)", true;
   if (!io::is_image_path(a.input)) return why = "not an image input", false;
   if (a.as_set) return why = "--as-set", false;
   if (!a.permutation.empty()) return why = "--permutation asks for a set", false;
@@ -434,6 +448,10 @@ int run_encode_image(const EncodeArgs& a) {
   p.lossless = a.lossless ? 1 : 0;
   p.max_error_deg = a.max_error_deg;
   p.threads = uint32_t(a.threads);
+  if (a.tile && !parse_quantizer(a.quantizer, p.quantizer)) throw Error("unknown quantizer '" + a.quantizer + "'");
+  p.tile_size = uint32_t(a.tile), p.bits = uint32_t(a.bits);
+  const std::string codec = a.tile ? "fixed-rate tiles " + std::to_string(a.tile) + "x" + std::to_string(a.tile) + ", " + a.quantizer + std::to_string(a.bits)
+                            : a.lossless ? "lossless" : "predictive image codec";
   const size_t nb = size_t(in.components()), vb = value_size(d.pixel_type);
   std::vector<uint8_t> out(in.values.size() + meta.size() + 65536);
   size_t written = 0;
@@ -451,13 +469,13 @@ int run_encode_image(const EncodeArgs& a) {
     info.struct_size = sizeof info;
     if (uvc_inspect(out.data(), written, &info, &st) != UVC_OK) throw Error(a.output + ": " + st.message);
     if (a.verbose) {
-      std::printf("uvc: %s: image layout (%s; --as-set stores a set)\n", a.input.c_str(), "an image input, error-bounded");
+      std::printf("uvc: %s: image layout (%s; --as-set stores a set)\n", a.input.c_str(), a.tile ? "an image input, fixed-rate tiles" : "an image input, error-bounded");
       std::printf("uvc:   %s %s image, channels %s%s%s, %zu attributes kept\n", in.raw.format.c_str(), window_text(d).c_str(), channels_text(d).c_str(),
                   d.flags & UVC_IMAGE_FLIP_Y ? ", y flipped" : "", d.alpha ? " (alpha constant over the normals)" : "", in.raw.attributes.size());
       for (const std::string& n : in.notes) std::printf("uvc:   %s\n", n.c_str());
     }
     std::printf("%s: %s image %s, %s, %llu pixels without a normal, %s, %.4f bits/pixel, max error %.6g deg\n", a.output.c_str(), type_name(d.pixel_type),
-                window_text(d).c_str(), channels_text(d).c_str(), (unsigned long long)in.invalid, a.lossless ? "lossless" : "predictive image codec",
+                window_text(d).c_str(), channels_text(d).c_str(), (unsigned long long)in.invalid, codec.c_str(),
                 info.bits_per_vector, info.max_error_deg);
   }
   return 0;
@@ -573,6 +591,7 @@ int run_stat_image(const StatArgs& a, const std::vector<uint8_t>& bytes) {
   j["layout"] = uvc_layout_name(info.layout) ? uvc_layout_name(info.layout) : "unknown";
   j["codec"] = uvc_codec_name(info.codec) ? uvc_codec_name(info.codec) : "unknown";
   j["quantizer"] = uvc_quantizer_name(info.quantizer) ? uvc_quantizer_name(info.quantizer) : "unknown";
+  if (info.codec == UVC_CODEC_IMAGE_TILES) j["tile_size"] = 1u << info.window_bits, j["bits"] = info.bits;  // format 1.2
   j["count"] = info.count;
   j["invalid_count"] = info.invalid_count;
   j["width"] = d.width;

@@ -57,6 +57,8 @@ int main(int argc, char** argv) {
   enc->add_flag("--keep-invalid", e.keep_invalid, "keep NaN/Inf/zero vectors as \"no vector\" instead of failing");
   enc->add_option("-j,--threads", e.threads, "threads (default: all; the output does not depend on it)")->check(CLI::Range(0, 1024));
   enc->add_flag("--quiet", e.quiet, "print nothing on success");
+  enc->add_option("--tile", e.tile, "an image input: fixed-rate tiles of T x T pixels (8..256, a power of two), each with its own cap and "
+                  "--bits codes of --quantizer (format 1.2); any tile decodes alone");
   enc->add_flag("--lossless", e.lossless, "an 8- or 16-bit image input: the image layout, restoring the source's values bit for bit");
   enc->add_flag("-v,--verbose", e.verbose, "say which layout, channels, pixel type and conventions were picked");
   add_image_options(enc, e.image, "a normal-map input");

@@ -129,11 +129,34 @@ void encode_tile(const Q& q, const Source& s, const Params& p, const Layout& L, 
     // decoder will read it, its ratio the largest (1 - <v, p>) / 2, enlarged by the margin, rounded up.
     const double len = std::sqrt(squared_length(sum));
     const dvec3 mean = len > 0 ? sum / len : v[first];
-    centre = OctQuantizer(kCentreBits).encode(mean);
-    const dvec3 pc = OctQuantizer(kCentreBits).decode(centre);
-    double kg = 0;
-    for (size_t i = 0; i < n; ++i)
-      if (valid[i]) kg = std::max(kg, 0.25 * squared_length(v[i] - pc));
+    const OctQuantizer oct(kCentreBits);
+    // The largest (1 - <v, c>) / 2 over the tile, and the normal that has it.
+    auto radius = [&](const dvec3& c, size_t& far) {
+      double k = -1;
+      for (size_t i = 0; i < n; ++i)
+        if (valid[i] && 0.25 * squared_length(v[i] - c) > k) k = 0.25 * squared_length(v[i] - c), far = i;
+      return k;
+    };
+    size_t far = first;
+    centre = oct.encode(mean);
+    double kg = radius(oct.decode(centre), far);
+    if (p.cap_iterations > 0) {
+      // Badoiu-Clarkson steps towards the smallest enclosing cap: move the centre a shrinking
+      // fraction of the way to the farthest normal, keep the best stored centre.
+      dvec3 c = mean;
+      for (int it = 1; it <= p.cap_iterations; ++it) {
+        size_t f = far;
+        radius(c, f);
+        c = c + (v[f] - c) * (1.0 / double(it + 1));
+        const double l = std::sqrt(squared_length(c));
+        if (!(l > 0)) break;
+        c = c / l;
+        const uint32_t code = oct.encode(c);
+        size_t f2 = f;
+        const double k = radius(oct.decode(code), f2);
+        if (k < kg) kg = k, centre = code, far = f2;
+      }
+    }
     field = ratio_field(std::min(1.0, kg * (1.0 + p.margin)));
   }
   if (nvalid < n) field = uint16_t(field | kHasInvalid);
@@ -219,10 +242,10 @@ Status decode_tile(const uint8_t* data, const Layout& L, uint32_t tx, uint32_t t
   const uint8_t* rec = data + L.offset(tx, ty);
   const uint32_t centre = uint32_t(load_le(rec, 4));
   const uint16_t field = uint16_t(load_le(rec + 4, 2));
-  const std::string where = "tile " + std::to_string(tx) + "," + std::to_string(ty);
-  if ((field & 0x7FFF) == 0 || (field & 0x7FFF) > kRatioOne) return corrupt(where + ": ratio field " + std::to_string(field & 0x7FFF) + " is not a bfloat16 in (0, 1]");
+  auto bad = [&](const std::string& what) { return corrupt("tile " + std::to_string(tx) + "," + std::to_string(ty) + ": " + what); };
+  if ((field & 0x7FFF) == 0 || (field & 0x7FFF) > kRatioOne) return bad("ratio field " + std::to_string(field & 0x7FFF) + " is not a bfloat16 in (0, 1]");
   const uint64_t used = uint64_t(n) * uint64_t(L.bits);
-  if (used % 8 && (rec[6 + used / 8] >> (used % 8))) return corrupt(where + ": padding bits after the last code are not zero");
+  if (used % 8 && (rec[6 + used / 8] >> (used % 8))) return bad("padding bits after the last code are not zero");
   const WindowMapping m = tile_mapping(centre, field);
   const uint64_t none = sentinel(L.bits);
   const bool flagged = (field & kHasInvalid) != 0;
@@ -252,8 +275,8 @@ Status decode_tile(const uint8_t* data, const Layout& L, uint32_t tx, uint32_t t
       }
     return 0;
   });
-  if (flagged && invalid == 0) return corrupt(where + ": flagged as holding pixels without a normal, but none is marked");
-  if (invalid == n && (centre != 0 || (field & 0x7FFF) != kRatioOne)) return corrupt(where + ": no pixel holds a normal, yet its cap is not centre 0, ratio 1");
+  if (flagged && invalid == 0) return bad("flagged as holding pixels without a normal, but none is marked");
+  if (invalid == n && (centre != 0 || (field & 0x7FFF) != kRatioOne)) return bad("no pixel holds a normal, yet its cap is not centre 0, ratio 1");
   return Status::success();
 }
 

@@ -23,7 +23,8 @@ struct Params {
   int quantizer = 0;  // UVC_QUANTIZER_OCT or UVC_QUANTIZER_SF
   int bits = 16;      // 8..32
   int tile_log2 = 5;
-  double margin = 0.75;  // on each tile's ratio, as codec 0's on a window's (informative: k is stored)
+  double margin = 0.25;  // on each tile's ratio (measured, SPEC.md 25.7; informative: k is stored)
+  int cap_iterations = 8;  // steps towards the smallest cap around the tile's normals (0: the mean's cap)
   int threads = 1;
 };
 

@@ -11,3 +11,13 @@ finish() {  # name: print a verdict, exit non-zero on any failure
   if [ $fails -ne 0 ]; then echo "$1: $fails failures"; exit 1; fi
   echo "$1: all checks passed"
 }
+expect_fail() {  # name pattern command...: exit 1..127, stderr names the pattern, no $d/out*
+  local name=$1 pattern=$2; shift 2
+  rm -f "$d"/out*
+  "$@" >"$d/o.txt" 2>"$d/e.txt"; local rc=$?
+  if [ $rc -eq 0 ] || [ $rc -ge 128 ]; then fail "$name: exit $rc"; fi
+  grep -qi -- "$pattern" "$d/e.txt" || fail "$name: stderr lacks '$pattern': $(cat "$d/e.txt")"
+  ls "$d" | grep -q '^out' && fail "$name: left an output file"
+  ls "$d" | grep -q 'tmp-' && fail "$name: left a temporary file"
+  return 0
+}
