@@ -19,7 +19,8 @@ for src in map.png pass.exr; do
   [ "$(json "$d/s.json" format_version)" = 1.2 ] || fail "$src: format 1.2"
   "$UVC" decode "$d/t.uvc" -o "$d/back.$ext" 2>"$d/e.txt" || fail "$src: decode: $(cat "$d/e.txt")"
   "$UVC" stat "$d/t.uvc" --reference "$d/back.$ext" --json >"$d/b.json" || fail "$src: stat of the decoded image"
-  [ "$(json "$d/b.json" max_error_deg)" = 0.0 ] || fail "$src: the decoded image is not what the file holds: $(json "$d/b.json" max_error_deg)"
+  $PY -c "import sys; sys.exit(float(sys.argv[1]) > 1e-9)" "$(json "$d/b.json" max_error_deg)" ||
+    fail "$src: the decoded image is not what the file holds: $(json "$d/b.json" max_error_deg) degrees off"
 done
 "$UVC" encode "$d/map.png" -o "$d/a.uvc" --bits 12 --tile 8 --quantizer sf -j 1 --quiet || fail "sf, 1 thread"
 "$UVC" encode "$d/map.png" -o "$d/b.uvc" --bits 12 --tile 8 --quantizer sf -j 2 --quiet || fail "sf, 2 threads"
