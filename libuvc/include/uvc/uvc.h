@@ -464,7 +464,8 @@ UVC_API uvc_code uvc_cloud_order(const void* src, size_t size, const void* posit
 /* ---- Images (layout 1) ---------------------------------------------------------------------- */
 /*
  * A normal map as one self-contained file (format/SPEC.md section 23): layout 1, codec 2 (the
- * predictive image codec), quantizer 3. Arrays in, bytes out; no image file formats here. Every
+ * predictive image codec), quantizer 3; or, with uvc_image_params.tile_size, codec 4 (fixed-rate
+ * tiles, section 25, format 1.2: quantizer oct or sf, info.bits, the tile size 2^info.window_bits). Arrays in, bytes out; no image file formats here. Every
  * valid pixel, as written in the file's pixel type, is within the file's declared max_error_deg
  * of its source (the source normalized in double); pixels without a normal (the mask) come back
  * exactly as the source held them. uvc_inspect reports such a file (layout 1, codec 2, count =

@@ -215,7 +215,7 @@ Status read_layout(const uint8_t* d, size_t size, Layout& L) {
   if (d[0] != kVersion) return fail(UVC_ERROR_UNSUPPORTED, "tiled image payload: version " + std::to_string(d[0]) + " is unknown to this reader");
   if (d[1] > uint8_t(PixelType::u16)) return corrupt("pixel type " + std::to_string(d[1]) + " is not 0..3");
   if (d[2] != UVC_QUANTIZER_OCT && d[2] != UVC_QUANTIZER_SF) return corrupt("quantizer " + std::to_string(d[2]) + " is not 0 (oct) or 1 (sf)");
-  if (d[3] < 8 || d[3] > 32) return corrupt(std::to_string(d[3]) + " bits is not 8..32");
+  if (d[3] < quantizer_min_bits(d[2]) || d[3] > quantizer_max_bits(d[2])) return corrupt(std::to_string(d[3]) + " bits is not 8..32");
   if (d[4] < kMinTileLog2 || d[4] > kMaxTileLog2) return corrupt("tile size 2^" + std::to_string(d[4]) + " is not 2^3..2^8");
   if (d[5] || d[6] || d[7]) return corrupt("reserved bytes 5..7 are not zero");
   L.type = PixelType(d[1]);
@@ -283,7 +283,8 @@ Status decode_tile(const uint8_t* data, const Layout& L, uint32_t tx, uint32_t t
 Status encode(const Source& s, const Params& p, Encoded& out) {
   if (s.width == 0 || s.height == 0 || s.width > kMaxSide || s.height > kMaxSide) return fail(UVC_ERROR_ARGUMENT, "image width and height must be 1..2^24");
   if (p.quantizer != UVC_QUANTIZER_OCT && p.quantizer != UVC_QUANTIZER_SF) return fail(UVC_ERROR_ARGUMENT, "tiles: quantizer must be oct (0) or sf (1)");
-  if (p.bits < 8 || p.bits > 32) return fail(UVC_ERROR_ARGUMENT, "tiles: " + std::to_string(p.bits) + " bits is not 8..32");
+  if (p.bits < quantizer_min_bits(uint32_t(p.quantizer)) || p.bits > quantizer_max_bits(uint32_t(p.quantizer)))
+    return fail(UVC_ERROR_ARGUMENT, "tiles: " + std::to_string(p.bits) + " bits is out of range for " + quantizer_name(uint32_t(p.quantizer)) + " (8..32)");
   if (p.tile_log2 < kMinTileLog2 || p.tile_log2 > kMaxTileLog2) return fail(UVC_ERROR_ARGUMENT, "tiles: the tile size must be 8..256, a power of two");
   if (!s.xyz && !s.ints) return fail(UVC_ERROR_ARGUMENT, "no pixels");
   Layout L;

@@ -17,7 +17,8 @@ struct QuantizerEntry {
 };
 
 // Indexed by id. Codec 0 takes the ones with a width (a parameter of uvc_encode; SPEC.md check
-// C27); the others are codecs 1, 2 and 3's, chosen from the error bound.
+// C27), and so does codec 4 (image tiles, section 25); the others are codecs 1, 2 and 3's, chosen
+// from the error bound.
 constexpr QuantizerEntry kQuantizers[] = {
     {UVC_QUANTIZER_OCT, "oct", 8, 32},
     {UVC_QUANTIZER_SF, "sf", 8, 32},
