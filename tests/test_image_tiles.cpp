@@ -279,6 +279,19 @@ TEST(ImageTiles, SinglePixelAndAllBackground) {
   expect_round_trip(mixed, tiled(8, 20, UVC_QUANTIZER_SF));
 }
 
+TEST(ImageTiles, ValidPixelsOnTheMarkerCodeStayValid) {
+  // Random directions over the whole sphere (every cap is the sphere) at 8 bits: about one valid
+  // pixel in 256 lands on code 255, the marker of a flagged tile, and must be given its neighbour.
+  for (uint32_t q : {uint32_t(UVC_QUANTIZER_OCT), uint32_t(UVC_QUANTIZER_SF)}) {
+    Image m = bumps(96, 96, UVC_PIXEL_F32, 17, 0.1);
+    Rand r{18};
+    for (size_t p = 0; p < m.mask.size(); ++p)
+      if (m.mask[p])
+        for (int c = 0; c < 3; ++c) put(m.at(p) + 4 * c, r.normal(), UVC_PIXEL_F32);
+    expect_round_trip(m, tiled(8, 8, q));
+  }
+}
+
 TEST(ImageTiles, OneTileAloneEqualsTheFullDecode) {
   for (uint32_t type : {uint32_t(UVC_PIXEL_F16), uint32_t(UVC_PIXEL_U8)}) {
     const Image m = bumps(70, 45, type, 7, 0.15, 0.0, type == UVC_PIXEL_U8);
