@@ -16,3 +16,6 @@ if(PNG_FOUND)
   target_include_directories(uvc_image_speed PRIVATE ${PROJECT_SOURCE_DIR}/libuvc/src)
   target_link_libraries(uvc_image_speed PRIVATE uvc::uvc uvc_datagen_lib PNG::PNG uvc_warnings)
 endif()
+# SPEC.md 25.7's figures: fixed-rate tiles against plain per-pixel oct on data-gen's maps
+add_executable(uvc_tiles_measure tiles_measure.cpp)
+target_link_libraries(uvc_tiles_measure PRIVATE uvc_internal uvc_datagen_lib uvc_warnings)
