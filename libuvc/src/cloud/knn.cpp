@@ -19,6 +19,10 @@ int64_t cell_coord(double x, double o, double h) {
   return int64_t(t);
 }
 uint64_t key_of(const int64_t c[3]) { return (uint64_t(c[0]) << 42) | (uint64_t(c[1]) << 21) | uint64_t(c[2]); }
+uint64_t cell_key(const double* q, const double o[3], double h) {
+  const int64_t c[3] = {cell_coord(q[0], o[0], h), cell_coord(q[1], o[1], h), cell_coord(q[2], o[2], h)};
+  return key_of(c);
+}
 uint64_t hash_key(uint64_t k) {
   k ^= k >> 33;
   k *= 0xFF51AFD7ED558CCDull;
@@ -42,11 +46,6 @@ void bounds(const double* p, const uint8_t* usable, size_t n, double lo[3], doub
 
 }  // namespace
 
-uint64_t Grid::cell_of(const double* q, int64_t c[3]) const {
-  for (int a = 0; a < 3; ++a) c[a] = cell_coord(q[a], o_[a], h_);
-  return key_of(c);
-}
-
 void Grid::build(const double* p, const uint8_t* usable, size_t n, double h) {
   p_ = p;
   h_ = h;
@@ -54,67 +53,77 @@ void Grid::build(const double* p, const uint8_t* usable, size_t n, double h) {
   bounds(p, usable, n, o_, hi);
   std::vector<std::pair<uint64_t, uint32_t>> keyed;
   keyed.reserve(n);
-  int64_t c[3];
   for (size_t i = 0; i < n; ++i)
-    if (usable[i]) keyed.emplace_back(cell_of(p + 3 * i, c), uint32_t(i));
+    if (usable[i]) keyed.emplace_back(cell_key(p + 3 * i, o_, h_), uint32_t(i));
   sort_by_key(keyed);
   ids_.resize(keyed.size());
   pts_.resize(3 * keyed.size());
-  size_t cells = 0;
+  cell_start_.clear();
+  cell_key_.clear();
+  size_t columns = 0;
   for (size_t i = 0; i < keyed.size(); ++i) {
     ids_[i] = keyed[i].second;
     for (int a = 0; a < 3; ++a) pts_[3 * i + size_t(a)] = p[3 * size_t(keyed[i].second) + size_t(a)];
-    if (i == 0 || keyed[i].first != keyed[i - 1].first) ++cells;
-  }
-  size_t size = 16;
-  while (size < 2 * cells) size *= 2;
-  mask_ = size - 1;
-  table_key_.assign(size, kEmpty);
-  table_start_.assign(size, 0);
-  table_count_.assign(size, 0);
-  cell_start_.clear();
-  for (size_t i = 0; i < keyed.size();) {
-    cell_start_.push_back(uint32_t(i));
-    size_t j = i;
-    while (j < keyed.size() && keyed[j].first == keyed[i].first) ++j;
-    uint64_t slot = hash_key(keyed[i].first) & mask_;
-    while (table_key_[slot] != kEmpty) slot = (slot + 1) & mask_;
-    table_key_[slot] = keyed[i].first;
-    table_start_[slot] = uint32_t(i);
-    table_count_[slot] = uint32_t(j - i);
-    i = j;
+    if (i == 0 || keyed[i].first != keyed[i - 1].first) {
+      cell_start_.push_back(uint32_t(i));
+      cell_key_.push_back(keyed[i].first);
+      columns += i == 0 || (keyed[i].first >> 21) != (keyed[i - 1].first >> 21);
+    }
   }
   cell_start_.push_back(uint32_t(keyed.size()));
+  size_t size = 16;
+  while (size < 2 * columns) size *= 2;
+  mask_ = size - 1;
+  table_.assign(size, Column());
+  for (size_t c = 0; c < cell_key_.size();) {
+    const uint64_t col = cell_key_[c] >> 21;
+    size_t d = c;
+    while (d < cell_key_.size() && (cell_key_[d] >> 21) == col) ++d;
+    uint64_t slot = hash_key(col) & mask_;
+    while (table_[slot].key != kEmpty) slot = (slot + 1) & mask_;
+    table_[slot] = {col, uint32_t(c), uint32_t(d - c)};
+    c = d;
+  }
+}
+
+void Grid::run(int64_t x, int64_t y, int64_t zlo, int64_t zhi, uint32_t& begin, uint32_t& end) const {
+  begin = end = 0;
+  if (x < 0 || y < 0 || x > kCellMax || y > kCellMax) return;
+  zlo = std::max<int64_t>(zlo, 0);
+  zhi = std::min<int64_t>(zhi, kCellMax);
+  if (zlo > zhi) return;
+  const uint64_t col = (uint64_t(x) << 21) | uint64_t(y);
+  uint64_t slot = hash_key(col) & mask_;
+  while (table_[slot].key != col) {
+    if (table_[slot].key == kEmpty) return;
+    slot = (slot + 1) & mask_;
+  }
+  const uint64_t* k = cell_key_.data();
+  const uint32_t first = table_[slot].first, last = first + table_[slot].count;
+  const uint64_t lo = (col << 21) | uint64_t(zlo), hi = (col << 21) | uint64_t(zhi);
+  uint32_t c = first;
+  if (last - first > 8) {
+    c = uint32_t(std::lower_bound(k + first, k + last, lo) - k);
+  } else {
+    while (c < last && k[c] < lo) ++c;
+  }
+  uint32_t d = c;
+  while (d < last && k[d] <= hi) ++d;
+  begin = cell_start_[c];
+  end = cell_start_[d];
 }
 
 int Grid::block(size_t cell, uint32_t* entries) const {
-  int64_t c[3];
-  cell_of(pts_.data() + 3 * size_t(cell_start_[cell]), c);
+  const uint64_t key = cell_key_[cell];
+  const int64_t x = int64_t(key >> 42), y = int64_t((key >> 21) & kCellMax), z = int64_t(key & kCellMax);
   int m = 0;
   for (int64_t dx = -1; dx <= 1; ++dx)
-    for (int64_t dy = -1; dy <= 1; ++dy)
-      for (int64_t dz = -1; dz <= 1; ++dz) {
-        const int64_t x = c[0] + dx, y = c[1] + dy, z = c[2] + dz;
-        if (x < 0 || y < 0 || z < 0 || x > kCellMax || y > kCellMax || z > kCellMax) continue;
-        const int64_t cc[3] = {x, y, z};
-        uint32_t count;
-        const uint32_t start = find(key_of(cc), count);
-        for (uint32_t t = start; t < start + count && m < kMaxScan; ++t) entries[m++] = t;
-      }
-  return m;
-}
-
-uint32_t Grid::find(uint64_t key, uint32_t& count) const {
-  uint64_t slot = hash_key(key) & mask_;
-  while (table_key_[slot] != kEmpty) {
-    if (table_key_[slot] == key) {
-      count = table_count_[slot];
-      return table_start_[slot];
+    for (int64_t dy = -1; dy <= 1; ++dy) {
+      uint32_t b, e;
+      run(x + dx, y + dy, z - 1, z + 1, b, e);
+      for (uint32_t t = b; t < e && m < kMaxScan; ++t) entries[m++] = t;
     }
-    slot = (slot + 1) & mask_;
-  }
-  count = 0;
-  return 0;
+  return m;
 }
 
 int Grid::query(size_t i, int k, uint32_t* ids, double* xyz, double* d2, QueryScratch& w) const {
@@ -122,26 +131,29 @@ int Grid::query(size_t i, int k, uint32_t* ids, double* xyz, double* d2, QuerySc
   k = std::min(k, kMaxScan);
   const double* q = p_ + 3 * i;
   int64_t c[3];
-  cell_of(q, c);
+  for (int a = 0; a < 3; ++a) c[a] = cell_coord(q[a], o_[a], h_);
   int m = 0;  // candidates, in scan order (a fixed order of cells, entries in grid order)
+  const auto scan = [&](uint32_t b, uint32_t e) {
+    for (uint32_t t = b; t < e && m < kMaxScan; ++t, ++m) {
+      const double* r = pts_.data() + 3 * size_t(t);
+      const double ex = r[0] - q[0], ey = r[1] - q[1], ez = r[2] - q[2];
+      w.d2[size_t(m)] = ex * ex + ey * ey + ez * ez;
+      w.entry[size_t(m)] = t;
+    }
+  };
   for (int ring = 1; ring <= 2 && m < k; ++ring) {
     for (int64_t dx = -ring; dx <= ring; ++dx)
-      for (int64_t dy = -ring; dy <= ring; ++dy)
-        for (int64_t dz = -ring; dz <= ring; ++dz) {
-          // ring 2 adds its shell only
-          if (ring == 2 && dx > -2 && dx < 2 && dy > -2 && dy < 2 && dz > -2 && dz < 2) continue;
-          const int64_t x = c[0] + dx, y = c[1] + dy, z = c[2] + dz;
-          if (x < 0 || y < 0 || z < 0 || x > kCellMax || y > kCellMax || z > kCellMax) continue;
-          const int64_t cc[3] = {x, y, z};
-          uint32_t count;
-          const uint32_t start = find(key_of(cc), count);
-          for (uint32_t t = start; t < start + count && m < kMaxScan; ++t, ++m) {
-            const double* r = pts_.data() + 3 * size_t(t);
-            const double ex = r[0] - q[0], ey = r[1] - q[1], ez = r[2] - q[2];
-            w.d2[size_t(m)] = ex * ex + ey * ey + ez * ez;
-            w.entry[size_t(m)] = t;
-          }
+      for (int64_t dy = -ring; dy <= ring; ++dy) {
+        uint32_t b, e;
+        if (ring == 2 && dx > -2 && dx < 2 && dy > -2 && dy < 2) {  // ring 2 adds its shell only
+          run(c[0] + dx, c[1] + dy, c[2] - 2, c[2] - 2, b, e);
+          scan(b, e);
+          run(c[0] + dx, c[1] + dy, c[2] + 2, c[2] + 2, b, e);
+        } else {
+          run(c[0] + dx, c[1] + dy, c[2] - ring, c[2] + ring, b, e);
         }
+        scan(b, e);
+      }
   }
   // The k smallest by (squared distance, scan position), kept in scan order: a set and an order
   // that depend on the positions only.

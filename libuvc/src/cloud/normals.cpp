@@ -335,9 +335,9 @@ size_t predict_all(const double* pos, const uint8_t* usable, size_t n, int k, Pr
                    int threads, std::vector<Pred>& preds) {
   Grid g;
   g.build(pos, usable, n, h);
-  preds.assign(n, Pred());
-  for (Pred& p : preds)
-    for (uint32_t& v : p.near) v = ~uint32_t(0);
+  Pred none;  // what a point outside every patch keeps
+  for (uint32_t& v : none.near) v = ~uint32_t(0);
+  preds.assign(n, none);
   threads = std::max(1, threads);
   if (n < 4096) threads = 1;
   std::vector<std::unique_ptr<Workspace>> ws;
