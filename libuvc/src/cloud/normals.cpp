@@ -623,7 +623,7 @@ Status decode_normals(const uint8_t* data, size_t size, size_t n, const std::vec
   const size_t groups = predict_all(positions.data(), usable.data(), n, k, pr, s, h, threads, preds);
   auto m = std::make_unique<Models>();
   State st(n, groups);
-  RangeDecoder rd(data + kHeader + 8, body);
+  Decoder rd(data + kHeader + 8, body);
   int prev_valid = 1;
   for (size_t i = 0; i < n; ++i) {
     float* dec = st.normals.data() + 3 * i;
@@ -643,9 +643,9 @@ Status decode_normals(const uint8_t* data, size_t size, size_t n, const std::vec
       reconstruct(cx.P, t1, t2, 0, 0, s, dec);
     } else if (!rd.decode(m->escape[cx.ctx_q])) {
       int64_t a, b;
-      image::decode_int(rd, m->a[cx.ctx_q][cx.ctx_a], a);
+      decode_int(rd, m->a[cx.ctx_q][cx.ctx_a], a);
       const int64_t aa = a < 0 ? -a : a;
-      image::decode_int(rd, m->b[cx.ctx_q][cx.ctx_a][std::min<int64_t>(aa, 2)], b, a == 0);
+      decode_int(rd, m->b[cx.ctx_q][cx.ctx_a][std::min<int64_t>(aa, 2)], b, a == 0);
       reconstruct(cx.P, t1, t2, a, b, s, dec);
       mag = uint32_t(std::min<int64_t>(aa + (b < 0 ? -b : b), 1024));
     } else {
@@ -658,8 +658,8 @@ Status decode_normals(const uint8_t* data, size_t size, size_t n, const std::vec
         const int f = (hi << 2) | (mid << 1) | rd.decode(m->face[3 + ((hi << 1) | mid)]);
         if (f > 5) return fail(UVC_ERROR_CORRUPT, "cloud normals: bad face at point " + std::to_string(i));
         int64_t a, b;
-        image::decode_int(rd, m->ea, a);
-        image::decode_int(rd, m->eb, b);
+        decode_int(rd, m->ea, a);
+        decode_int(rd, m->eb, b);
         double F[3], f1[3], f2[3];
         face_frame(f, F, f1, f2);
         reconstruct(F, f1, f2, a, b, s, dec);

@@ -223,7 +223,7 @@ Status decode_positions(const uint8_t* data, size_t size, size_t n, Decoded& out
   decoded.assign(3 * n, 0);
   usable.assign(n, 0);
   auto models = std::make_unique<Models>();
-  RangeDecoder rd(data + at, body);
+  Decoder rd(data + at, body);
   BitReader raw(data + at + body + 8, raw_size);
   uint64_t prev[3] = {0, 0, 0}, prev_d[3] = {0, 0, 0}, cur_d[3] = {0, 0, 0};
   int prev_escape = 0;

@@ -103,7 +103,7 @@ Status decode_property(const uint8_t* data, size_t size, size_t count, size_t el
     out.assign(count * elem_bytes, 0);
     std::vector<PlaneModel> models(elem_bytes);
     std::vector<uint8_t> prev(elem_bytes, 0), prev_t(elem_bytes, 0), t(elem_bytes);
-    RangeDecoder rd(data + kHeader + 8, body);
+    Decoder rd(data + kHeader + 8, body);
     for (size_t i = 0; i < count; ++i) {
       for (size_t b = 0; b < elem_bytes; ++b) {
         Bit* tree = models[b].tree[byte_ctx(prev_t[b])];
