@@ -2,6 +2,7 @@
 // then the positions stream and the normals stream predicted from its decoded values.
 #include "cloud/cloud_codec.hpp"
 
+#include "cloud/coder.hpp"
 #include "cloud/streams.hpp"
 
 #include <cmath>
@@ -27,8 +28,10 @@ Status encode(const Source& src, const Params& params, Encoded& out) {
     std::vector<uint8_t> usable;
     UVC_TRY(encode_positions(src, out.order, params.position_error, out.positions, decoded, usable, out.max_position_error));
     std::vector<float> normals(3 * n);
-    for (size_t s = 0; s < n; ++s)
+    for (size_t s = 0; s < n; ++s) {
+      if (s + 16 < n) prefetch(src.normals + 3 * size_t(out.order[s + 16]));
       for (int c = 0; c < 3; ++c) normals[3 * s + size_t(c)] = src.normals[3 * size_t(out.order[s]) + size_t(c)];
+    }
     UVC_TRY(encode_normals(normals.data(), n, decoded, usable, params, out.normals, out.max_error_deg));
   } catch (const std::bad_alloc&) {
     out = Encoded();

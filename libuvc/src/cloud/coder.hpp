@@ -113,6 +113,14 @@ UVC_CLOUD_INLINE void decode_int(Decoder& rd, IntModel& m, int64_t& r, bool know
 // refuses a count of points the bytes cannot hold before it allocates (image/range_coder.hpp).
 constexpr uint64_t kMaxDecisionsPerByte = image::kMaxDecisionsPerByte;
 
+inline void prefetch(const void* p) {
+#if defined(__GNUC__) || defined(__clang__)
+  __builtin_prefetch(p);
+#else
+  (void)p;
+#endif
+}
+
 // Raw bits, any width up to 64, in chunks the coder takes (<= 24 bits each), most significant first.
 inline void put_raw(RangeEncoder& rc, uint64_t v, int n) {
   while (n > 0) {

@@ -193,7 +193,7 @@ double choose_cell(const double* p, const uint8_t* usable, size_t n, int k) {
   if (m < 2 || !(extent > 0) || !std::isfinite(extent)) return 1;
   // a surface of side `extent` holding m points: about k / 4 points per occupied cell
   double h = extent * std::sqrt(double(k) / 4 / double(m));
-  std::vector<std::pair<uint64_t, uint32_t>> keys;
+  std::vector<uint64_t> keys;
   keys.reserve(m);
   for (int iter = 0; iter < 2; ++iter) {
     keys.clear();
@@ -201,11 +201,11 @@ double choose_cell(const double* p, const uint8_t* usable, size_t n, int k) {
       if (!usable[i]) continue;
       int64_t c[3];
       for (int a = 0; a < 3; ++a) c[a] = cell_coord(p[3 * i + a], lo[a], h);
-      keys.emplace_back(key_of(c), 0);
+      keys.push_back(key_of(c));
     }
     sort_by_key(keys);
     size_t cells = 0;
-    for (size_t i = 0; i < keys.size(); ++i) cells += i == 0 || keys[i].first != keys[i - 1].first;
+    for (size_t i = 0; i < keys.size(); ++i) cells += i == 0 || keys[i] != keys[i - 1];
     const double per_cell = double(m) / double(cells);
     double f = std::sqrt(double(k) / 4 / per_cell);
     f = std::min(4.0, std::max(0.25, f));

@@ -18,6 +18,7 @@ constexpr uint8_t kVersion = 1;
 constexpr uint8_t kLossless = 0, kQuantized = 1;
 constexpr size_t kHeader = 4, kQuantHeader = 4 + 5 * 8;
 constexpr int kClasses = 65;  // wide_class values
+constexpr size_t kAhead = 16;
 
 uint64_t spread3(uint64_t v) {  // 21 bits to every third bit of 63
   v &= 0x1FFFFF;
@@ -133,8 +134,11 @@ Status encode_positions(const Source& src, const std::vector<uint32_t>& order, d
   BitWriter raw;
   uint64_t prev[3] = {0, 0, 0}, prev_d[3] = {0, 0, 0}, cur_d[3] = {0, 0, 0};
   int prev_escape = 0;
+  const size_t vb = width / 8;
   for (size_t s = 0; s < n; ++s) {
     const size_t i = order[s];
+    // the points are read in stored order, scattered in the source: ask for one a few ahead
+    if (s + kAhead < n) prefetch(static_cast<const uint8_t*>(src.positions) + 3 * vb * order[s + kAhead]);
     if (!quantized) {
       for (int c = 0; c < 3; ++c) {
         const uint64_t b = bits_at(src, i, c);
