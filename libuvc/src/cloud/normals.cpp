@@ -159,6 +159,55 @@ struct Patch {
   bool quadric = false;
 };
 
+// The sums over the m points of X, Y, Z (q in the patch's frame, scaled by inv_r) and of the
+// products the quadric's normal equations read, each summed in point order: sx sy sz -, sxx sxy
+// syy zz, sxxx sxxy sxyy syyy, s4x s3x1y s2x2y s1x3y, szx szy szxx szxy, szyy s4y - -. Where the
+// compiler has vector types, four sums advance together (lanes of one vector, each the same
+// operations in the same order as alone, so the same bits); x86-64 builds also get an AVX2 clone,
+// chosen when the processor has it (without FMA: no contraction).
+constexpr int kMoments = 24;
+#if (defined(__GNUC__) || defined(__clang__))
+typedef double V4 __attribute__((vector_size(32)));
+#if defined(__x86_64__) && defined(__linux__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void moments(const double* q, int m, const Patch& f, double inv_r, double out[kMoments]) {
+  const V4 fa = {f.e2[0], f.e1[0], f.e0[0], 0}, fb = {f.e2[1], f.e1[1], f.e0[1], 0}, fc = {f.e2[2], f.e1[2], f.e0[2], 0};
+  const V4 ir = {inv_r, inv_r, inv_r, inv_r}, zero = {0, 0, 0, 0};
+  V4 acc[6] = {zero, zero, zero, zero, zero, zero};
+  for (int t = 0; t < m; ++t) {
+    const double q0 = q[3 * t], q1 = q[3 * t + 1], q2 = q[3 * t + 2];
+    const V4 Q0 = {q0, q0, q0, q0}, Q1 = {q1, q1, q1, q1}, Q2 = {q2, q2, q2, q2};
+    const V4 v = (Q0 * fa + Q1 * fb + Q2 * fc) * ir;  // X, Y, Z, 0 (dot's order, then the scale)
+    const double X = v[0], Y = v[1], Z = v[2];
+    const V4 w = V4{X, X, Y, Z} * V4{X, Y, Y, Z};  // xx, xy, yy, Z Z
+    const double xx = w[0], xy = w[1], yy = w[2];
+    acc[0] += v;
+    acc[1] += w;
+    acc[2] += V4{xx, xx, xy, yy} * V4{X, Y, Y, Y};
+    acc[3] += V4{xx, xx, xx, xy} * V4{xx, xy, yy, yy};
+    acc[4] += V4{Z, Z, Z, Z} * V4{X, Y, xx, xy};
+    acc[5] += V4{Z, yy, 0, 0} * V4{yy, yy, 0, 0};
+  }
+  for (int a = 0; a < 6; ++a)
+    for (int l = 0; l < 4; ++l) out[4 * a + l] = acc[a][l];
+}
+#else
+void moments(const double* q, int m, const Patch& f, double inv_r, double out[kMoments]) {
+  for (int a = 0; a < kMoments; ++a) out[a] = 0;
+  for (int t = 0; t < m; ++t) {
+    const double q0 = q[3 * t], q1 = q[3 * t + 1], q2 = q[3 * t + 2];
+    const double X = (q0 * f.e2[0] + q1 * f.e2[1] + q2 * f.e2[2]) * inv_r;
+    const double Y = (q0 * f.e1[0] + q1 * f.e1[1] + q2 * f.e1[2]) * inv_r;
+    const double Z = (q0 * f.e0[0] + q1 * f.e0[1] + q2 * f.e0[2]) * inv_r;
+    const double xx = X * X, xy = X * Y, yy = Y * Y;
+    const double v[kMoments] = {X, Y, Z, 0, xx, xy, yy, Z * Z, xx * X, xx * Y, xy * Y, yy * Y,
+                                xx * xx, xx * xy, xx * yy, xy * yy, Z * X, Z * Y, Z * xx, Z * xy, Z * yy, yy * yy, 0, 0};
+    for (int a = 0; a < kMoments; ++a) out[a] += v[a];
+  }
+}
+#endif
+
 bool fit_patch(const double* q, int m, Predictor pr, Patch& f) {
   if (m < 3) return false;
   double mean[3] = {0, 0, 0};
@@ -185,21 +234,12 @@ bool fit_patch(const double* q, int m, Predictor pr, Patch& f) {
   f.r = std::sqrt(spread / m);
   // the normal equations from the moments of X, Y (to degree 4) and Z
   const double inv_r = 1 / f.r;
-  double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, sxxx = 0, sxxy = 0, sxyy = 0, syyy = 0;
-  double s4x = 0, s3x1y = 0, s2x2y = 0, s1x3y = 0, s4y = 0;
-  double sz = 0, szx = 0, szy = 0, szxx = 0, szxy = 0, szyy = 0, zz = 0;
-  const double a0 = f.e2[0], a1 = f.e2[1], a2 = f.e2[2], b0 = f.e1[0], b1 = f.e1[1], b2 = f.e1[2];
-  const double n0 = f.e0[0], n1 = f.e0[1], n2 = f.e0[2];  // the frame in registers (dot's order)
-  for (int t = 0; t < m; ++t) {
-    const double q0 = q[3 * t], q1 = q[3 * t + 1], q2 = q[3 * t + 2];
-    const double X = (q0 * a0 + q1 * a1 + q2 * a2) * inv_r, Y = (q0 * b0 + q1 * b1 + q2 * b2) * inv_r;
-    const double Z = (q0 * n0 + q1 * n1 + q2 * n2) * inv_r;
-    const double xx = X * X, xy = X * Y, yy = Y * Y;
-    sx += X, sy += Y, sxx += xx, sxy += xy, syy += yy;
-    sxxx += xx * X, sxxy += xx * Y, sxyy += xy * Y, syyy += yy * Y;
-    s4x += xx * xx, s3x1y += xx * xy, s2x2y += xx * yy, s1x3y += xy * yy, s4y += yy * yy;
-    sz += Z, szx += Z * X, szy += Z * Y, szxx += Z * xx, szxy += Z * xy, szyy += Z * yy, zz += Z * Z;
-  }
+  double sm[kMoments];
+  moments(q, m, f, inv_r, sm);
+  const double sx = sm[0], sy = sm[1], sz = sm[2], sxx = sm[4], sxy = sm[5], syy = sm[6], zz = sm[7];
+  const double sxxx = sm[8], sxxy = sm[9], sxyy = sm[10], syyy = sm[11], s4x = sm[12], s3x1y = sm[13];
+  const double s2x2y = sm[14], s1x3y = sm[15], szx = sm[16], szy = sm[17], szxx = sm[18], szxy = sm[19];
+  const double szyy = sm[20], s4y = sm[21];
   double M[6][7] = {{s4x, s3x1y, s2x2y, sxxx, sxxy, sxx, szxx},
                     {0, s2x2y, s1x3y, sxxy, sxyy, sxy, szxy},
                     {0, 0, s4y, sxyy, syyy, syy, szyy},
