@@ -201,7 +201,8 @@ double choose_cell(const double* p, const uint8_t* usable, size_t n, int k) {
       if (!usable[i]) continue;
       int64_t c[3];
       for (int a = 0; a < 3; ++a) c[a] = cell_coord(p[3 * i + a], lo[a], h);
-      keys.push_back(key_of(c));
+      const uint64_t key = key_of(c);
+      if (keys.empty() || keys.back() != key) keys.push_back(key);  // runs of a cell: one key (the count is the same)
     }
     sort_by_key(keys);
     size_t cells = 0;

@@ -36,12 +36,21 @@ constexpr double kMarginRad = 1e-7;  // float32 rounding of a unit vector moves 
 constexpr double kPi = 3.14159265358979323846;
 enum Predictor : uint8_t { kPlane = 0, kQuadric = 1, kCell = 2 };
 
+// Trivial, so that an array of them is allocated without being written (a fit writes each).
 struct Pred {
-  double n[3] = {0, 0, 0};
-  uint8_t ok = 0;       // 0: no plane (too few neighbours, degenerate, position not finite)
-  uint8_t quality = 0;  // 0 .. kQuality - 1
+  double n[3];
+  uint8_t ok;       // 0: no plane (too few neighbours, degenerate, position not finite)
+  uint8_t quality;  // 0 .. kQuality - 1
   uint32_t near[kNear];
-  uint32_t group = ~uint32_t(0);  // the grid cell whose patch predicted it (kCell), else none
+  uint32_t group;  // the grid cell whose patch predicted it (kCell), else none (~0)
+  static Pred none() {  // no prediction, no neighbours, no patch
+    Pred p;
+    for (double& v : p.n) v = 0;
+    p.ok = p.quality = 0;
+    for (uint32_t& v : p.near) v = ~uint32_t(0);
+    p.group = ~uint32_t(0);
+    return p;
+  }
 };
 
 double dot(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
@@ -304,8 +313,7 @@ struct Workspace {
 // Per point: the patch of its k nearest, evaluated at the point.
 void predict_point(const Grid& g, const double* pos, const uint8_t* usable, size_t i, int k, Predictor pr, double s,
                    Workspace& w, Pred& out) {
-  out = Pred();
-  for (int t = 0; t < kNear; ++t) out.near[t] = ~uint32_t(0);
+  out = Pred::none();
   if (!usable[i]) return;
   const int m = g.query(i, k, w.ids.data(), w.xyz.data(), w.d2.data(), w.query);
   nearest(w.ids.data(), w.d2.data(), m, uint32_t(i), out.near);
@@ -323,7 +331,7 @@ void predict_point(const Grid& g, const double* pos, const uint8_t* usable, size
 
 // Per grid cell: one patch fitted to the points of the 27 cells around it, evaluated at each of
 // the cell's points (an order of magnitude fewer fits and no k-nearest selection).
-void predict_cell(const Grid& g, size_t cell, Predictor pr, double s, Workspace& w, std::vector<Pred>& preds) {
+void predict_cell(const Grid& g, size_t cell, Predictor pr, double s, Workspace& w, Pred* preds) {
   const int m = g.block(cell, w.entries.data());
   const uint32_t b = g.cell_begin(cell), e = g.cell_end(cell);
   double o[3] = {0, 0, 0};
@@ -344,7 +352,7 @@ void predict_cell(const Grid& g, size_t cell, Predictor pr, double s, Workspace&
   uint32_t first_near[kNear];
   for (uint32_t t = b; t < e; ++t) {
     Pred& out = preds[g.id(t)];
-    out = Pred();
+    out = Pred::none();
     out.group = uint32_t(cell);
     const double* pt = g.at(t);
     const uint32_t self = g.id(t);
@@ -372,12 +380,9 @@ void predict_cell(const Grid& g, size_t cell, Predictor pr, double s, Workspace&
 
 // Returns the number of patch groups (grid cells with kCell, else 0).
 size_t predict_all(const double* pos, const uint8_t* usable, size_t n, int k, Predictor pr, double s, double h,
-                   int threads, std::vector<Pred>& preds) {
+                   int threads, Pred* preds) {
   Grid g;
   g.build(pos, usable, n, h);
-  Pred none;  // what a point outside every patch keeps
-  for (uint32_t& v : none.near) v = ~uint32_t(0);
-  preds.assign(n, none);
   threads = std::max(1, threads);
   if (n < 4096) threads = 1;
   std::vector<std::unique_ptr<Workspace>> ws;
@@ -396,6 +401,8 @@ size_t predict_all(const double* pos, const uint8_t* usable, size_t n, int k, Pr
 #endif
       predict_cell(g, size_t(c), fit, s, *ws[size_t(t)], preds);
     }
+    for (size_t i = 0; i < n; ++i)  // the points in no cell
+      if (!usable[i]) preds[i] = Pred::none();
     return g.cells();
   }
 #pragma omp parallel for schedule(dynamic, 2048) num_threads(threads)
@@ -558,8 +565,8 @@ Status encode_normals(const float* normals, size_t n, const std::vector<double>&
   const int k = params.neighbours > 0 ? std::max(kMinK, std::min(kMaxK, params.neighbours)) : kDefaultK;
   const Predictor pr = params.predictor == 0 ? kPlane : params.predictor == 1 ? kQuadric : kCell;
   const double h = choose_cell(positions.data(), usable.data(), n, k);
-  std::vector<Pred> preds;
-  const size_t groups = predict_all(positions.data(), usable.data(), n, k, pr, s, h, params.threads, preds);
+  std::unique_ptr<Pred[]> preds(new Pred[n]);
+  const size_t groups = predict_all(positions.data(), usable.data(), n, k, pr, s, h, params.threads, preds.get());
 
   auto m = std::make_unique<Models>();
   State st(n, groups);
@@ -659,8 +666,8 @@ Status decode_normals(const uint8_t* data, size_t size, size_t n, const std::vec
   // every point costs 3 decisions at least (valid, flip, zero cell; an invalid one 1 and 96 bits)
   if (3 * uint64_t(n) > uint64_t(body) * kMaxDecisionsPerByte || positions.size() != 3 * n || usable.size() != n)
     return fail(UVC_ERROR_CORRUPT, "cloud normals: the stream is too short for " + std::to_string(n) + " points");
-  std::vector<Pred> preds;
-  const size_t groups = predict_all(positions.data(), usable.data(), n, k, pr, s, h, threads, preds);
+  std::unique_ptr<Pred[]> preds(new Pred[n]);
+  const size_t groups = predict_all(positions.data(), usable.data(), n, k, pr, s, h, threads, preds.get());
   auto m = std::make_unique<Models>();
   State st(n, groups);
   Decoder rd(data + kHeader + 8, body);
