@@ -1,7 +1,8 @@
 // Shared pieces of the cloud codec's streams (docs/cloud-codec.md): the image codec's adaptive
-// binary range coder (its encoder reused; its decoder's arithmetic, bit for bit, written without
-// branches on the decoded bit), a signed-integer model wide enough for 64-bit deltas,
-// the order-preserving map of float bits to integers, and little-endian header helpers.
+// binary range coder (image/range_coder.hpp: its encoder and models reused; its decoder's
+// arithmetic, bit for bit, written here without branches on the decoded bit), a signed-integer
+// model wide enough for 64-bit deltas, the order-preserving map of float bits to integers, and
+// little-endian header helpers.
 #pragma once
 
 #include "image/range_coder.hpp"
@@ -17,6 +18,7 @@ namespace uvc::detail::cloud {
 
 using image::Bit;
 using image::IntModel;
+using image::RangeEncoder;
 
 #if defined(__GNUC__) || defined(__clang__)
 #define UVC_CLOUD_INLINE inline __attribute__((always_inline))
@@ -34,7 +36,7 @@ inline int magnitude_class(uint64_t a) {  // floor(log2(a)), a >= 1
 #endif
 }
 
-// Bit::update after coding a bit (mask: all ones for a 1) whose model held p: p moves by p >> shift
+// Bit::update after decoding a bit (mask: all ones for a 1) whose model held p: p moves by p >> shift
 // towards 0 (bit 1) or by (kOne - p) >> shift towards kOne, then is clamped; the same states.
 UVC_CLOUD_INLINE void adapt(Bit& b, uint32_t p, uint32_t mask) {
   static constexpr uint8_t kShift[41] = {1, 2, 3, 3, 4, 4, 4, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5,
@@ -46,73 +48,6 @@ UVC_CLOUD_INLINE void adapt(Bit& b, uint32_t p, uint32_t mask) {
   v = v > int(image::kOne - image::kPMin) ? int(image::kOne - image::kPMin) : v;
   b.p = uint16_t(v);
   b.n = uint8_t(n + (n < 40));
-}
-
-// image::RangeEncoder, bit for bit (the same bytes), the coded bit selecting by masks rather than
-// by branches.
-class Encoder {
- public:
-  UVC_CLOUD_INLINE void encode(Bit& b, int bit) {
-    const uint32_t p = b.p;
-    const uint32_t bound = (range_ >> image::kProbBits) * p;
-    const uint32_t mask = 0u - uint32_t(bit != 0);
-    low_ += bound & mask;
-    range_ = bound + ((range_ - 2 * bound) & mask);  // bit ? range - bound : bound (mod 2^32)
-    adapt(b, p, mask);
-    while (range_ < image::kTop) {
-      range_ <<= 8;
-      shift_low();
-    }
-  }
-  // n raw bits (n <= 24), most significant first, at probability one half.
-  void encode_direct(uint32_t v, int n) {
-    for (int i = n - 1; i >= 0; --i) {
-      range_ >>= 1;
-      low_ += range_ & (0u - ((v >> i) & 1));
-      while (range_ < image::kTop) {
-        range_ <<= 8;
-        shift_low();
-      }
-    }
-  }
-  std::vector<uint8_t> finish() {
-    for (int i = 0; i < 5; ++i) shift_low();
-    return std::move(out_);
-  }
-
- private:
-  void shift_low() {
-    if (uint32_t(low_) < 0xFF000000u || (low_ >> 32) != 0) {
-      const uint8_t carry = uint8_t(low_ >> 32);
-      uint8_t temp = cache_;
-      do {
-        out_.push_back(uint8_t(temp + carry));
-        temp = 0xFF;
-      } while (--cache_size_ != 0);
-      cache_ = uint8_t(uint32_t(low_) >> 24);
-    }
-    ++cache_size_;
-    low_ = uint64_t(uint32_t(low_) << 8);
-  }
-  std::vector<uint8_t> out_;
-  uint64_t low_ = 0;
-  uint32_t range_ = 0xFFFFFFFFu;
-  uint8_t cache_ = 0;
-  uint64_t cache_size_ = 1;
-};
-
-// image::encode_int on an Encoder.
-inline void encode_int(Encoder& rc, IntModel& m, int64_t r, bool known_nonzero = false) {
-  if (!known_nonzero) rc.encode(m.zero, r != 0);
-  if (r == 0) return;
-  rc.encode(m.sign, r < 0);
-  const uint64_t a = uint64_t(r < 0 ? -r : r);  // >= 1, < 2^31
-  const int e = magnitude_class(a);
-  for (int i = 0; i < e; ++i) rc.encode(m.cls[i], 1);
-  if (e < image::kMaxClass) rc.encode(m.cls[e], 0);
-  if (e == 0) return;
-  rc.encode(m.top[e], int((a >> (e - 1)) & 1));
-  if (e > 1) rc.encode_direct(uint32_t(a & ((uint64_t(1) << (e - 1)) - 1)), e - 1);
 }
 
 // image::RangeDecoder's decoding, giving the same bits and the same model states, with the
@@ -203,7 +138,7 @@ inline void prefetch(const void* p) {
 }
 
 // Raw bits, any width up to 64, in chunks the coder takes (<= 24 bits each), most significant first.
-inline void put_raw(Encoder& rc, uint64_t v, int n) {
+inline void put_raw(RangeEncoder& rc, uint64_t v, int n) {
   while (n > 0) {
     const int c = n > 24 ? 24 : n;
     n -= c;
@@ -237,7 +172,7 @@ inline uint64_t get_bits(BitReader& r, int n) {
 struct WideModel {
   Bit zero, sign, cls[64], top[64];
 };
-UVC_CLOUD_INLINE void encode_wide(Encoder& rc, BitWriter& raw, WideModel& m, uint64_t r /* as int64 */) {
+inline void encode_wide(RangeEncoder& rc, BitWriter& raw, WideModel& m, uint64_t r /* as int64 */) {
   rc.encode(m.zero, r != 0);
   if (r == 0) return;
   const bool neg = (r >> 63) != 0;

@@ -570,7 +570,7 @@ Status encode_normals(const float* normals, size_t n, const std::vector<double>&
 
   auto m = std::make_unique<Models>();
   State st(n, groups);
-  Encoder rc;
+  RangeEncoder rc;
   double max_err = 0;  // degrees
   int prev_valid = 1;
   Normalized v;  // the inputs normalized kBatch at a time, as uvc_angular_errors reads them
@@ -606,8 +606,8 @@ Status encode_normals(const float* normals, size_t n, const std::vector<double>&
       rc.encode(m->escape[cx.ctx_q], escape);
       if (!escape) {
         const int64_t aa = a < 0 ? -a : a;
-        encode_int(rc, m->a[cx.ctx_q][cx.ctx_a], a);
-        encode_int(rc, m->b[cx.ctx_q][cx.ctx_a][std::min<int64_t>(aa, 2)], b, a == 0);
+        image::encode_int(rc, m->a[cx.ctx_q][cx.ctx_a], a);
+        image::encode_int(rc, m->b[cx.ctx_q][cx.ctx_a][std::min<int64_t>(aa, 2)], b, a == 0);
         mag = uint32_t(std::min<int64_t>(aa + (b < 0 ? -b : b), 1024));
       } else {
         mag = 1024;
@@ -630,8 +630,8 @@ Status encode_normals(const float* normals, size_t n, const std::vector<double>&
           rc.encode(m->face[0], f >> 2);
           rc.encode(m->face[1 + (f >> 2)], (f >> 1) & 1);
           rc.encode(m->face[3 + (f >> 1)], f & 1);
-          encode_int(rc, m->ea, a);
-          encode_int(rc, m->eb, b);
+          image::encode_int(rc, m->ea, a);
+          image::encode_int(rc, m->eb, b);
         }
       }
     }

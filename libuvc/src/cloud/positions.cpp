@@ -130,7 +130,7 @@ Status encode_positions(const Source& src, const std::vector<uint32_t>& order, d
     put_f64(out, 0);  // the measured max error, written below
   }
   auto models = std::make_unique<Models>();
-  Encoder rc;
+  RangeEncoder rc;
   BitWriter raw;
   uint64_t prev[3] = {0, 0, 0}, prev_d[3] = {0, 0, 0}, cur_d[3] = {0, 0, 0};
   int prev_escape = 0;

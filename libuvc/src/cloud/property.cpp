@@ -51,7 +51,7 @@ void inverse(uint8_t mode, const uint8_t* t, const uint8_t* p, size_t e, uint8_t
 std::vector<uint8_t> encode_mode(const uint8_t* bytes, size_t count, size_t e, uint8_t mode) {
   std::vector<PlaneModel> models(e);
   std::vector<uint8_t> prev(e, 0), prev_t(e, 0), t(e);
-  Encoder rc;
+  RangeEncoder rc;
   for (size_t i = 0; i < count; ++i) {
     const uint8_t* x = bytes + i * e;
     forward(mode, x, prev.data(), e, t.data());
