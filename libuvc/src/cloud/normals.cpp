@@ -172,12 +172,12 @@ struct Patch {
 // products the quadric's normal equations read, each summed in point order: sx sy sz -, sxx sxy
 // syy zz, sxxx sxxy sxyy syyy, s4x s3x1y s2x2y s1x3y, szx szy szxx szxy, szyy s4y - -. Where the
 // compiler has vector types, four sums advance together (lanes of one vector, each the same
-// operations in the same order as alone, so the same bits); x86-64 builds also get an AVX2 clone,
-// chosen when the processor has it (without FMA: no contraction).
+// operations in the same order as alone, so the same bits); x86-64 glibc builds (ifunc) also get
+// an AVX2 clone, chosen when the processor has it (without FMA: no contraction).
 constexpr int kMoments = 24;
 #if (defined(__GNUC__) || defined(__clang__))
 typedef double V4 __attribute__((vector_size(32)));
-#if defined(__x86_64__) && defined(__linux__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+#if defined(__x86_64__) && defined(__GLIBC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
 __attribute__((target_clones("avx2", "default")))
 #endif
 void moments(const double* q, int m, const Patch& f, double inv_r, double out[kMoments]) {
