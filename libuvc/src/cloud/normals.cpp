@@ -36,12 +36,21 @@ constexpr double kMarginRad = 1e-7;  // float32 rounding of a unit vector moves 
 constexpr double kPi = 3.14159265358979323846;
 enum Predictor : uint8_t { kPlane = 0, kQuadric = 1, kCell = 2 };
 
+// Trivial, so that an array of them is allocated without being written (a fit writes each).
 struct Pred {
-  double n[3] = {0, 0, 0};
-  uint8_t ok = 0;       // 0: no plane (too few neighbours, degenerate, position not finite)
-  uint8_t quality = 0;  // 0 .. kQuality - 1
+  double n[3];
+  uint8_t ok;       // 0: no plane (too few neighbours, degenerate, position not finite)
+  uint8_t quality;  // 0 .. kQuality - 1
   uint32_t near[kNear];
-  uint32_t group = ~uint32_t(0);  // the grid cell whose patch predicted it (kCell), else none
+  uint32_t group;  // the grid cell whose patch predicted it (kCell), else none (~0)
+  static Pred none() {  // no prediction, no neighbours, no patch
+    Pred p;
+    for (double& v : p.n) v = 0;
+    p.ok = p.quality = 0;
+    for (uint32_t& v : p.near) v = ~uint32_t(0);
+    p.group = ~uint32_t(0);
+    return p;
+  }
 };
 
 double dot(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
@@ -159,6 +168,55 @@ struct Patch {
   bool quadric = false;
 };
 
+// The sums over the m points of X, Y, Z (q in the patch's frame, scaled by inv_r) and of the
+// products the quadric's normal equations read, each summed in point order: sx sy sz -, sxx sxy
+// syy zz, sxxx sxxy sxyy syyy, s4x s3x1y s2x2y s1x3y, szx szy szxx szxy, szyy s4y - -. Where the
+// compiler has vector types, four sums advance together (lanes of one vector, each the same
+// operations in the same order as alone, so the same bits); x86-64 glibc builds (ifunc) also get
+// an AVX2 clone, chosen when the processor has it (without FMA: no contraction).
+constexpr int kMoments = 24;
+#if (defined(__GNUC__) || defined(__clang__))
+typedef double V4 __attribute__((vector_size(32)));
+#if defined(__x86_64__) && defined(__GLIBC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void moments(const double* q, int m, const Patch& f, double inv_r, double out[kMoments]) {
+  const V4 fa = {f.e2[0], f.e1[0], f.e0[0], 0}, fb = {f.e2[1], f.e1[1], f.e0[1], 0}, fc = {f.e2[2], f.e1[2], f.e0[2], 0};
+  const V4 ir = {inv_r, inv_r, inv_r, inv_r}, zero = {0, 0, 0, 0};
+  V4 acc[6] = {zero, zero, zero, zero, zero, zero};
+  for (int t = 0; t < m; ++t) {
+    const double q0 = q[3 * t], q1 = q[3 * t + 1], q2 = q[3 * t + 2];
+    const V4 Q0 = {q0, q0, q0, q0}, Q1 = {q1, q1, q1, q1}, Q2 = {q2, q2, q2, q2};
+    const V4 v = (Q0 * fa + Q1 * fb + Q2 * fc) * ir;  // X, Y, Z, 0 (dot's order, then the scale)
+    const double X = v[0], Y = v[1], Z = v[2];
+    const V4 w = V4{X, X, Y, Z} * V4{X, Y, Y, Z};  // xx, xy, yy, Z Z
+    const double xx = w[0], xy = w[1], yy = w[2];
+    acc[0] += v;
+    acc[1] += w;
+    acc[2] += V4{xx, xx, xy, yy} * V4{X, Y, Y, Y};
+    acc[3] += V4{xx, xx, xx, xy} * V4{xx, xy, yy, yy};
+    acc[4] += V4{Z, Z, Z, Z} * V4{X, Y, xx, xy};
+    acc[5] += V4{Z, yy, 0, 0} * V4{yy, yy, 0, 0};
+  }
+  for (int a = 0; a < 6; ++a)
+    for (int l = 0; l < 4; ++l) out[4 * a + l] = acc[a][l];
+}
+#else
+void moments(const double* q, int m, const Patch& f, double inv_r, double out[kMoments]) {
+  for (int a = 0; a < kMoments; ++a) out[a] = 0;
+  for (int t = 0; t < m; ++t) {
+    const double q0 = q[3 * t], q1 = q[3 * t + 1], q2 = q[3 * t + 2];
+    const double X = (q0 * f.e2[0] + q1 * f.e2[1] + q2 * f.e2[2]) * inv_r;
+    const double Y = (q0 * f.e1[0] + q1 * f.e1[1] + q2 * f.e1[2]) * inv_r;
+    const double Z = (q0 * f.e0[0] + q1 * f.e0[1] + q2 * f.e0[2]) * inv_r;
+    const double xx = X * X, xy = X * Y, yy = Y * Y;
+    const double v[kMoments] = {X, Y, Z, 0, xx, xy, yy, Z * Z, xx * X, xx * Y, xy * Y, yy * Y,
+                                xx * xx, xx * xy, xx * yy, xy * yy, Z * X, Z * Y, Z * xx, Z * xy, Z * yy, yy * yy, 0, 0};
+    for (int a = 0; a < kMoments; ++a) out[a] += v[a];
+  }
+}
+#endif
+
 bool fit_patch(const double* q, int m, Predictor pr, Patch& f) {
   if (m < 3) return false;
   double mean[3] = {0, 0, 0};
@@ -185,21 +243,12 @@ bool fit_patch(const double* q, int m, Predictor pr, Patch& f) {
   f.r = std::sqrt(spread / m);
   // the normal equations from the moments of X, Y (to degree 4) and Z
   const double inv_r = 1 / f.r;
-  double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, sxxx = 0, sxxy = 0, sxyy = 0, syyy = 0;
-  double s4x = 0, s3x1y = 0, s2x2y = 0, s1x3y = 0, s4y = 0;
-  double sz = 0, szx = 0, szy = 0, szxx = 0, szxy = 0, szyy = 0, zz = 0;
-  const double a0 = f.e2[0], a1 = f.e2[1], a2 = f.e2[2], b0 = f.e1[0], b1 = f.e1[1], b2 = f.e1[2];
-  const double n0 = f.e0[0], n1 = f.e0[1], n2 = f.e0[2];  // the frame in registers (dot's order)
-  for (int t = 0; t < m; ++t) {
-    const double q0 = q[3 * t], q1 = q[3 * t + 1], q2 = q[3 * t + 2];
-    const double X = (q0 * a0 + q1 * a1 + q2 * a2) * inv_r, Y = (q0 * b0 + q1 * b1 + q2 * b2) * inv_r;
-    const double Z = (q0 * n0 + q1 * n1 + q2 * n2) * inv_r;
-    const double xx = X * X, xy = X * Y, yy = Y * Y;
-    sx += X, sy += Y, sxx += xx, sxy += xy, syy += yy;
-    sxxx += xx * X, sxxy += xx * Y, sxyy += xy * Y, syyy += yy * Y;
-    s4x += xx * xx, s3x1y += xx * xy, s2x2y += xx * yy, s1x3y += xy * yy, s4y += yy * yy;
-    sz += Z, szx += Z * X, szy += Z * Y, szxx += Z * xx, szxy += Z * xy, szyy += Z * yy, zz += Z * Z;
-  }
+  double sm[kMoments];
+  moments(q, m, f, inv_r, sm);
+  const double sx = sm[0], sy = sm[1], sz = sm[2], sxx = sm[4], sxy = sm[5], syy = sm[6], zz = sm[7];
+  const double sxxx = sm[8], sxxy = sm[9], sxyy = sm[10], syyy = sm[11], s4x = sm[12], s3x1y = sm[13];
+  const double s2x2y = sm[14], s1x3y = sm[15], szx = sm[16], szy = sm[17], szxx = sm[18], szxy = sm[19];
+  const double szyy = sm[20], s4y = sm[21];
   double M[6][7] = {{s4x, s3x1y, s2x2y, sxxx, sxxy, sxx, szxx},
                     {0, s2x2y, s1x3y, sxxy, sxyy, sxy, szxy},
                     {0, 0, s4y, sxyy, syyy, syy, szyy},
@@ -264,8 +313,7 @@ struct Workspace {
 // Per point: the patch of its k nearest, evaluated at the point.
 void predict_point(const Grid& g, const double* pos, const uint8_t* usable, size_t i, int k, Predictor pr, double s,
                    Workspace& w, Pred& out) {
-  out = Pred();
-  for (int t = 0; t < kNear; ++t) out.near[t] = ~uint32_t(0);
+  out = Pred::none();
   if (!usable[i]) return;
   const int m = g.query(i, k, w.ids.data(), w.xyz.data(), w.d2.data(), w.query);
   nearest(w.ids.data(), w.d2.data(), m, uint32_t(i), out.near);
@@ -283,7 +331,7 @@ void predict_point(const Grid& g, const double* pos, const uint8_t* usable, size
 
 // Per grid cell: one patch fitted to the points of the 27 cells around it, evaluated at each of
 // the cell's points (an order of magnitude fewer fits and no k-nearest selection).
-void predict_cell(const Grid& g, size_t cell, Predictor pr, double s, Workspace& w, std::vector<Pred>& preds) {
+void predict_cell(const Grid& g, size_t cell, Predictor pr, double s, Workspace& w, Pred* preds) {
   const int m = g.block(cell, w.entries.data());
   const uint32_t b = g.cell_begin(cell), e = g.cell_end(cell);
   double o[3] = {0, 0, 0};
@@ -304,7 +352,7 @@ void predict_cell(const Grid& g, size_t cell, Predictor pr, double s, Workspace&
   uint32_t first_near[kNear];
   for (uint32_t t = b; t < e; ++t) {
     Pred& out = preds[g.id(t)];
-    out = Pred();
+    out = Pred::none();
     out.group = uint32_t(cell);
     const double* pt = g.at(t);
     const uint32_t self = g.id(t);
@@ -332,12 +380,9 @@ void predict_cell(const Grid& g, size_t cell, Predictor pr, double s, Workspace&
 
 // Returns the number of patch groups (grid cells with kCell, else 0).
 size_t predict_all(const double* pos, const uint8_t* usable, size_t n, int k, Predictor pr, double s, double h,
-                   int threads, std::vector<Pred>& preds) {
+                   int threads, Pred* preds) {
   Grid g;
   g.build(pos, usable, n, h);
-  preds.assign(n, Pred());
-  for (Pred& p : preds)
-    for (uint32_t& v : p.near) v = ~uint32_t(0);
   threads = std::max(1, threads);
   if (n < 4096) threads = 1;
   std::vector<std::unique_ptr<Workspace>> ws;
@@ -356,6 +401,8 @@ size_t predict_all(const double* pos, const uint8_t* usable, size_t n, int k, Pr
 #endif
       predict_cell(g, size_t(c), fit, s, *ws[size_t(t)], preds);
     }
+    for (size_t i = 0; i < n; ++i)  // the points in no cell
+      if (!usable[i]) preds[i] = Pred::none();
     return g.cells();
   }
 #pragma omp parallel for schedule(dynamic, 2048) num_threads(threads)
@@ -518,8 +565,8 @@ Status encode_normals(const float* normals, size_t n, const std::vector<double>&
   const int k = params.neighbours > 0 ? std::max(kMinK, std::min(kMaxK, params.neighbours)) : kDefaultK;
   const Predictor pr = params.predictor == 0 ? kPlane : params.predictor == 1 ? kQuadric : kCell;
   const double h = choose_cell(positions.data(), usable.data(), n, k);
-  std::vector<Pred> preds;
-  const size_t groups = predict_all(positions.data(), usable.data(), n, k, pr, s, h, params.threads, preds);
+  std::unique_ptr<Pred[]> preds(new Pred[n]);
+  const size_t groups = predict_all(positions.data(), usable.data(), n, k, pr, s, h, params.threads, preds.get());
 
   auto m = std::make_unique<Models>();
   State st(n, groups);
@@ -619,11 +666,11 @@ Status decode_normals(const uint8_t* data, size_t size, size_t n, const std::vec
   // every point costs 3 decisions at least (valid, flip, zero cell; an invalid one 1 and 96 bits)
   if (3 * uint64_t(n) > uint64_t(body) * kMaxDecisionsPerByte || positions.size() != 3 * n || usable.size() != n)
     return fail(UVC_ERROR_CORRUPT, "cloud normals: the stream is too short for " + std::to_string(n) + " points");
-  std::vector<Pred> preds;
-  const size_t groups = predict_all(positions.data(), usable.data(), n, k, pr, s, h, threads, preds);
+  std::unique_ptr<Pred[]> preds(new Pred[n]);
+  const size_t groups = predict_all(positions.data(), usable.data(), n, k, pr, s, h, threads, preds.get());
   auto m = std::make_unique<Models>();
   State st(n, groups);
-  RangeDecoder rd(data + kHeader + 8, body);
+  Decoder rd(data + kHeader + 8, body);
   int prev_valid = 1;
   for (size_t i = 0; i < n; ++i) {
     float* dec = st.normals.data() + 3 * i;
@@ -643,9 +690,9 @@ Status decode_normals(const uint8_t* data, size_t size, size_t n, const std::vec
       reconstruct(cx.P, t1, t2, 0, 0, s, dec);
     } else if (!rd.decode(m->escape[cx.ctx_q])) {
       int64_t a, b;
-      image::decode_int(rd, m->a[cx.ctx_q][cx.ctx_a], a);
+      decode_int(rd, m->a[cx.ctx_q][cx.ctx_a], a);
       const int64_t aa = a < 0 ? -a : a;
-      image::decode_int(rd, m->b[cx.ctx_q][cx.ctx_a][std::min<int64_t>(aa, 2)], b, a == 0);
+      decode_int(rd, m->b[cx.ctx_q][cx.ctx_a][std::min<int64_t>(aa, 2)], b, a == 0);
       reconstruct(cx.P, t1, t2, a, b, s, dec);
       mag = uint32_t(std::min<int64_t>(aa + (b < 0 ? -b : b), 1024));
     } else {
@@ -658,8 +705,8 @@ Status decode_normals(const uint8_t* data, size_t size, size_t n, const std::vec
         const int f = (hi << 2) | (mid << 1) | rd.decode(m->face[3 + ((hi << 1) | mid)]);
         if (f > 5) return fail(UVC_ERROR_CORRUPT, "cloud normals: bad face at point " + std::to_string(i));
         int64_t a, b;
-        image::decode_int(rd, m->ea, a);
-        image::decode_int(rd, m->eb, b);
+        decode_int(rd, m->ea, a);
+        decode_int(rd, m->eb, b);
         double F[3], f1[3], f2[3];
         face_frame(f, F, f1, f2);
         reconstruct(F, f1, f2, a, b, s, dec);
