@@ -171,6 +171,38 @@ TEST(CloudCodec, EveryPredictorRoundTrips) {
   }
 }
 
+TEST(CloudCodec, DefaultNeighbourhoodIsTheSmallerOfBothEncodes) {
+  // With no k asked for, the encoder codes the normals with k 48 and k 16 and keeps the smaller
+  // stream: a noisy cloud (large patches average the noise) and a clean one (small patches follow
+  // the curvature) each get theirs, and the stream says which.
+  // Above 2^16 points the encoder decides on runs of the cloud, then codes it once: on these
+  // clouds, whose margins are wide, the same choice.
+  int small_won = 0, large_won = 0;
+  for (size_t count : {6000, 70000})
+  for (double noise : {3e-3, 0.0}) {
+    const Cloud c = make_cloud(count, 21, noise);
+    for (double bound : count > 10000 ? std::vector<double>{0.5} : std::vector<double>{0.06, 0.5}) {
+      Params p;
+      p.max_error_deg = bound;
+      Encoded chosen, k48, k16;
+      ASSERT_TRUE(encode(source_of(c), p, chosen).ok());
+      p.neighbours = 48;
+      ASSERT_TRUE(encode(source_of(c), p, k48).ok());
+      p.neighbours = 16;
+      ASSERT_TRUE(encode(source_of(c), p, k16).ok());
+      const bool small = k16.normals.size() < k48.normals.size();
+      (small ? small_won : large_won)++;
+      const Encoded& smaller = small ? k16 : k48;
+      EXPECT_EQ(chosen.normals, smaller.normals) << count << " points, noise " << noise << ", bound " << bound;
+      EXPECT_EQ(chosen.max_error_deg, smaller.max_error_deg);
+      p.neighbours = 0;
+      check_round_trip(c, p, chosen, decode_ok(chosen, c.count()));
+    }
+  }
+  EXPECT_GT(small_won, 0);  // both choices occur on these clouds
+  EXPECT_GT(large_won, 0);
+}
+
 TEST(CloudCodec, PredictionMakesNormalsCheap) {
   // the normals of a smooth surface cost far less than a fixed-rate code of the same bound
   // (about 2 log2(90 / bound) bits: 13.3 at 0.5 degrees)

@@ -34,7 +34,7 @@ struct Params {
   bool keep_order = false;    // false: the codec picks the order that codes best
   int threads = 1;
   // Design measurements (docs/cloud-codec.md); the defaults are the measured best.
-  int neighbours = 0;  // k of the normal predictor, 3 .. 64 (grid cells of about k / 4 points); 0: 48
+  int neighbours = 0;  // k of the normal predictor, 3 .. 64 (grid cells of about k / 4 points); 0: the smaller of 48 and 16
   int predictor = -1;  // 0: plane of the k nearest; 1: quadric fitted to the k nearest;
                        // 2 or -1: one quadric per grid cell, fitted to the 27 cells around it
 };

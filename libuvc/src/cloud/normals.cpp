@@ -28,6 +28,9 @@ constexpr uint8_t kVersion = 1;
 constexpr size_t kHeader = 28;
 constexpr int kNear = 8;             // nearest neighbours kept for orientation and contexts
 constexpr int kDefaultK = 48;        // cell-size target (docs/cloud-codec.md measures it)
+constexpr int kSmallK = 16;          // the other one the encoder tries: clean or finely detailed surfaces
+constexpr size_t kSearchWhole = size_t(1) << 16;  // up to this many points both k code the whole cloud,
+constexpr int kSamples = 4;                        // above it they code kSamples runs of n / 32 points
 constexpr int kMinK = 3, kMaxK = 64;
 constexpr int kQuality = 8;          // classes of the fit's expected error against the grid step
 constexpr int kActivity = image::kBuckets;
@@ -556,13 +559,15 @@ bool find_cell(const Normalized& v, int l, const double u[3], const double P[3],
 
 }  // namespace
 
-Status encode_normals(const float* normals, size_t n, const std::vector<double>& positions,
-                      const std::vector<uint8_t>& usable, const Params& params, std::vector<uint8_t>& out,
-                      double& max_error_deg) {
+namespace {
+
+// The stream for one neighbourhood size k (the cell-size target of the per-cell predictor).
+Status encode_normals_k(const float* normals, size_t n, const std::vector<double>& positions,
+                        const std::vector<uint8_t>& usable, const Params& params, int k, std::vector<uint8_t>& out,
+                        double& max_error_deg) {
   const double bound_deg = params.max_error_deg;
   const double R = bound_deg * (kPi / 180) - kMarginRad;
   const double s = R > 0 ? std::sqrt(2.0) * R * (1 - 1e-9) : 1e-9;
-  const int k = params.neighbours > 0 ? std::max(kMinK, std::min(kMaxK, params.neighbours)) : kDefaultK;
   const Predictor pr = params.predictor == 0 ? kPlane : params.predictor == 1 ? kQuadric : kCell;
   const double h = choose_cell(positions.data(), usable.data(), n, k);
   std::unique_ptr<Pred[]> preds(new Pred[n]);
@@ -646,6 +651,51 @@ Status encode_normals(const float* normals, size_t n, const std::vector<double>&
   write_header(out, pr, k, s, max_error_deg, h);
   append_body(out, rc.finish());
   return Status::success();
+}
+
+}  // namespace
+
+Status encode_normals(const float* normals, size_t n, const std::vector<double>& positions,
+                      const std::vector<uint8_t>& usable, const Params& params, std::vector<uint8_t>& out,
+                      double& max_error_deg) {
+  if (params.neighbours > 0)
+    return encode_normals_k(normals, n, positions, usable, params, std::max(kMinK, std::min(kMaxK, params.neighbours)),
+                            out, max_error_deg);
+  // Model no more than the scene needs: a noisy scan wants large patches (its noise averages out),
+  // a clean or finely detailed one small patches (curvature varies within a large one). The
+  // stream carries k, so the encoder tries both and keeps the smaller (docs/cloud-codec.md,
+  // "The neighbourhood, per cloud": k 16 against 48 on the bunny and on the generated scan).
+  if (n <= kSearchWhole) {
+    UVC_TRY(encode_normals_k(normals, n, positions, usable, params, kDefaultK, out, max_error_deg));
+    std::vector<uint8_t> small;
+    double small_max = 0;
+    UVC_TRY(encode_normals_k(normals, n, positions, usable, params, kSmallK, small, small_max));
+    if (small.size() < out.size()) {
+      out.swap(small);
+      max_error_deg = small_max;
+    }
+    return Status::success();
+  }
+  // A large cloud decides on samples: kSamples runs of n / 32 consecutive stored points, spread
+  // over the stored order (spatially compact runs in the reordered order, so at the cloud's own
+  // density), each coded alone with both k; the full cloud is then coded once (about 1.25 times
+  // the work of one k instead of 2).
+  const size_t run = n / 32;
+  size_t bytes[2] = {0, 0};
+  std::vector<double> pos;
+  std::vector<uint8_t> use, part;
+  for (int r = 0; r < kSamples; ++r) {
+    const size_t first = size_t(r) * (n - run) / (kSamples - 1);
+    pos.assign(positions.begin() + 3 * first, positions.begin() + 3 * (first + run));
+    use.assign(usable.begin() + first, usable.begin() + first + run);
+    for (int c = 0; c < 2; ++c) {
+      double ignored = 0;
+      UVC_TRY(encode_normals_k(normals + 3 * first, run, pos, use, params, c ? kSmallK : kDefaultK, part, ignored));
+      bytes[c] += part.size();
+    }
+  }
+  return encode_normals_k(normals, n, positions, usable, params, bytes[1] < bytes[0] ? kSmallK : kDefaultK, out,
+                          max_error_deg);
 }
 
 Status decode_normals(const uint8_t* data, size_t size, size_t n, const std::vector<double>& positions,
