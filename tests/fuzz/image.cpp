@@ -30,5 +30,21 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   FUZZ_CHECK(valid == d.valid_count, "%llu valid pixels, the description says %llu", (unsigned long long)valid, (unsigned long long)d.valid_count);
   FUZZ_CHECK(uvc_image_decode(data, size, nullptr, again.data(), nullptr, size_t(n), 2, &st) == UVC_OK && again == values, "second decode differs");
+  // A tiled file (codec 4): its last tile decoded alone gives the full decode's pixels.
+  uvc_info info;
+  info.struct_size = sizeof info;
+  if (uvc_inspect(data, size, &info, &st) == UVC_OK && info.codec == UVC_CODEC_IMAGE_TILES) {
+    const uint32_t t = 1u << info.window_bits, tx = (d.width - 1) / t, ty = (d.height - 1) / t;
+    const uint32_t w = d.width - tx * t, h = d.height - ty * t;
+    std::vector<float> txyz(size_t(w) * h * 3);
+    std::vector<uint8_t> tmask(size_t(w) * h);
+    FUZZ_CHECK(uvc_image_decode_tile(data, size, tx, ty, txyz.data(), nullptr, tmask.data(), size_t(w) * h, &st) == UVC_OK,
+               "decoded whole, its last tile alone: %s", st.message);
+    for (uint32_t y = 0; y < h; ++y)
+      for (uint32_t x = 0; x < w; ++x) {
+        const size_t p = size_t(ty * t + y) * d.width + tx * t + x, q = size_t(y) * w + x;
+        FUZZ_CHECK(tmask[q] == mask[p] && std::memcmp(&txyz[3 * q], &xyz[3 * p], 12) == 0, "tile pixel %u,%u differs", x, y);
+      }
+  }
   return 0;
 }
