@@ -175,7 +175,7 @@ TEST(CloudCodec, DefaultNeighbourhoodIsTheSmallerOfBothEncodes) {
   // With no k asked for, the encoder codes the normals with k 48 and k 16 and keeps the smaller
   // stream: a noisy cloud (large patches average the noise) and a clean one (small patches follow
   // the curvature) each get theirs, and the stream says which.
-  // Above 2^16 points the encoder decides on runs of the cloud, then codes it once: on these
+  // Above 2^15 points the encoder decides on runs of the cloud, then codes it once: on these
   // clouds, whose margins are wide, the same choice.
   int small_won = 0, large_won = 0;
   for (size_t count : {6000, 70000})

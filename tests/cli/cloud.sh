@@ -227,4 +227,10 @@ out=$("$UVC" decode "$d/cut.uvc" -o "$d/cut.ply" 2>&1); rc=$?
 printf 'ply\nformat binary_little_endian 1.0\nelement vertex 1000000\nproperty float x\nend_header\n' >"$d/short.ply"
 out=$("$UVC" encode "$d/short.ply" -o "$d/short.uvc" 2>&1); rc=$?
 { [ $rc -ge 1 ] && [ $rc -le 127 ] && [[ $out == *short.ply* ]] && [ ! -e "$d/short.uvc" ]; } || fail "PLY declaring more than it holds: rc $rc, '$out'"
+# Options of other codecs are refused on a cloud, never silently ignored (--as-set takes them).
+expect_fail cloudtile "fixed-rate tiles are for image inputs"  "$UVC" encode "$d/mesh_le.ply" -o "$d/out.uvc" --tile 16 --bits 16
+expect_fail cloudbits "--bits is an option of the fixed-rate"  "$UVC" encode "$d/mesh_le.ply" -o "$d/out.uvc" --bits 16
+expect_fail cloudquant "--quantizer is an option"              "$UVC" encode "$d/mesh_le.ply" -o "$d/out.uvc" --max-error 0.3 --quantizer sf
+expect_fail cloudlossless "--lossless is for 8- and 16-bit"    "$UVC" encode "$d/mesh_le.ply" -o "$d/out.uvc" --lossless
+"$UVC" encode "$d/mesh_le.ply" -o "$d/set.uvc" --bits 12 --as-set --quiet || fail "--bits with --as-set"
 finish "cli cloud"

@@ -34,4 +34,5 @@ expect_fail lossless  "do not take --lossless"                    "$UVC" encode 
 expect_fail asset     "do not take --as-set"                      "$UVC" encode "$d/map.png" -o "$d/out.uvc" --tile 16 --as-set
 expect_fail window    "do not take --window-bits"                 "$UVC" encode "$d/map.png" -o "$d/out.uvc" --tile 16 --window-bits 4
 expect_fail notimage  "is for normal-map inputs"                  "$UVC" encode "$d/a.uvc" -o "$d/out.uvc" --tile 16
+expect_fail predbits  "--bits is an option of the fixed-rate"    "$UVC" encode "$d/map.png" -o "$d/out.uvc" --max-error 0.5 --bits 12
 finish image_tiles

@@ -79,6 +79,11 @@ int run_cloud_encode(const EncodeArgs& a) {
   return run_guarded([&] {
     io::refuse_overwrite(a.output, {a.input});
     if (!a.permutation.empty()) throw Error("--permutation: a cloud file needs none (its points move with their properties); use --as-set for a set of normals");
+    if (a.tile > 0) throw Error(a.input + ": --tile: fixed-rate tiles are for image inputs");
+    if (a.lossless)
+      throw Error(a.input + ": --lossless is for 8- and 16-bit image inputs: a cloud's positions are lossless by default, its normals within --max-error");
+    if (!a.set_options.empty())
+      throw Error(a.input + ": " + a.set_options[0] + " is an option of the fixed-rate set codec: a point cloud is stored as a cloud file, its normals within --max-error (default 0.5 degrees); --as-set stores its normals alone as a set");
     CloudData d = io::read_cloud_data(a.input);
     io::CloudRoles r = io::cloud_roles(d, a.input);
     if (r.normal[0] < 0) {

@@ -499,6 +499,8 @@ bool encode_as_image(const EncodeArgs& a, std::string& why) {
 }
 
 int run_encode_image(const EncodeArgs& a) {
+  if (!encode_as_tiles(a) && !a.set_options.empty())
+    throw Error(a.input + ": " + a.set_options[0] + " is an option of the fixed-rate codecs: the image layout's predictive codec takes --max-error or --lossless; give --tile for fixed-rate tiles or --as-set for a set");
   io::refuse_overwrite(a.output, {a.input});
   ImageInput in = read_image_input(a.input, a.image);
   const uvc_image_desc& d = in.desc;

@@ -136,7 +136,11 @@ int main(int argc, char** argv) {
   bench->add_option("--python", ba.python, "the Python with matplotlib that draws the charts (default /usr/bin/python3)");
 
   CLI11_PARSE(app, argc, argv);
-  if (*enc) return run_encode(e);
+  if (*enc) {
+    for (const char* o : {"--quantizer", "--bits", "--window-bits", "--no-mapping", "--precise", "--margin"})
+      if (enc->count(o) > 0) e.set_options.push_back(o);
+    return run_encode(e);
+  }
   if (*dec) return run_decode(d);
   if (*st) return run_stat(s);
   if (*bench) {

@@ -29,7 +29,7 @@ constexpr size_t kHeader = 28;
 constexpr int kNear = 8;             // nearest neighbours kept for orientation and contexts
 constexpr int kDefaultK = 48;        // cell-size target (docs/cloud-codec.md measures it)
 constexpr int kSmallK = 16;          // the other one the encoder tries: clean or finely detailed surfaces
-constexpr size_t kSearchWhole = size_t(1) << 16;  // up to this many points both k code the whole cloud,
+constexpr size_t kSearchWhole = size_t(1) << 15;  // up to this many points both k code the whole cloud,
 constexpr int kSamples = 4;                        // above it they code kSamples runs of n / 32 points
 constexpr int kMinK = 3, kMaxK = 64;
 constexpr int kQuality = 8;          // classes of the fit's expected error against the grid step
