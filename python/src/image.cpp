@@ -97,6 +97,9 @@ py::bytes encode_image(const py::array& pixels, const py::object& mask, const py
   p.lossless = options["lossless"].cast<bool>() ? 1 : 0;
   p.max_error_deg = options["max_error"].cast<double>();
   p.threads = effective_threads(options["threads"].cast<uint32_t>());
+  p.tile_size = options["tile"].cast<uint32_t>();  // 0: the predictive codec
+  p.bits = options["bits"].cast<uint32_t>();
+  p.quantizer = options["quantizer"].cast<uint32_t>();
   const py::object meta_obj = options["metadata"];
   const Bytes meta = meta_obj.is_none() ? Bytes{nullptr, 0} : bytes_of(meta_obj);
   // The raw pixels and some room, as the command line sizes it; the exact size on a second try.
@@ -161,6 +164,36 @@ py::tuple decode_image(const py::array& data, bool floats, uint32_t threads, uin
   return py::make_tuple(values, mask);
 }
 
+// One tile of a tiled file (codec 4) alone: (values of the file's pixel type, or float32 with
+// floats; its mask), each (h, w, ...) for the tile's own size (the last row and column of tiles
+// may be smaller).
+py::tuple decode_image_tile(const py::array& data, uint32_t tile_x, uint32_t tile_y, bool floats, uint64_t max_count) {
+  const Bytes src = bytes_of(data);
+  const uvc_image_desc d = describe_image(src, max_count, nullptr, nullptr);
+  uvc_info i;
+  i.struct_size = sizeof i;
+  uvc_status st;
+  check(uvc_inspect(src.data, src.size, &i, &st), st);
+  if (i.codec != UVC_CODEC_IMAGE_TILES) raise(UVC_ERROR_UNSUPPORTED, "decode_image_tile: the file is an image file without tiles (use decode_image)");
+  const uint64_t t = uint64_t(1) << i.window_bits;
+  if (tile_x >= (d.width + t - 1) / t || tile_y >= (d.height + t - 1) / t)
+    raise(UVC_ERROR_ARGUMENT, "decode_image_tile: tile (" + std::to_string(tile_x) + ", " + std::to_string(tile_y) + ") lies outside the image's " +
+                                  std::to_string((d.width + t - 1) / t) + " x " + std::to_string((d.height + t - 1) / t) + " tiles");
+  const py::ssize_t w = py::ssize_t(std::min<uint64_t>(t, d.width - tile_x * t)), h = py::ssize_t(std::min<uint64_t>(t, d.height - tile_y * t));
+  const py::ssize_t nc = floats ? 3 : 3 + d.alpha;
+  py::array values(floats ? py::dtype::of<float>() : py::dtype(dtype_name(d.pixel_type)), {h, w, nc});
+  py::array_t<bool> mask({h, w});
+  uvc_code code;
+  {
+    CCall call;
+    void* v = values.mutable_data();
+    code = uvc_image_decode_tile(src.data, src.size, tile_x, tile_y, floats ? static_cast<float*>(v) : nullptr, floats ? nullptr : v,
+                                 reinterpret_cast<uint8_t*>(mask.mutable_data()), size_t(h) * size_t(w), &st);
+  }
+  check(code, st);
+  return py::make_tuple(values, mask);
+}
+
 }  // namespace
 
 namespace uvcodec_py {
@@ -196,6 +229,10 @@ py::dict image_info(const Bytes& src, const uvc_info& i) {
   j["bits_per_pixel"] = i.bits_per_vector;
   j["declared_max_error_deg"] = i.max_error_deg;
   j["max_error_deg"] = i.max_error_deg;
+  if (i.codec == UVC_CODEC_IMAGE_TILES) {  // as uvc stat reports them
+    j["tile_size"] = uint32_t(1) << i.window_bits;
+    j["bits"] = i.bits;
+  }
   py::dict e;
   e["dtype"] = dtype_name(d.pixel_type);
   e["space"] = space_name(d.space);
@@ -235,6 +272,7 @@ void bind_images(py::module_& m) {
   m.attr("IMAGE_COLOR_ENCODED") = int(UVC_IMAGE_COLOR_ENCODED);
   m.def("encode_image", &encode_image, py::arg("pixels"), py::arg("mask").none(true), py::arg("options"));
   m.def("decode_image", &decode_image, py::arg("data"), py::arg("floats"), py::arg("threads"), py::arg("max_count"));
+  m.def("decode_image_tile", &decode_image_tile, py::arg("data"), py::arg("tile_x"), py::arg("tile_y"), py::arg("floats"), py::arg("max_count"));
 }
 
 }  // namespace uvcodec_py

@@ -30,7 +30,7 @@ import numpy as np
 from . import _core
 from ._errors import Code, Error, argument_error
 
-__all__ = ["encode", "decode", "info", "file_order", "encode_image", "decode_image", "encode_cloud", "decode_cloud",
+__all__ = ["encode", "decode", "info", "file_order", "encode_image", "decode_image", "decode_image_tile", "encode_cloud", "decode_cloud",
            "Error", "Code", "FORMAT_VERSION"]
 
 #: The library's version (uvc.h's UVC_VERSION_*).
@@ -264,7 +264,8 @@ def _ints(value: Any, name: str, n: int, signed: Tuple[bool, ...]) -> Tuple[int,
 def encode_image(normals: Any, *, mask: Any = None, max_error: Optional[float] = None, lossless: bool = False, threads: int = 0,
                  space: str = "unknown", flip_y: bool = False, color_encoded: bool = False, channels: Optional[Sequence[str]] = None,
                  layer: str = "", part: int = 0, origin: Tuple[int, int] = (0, 0),
-                 display_window: Optional[Tuple[int, int, int, int]] = None, metadata: Any = None) -> bytes:
+                 display_window: Optional[Tuple[int, int, int, int]] = None, metadata: Any = None,
+                 tile: Optional[int] = None, bits: int = 16, quantizer: str = "oct") -> bytes:
     """Compresses a normal map into the bytes of a .uvc image file (format 1.1, layout 1).
 
     normals: an (H, W, 3) array-like, row y column x; (H, W, 4) carries a 4th component, alpha,
@@ -280,6 +281,10 @@ def encode_image(normals: Any, *, mask: Any = None, max_error: Optional[float] =
         pixel type, is within it of its source. Needed unless ``lossless``.
     lossless: uint8 and uint16 codes restored bit for bit (``max_error`` ignored).
     threads: OpenMP threads for this call, 0 for OpenMP's default; the bytes do not depend on it.
+    tile: fixed-rate tiles instead (format 1.2, ``uvc encode --tile``): each tile x tile block (a
+        power of two, 8..256) its own cap and ``bits``-bit codes of ``quantizer`` ("oct" or "sf"),
+        any tile decodable alone (:func:`decode_image_tile`); no ``max_error`` or ``lossless`` then
+        (the file declares the max error it measured).
 
     The description, stored and reported by ``info(data)["image"]`` under the same names:
     space ("tangent", "world" or "unknown"); flip_y (the source's y pointed down, DirectX style:
@@ -295,7 +300,14 @@ def encode_image(normals: Any, *, mask: Any = None, max_error: Optional[float] =
     """
     pixels, pixel_type = _as_pixels(normals)
     m = _as_mask(mask, pixels.shape[:2])
-    if not lossless:
+    if tile is not None:
+        if max_error is not None or lossless:
+            raise argument_error("tile: fixed-rate tiles take bits and quantizer, not max_error or lossless")
+        if isinstance(tile, bool) or not isinstance(tile, (int, np.integer)) or not 8 <= int(tile) <= 256 or int(tile) & (int(tile) - 1):
+            raise argument_error(f"tile must be a power of two in 8..256, got {tile!r}")
+        if quantizer not in _core.QUANTIZERS:
+            raise argument_error(f"unknown quantizer {quantizer!r} (oct or sf)")
+    elif not lossless:
         if max_error is None:
             raise argument_error("encode_image needs max_error (degrees) or lossless=True")
         if not 0 < float(max_error) < 90:
@@ -313,7 +325,7 @@ def encode_image(normals: Any, *, mask: Any = None, max_error: Optional[float] =
     options = {
         "pixel_type": pixel_type,
         "lossless": bool(lossless),
-        "max_error": 0.5 if lossless else float(max_error),
+        "max_error": 0.5 if lossless or tile is not None else float(max_error),
         "threads": _count(threads, "threads"),
         "space": _core.SPACES[space],
         "flags": (_core.IMAGE_FLIP_Y if flip_y else 0) | (_core.IMAGE_COLOR_ENCODED if color_encoded else 0),
@@ -322,6 +334,9 @@ def encode_image(normals: Any, *, mask: Any = None, max_error: Optional[float] =
         "channels": None if channels is None else list(channels),
         "x": x, "y": y, "full_x": full[0], "full_y": full[1], "full_width": full[2], "full_height": full[3],
         "metadata": None if metadata is None else _as_bytes(metadata),
+        "tile": 0 if tile is None else int(tile),
+        "bits": _count(bits, "bits"),
+        "quantizer": _core.QUANTIZERS.get(quantizer, 0),
     }
     return _core.encode_image(pixels, None if m is None else m.view(np.uint8), options)
 
@@ -342,6 +357,19 @@ def decode_image(data: Any, *, floats: bool = False, threads: int = 0, max_count
     """
     b = _as_bytes(data)
     return tuple(_core.decode_image(b, bool(floats), _count(threads, "threads"), _max_count(max_count, b)))
+
+
+def decode_image_tile(data: Any, tile_x: int, tile_y: int, *, floats: bool = False, max_count: Optional[int] = None) -> Tuple[np.ndarray, np.ndarray]:
+    """One tile of a tiled image file (``encode_image(..., tile=T)``) decoded alone: (normals,
+    mask) of the tile's pixels, bit for bit what :func:`decode_image` gives there; the tiles of
+    the last row and column may be smaller than T x T. Tile (tx, ty) covers x in [tx T, (tx + 1) T)
+    and y likewise; ``info(data)["tile_size"]`` is T. Only the bytes of that tile are read (and
+    checked). Pixels without a normal get the background values when the file has one set for
+    all, else 0 (their per-pixel values need the whole image). Raises :class:`Error`:
+    ``Code.UNSUPPORTED`` for a file without tiles, ``Code.ARGUMENT`` for a tile outside the image.
+    """
+    b = _as_bytes(data)
+    return tuple(_core.decode_image_tile(b, _count(tile_x, "tile_x"), _count(tile_y, "tile_y"), bool(floats), _max_count(max_count, b)))
 
 
 # ---- clouds (layout 2) -------------------------------------------------------------------------

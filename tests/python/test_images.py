@@ -234,3 +234,42 @@ def test_other_layouts_are_not_images():
     with pytest.raises(Error) as e:
         uvcodec.decode_image(uvcodec.encode(v))
     assert e.value.code == Code.UNSUPPORTED
+
+
+# ---- fixed-rate tiles (format 1.2) ----------------------------------------------------------------
+
+@pytest.mark.parametrize("dtype,quantizer,tile", [(np.float32, "oct", 16), (np.float16, "sf", 8), (np.uint8, "oct", 32)])
+def test_tiles_round_trip_and_each_tile_decodes_alone(dtype, quantizer, tile):
+    n, mask = normal_map(h=45, w=70)  # tiles of the last row and column are partial
+    n[~mask] = 0
+    src = n.astype(dtype) if dtype != np.uint8 else codes(n, np.uint8)
+    data = uvcodec.encode_image(src, mask=mask, tile=tile, bits=14, quantizer=quantizer)
+    back, inf = check(src, mask, data, dtype)
+    assert inf["codec"] == "fixed-rate-tiles" and inf["tile_size"] == tile and inf["bits"] == 14
+    assert inf["quantizer"] == quantizer and inf["format_version"] == "1.2"
+    for ty in range(-(-45 // tile)):
+        for tx in range(-(-70 // tile)):
+            v, m = uvcodec.decode_image_tile(data, tx, ty)
+            region = (slice(ty * tile, (ty + 1) * tile), slice(tx * tile, (tx + 1) * tile))
+            assert np.array_equal(m, mask[region])
+            assert np.array_equal(v, back[region])  # bit for bit (the background is constant here)
+    f, _ = uvcodec.decode_image_tile(data, 0, 0, floats=True)
+    assert f.dtype == np.float32 and f.shape[2] == 3
+
+
+def test_tiles_refusals():
+    n, mask = normal_map(h=20, w=20)
+    for kw in ({"tile": 12}, {"tile": 4}, {"tile": 512}, {"tile": True}, {"tile": 16, "max_error": 0.5},
+               {"tile": 16, "lossless": True}, {"tile": 16, "quantizer": "hex"}, {"tile": 16, "bits": 40}):
+        with pytest.raises(Error) as e:
+            uvcodec.encode_image(n, **kw)
+        assert e.value.code == Code.ARGUMENT, kw
+    data = uvcodec.encode_image(n, tile=16)
+    with pytest.raises(Error) as e:
+        uvcodec.decode_image_tile(data, 2, 0)
+    assert e.value.code == Code.ARGUMENT
+    with pytest.raises(Error) as e:
+        uvcodec.decode_image_tile(uvcodec.encode_image(n, max_error=0.5), 0, 0)
+    assert e.value.code == Code.UNSUPPORTED
+    with pytest.raises(Error):
+        uvcodec.decode_image_tile(data[:-3], 0, 0)
