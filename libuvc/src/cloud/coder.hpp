@@ -1,8 +1,6 @@
 // Shared pieces of the cloud codec's streams (docs/cloud-codec.md): the image codec's adaptive
-// binary range coder (image/range_coder.hpp: its encoder and models reused; its decoder's
-// arithmetic, bit for bit, written here without branches on the decoded bit), a signed-integer
-// model wide enough for 64-bit deltas, the order-preserving map of float bits to integers, and
-// little-endian header helpers.
+// binary range coder (image/range_coder.hpp), a signed-integer model wide enough for 64-bit
+// deltas, the order-preserving map of float bits to integers, and little-endian header helpers.
 #pragma once
 
 #include "image/range_coder.hpp"
@@ -20,11 +18,6 @@ using image::Bit;
 using image::IntModel;
 using image::RangeEncoder;
 
-#if defined(__GNUC__) || defined(__clang__)
-#define UVC_CLOUD_INLINE inline __attribute__((always_inline))
-#else
-#define UVC_CLOUD_INLINE inline
-#endif
 
 inline int magnitude_class(uint64_t a) {  // floor(log2(a)), a >= 1
 #if defined(__GNUC__) || defined(__clang__)
@@ -36,94 +29,10 @@ inline int magnitude_class(uint64_t a) {  // floor(log2(a)), a >= 1
 #endif
 }
 
-// Bit::update after decoding a bit (mask: all ones for a 1) whose model held p: p moves by p >> shift
-// towards 0 (bit 1) or by (kOne - p) >> shift towards kOne, then is clamped; the same states.
-UVC_CLOUD_INLINE void adapt(Bit& b, uint32_t p, uint32_t mask) {
-  static constexpr uint8_t kShift[41] = {1, 2, 3, 3, 4, 4, 4, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5,
-                                         5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 6};
-  const unsigned n = b.n, s = kShift[n];
-  const int up = int(image::kOne - p) >> s, down = int(p) >> s;
-  int v = int(p) + up - int(uint32_t(up + down) & mask);
-  v = v < int(image::kPMin) ? int(image::kPMin) : v;
-  v = v > int(image::kOne - image::kPMin) ? int(image::kOne - image::kPMin) : v;
-  b.p = uint16_t(v);
-  b.n = uint8_t(n + (n < 40));
-}
+// The image codec's decoder (branch-free on the decoded bit, inlined: image/range_coder.hpp).
+using Decoder = image::RangeDecoder;
 
-// image::RangeDecoder's decoding, giving the same bits and the same model states, with the
-// decoded bit selecting by masks rather than by branches (the bits of a position difference are
-// close to random, so a branch on them mispredicts about half the time). Every member is inlined,
-// so that a decoder local to a function lives in registers.
-class Decoder {
- public:
-  Decoder(const uint8_t* p, size_t n) : p_(p), end_(p + n) {
-    for (int i = 0; i < 5; ++i) code_ = (code_ << 8) | next();
-    if (n < 5 || p[0] != 0) over_ = image::kSlack + 1;  // the encoder's first byte is always 0
-  }
-  UVC_CLOUD_INLINE int decode(Bit& b) {
-    const uint32_t p = b.p;
-    const uint32_t bound = (range_ >> image::kProbBits) * p;
-    const uint32_t bit = code_ >= bound;
-    const uint32_t mask = 0u - bit;
-    code_ -= bound & mask;
-    range_ = bound + ((range_ - 2 * bound) & mask);  // bit ? range - bound : bound (mod 2^32)
-    adapt(b, p, mask);
-    if (range_ < image::kTop) {  // at most twice: a decision keeps at least kPMin / kOne of the range
-      range_ <<= 8;
-      code_ = (code_ << 8) | next();
-      if (range_ < image::kTop) {
-        range_ <<= 8;
-        code_ = (code_ << 8) | next();
-      }
-    }
-    return int(bit);
-  }
-  // n raw bits (n <= 24), most significant first.
-  UVC_CLOUD_INLINE uint32_t decode_direct(int n) {
-    uint32_t v = 0;
-    for (int i = 0; i < n; ++i) {
-      range_ >>= 1;
-      const uint32_t bit = code_ >= range_;
-      code_ -= range_ & (0u - bit);
-      v = (v << 1) | bit;
-      while (range_ < image::kTop) {
-        range_ <<= 8;
-        code_ = (code_ << 8) | next();
-      }
-    }
-    return v;
-  }
-  // False once the stream has been read past its end by more than the encoder's flush allows.
-  bool ok() const { return over_ <= image::kSlack; }
-
- private:
-  UVC_CLOUD_INLINE uint32_t next() {
-    if (p_ < end_) return *p_++;
-    ++over_;
-    return 0;
-  }
-  const uint8_t* p_;
-  const uint8_t* end_;
-  uint32_t code_ = 0;
-  uint32_t range_ = 0xFFFFFFFFu;
-  int over_ = 0;
-};
-
-// image::decode_int on a Decoder: zero flag (unless known non-zero), sign, unary class, top bit,
-// the rest raw.
-UVC_CLOUD_INLINE void decode_int(Decoder& rd, IntModel& m, int64_t& r, bool known_nonzero = false) {
-  r = 0;
-  if (!known_nonzero && !rd.decode(m.zero)) return;
-  const bool neg = rd.decode(m.sign);
-  int e = 0;
-  while (e < image::kMaxClass && rd.decode(m.cls[e])) ++e;
-  uint64_t a = 1;
-  if (e > 0) {
-    a = (uint64_t(1) << e) | (uint64_t(rd.decode(m.top[e])) << (e - 1));
-    if (e > 1) a |= rd.decode_direct(e - 1);
-  }
-  r = neg ? -int64_t(a) : int64_t(a);
-}
+using image::decode_int;  // zero flag (unless known non-zero), sign, unary class, top bit, the rest raw
 
 // A decision costs at least 0.00282 bits, so n bytes hold at most n * 2840 of them: a decoder
 // refuses a count of points the bytes cannot hold before it allocates (image/range_coder.hpp).
@@ -145,7 +54,7 @@ inline void put_raw(RangeEncoder& rc, uint64_t v, int n) {
     rc.encode_direct(uint32_t((v >> n) & ((uint64_t(1) << c) - 1)), c);
   }
 }
-UVC_CLOUD_INLINE uint64_t get_raw(Decoder& rd, int n) {
+UVC_CODER_INLINE uint64_t get_raw(Decoder& rd, int n) {
   uint64_t v = 0;
   while (n > 0) {
     const int c = n > 24 ? 24 : n;
@@ -189,7 +98,7 @@ inline void encode_wide(RangeEncoder& rc, BitWriter& raw, WideModel& m, uint64_t
   rc.encode(m.top[e], int((a >> (e - 1)) & 1));
   if (e > 1) put_bits(raw, a, e - 1);
 }
-UVC_CLOUD_INLINE uint64_t decode_wide(Decoder& rd, BitReader& raw, WideModel& m) {
+UVC_CODER_INLINE uint64_t decode_wide(Decoder& rd, BitReader& raw, WideModel& m) {
   if (!rd.decode(m.zero)) return 0;
   const bool neg = rd.decode(m.sign);
   unsigned node = 1;

@@ -13,6 +13,12 @@
 #include <cstdint>
 #include <vector>
 
+#if defined(__GNUC__) || defined(__clang__)
+#define UVC_CODER_INLINE inline __attribute__((always_inline))
+#else
+#define UVC_CODER_INLINE inline
+#endif
+
 namespace uvc::detail::image {
 
 constexpr int kProbBits = 15;
@@ -26,11 +32,11 @@ constexpr uint64_t kMaxDecisionsPerByte = 2840;
 // One adaptive binary context: probability of a 0 and how many bits it has seen (capped at 40,
 // from where the shift stays 6).
 struct Bit {
+  static constexpr uint8_t kShift[41] = {1, 2, 3, 3, 4, 4, 4, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5,
+                                         5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 6};
   uint16_t p = kOne / 2;
   uint8_t n = 0;
   void update(int bit) {
-    static constexpr uint8_t kShift[41] = {1, 2, 3, 3, 4, 4, 4, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5,
-                                           5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 5, 6};
     const int s = kShift[n];
     n = uint8_t(n + (n < 40));
     int v = p;
@@ -38,6 +44,17 @@ struct Bit {
     v = v < int(kPMin) ? int(kPMin) : v;
     v = v > int(kOne - kPMin) ? int(kOne - kPMin) : v;
     p = uint16_t(v);
+  }
+  // update() after a decoded bit given as a mask (all ones for a 1) while the model held p0: the
+  // same states, without a branch on the bit (RangeDecoder).
+  UVC_CODER_INLINE void update_masked(uint32_t p0, uint32_t mask) {
+    const unsigned s = kShift[n];
+    const int up = int(kOne - p0) >> s, down = int(p0) >> s;
+    int v = int(p0) + up - int(uint32_t(up + down) & mask);
+    v = v < int(kPMin) ? int(kPMin) : v;
+    v = v > int(kOne - kPMin) ? int(kOne - kPMin) : v;
+    p = uint16_t(v);
+    n = uint8_t(n + (n < 40));
   }
 };
 
@@ -95,18 +112,24 @@ class RangeEncoder {
   uint64_t cache_size_ = 1;
 };
 
+// The decoder selects by masks rather than by branches on the decoded bit (the bits of a noisy
+// residual or a position difference are close to random, so a branch on them mispredicts about
+// half the time), and every member is inlined, so that a decoder local to a function lives in
+// registers. Bit for bit the arithmetic and the model states of RangeEncoder's decisions.
 class RangeDecoder {
  public:
   RangeDecoder(const uint8_t* p, size_t n) : p_(p), end_(p + n) {
     for (int i = 0; i < 5; ++i) code_ = (code_ << 8) | next();
     if (n < 5 || p[0] != 0) over_ = kSlack + 1;  // the encoder's first byte is always 0
   }
-  int decode(Bit& b) {
-    const uint32_t bound = (range_ >> kProbBits) * b.p;
-    const int bit = code_ >= bound;
-    code_ -= bit ? bound : 0;
-    range_ = bit ? range_ - bound : bound;
-    b.update(bit);
+  UVC_CODER_INLINE int decode(Bit& b) {
+    const uint32_t p = b.p;
+    const uint32_t bound = (range_ >> kProbBits) * p;
+    const uint32_t bit = code_ >= bound;
+    const uint32_t mask = 0u - bit;
+    code_ -= bound & mask;
+    range_ = bound + ((range_ - 2 * bound) & mask);  // bit ? range - bound : bound (mod 2^32)
+    b.update_masked(p, mask);
     if (range_ < kTop) {  // at most twice: a decision keeps at least kPMin / kOne of the range
       range_ <<= 8;
       code_ = (code_ << 8) | next();
@@ -115,14 +138,15 @@ class RangeDecoder {
         code_ = (code_ << 8) | next();
       }
     }
-    return bit;
+    return int(bit);
   }
-  uint32_t decode_direct(int n) {
+  // n raw bits (n <= 24), most significant first.
+  UVC_CODER_INLINE uint32_t decode_direct(int n) {
     uint32_t v = 0;
     for (int i = 0; i < n; ++i) {
       range_ >>= 1;
       const uint32_t bit = code_ >= range_;
-      if (bit) code_ -= range_;
+      code_ -= range_ & (0u - bit);
       v = (v << 1) | bit;
       if (range_ < kTop) {  // once at most: range_ was at least kTop before the halving
         range_ <<= 8;
@@ -135,7 +159,7 @@ class RangeDecoder {
   bool ok() const { return over_ <= kSlack; }
 
  private:
-  uint32_t next() {
+  UVC_CODER_INLINE uint32_t next() {
     if (p_ < end_) return *p_++;
     ++over_;
     return 0;
