@@ -7,6 +7,7 @@
 #include "image/image_file.hpp"
 #include "internal/container.hpp"
 #include "splitmix.hpp"
+#include "support/image_files.hpp"
 
 #include <uvc/uvc.h>
 
@@ -31,9 +32,12 @@ using uvc::detail::image::half_to_float;
 
 namespace {
 
+using uvc_test::decode;
+using uvc_test::vsize;
+using Dec = uvc_test::Decoded;
+
 using uvc_test::Rand;
 
-size_t vsize(uint32_t t) { return t == UVC_PIXEL_F32 ? 4 : t == UVC_PIXEL_U8 ? 1 : 2; }
 bool is_code(uint32_t t) { return t == UVC_PIXEL_U8 || t == UVC_PIXEL_U16; }
 double top(uint32_t t) { return t == UVC_PIXEL_U8 ? 255.0 : 65535.0; }
 
@@ -121,23 +125,6 @@ std::vector<uint8_t> encode(const Img& m, const uvc_image_params& p, const std::
   return out;
 }
 
-struct Dec {
-  uvc_image_desc d;
-  std::vector<float> xyz;
-  std::vector<uint8_t> values, mask;
-};
-
-uvc_code decode(const std::vector<uint8_t>& f, Dec& out, uint32_t threads = 1) {
-  uvc_image_desc_init(&out.d);
-  uvc_status st;
-  const uvc_code c = uvc_image_inspect(f.data(), f.size(), &out.d, nullptr, 0, nullptr, &st);
-  if (c != UVC_OK) return c;
-  const size_t n = size_t(out.d.width) * out.d.height;
-  out.xyz.assign(n * 3, -7.0f);
-  out.values.assign(n * (3 + out.d.alpha) * vsize(out.d.pixel_type), 0xAB);
-  out.mask.assign(n, 9);
-  return uvc_image_decode(f.data(), f.size(), out.xyz.data(), out.values.data(), out.mask.data(), n, threads, &st);
-}
 
 // The largest angle, over the pixels with a normal, between the source (normalized in double) and
 // what decode wrote in the pixel type; -1 when a pixel without a normal did not come back as held.
@@ -418,14 +405,7 @@ TEST(ImageFile, BadArgumentsHaveClearCodes) {
   EXPECT_NE(std::string(st.message).find("not an image"), std::string::npos) << st.message;
 }
 
-namespace {
-// Rewrites header byte `at` and the header checksum.
-std::vector<uint8_t> with_header_byte(std::vector<uint8_t> f, size_t at, uint8_t value) {
-  f[at] = value;
-  uvc::detail::store_le(f.data() + 64, uvc::detail::check32(f.data(), 64), 4);
-  return f;
-}
-}  // namespace
+using uvc_test::with_header_byte;
 
 TEST(ImageFile, UnknownLayoutsAndPairingsAreUnsupported) {
   const std::vector<uint8_t> img = encode(make(5, 4, UVC_PIXEL_F32, 70), params(0.1));
@@ -502,13 +482,7 @@ std::string expected_text(const uvc_image_desc& d, const std::vector<uint8_t>& m
     << d.full_x << "," << d.full_y << "," << d.full_width << "x" << d.full_height << " flags " << d.flags << " space " << d.space << " channels";
   for (uint32_t c = 0; c < 3 + d.alpha; ++c) o << " " << d.channels[c];
   o << "\n";
-  const size_t step = (3 + d.alpha) * vsize(d.pixel_type);
-  for (size_t p = 0; p < mask.size(); ++p) {
-    o << int(mask[p]);
-    char h[4];
-    for (size_t k = 0; k < step; ++k) std::snprintf(h, sizeof h, " %02x", values[p * step + k]), o << h;
-    o << "\n";
-  }
+  uvc_test::write_pixels(o, mask, values, (3 + d.alpha) * vsize(d.pixel_type));
   return o.str();
 }
 

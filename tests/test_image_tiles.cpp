@@ -8,6 +8,7 @@
 #include "internal/container.hpp"
 #include "splitmix.hpp"
 #include "support/golden.hpp"
+#include "support/image_files.hpp"
 
 #include <uvc/uvc.h>
 
@@ -27,9 +28,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
+using uvc_test::decode;
+using uvc_test::vsize;
+using uvc_test::with_header_byte;
+using uvc_test::Decoded;
+
 using uvc_test::Rand;
 
-size_t vsize(uint32_t t) { return t == UVC_PIXEL_F32 ? 4 : t == UVC_PIXEL_U8 ? 1 : 2; }
 double top(uint32_t t) { return t == UVC_PIXEL_U8 ? 255.0 : 65535.0; }
 bool is_code(uint32_t t) { return t == UVC_PIXEL_U8 || t == UVC_PIXEL_U16; }
 
@@ -109,21 +114,6 @@ std::vector<uint8_t> encode(const Image& m, const uvc_image_params& p) {
   return f;
 }
 
-struct Decoded {
-  uvc_image_desc d;
-  std::vector<float> xyz;
-  std::vector<uint8_t> values, mask;
-};
-uvc_code decode(const std::vector<uint8_t>& f, Decoded& out, uint32_t threads = 1) {
-  uvc_image_desc_init(&out.d);
-  const uvc_code c = uvc_image_inspect(f.data(), f.size(), &out.d, nullptr, 0, nullptr, nullptr);
-  if (c != UVC_OK) return c;
-  const size_t n = size_t(out.d.width) * out.d.height;
-  out.xyz.assign(3 * n, -7.0f);
-  out.values.assign(n * (3 + out.d.alpha) * vsize(out.d.pixel_type), 0xAB);
-  out.mask.assign(n, 9);
-  return uvc_image_decode(f.data(), f.size(), out.xyz.data(), out.values.data(), out.mask.data(), n, threads, nullptr);
-}
 
 // The largest error over the pixels with a normal (degrees, as the encoder measures: the source
 // normalized in double against the written value), or -1 when the mask, a background value, alpha
@@ -219,11 +209,6 @@ size_t payload_size(const std::vector<uint8_t>& f) {
   uvc::detail::ParsedFile pf;
   EXPECT_TRUE(uvc::detail::parse_file(f.data(), f.size(), pf).ok());
   return size_t(pf.find(uvc::detail::kTagData)->payload_size);
-}
-std::vector<uint8_t> with_header_byte(std::vector<uint8_t> f, size_t at, uint8_t value) {
-  f[at] = value;
-  uvc::detail::store_le(f.data() + 64, uvc::detail::check32(f.data(), 64), 4);
-  return f;
 }
 
 }  // namespace
@@ -487,13 +472,7 @@ std::string expected_text(const uvc_image_desc& d, const std::vector<uint8_t>& m
   char m[32];
   std::snprintf(m, sizeof m, "%.17g", d.max_error_deg);
   o << m << "\n";
-  const size_t step = (3 + d.alpha) * vsize(d.pixel_type);
-  for (size_t p = 0; p < mask.size(); ++p) {
-    o << int(mask[p]);
-    char h[4];
-    for (size_t k = 0; k < step; ++k) std::snprintf(h, sizeof h, " %02x", values[p * step + k]), o << h;
-    o << "\n";
-  }
+  uvc_test::write_pixels(o, mask, values, (3 + d.alpha) * vsize(d.pixel_type));
   return o.str();
 }
 
