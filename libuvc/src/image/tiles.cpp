@@ -357,6 +357,7 @@ Status decode(const uint8_t* data, size_t size, int threads, Decoded& out) {
   out.max_error_deg = L.max_error_deg;
   const uint64_t tiles = uint64_t(L.tiles_x) * L.tiles_y;
   std::vector<Status> st(size_t(tiles), Status::success());
+  (void)threads;  // read by the pragma only, which a build without OpenMP ignores
 #pragma omp parallel for num_threads(std::max(1, threads)) schedule(dynamic, 1)
   for (int64_t i = 0; i < int64_t(tiles); ++i) {
     const uint32_t tx = uint32_t(uint64_t(i) % L.tiles_x), ty = uint32_t(uint64_t(i) / L.tiles_x);
