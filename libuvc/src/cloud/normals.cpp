@@ -180,7 +180,7 @@ struct Patch {
 constexpr int kMoments = 24;
 #if (defined(__GNUC__) || defined(__clang__))
 typedef double V4 __attribute__((vector_size(32)));
-#if defined(__x86_64__) && defined(__GLIBC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+#if defined(__x86_64__) && defined(__GLIBC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__) && !defined(UVC_NO_CLONES)
 __attribute__((target_clones("avx2", "default")))
 #endif
 void moments(const double* q, int m, const Patch& f, double inv_r, double out[kMoments]) {
