@@ -50,25 +50,9 @@ PixelType public_type(io::PixelType t) {
   }
 }
 
-// The data and display windows between NormalImage, io::ImageLayout and uvc_image_desc (a display
-// window of size 0 is the data window).
-template <class To, class From>
-void copy_windows(To& t, const From& f) {
-  using Size = decltype(t.width);
-  using Full = decltype(t.full_width);
-  t.width = Size(f.width);
-  t.height = Size(f.height);
-  t.x = f.x;
-  t.y = f.y;
-  t.full_x = f.full_x;
-  t.full_y = f.full_y;
-  t.full_width = Full(f.full_width > 0 ? f.full_width : f.width);
-  t.full_height = Full(f.full_height > 0 ? f.full_height : f.height);
-}
-
 io::ImageLayout layout_of(const NormalImage& m) {
   io::ImageLayout l;
-  copy_windows(l, m);
+  io::copy_windows(l, m);
   l.type = io_type(m.type);
   l.format = m.format;
   l.channels = m.channels;
@@ -136,7 +120,7 @@ NormalImage read_normal_image(const std::string& path, const ImageOptions& optio
     io::NormalImage src = io::read_normal_image(path, o);
     const io::ImageLayout& l = src.layout;
     NormalImage m;
-    copy_windows(m, l);
+    io::copy_windows(m, l);
     m.type = public_type(l.type);
     m.format = l.format;
     m.channels = l.channels;
@@ -184,7 +168,7 @@ std::vector<uint8_t> encode_image(const NormalImage& image, const EncodeOptions&
     uvc_image_desc_init(&d);
     const bool codes = image.type == PixelType::uint8 || image.type == PixelType::uint16;
     d.pixel_type = image.type == PixelType::uint8 ? UVC_PIXEL_U8 : image.type == PixelType::uint16 ? UVC_PIXEL_U16 : UVC_PIXEL_F32;
-    copy_windows(d, image);
+    io::copy_windows(d, image);
     d.space = codes ? UVC_SPACE_TANGENT : UVC_SPACE_UNKNOWN;
     d.flags = image.flip_y ? UVC_IMAGE_FLIP_Y : 0;
     for (size_t k = 0; k < 3 && k < image.channels.size(); ++k) {
@@ -242,7 +226,7 @@ NormalImage decode_image(const std::vector<uint8_t>& bytes, const std::string& n
     uvc_status st;
     if (uvc_image_inspect(bytes.data(), bytes.size(), &d, nullptr, 0, nullptr, &st) != UVC_OK) throw Error(name + ": " + st.message);
     NormalImage m;
-    copy_windows(m, d);
+    io::copy_windows(m, d);
     m.type = d.pixel_type == UVC_PIXEL_U8 ? PixelType::uint8 : d.pixel_type == UVC_PIXEL_U16 ? PixelType::uint16 : d.pixel_type == UVC_PIXEL_F16 ? PixelType::half : PixelType::float32;
     m.flip_y = (d.flags & UVC_IMAGE_FLIP_Y) != 0;
     for (int k = 0; k < 3; ++k) m.channels.emplace_back(d.channels[k]);

@@ -37,6 +37,23 @@
 
 namespace uvc::io {
 
+// The data and display windows from one image description to another (NormalImage, RawImage,
+// ImageLayout, uvc_image_desc); a display window of size 0 is the data window.
+template <class To, class From>
+void copy_windows(To& t, const From& f) {
+  using Size = decltype(t.width);
+  using Full = decltype(t.full_width);
+  t.width = Size(f.width);
+  t.height = Size(f.height);
+  t.x = f.x;
+  t.y = f.y;
+  t.full_x = f.full_x;
+  t.full_y = f.full_y;
+  t.full_width = Full(f.full_width > 0 ? f.full_width : f.width);
+  t.full_height = Full(f.full_height > 0 ? f.full_height : f.height);
+}
+
+
 struct ImageOptions {
   std::string channels;       // "N.x,N.y,N.z"; empty: chosen by name
   bool reconstruct_z = false; // two channels, z reconstructed

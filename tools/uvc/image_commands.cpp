@@ -253,14 +253,7 @@ ImageInput read_image_input(const std::string& path, const io::ImageOptions& o) 
     in.notes.push_back(std::string("its ") + io::pixel_type_name(widest) + " channels are stored as float");
   if (o.color_encoded && is_code(d.pixel_type))
     throw Error(path + ": --color-encoded is for float and half channels; " + type_name(d.pixel_type) + " codes are colour already");
-  d.width = uint32_t(raw.width);
-  d.height = uint32_t(raw.height);
-  d.x = raw.x;
-  d.y = raw.y;
-  d.full_x = raw.full_x;
-  d.full_y = raw.full_y;
-  d.full_width = uint32_t(raw.full_width > 0 ? raw.full_width : raw.width);
-  d.full_height = uint32_t(raw.full_height > 0 ? raw.full_height : raw.height);
+  io::copy_windows(d, raw);
   d.space = is_code(d.pixel_type) || in.reconstruct_z ? UVC_SPACE_TANGENT : UVC_SPACE_UNKNOWN;
   d.flags = (o.flip_y ? UVC_IMAGE_FLIP_Y : 0) | (o.color_encoded ? UVC_IMAGE_COLOR_ENCODED : 0);
   d.part = uint32_t(raw.part);
@@ -399,18 +392,6 @@ DecodedImage decode_image(const std::vector<uint8_t>& bytes, const uvc_image_des
   return r;
 }
 
-// The data and display windows of a description, into an ImageWrite or an ImageLayout.
-template <class T>
-void set_windows(T& o, const uvc_image_desc& d) {
-  o.width = int(d.width);
-  o.height = int(d.height);
-  o.x = d.x;
-  o.y = d.y;
-  o.full_x = d.full_x;
-  o.full_y = d.full_y;
-  o.full_width = int(d.full_width);
-  o.full_height = int(d.full_height);
-}
 
 std::string window_text(const uvc_image_desc& d) {
   std::string s = std::to_string(d.width) + "x" + std::to_string(d.height);
@@ -665,7 +646,7 @@ int run_decode_image(const DecodeArgs& a, const std::vector<uint8_t>& bytes) {
   }
   io::ImageWrite w;
   w.format = a.output.substr(a.output.find_last_of('.') + 1);
-  set_windows(w, d);
+  io::copy_windows(w, d);
   for (size_t k = 0; k < nb; ++k)
     if (!(recz && k == 2)) w.channels.push_back(d.channels[k]);
   w.alpha_channel = d.alpha ? int(nw) - 1 : -1;
@@ -811,7 +792,7 @@ int run_stat_image(const StatArgs& a, const std::vector<uint8_t>& bytes) {
     if (!(scale > 0)) scale = mx > 0 ? mx : 1.0;
     if (!a.error_image.empty()) {
       io::ImageLayout L;
-      set_windows(L, d);
+      io::copy_windows(L, d);
       io::write_error_image(a.error_image, L, err.data(), scale, {a.input, a.reference});
       j["error_image"] = a.error_image;
     }
