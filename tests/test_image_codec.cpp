@@ -336,6 +336,84 @@ TEST(ImageCodec, EightBitTangentMapsNearLosslessAndLossless) {
   }
 }
 
+// The lattice path's linear predictor (payload version 2): lossless bit for bit and the bound held
+// in 8 and 16 bits, with a mask, at widths where its 9 neighbours never or rarely exist, and on a
+// constant image (its fit's system is then zero but for the ridge).
+TEST(ImageCodec, LinearPredictorRoundTripsAtEveryEdge) {
+  for (uint32_t w : {1u, 4u, 5u, 37u}) {
+    const uint32_t h = 23;
+    const std::vector<uint16_t> ints = tangent_map(w, h, 40 + w, 1.0);
+    std::vector<uint8_t> mask(size_t(w) * h, 1);
+    for (size_t i = 0; i < mask.size(); i += 7) mask[i] = 0;
+    for (bool masked : {false, true}) {
+      SCOPED_TRACE(std::to_string(w) + (masked ? " masked" : ""));
+      Source s;
+      s.width = w, s.height = h, s.ints = ints.data();
+      if (masked) s.mask = mask.data();
+      Params p;
+      p.type = PixelType::u8;
+      p.predictor = int(Predictor::linear);
+      p.stripe_rows = 11;
+      p.lossless = true;
+      Encoded e;
+      EXPECT_EQ(round_trip(s, p, &e), 0.0);
+      ASSERT_FALSE(e.payload.empty());
+      EXPECT_EQ(e.payload[0], 2) << "a stream with the linear predictor is version 2";
+      p.lossless = false;
+      for (double bound : {0.06, 0.94, 4.0}) p.max_error_deg = bound, round_trip(s, p);
+    }
+  }
+  std::vector<uint16_t> flat(size_t(40) * 30 * 3);
+  for (size_t i = 0; i < flat.size(); ++i) flat[i] = i % 3 == 2 ? 65535 : 32768;
+  Source s;
+  s.width = 40, s.height = 30, s.ints = flat.data();
+  Params p;
+  p.type = PixelType::u16;
+  p.predictor = int(Predictor::linear);
+  p.lossless = true;
+  Encoded e;
+  EXPECT_EQ(round_trip(s, p, &e), 0.0);
+  EXPECT_LT(e.payload.size(), 200u) << "a constant image costs its taps and little else";
+  // 16-bit from floats, at a bound a few lattice steps wide.
+  const Scene sc = scene(33, 21, 41);
+  Source f = source_of(sc);
+  p = Params();
+  p.type = PixelType::u16;
+  p.predictor = int(Predictor::linear);
+  p.max_error_deg = 0.01;
+  round_trip(f, p);
+}
+
+// A version-1 payload may not use the linear predictor (an older writer never did), a later
+// version is refused as unsupported, and the float paths refuse the predictor as an argument.
+TEST(ImageCodec, LinearPredictorNeedsVersionTwo) {
+  const std::vector<uint16_t> ints = tangent_map(30, 20, 42, 1.0);
+  Source s;
+  s.width = 30, s.height = 20, s.ints = ints.data();
+  Params p;
+  p.type = PixelType::u8;
+  p.predictor = int(Predictor::linear);
+  p.max_error_deg = 0.5;
+  Encoded e;
+  ASSERT_TRUE(encode(s, p, e).ok());
+  ASSERT_EQ(e.payload[0], 2);
+  Decoded d;
+  std::vector<uint8_t> v1 = e.payload;
+  v1[0] = 1;
+  EXPECT_EQ(decode(v1.data(), v1.size(), 1, d).code, UVC_ERROR_CORRUPT);
+  v1[0] = 3;
+  EXPECT_EQ(decode(v1.data(), v1.size(), 1, d).code, UVC_ERROR_UNSUPPORTED);
+  // Without the linear predictor the payload stays version 1, byte for byte what 1.2 wrote.
+  p.predictor = int(Predictor::wide);
+  ASSERT_TRUE(encode(s, p, e).ok());
+  EXPECT_EQ(e.payload[0], 1);
+  const Scene sc = scene(8, 8, 43);
+  Source f = source_of(sc);
+  p.type = PixelType::f16;
+  p.predictor = int(Predictor::linear);
+  EXPECT_EQ(encode(f, p, e).code, UVC_ERROR_ARGUMENT);
+}
+
 TEST(ImageCodec, SixteenBitFromFloats) {
   const Scene sc = scene(50, 40, 6);
   Params p;
@@ -517,6 +595,7 @@ TEST(ImageCodec, DecoderSurvivesEveryPrefixAndBitFlip) {
     p.type = t;
     p.max_error_deg = 0.4;
     p.stripe_rows = 4;
+    if (t == PixelType::u8) p.predictor = int(Predictor::linear);  // its taps are the stripes' first bytes
     Encoded e;
     ASSERT_TRUE(encode(s, p, e).ok());
     Decoded d;

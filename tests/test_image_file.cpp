@@ -517,6 +517,68 @@ TEST(ImageFileGolden, DecodeAsStoredAndWriterUnchanged) {
   }
 }
 
+// ---- golden files (tests/golden/1.3): 8 and 16-bit images whose stripes use the linear predictor
+
+namespace {
+
+const fs::path kGolden13 = fs::path(UVC_SOURCE_DIR) / "tests" / "golden" / "1.3";
+
+// Brushed metal in small: per-pixel noise in x that y follows (their residuals correlate), which
+// the linear predictor's tap on x codes for a fraction of what the fixed predictors pay.
+Img brushed(uint32_t w, uint32_t h, uint32_t type, uint64_t seed) {
+  Img m = make(w, h, type, seed, false, 0.0);
+  Rand r{seed};
+  for (size_t p = 0; p < size_t(w) * h; ++p) {
+    const double e = 0.1 * (r.uniform() - 0.5), n[3] = {e, 0.7 * e + 0.05 * std::sin(0.2 * double(p % w)), 1.0};
+    const double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    for (int c = 0; c < 3; ++c) put(m.at(p) + size_t(c) * vsize(type), std::nearbyint((n[c] / l + 1) * 0.5 * top(type)), type);
+  }
+  return m;
+}
+
+// make_golden.sh in tests/golden/1.3 writes them with UVC_WRITE_GOLDEN=1.
+std::vector<Golden> golden13_sources() {
+  std::vector<Golden> g;
+  g.push_back(Golden{"image-u8-linear", brushed(40, 24, UVC_PIXEL_U8, 301), params(0.06), {}});
+  Golden x{"image-u16-linear-lossless", brushed(32, 16, UVC_PIXEL_U16, 302), params(0.0, true), {}};
+  x.img.mask[5] = x.img.mask[40] = 0;  // two pixels without a normal (their values kept)
+  g.push_back(x);
+  return g;
+}
+
+}  // namespace
+
+TEST(ImageFileGolden13, DecodeAsStoredAndWriterUnchanged) {
+  const bool write = std::getenv("UVC_WRITE_GOLDEN") != nullptr;
+  for (const Golden& g : golden13_sources()) {
+    SCOPED_TRACE(g.name);
+    const std::vector<uint8_t> bytes = encode(g.img, g.p, g.meta);
+    Dec d;
+    ASSERT_EQ(decode(bytes, d), UVC_OK);
+    const std::string text = expected_text(d.d, d.mask, d.values);
+    if (write) {
+      fs::create_directories(kGolden13);
+      std::ofstream(kGolden13 / (g.name + ".uvc"), std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), long(bytes.size()));
+      std::ofstream(kGolden13 / (g.name + ".expect")) << text;
+      continue;
+    }
+    const std::vector<uint8_t> stored = read_all(kGolden13 / (g.name + ".uvc"));
+    ASSERT_FALSE(stored.empty()) << "missing " << (kGolden13 / (g.name + ".uvc"));
+    Dec s;
+    ASSERT_EQ(decode(stored, s), UVC_OK);
+    const std::vector<uint8_t> expect = read_all(kGolden13 / (g.name + ".expect"));
+    EXPECT_EQ(expected_text(s.d, s.mask, s.values), std::string(expect.begin(), expect.end()));
+    EXPECT_EQ(bytes, stored) << "the writer's bytes changed: a change to bytes written needs a new minor version";
+    EXPECT_GE(check_round_trip(g.img, s), 0.0);
+    // They cover what 1.3 adds: minor version 3, a version-2 payload.
+    uvc_info info{};
+    info.struct_size = sizeof info;
+    uvc_status st;
+    ASSERT_EQ(uvc_inspect(stored.data(), stored.size(), &info, &st), UVC_OK);
+    EXPECT_EQ(info.format_minor, 3u);
+  }
+}
+
 TEST(ImageFile, LargeImagesAreInspectedFromThePayloadHeader) {
   // Above kInspectDecodeMax pixels inspect checks the payload's header, not its stripes (a small
   // file may declare a huge image); here the limit is lowered to 0 on a small file whose last

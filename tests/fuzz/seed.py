@@ -68,8 +68,10 @@ put("f32", "index_u32", struct.pack("<10I", *range(10)))
 put("f32", "index_u64", struct.pack("<10Q", *range(10)))
 put("f32", "empty", b"")
 
-# The image layout (format 1.1): its golden files seed its own target.
-images = os.path.join(root, "golden", "1.1")
-for name in sorted(os.listdir(images)):
-    if name.endswith(".uvc"):
-        put("image", name, read(os.path.join(images, name)))
+# The image layout (formats 1.1 to 1.3: predictive, tiled, linear-predictor images): their golden
+# files seed its own target.
+for minor in ("1.1", "1.2", "1.3"):
+    images = os.path.join(root, "golden", minor)
+    for name in sorted(os.listdir(images)):
+        if name.endswith(".uvc"):
+            put("image", minor + "-" + name, read(os.path.join(images, name)))

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <memory>
 #include <new>
 #include <string>
 
@@ -30,7 +31,9 @@ int pixel_bytes(PixelType t) {
 
 namespace {
 
-constexpr uint8_t kVersion = 1;
+// Version 1: predictors 0..5. Version 2 (format 1.3) adds the lattice path's linear predictor; a
+// writer writes it only when a stripe uses that predictor, so every other payload stays version 1.
+constexpr uint8_t kVersion = 1, kVersionLinear = 2;
 constexpr uint32_t kMaxSide = 1u << 24;
 constexpr int kModeTangent = 0, kModeLattice = 1;
 
@@ -50,6 +53,7 @@ uint32_t default_stripe_rows(uint32_t w, uint32_t h) {
 }
 
 struct Header {
+  uint8_t version = kVersion;
   PixelType type = PixelType::f32;
   int mode = kModeTangent;
   bool has_mask = false, lossless = false;
@@ -59,7 +63,7 @@ struct Header {
 
 std::vector<uint8_t> write_header(const Header& h) {
   std::vector<uint8_t> out;
-  out.push_back(kVersion);
+  out.push_back(h.version);
   out.push_back(uint8_t(h.type));
   out.push_back(uint8_t(h.mode));
   out.push_back(uint8_t((h.has_mask ? 1 : 0) | (h.lossless ? 2 : 0)));
@@ -75,6 +79,7 @@ std::vector<uint8_t> write_header(const Header& h) {
 StripeParams stripe_params(const Header& h, uint32_t stripe) {
   StripeParams p;
   p.type = h.type;
+  p.version = h.version;
   p.has_mask = h.has_mask;
   p.lossless = h.lossless;
   p.width = h.width;
@@ -95,30 +100,61 @@ struct Candidates {
 // the stripe is short) and the winner codes the whole stripe.
 constexpr uint32_t kTrialRows = 12;
 
+// The linear predictor's fits for a quantizer half-width above 0 (solve_linear): for clean
+// neighbours, and for neighbours carrying twice the quantization noise. Measured at 0.94 degrees
+// (u8, the predictor forced): clean, noisy x 1, x 2: bumps 0.740, 0.822, 0.936 b/px; data-gen's
+// bumps 1.846, 1.368, 1.282 (wide: 1.458); Bricks102 5.445, 5.435, 5.424. Neither wins
+// everywhere, so a stripe tries both.
+constexpr double kLinearNoise[2] = {0.0, 2.0};
+
 void encode_stripe(const Source& s, const Header& h, const Candidates& c, double tan_bound, uint32_t k, StripeOut& best) {
   const size_t n_alt = h.mode == kModeTangent ? c.steps.size() : c.deltas.size();
   const StripeParams whole = stripe_params(h, k);
-  const bool trial = c.predictors.size() * n_alt > 1 && whole.y1 - whole.y0 > 2 * kTrialRows;
-  auto run = [&](Predictor pr, size_t j, uint32_t y1, StripeOut& o) {
+  std::unique_ptr<LinearFit> fit;
+  if (h.mode == kModeLattice && std::find(c.predictors.begin(), c.predictors.end(), Predictor::linear) != c.predictors.end())
+    fit = std::make_unique<LinearFit>(), fit_linear(s, whole, *fit);
+  // The fits a (predictor, alternative) pair tries: two for the linear predictor above delta 0.
+  auto variants = [&](Predictor pr, size_t j) { return pr == Predictor::linear && c.deltas[j] > 0 ? 2 : 1; };
+  size_t tries = 0;
+  for (Predictor pr : c.predictors)
+    for (size_t j = 0; j < n_alt; ++j) tries += size_t(h.mode == kModeLattice ? variants(pr, j) : 1);
+  const bool trial = tries > 1 && whole.y1 - whole.y0 > 2 * kTrialRows;
+  auto run = [&](Predictor pr, size_t j, int v, uint32_t y1, StripeOut& o) {
     StripeParams p = whole;
     p.y1 = y1;
     p.tan_bound = tan_bound;
     p.predictor = pr;
-    if (h.mode == kModeTangent) p.step = c.steps[j], p.hex = c.hex, encode_tangent(s, p, o);
-    else p.delta = c.deltas[j], encode_lattice(s, p, o);
+    if (h.mode == kModeTangent) {
+      p.step = c.steps[j], p.hex = c.hex, encode_tangent(s, p, o);
+      return;
+    }
+    p.delta = c.deltas[j];
+    if (pr == Predictor::linear) solve_linear(*fit, p.delta, kLinearNoise[v], p.linear);
+    encode_lattice(s, p, o);
   };
   bool have = false;
   Predictor best_pr = c.predictors[0];
   size_t best_j = 0;
+  int best_v = 0;
+  // A trial's size with the linear predictor's taps (sent once per stripe) counted at the trial's
+  // share of the stripe: counted whole, 104 bytes weigh on a 12-row trial as they do not on the stripe.
+  const double share = trial ? double(kTrialRows) / double(whole.y1 - whole.y0) : 1.0;
+  auto cost = [&](const StripeOut& o, Predictor pr) {
+    const double taps = pr == Predictor::linear ? kLinearTapBytes : 0.0;
+    return double(o.bytes.size()) - taps + taps * share;
+  };
+  double best_cost = 0;
   for (Predictor pr : c.predictors)
-    for (size_t j = 0; j < n_alt; ++j) {
-      StripeOut o;
-      run(pr, j, trial ? whole.y0 + kTrialRows : whole.y1, o);
-      if (!have || o.bytes.size() < best.bytes.size()) best = std::move(o), best_pr = pr, best_j = j, have = true;
-    }
+    for (size_t j = 0; j < n_alt; ++j)
+      for (int v = 0; v < (h.mode == kModeLattice ? variants(pr, j) : 1); ++v) {
+        StripeOut o;
+        run(pr, j, v, trial ? whole.y0 + kTrialRows : whole.y1, o);
+        const double oc = cost(o, pr);
+        if (!have || oc < best_cost) best = std::move(o), best_cost = oc, best_pr = pr, best_j = j, best_v = v, have = true;
+      }
   if (trial) {
     best = StripeOut();
-    run(best_pr, best_j, whole.y1, best);
+    run(best_pr, best_j, best_v, whole.y1, best);
   }
 }
 
@@ -143,6 +179,7 @@ Status encode_stripes(const Source& s, Header& h, const Candidates& c, double ta
       return fail(UVC_ERROR_INPUT, "image codec: pixel " + std::to_string(o.bad_index % h.width) + "," +
                                        std::to_string(o.bad_index / h.width) + " is marked valid but is NaN, Inf or of zero length");
     max_ratio = std::max(max_ratio, o.max_ratio);
+    if (o.predictor == Predictor::linear) h.version = kVersionLinear;
   }
   // A few parts in 10^12 above the measured angle, so that any verifier's rounding stays below it
   // (the pixels were checked a part in 10^9 inside the bound).
@@ -161,8 +198,9 @@ Status encode(const Source& s, const Params& prm, Encoded& out) {
     return fail(UVC_ERROR_ARGUMENT, "image codec: width and height must be 1.." + std::to_string(kMaxSide));
   if (uint8_t(prm.type) > 3) return fail(UVC_ERROR_ARGUMENT, "image codec: unknown pixel type");
   if (prm.predictor < -1 || prm.predictor >= int(Predictor::count) ||
-      (prm.predictor == int(Predictor::adaptive) && is_lattice(prm.type)))
-    return fail(UVC_ERROR_ARGUMENT, "image codec: unknown predictor (adaptive is for float and half output)");
+      (prm.predictor == int(Predictor::adaptive) && is_lattice(prm.type)) ||
+      (prm.predictor == int(Predictor::linear) && !is_lattice(prm.type)))
+    return fail(UVC_ERROR_ARGUMENT, "image codec: unknown predictor (adaptive is for float and half output, linear for 8 and 16 bits)");
   const bool lattice = is_lattice(prm.type);
   if (!(s.ints && lattice) && !s.xyz) return fail(UVC_ERROR_ARGUMENT, "image codec: no pixels (xyz is null)");
   if (!(s.ints && lattice) && (s.pixel_stride < 3 || (s.row_stride && s.row_stride < (size_t(s.width) - 1) * s.pixel_stride + 3)))
@@ -189,7 +227,7 @@ Status encode(const Source& s, const Params& prm, Encoded& out) {
   try {  // nothing throws out of here: allocation failures become UVC_ERROR_MEMORY
     Candidates c;
     if (prm.predictor >= 0) c.predictors = {Predictor(prm.predictor)};
-    else if (lattice) c.predictors = {Predictor::wide, Predictor::planar};
+    else if (lattice) c.predictors = {Predictor::wide, Predictor::planar, Predictor::linear};
     else c.predictors = {Predictor::adaptive};
     if (!lattice) {
       const double f = prm.step_factor > 0 ? prm.step_factor : kStepFactor;
@@ -231,8 +269,10 @@ Status decode(const uint8_t* data, size_t size, int threads, Decoded& out) {
   const auto corrupt = [](const std::string& what) { return fail(UVC_ERROR_CORRUPT, "image payload: " + what); };
   if (size == 0) return truncated();
   const uint8_t version = r.u8();
-  if (version != kVersion) return fail(UVC_ERROR_UNSUPPORTED, "image payload: version " + std::to_string(version) + " is not 1");
+  if (version != kVersion && version != kVersionLinear)
+    return fail(UVC_ERROR_UNSUPPORTED, "image payload: version " + std::to_string(version) + " is not 1 or 2");
   Header h;
+  h.version = version;
   const uint8_t type = r.u8(), mode = r.u8(), flags = r.u8();
   const uint64_t w = r.varint(), hgt = r.varint(), rows = r.varint();
   const uint8_t* me = r.take(8);

@@ -30,7 +30,8 @@ enum class Predictor : uint8_t {
   med = 3,      // LOCO-I's median edge detector, per component
   wide = 4,     // W, N, NW, NE, WW and NN: linear-exact, the least noise gain (0.94)
   adaptive = 5, // wide, W, N and NE weighted by their errors at the neighbours (tangent path only)
-  count = 6,
+  linear = 6,   // per stripe least-squares taps, y also from x's residual (lattice path only, payload version 2)
+  count = 7,
 };
 
 struct Source {
@@ -53,7 +54,7 @@ struct Params {
   bool lossless = false;  // u8 / u16: the source's lattice values exactly
   int threads = 1;
   // Each stripe picks the smallest of its candidates; a value here fixes that choice instead.
-  int predictor = -1;        // a Predictor, or -1: adaptive (float, half); wide and planar tried (u8, u16)
+  int predictor = -1;        // a Predictor, or -1: adaptive (float, half); wide, planar and linear tried (u8, u16)
   double step_factor = 0;    // float path: grid step / (sqrt(2) * bound); 0: the measured default, 0.95
   int delta = -1;            // integer path: quantizer half-width in lattice steps; -1: candidates from the bound
   uint32_t stripe_rows = 0;  // 0: about 2^17 pixels per stripe; stripes decode independently

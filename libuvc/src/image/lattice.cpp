@@ -19,12 +19,27 @@ struct Px {
   bool valid = false;
 };
 
+constexpr int kFrac = 4;
+// The fit's sampling in stripes of 2^16 pixels or more (fit_linear).
+// Every second row and column: against every pixel, sizes within 0.05 % on bumps, Metal049A and
+// Bricks102 (every fourth row and column: up to 0.4 % larger).
+constexpr uint32_t kFitRowStep = 2, kFitColStep = 2;
+
+// The quarter context only where the neighbours' residuals are small (activity below 7): there
+// the residual is a few units and the rounding edge tells; above, the quarters only split the
+// statistics (measured on Metal049A and Bricks102, docs/image-codec.md).
+constexpr int kFracBuckets = 5;
+UVC_PIXEL_INLINE int frac_ctx(int ba, int f) { return ba < kFracBuckets ? f : 0; }
+
 struct Models {
   MaskModel mask;
-  Bit zero[kBuckets][2];  // kx = ky = rz = 0, the prediction itself: one decision for most pixels
+  // The linear predictor adds the quarter of its rounding cell that x's (y's) unrounded prediction
+  // fell in (kFrac): where it sat near a rounding edge, a residual of one towards it is likelier.
+  // The other predictors use quarter 0 only.
+  Bit zero[kBuckets][2][kFrac];  // kx = ky = rz = 0, the prediction itself: one decision for most pixels
   Bit escape[2];
-  IntModel x[kBuckets];
-  IntModel y[kBuckets][3];
+  IntModel x[kBuckets][kFrac];
+  IntModel y[kBuckets][5][kFrac];  // by |kx| (0..2); the linear predictor by kx's sign too (-2..2)
   IntModel z[kBuckets];
   IntModel ex, ey, ez;
 };
@@ -35,33 +50,104 @@ int32_t med(int32_t a, int32_t b, int32_t c) {
   return a + b - c;
 }
 
+// floor((acc + 2^11) / 2^12): the linear predictor's rounding, the same for negative sums.
+UVC_PIXEL_INLINE int64_t lin_round(int64_t acc) {
+  const int64_t t = acc + (int64_t(1) << (LinearCoefs::kShift - 1));
+  return t >= 0 ? t >> LinearCoefs::kShift : -((-t + (int64_t(1) << LinearCoefs::kShift) - 1) >> LinearCoefs::kShift);
+}
+
+// The quarter of its rounding cell a linear sum fell in: 0 just above the lower edge .. 3 below the upper.
+UVC_PIXEL_INLINE int lin_quarter(int64_t acc) {
+  return int((uint64_t(acc + (int64_t(1) << (LinearCoefs::kShift - 1))) & ((uint64_t(1) << LinearCoefs::kShift) - 1)) >>
+             (LinearCoefs::kShift - 2));
+}
+
+// A pixel's prediction: x, y, z; with the linear predictor y also moves with the pixel's decoded x.
+struct Pred {
+  int32_t v[3];
+  bool linear = false;
+  int fx = 0;         // linear: the quarter of x's unrounded prediction (else 0)
+  int64_t acc_y = 0;  // linear: y's sum without the tap on x
+  int32_t cross = 0;  // linear: y's tap on the pixel's own x
+  int32_t M = 0;
+  // y's prediction once x is decoded as X, and the quarter of its unrounded value (0 unless linear).
+  UVC_PIXEL_INLINE int32_t y_at(int64_t X, int* quarter = nullptr) const {
+    if (!linear) {
+      if (quarter) *quarter = 0;
+      return v[1];
+    }
+    const int64_t acc = acc_y + int64_t(cross) * X;
+    if (quarter) *quarter = lin_quarter(acc);
+    return int32_t(std::min<int64_t>(M, std::max<int64_t>(0, lin_round(acc))));
+  }
+};
+
+// Channel c's linear sum over the neighbours' values (without y's tap on the pixel's x).
+UVC_PIXEL_INLINE int64_t linear_sum(const LinearCoefs& lc, int c, const Px* const t[9]) {
+  int64_t acc = lc.bias[c];
+  const int other = c == 0 ? 1 : 0;
+  for (int k = 0; k < 9; ++k) acc += int64_t(lc.tap[c][k]) * t[k]->v[c];
+  if (c < 2)
+    for (int k = 0; k < 9; ++k) acc += int64_t(lc.tap[c][9 + k]) * t[k]->v[other];
+  return acc;
+}
+
+// The linear predictor's taps where all 9 are valid pixels of the stripe; else false.
+UVC_PIXEL_INLINE bool linear_taps(const Px* cur, const Px* prev, const Px* prev2, uint32_t x, uint32_t width, const Px* t[9]) {
+  if (x < 2 || x + 2 >= width || !prev2) return false;
+  t[0] = &cur[x - 1], t[1] = &prev[x], t[2] = &prev[x - 1], t[3] = &prev[x + 1], t[4] = &cur[x - 2], t[5] = &prev2[x],
+  t[6] = &prev[x + 2], t[7] = &prev2[x - 1], t[8] = &prev2[x + 1];
+  bool all = true;
+  for (int k = 0; k < 9; ++k) all &= t[k]->valid;
+  return all;
+}
+
 // Per-channel prediction of the three lattice values; fallbacks as in the tangent path.
-UVC_PIXEL_INLINE void predict(const Px* cur, const Px* prev, const Px* prev2, uint32_t x, uint32_t width, Predictor pr, int32_t M,
-             int32_t out[3]) {
+UVC_PIXEL_INLINE void predict(const Px* cur, const Px* prev, const Px* prev2, uint32_t x, uint32_t width, Predictor pr,
+                              const LinearCoefs& lc, int32_t M, Pred& out) {
+  const auto clamp = [M](int64_t v) { return int32_t(std::min<int64_t>(M, std::max<int64_t>(0, v))); };
+  out.M = M;
+  out.linear = false;
+  out.fx = 0;
+  if (pr == Predictor::linear) {
+    const Px* t[9];
+    if (linear_taps(cur, prev, prev2, x, width, t)) {
+      const int64_t ax = linear_sum(lc, 0, t);
+      out.v[0] = clamp(lin_round(ax));
+      out.v[2] = clamp(lin_round(linear_sum(lc, 2, t)));
+      out.fx = lin_quarter(ax);
+      out.linear = true;
+      out.acc_y = linear_sum(lc, 1, t);
+      out.cross = lc.tap[1][18];
+      out.v[1] = out.y_at(out.v[0]);  // y at x's prediction (what a caller sees before x is known)
+      return;
+    }
+    pr = Predictor::wide;  // near the stripe's edges and the mask's
+  }
+  int32_t* o = out.v;
   const Px* w = x > 0 && cur[x - 1].valid ? &cur[x - 1] : nullptr;
   const Px* n = prev && prev[x].valid ? &prev[x] : nullptr;
   const Px* nw = prev && x > 0 && prev[x - 1].valid ? &prev[x - 1] : nullptr;
   const Px* ne = prev && x + 1 < width && prev[x + 1].valid ? &prev[x + 1] : nullptr;
-  const auto clamp = [M](int32_t v) { return std::min(M, std::max(0, v)); };
   if (w && n && pr != Predictor::west) {
     const Px* ww = x > 1 && cur[x - 2].valid ? &cur[x - 2] : nullptr;
     const Px* nn = prev2 && prev2[x].valid ? &prev2[x] : nullptr;
     if (nw && pr == Predictor::med) {
-      for (int c = 0; c < 3; ++c) out[c] = med(w->v[c], n->v[c], nw->v[c]);
+      for (int c = 0; c < 3; ++c) o[c] = med(w->v[c], n->v[c], nw->v[c]);
     } else if (nw && ne && ww && nn && pr == Predictor::wide) {
       for (int c = 0; c < 3; ++c)
-        out[c] = clamp((4 * w->v[c] + 2 * n->v[c] - nw->v[c] + 5 * ne->v[c] + ww->v[c] - 3 * nn->v[c] + 4) >> 3);
+        o[c] = clamp((4 * w->v[c] + 2 * n->v[c] - nw->v[c] + 5 * ne->v[c] + ww->v[c] - 3 * nn->v[c] + 4) >> 3);
     } else if (nw && ne && (pr == Predictor::smooth || pr == Predictor::wide)) {
-      for (int c = 0; c < 3; ++c) out[c] = clamp((2 * w->v[c] + ne->v[c] - nw->v[c] + 1) >> 1);
+      for (int c = 0; c < 3; ++c) o[c] = clamp((2 * w->v[c] + ne->v[c] - nw->v[c] + 1) >> 1);
     } else if (nw && (pr == Predictor::planar || pr == Predictor::smooth)) {
-      for (int c = 0; c < 3; ++c) out[c] = clamp(w->v[c] + n->v[c] - nw->v[c]);
+      for (int c = 0; c < 3; ++c) o[c] = clamp(w->v[c] + n->v[c] - nw->v[c]);
     } else {
-      for (int c = 0; c < 3; ++c) out[c] = (w->v[c] + n->v[c] + 1) >> 1;
+      for (int c = 0; c < 3; ++c) o[c] = (w->v[c] + n->v[c] + 1) >> 1;
     }
     return;
   }
   const Px* one = w ? w : n ? n : ne ? ne : nw;
-  for (int c = 0; c < 3; ++c) out[c] = one ? one->v[c] : c == 2 ? M : (M + 1) / 2;
+  for (int c = 0; c < 3; ++c) o[c] = one ? one->v[c] : c == 2 ? M : (M + 1) / 2;
 }
 
 // 2 v / M - 1 for every lattice value v (computed once per type, the same doubles as the formula);
@@ -122,6 +208,41 @@ uint32_t mag3(int64_t a) { return uint32_t(std::min<int64_t>(a < 0 ? -a : a, 409
 
 constexpr uint32_t kEscapeMag = 4095;
 
+// y's context from x's residual: its magnitude (0, 1, 2 or more); with the linear predictor, whose
+// x and y residuals are correlated (brushed metal), its sign as well.
+UVC_PIXEL_INLINE int y_context(int64_t kx, Predictor pr) {
+  if (pr == Predictor::linear) return int(std::min<int64_t>(2, std::max<int64_t>(-2, kx)) + 2);
+  return int(std::min<int64_t>(std::abs(kx), 2));
+}
+
+// The source's lattice value: its own integers, or the nearest lattice point of its vector t.
+void source_lattice(const Source& s, const dvec3& t, uint32_t x, uint32_t y, int32_t M, int32_t T[3]) {
+  const size_t idx = size_t(y) * s.width + x;
+  for (int k = 0; k < 3; ++k) {
+    if (s.ints) T[k] = s.ints[3 * idx + k];
+    else T[k] = int32_t(std::lround((t[k] + 1.0) * 0.5 * double(M)));
+    T[k] = std::min(M, std::max(0, T[k]));
+  }
+}
+
+// The linear predictor's taps in the stripe's stream, after the quantizer: per channel its taps
+// (18, 19, 9), 16 bits each, two's complement, then the bias, 32 bits.
+int taps_of(int c) { return LinearCoefs::taps(c); }
+void write_linear(RangeEncoder& rc, const LinearCoefs& lc) {
+  for (int c = 0; c < 3; ++c) {
+    for (int k = 0; k < taps_of(c); ++k) rc.encode_direct(uint32_t(lc.tap[c][k]) & 0xFFFF, 16);
+    rc.encode_direct(uint32_t(lc.bias[c]) >> 16, 16);
+    rc.encode_direct(uint32_t(lc.bias[c]) & 0xFFFF, 16);
+  }
+}
+void read_linear(RangeDecoder& rd, LinearCoefs& lc) {
+  for (int c = 0; c < 3; ++c) {
+    for (int k = 0; k < taps_of(c); ++k) lc.tap[c][k] = int32_t(int16_t(uint16_t(rd.decode_direct(16))));
+    const uint32_t hi = rd.decode_direct(16), lo = rd.decode_direct(16);
+    lc.bias[c] = int32_t(hi << 16 | lo);
+  }
+}
+
 }  // namespace
 
 void encode_lattice(const Source& s, const StripeParams& p, StripeOut& out) {
@@ -134,6 +255,8 @@ void encode_lattice(const Source& s, const StripeParams& p, StripeOut& out) {
   static constexpr int kOrder[9][2] = {{0, 0}, {1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, 1}, {1, -1}, {-1, -1}};
   rc.encode_direct(uint32_t(p.predictor), 3);  // the stripe's own choices first
   rc.encode_direct(uint32_t(p.delta), 16);
+  if (p.predictor == Predictor::linear) write_linear(rc, p.linear);
+  out.predictor = p.predictor;
   for (uint32_t y = p.y0; y < p.y1; ++y) {
     const auto [cur, prev, prev2, mc, mp, zc, zp, vc, vp] = rows.at(y - p.y0);
     for (uint32_t x = 0; x < W; ++x) {
@@ -148,16 +271,11 @@ void encode_lattice(const Source& s, const StripeParams& p, StripeOut& out) {
         if (!out.bad_input) out.bad_input = true, out.bad_index = uint64_t(y) * W + x;
         t = dvec3(0, 0, 1);
       }
-      // The source's lattice value: its own integers, or the nearest lattice point of the vector.
       int32_t T[3];
-      const size_t idx = size_t(y) * W + x;
-      for (int k = 0; k < 3; ++k) {
-        if (s.ints) T[k] = s.ints[3 * idx + k];
-        else T[k] = int32_t(std::lround((t[k] + 1.0) * 0.5 * double(M)));
-        T[k] = std::min(M, std::max(0, T[k]));
-      }
-      int32_t pr[3];
-      predict(cur, prev, prev2, x, W, p.predictor, M, pr);
+      source_lattice(s, t, x, y, M, T);
+      Pred P;
+      predict(cur, prev, prev2, x, W, p.predictor, p.linear, M, P);
+      const int32_t* pr = P.v;
       bool found = false;
       int64_t kx = 0, ky = 0, rz = 0;
       int32_t R[3] = {0, 0, 0};
@@ -174,8 +292,10 @@ void encode_lattice(const Source& s, const StripeParams& p, StripeOut& out) {
       // The z that passes for (X, Y) nearest the unit-length z: the best z (the one closest in
       // angle to t) must pass first; then the smallest correction towards it.
       auto try_cell = [&](int64_t ax, int64_t ay) {
-        const int64_t X = pr[0] + q * ax, Y = pr[1] + q * ay;
-        if (X < 0 || X > M || Y < 0 || Y > M) return false;
+        const int64_t X = pr[0] + q * ax;
+        if (X < 0 || X > M) return false;
+        const int64_t Y = P.y_at(X) + q * ay;
+        if (Y < 0 || Y > M) return false;
         const int32_t zp = z_from_unit(int32_t(X), int32_t(Y), pr[2], M);
         if (!p.lossless) {
           if (take(ax, ay, int32_t(X), int32_t(Y), zp, zp)) return true;
@@ -192,26 +312,28 @@ void encode_lattice(const Source& s, const StripeParams& p, StripeOut& out) {
         }
         return p.delta == 0 && take(ax, ay, int32_t(X), int32_t(Y), zp, T[2]);  // x, y exact: the exact z
       };
-      const int64_t k0x = round_div(int64_t(T[0]) - pr[0], q), k0y = round_div(int64_t(T[1]) - pr[1], q);
+      const int64_t k0x = round_div(int64_t(T[0]) - pr[0], q), k0y = round_div(int64_t(T[1]) - P.y_at(pr[0] + q * k0x), q);
       for (int d = 0; d < (p.delta == 0 ? 1 : 9) && !found; ++d) found = try_cell(k0x + kOrder[d][0], k0y + kOrder[d][1]);
       const uint32_t act = activity(mc, mp, x, W);
       const int escaped_near = (x > 0 && mc[x - 1] == kEscapeMag) || (mp && mp[x] == kEscapeMag);
       const int ba = bucket(act);
       const uint32_t za = activity(zc, zp, x, W);
       const bool zero = found && kx == 0 && ky == 0 && rz == 0;
-      rc.encode(m->zero[ba][za != 0], !zero);
+      rc.encode(m->zero[ba][za != 0][frac_ctx(ba, P.fx)], !zero);
       if (!zero) rc.encode(m->escape[escaped_near], !found);
       if (zero) {
         mc[x] = zc[x] = 0;
       } else if (found) {
-        encode_int(rc, m->x[ba], kx);
-        encode_int(rc, m->y[ba][std::min<int64_t>(std::abs(kx), 2)], ky);
+        int fy;
+        P.y_at(pr[0] + q * kx, &fy);
+        encode_int(rc, m->x[ba][frac_ctx(ba, P.fx)], kx);
+        encode_int(rc, m->y[ba][y_context(kx, p.predictor)][frac_ctx(ba, fy)], ky);
         encode_int(rc, m->z[bucket(za)], rz, kx == 0 && ky == 0);
         mc[x] = std::min(mag3(kx) + mag3(ky), kEscapeMag - 1);
         zc[x] = mag3(rz);
       } else {
         encode_int(rc, m->ex, int64_t(T[0]) - pr[0]);
-        encode_int(rc, m->ey, int64_t(T[1]) - pr[1]);
+        encode_int(rc, m->ey, int64_t(T[1]) - P.y_at(T[0]));
         encode_int(rc, m->ez, int64_t(T[2]) - z_from_unit(T[0], T[1], pr[2], M));
         std::memcpy(R, T, sizeof R);
         ratio = angle_ratio(lattice_vector(R, M), t);
@@ -231,9 +353,11 @@ bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decod
   RangeDecoder rd(data, n);
   StripeParams p = sp;
   p.predictor = Predictor(rd.decode_direct(3));
-  if (p.predictor >= Predictor::adaptive) return false;
+  if (p.predictor == Predictor::adaptive || p.predictor > Predictor::linear) return false;
+  if (p.predictor == Predictor::linear && p.version < 2) return false;
   p.delta = int(rd.decode_direct(16));
   if (p.delta > M / 4) return false;
+  if (p.predictor == Predictor::linear) read_linear(rd, p.linear);
   const int64_t q = 2 * int64_t(p.delta) + 1;
   auto m = std::make_unique<Models>();
   RowWindow<Px> rows(W);
@@ -250,22 +374,28 @@ bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decod
       if (!v) continue;
       const uint32_t act = activity(mc, mp, x, W);
       const int escaped_near = (x > 0 && mc[x - 1] == kEscapeMag) || (mp && mp[x] == kEscapeMag);
-      int32_t pr[3];
-      predict(cur, prev, prev2, x, W, p.predictor, M, pr);
+      Pred P;
+      predict(cur, prev, prev2, x, W, p.predictor, p.linear, M, P);
+      const int32_t* pr = P.v;
       int64_t R[3];
       const int ba = bucket(act);
       const uint32_t za = activity(zc, zp, x, W);
-      const bool zero = !rd.decode(m->zero[ba][za != 0]);
+      const bool zero = !rd.decode(m->zero[ba][za != 0][frac_ctx(ba, P.fx)]);
       if (zero || !rd.decode(m->escape[escaped_near])) {
         int64_t kx = 0, ky = 0, rz = 0;
-        if (!zero) {
-          decode_int(rd, m->x[ba], kx);
-          decode_int(rd, m->y[ba][std::min<int64_t>(std::abs(kx), 2)], ky);
+        if (zero) {
+          R[0] = pr[0], R[1] = pr[1];
+        } else {
+          decode_int(rd, m->x[ba][frac_ctx(ba, P.fx)], kx);
+          R[0] = pr[0] + q * kx;
+          if (R[0] < 0 || R[0] > M) return false;
+          int fy;
+          const int32_t py = P.y_at(R[0], &fy);
+          decode_int(rd, m->y[ba][y_context(kx, p.predictor)][frac_ctx(ba, fy)], ky);
           decode_int(rd, m->z[bucket(za)], rz, kx == 0 && ky == 0);
+          R[1] = py + q * ky;
+          if (R[1] < 0 || R[1] > M) return false;
         }
-        R[0] = pr[0] + q * kx;
-        R[1] = pr[1] + q * ky;
-        if (R[0] < 0 || R[0] > M || R[1] < 0 || R[1] > M) return false;
         R[2] = z_from_unit(int32_t(R[0]), int32_t(R[1]), pr[2], M) + rz;
         mc[x] = std::min(mag3(kx) + mag3(ky), kEscapeMag - 1);
         zc[x] = mag3(rz);
@@ -275,8 +405,9 @@ bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decod
         decode_int(rd, m->ey, e[1]);
         decode_int(rd, m->ez, e[2]);
         R[0] = pr[0] + e[0];
-        R[1] = pr[1] + e[1];
-        if (R[0] < 0 || R[0] > M || R[1] < 0 || R[1] > M) return false;
+        if (R[0] < 0 || R[0] > M) return false;
+        R[1] = P.y_at(R[0]) + e[1];
+        if (R[1] < 0 || R[1] > M) return false;
         R[2] = z_from_unit(int32_t(R[0]), int32_t(R[1]), pr[2], M) + e[2];
         mc[x] = kEscapeMag;
       }
@@ -294,6 +425,140 @@ bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decod
     }
   }
   return rd.ok();
+}
+
+// Solves the normal equations of k features (their indices into the centred Gram matrix g, lower
+// triangle, and the target's) by Cholesky with a small ridge (a flat stripe has g = 0); false
+// where the system is singular even so.
+template <int N>
+bool solve_normal(const double (&g)[N][N], const int* idx, int k, int target, double n, double noise, double* a) {
+  double A[N][N] = {}, b[N] = {};
+  double tr = 0;
+  for (int i = 0; i < k; ++i) {
+    const int ii = idx[i];
+    b[i] = g[std::max(ii, target)][std::min(ii, target)];
+    for (int j = 0; j <= i; ++j) A[i][j] = g[std::max(ii, idx[j])][std::min(ii, idx[j])];
+    tr += A[i][i];
+  }
+  const double ridge = 1e-6 * tr / k + 1e-9 * n + noise * n;
+  for (int i = 0; i < k; ++i) {
+    A[i][i] += ridge;
+    for (int j = 0; j <= i; ++j) {
+      double v = A[i][j];
+      for (int l = 0; l < j; ++l) v -= A[i][l] * A[j][l];
+      if (i == j) {
+        if (!(v > 0)) return false;
+        A[i][i] = std::sqrt(v);
+      } else {
+        A[i][j] = v / A[j][j];
+      }
+    }
+  }
+  for (int i = 0; i < k; ++i) {  // A A^T a = b
+    for (int l = 0; l < i; ++l) b[i] -= A[i][l] * b[l];
+    b[i] /= A[i][i];
+  }
+  for (int i = k - 1; i >= 0; --i) {
+    for (int l = i + 1; l < k; ++l) b[i] -= A[l][i] * b[l];
+    b[i] /= A[i][i];
+  }
+  for (int i = 0; i < k; ++i) a[i] = b[i];
+  return true;
+}
+
+// The linear predictor's taps: least squares over the stripe's source lattice values (every pixel
+// whose 9 neighbours are valid; in stripes of 2^16 pixels or more a sample, kFitRowStep), in
+// double on centred sums. x and y share
+// one Gram matrix (x's 9 neighbours, y's, the pixel's own x and y), z has its own. A channel whose
+// fit fails (too few pixels, a singular system) predicts from W. The decoder never fits.
+void fit_linear(const Source& s, const StripeParams& p, LinearFit& fit) {
+  fit = LinearFit();
+  const uint32_t W = p.width, H = p.y1 - p.y0;
+  const int32_t M = p.type == PixelType::u8 ? 255 : 65535;
+  std::vector<Px> img(size_t(W) * H);
+  for (uint32_t y = 0; y < H; ++y)
+    for (uint32_t x = 0; x < W; ++x) {
+      Px& px = img[size_t(y) * W + x];
+      dvec3 t;
+      px.valid = source_valid(s, x, p.y0 + y) && (s.ints || source_vector(s, p.type, x, p.y0 + y, t));
+      if (px.valid) source_lattice(s, t, x, p.y0 + y, M, px.v);
+    }
+  const bool sparse = uint64_t(W) * H >= (uint64_t(1) << 16);
+  const uint32_t sy = sparse ? kFitRowStep : 1, sx = sparse ? kFitColStep : 1;
+  constexpr int kXY = LinearFit::kXY, kZ = LinearFit::kZ;
+  double u[kXY], uz[kZ];
+  // Calls f() for every sampled pixel whose neighbours are all valid, its features in u and uz.
+  auto each = [&](auto&& f) {
+    const Px* t[9];
+    for (uint32_t y = 2; y < H; y += sy) {
+      const Px* r0 = &img[size_t(y) * W];
+      const Px* r1 = r0 - W;
+      const Px* r2 = r1 - W;
+      for (uint32_t x = 2; x + 2 < W; x += sx) {
+        if (!r0[x].valid || !linear_taps(r0, r1, r2, x, W, t)) continue;
+        for (int j = 0; j < 9; ++j) u[j] = t[j]->v[0], u[9 + j] = t[j]->v[1], uz[j] = t[j]->v[2];
+        u[18] = r0[x].v[0], u[19] = r0[x].v[1], uz[9] = r0[x].v[2];
+        f();
+      }
+    }
+  };
+  double* mean = fit.mean;
+  double* meanz = fit.meanz;
+  double& n = fit.n;
+  auto& g = fit.g;
+  auto& gz = fit.gz;
+  each([&] {
+    for (int j = 0; j < kXY; ++j) mean[j] += u[j];
+    for (int j = 0; j < kZ; ++j) meanz[j] += uz[j];
+    n += 1;
+  });
+  if (n >= 64) {
+    for (int j = 0; j < kXY; ++j) mean[j] /= n;
+    for (int j = 0; j < kZ; ++j) meanz[j] /= n;
+    each([&] {
+      for (int j = 0; j < kXY; ++j) u[j] -= mean[j];
+      for (int j = 0; j < kZ; ++j) uz[j] -= meanz[j];
+      for (int i = 0; i < kXY; ++i)
+        for (int j = 0; j <= i; ++j) g[i][j] += u[i] * u[j];
+      for (int i = 0; i < kZ; ++i)
+        for (int j = 0; j <= i; ++j) gz[i][j] += uz[i] * uz[j];
+    });
+  }
+}
+
+// The taps for quantizer half-width delta: decoded neighbours carry its quantization noise
+// (variance ((2 delta + 1)^2 - 1) / 12 per value), which adds that much to the Gram matrix's
+// diagonal of clean values (errors in the variables); fitting for noise_share times it keeps the
+// taps from amplifying the noise (0: the clean fit).
+void solve_linear(const LinearFit& fit, int delta, double noise_share, LinearCoefs& out) {
+  out = LinearCoefs();
+  const double n = fit.n, q = 2.0 * delta + 1, noise = (q * q - 1) / 12 * noise_share;
+  const double* mean = fit.mean;
+  const double* meanz = fit.meanz;
+  // Channel c's features (indices into u or uz) in the order of its taps, and its target.
+  static constexpr int kIdx[3][LinearCoefs::kMaxTaps] = {
+      {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17},
+      {9, 10, 11, 12, 13, 14, 15, 16, 17, 0, 1, 2, 3, 4, 5, 6, 7, 8, 18},
+      {0, 1, 2, 3, 4, 5, 6, 7, 8}};
+  static constexpr int kTarget[3] = {18, 19, 9};
+  const double unit = double(1 << LinearCoefs::kShift);
+  for (int c = 0; c < 3; ++c) {
+    const int k = taps_of(c);
+    double a[LinearCoefs::kMaxTaps];
+    const bool ok = n >= 64 && (c < 2 ? solve_normal(fit.g, kIdx[c], k, kTarget[c], n, noise, a) : solve_normal(fit.gz, kIdx[c], k, kTarget[c], n, noise, a));
+    if (!ok) {
+      out.tap[c][0] = int32_t(unit);  // W
+      continue;
+    }
+    const double* m = c < 2 ? mean : meanz;
+    double bias = m[kTarget[c]];
+    for (int j = 0; j < k; ++j) {
+      const int32_t q = int32_t(std::min(32767.0, std::max(-32768.0, std::nearbyint(a[j] * unit))));
+      out.tap[c][j] = q;
+      bias -= q / unit * m[kIdx[c][j]];
+    }
+    out.bias[c] = int32_t(std::min(2147483647.0, std::max(-2147483648.0, std::nearbyint(bias * unit))));
+  }
 }
 
 }  // namespace uvc::detail::image

@@ -29,6 +29,18 @@ namespace uvc::detail::image {
 
 using glm::dvec3;
 
+// The lattice path's linear predictor (Predictor::linear, docs/image-codec.md): fixed-point taps
+// (units of 2^-12) on the decoded neighbours W, N, NW, NE, WW, NN, NEE, NNW, NNE, and a bias. x: 9
+// taps on x, 9 on y; y: 9 on y, 9 on x, and one on the pixel's own decoded x; z: 9 on z.
+struct LinearCoefs {
+  static constexpr int kNeighbours = 9, kMaxTaps = 19, kShift = 12;
+  static constexpr int taps(int c) { return c == 0 ? 18 : c == 1 ? 19 : 9; }
+  int32_t tap[3][kMaxTaps] = {};
+  int32_t bias[3] = {};
+};
+// What the taps take in a stripe's stream: 46 taps of 16 bits and 3 biases of 32.
+constexpr double kLinearTapBytes = (46 * 16 + 3 * 32) / 8.0;
+
 struct StripeParams {
   PixelType type = PixelType::f32;
   Predictor predictor = Predictor::med;
@@ -37,12 +49,15 @@ struct StripeParams {
   bool hex = false;       // tangent: hexagonal grid (else square)
   int delta = 0;          // lattice: quantizer half-width in lattice steps
   bool lossless = false;  // lattice: code the source's lattice values exactly
+  uint8_t version = 1;    // decoder: the payload's version (2 allows the linear predictor)
+  LinearCoefs linear;     // encoder, linear predictor: the stripe's fitted taps (the decoder reads its own)
   double tan_bound = 0;   // encoder: a pixel passes when |a x r| <= tan_bound * <a, r>
   uint32_t width = 0, y0 = 0, y1 = 0;
 };
 
 struct StripeOut {
   std::vector<uint8_t> bytes;
+  Predictor predictor = Predictor::west;  // the one the stripe used (linear needs payload version 2)
   double max_ratio = 0;  // largest |a x r| / <a, r> over the stripe's valid pixels
   bool bad_input = false;
   uint64_t bad_index = 0;
@@ -150,6 +165,18 @@ class RowWindow {
 void encode_tangent(const Source& s, const StripeParams& p, StripeOut& out);
 bool decode_tangent(const uint8_t* data, size_t n, const StripeParams& p, Decoded& out);
 void encode_lattice(const Source& s, const StripeParams& p, StripeOut& out);
+// The linear predictor's least squares over a stripe's source lattice values: the centred Gram
+// matrices (lower triangles) of x's and y's features (x's 9 neighbours, y's, the pixel's own x, y)
+// and of z's (z's 9 neighbours, the pixel's z), their means and the count; fitted once per stripe,
+// solved for each quantizer half-width the stripe tries.
+struct LinearFit {
+  static constexpr int kXY = 20, kZ = 10;
+  double g[kXY][kXY] = {}, gz[kZ][kZ] = {};
+  double mean[kXY] = {}, meanz[kZ] = {};
+  double n = 0;
+};
+void fit_linear(const Source& s, const StripeParams& p, LinearFit& fit);
+void solve_linear(const LinearFit& fit, int delta, double noise_share, LinearCoefs& out);
 bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& p, Decoded& out);
 
 }  // namespace uvc::detail::image

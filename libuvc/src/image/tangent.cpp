@@ -301,7 +301,7 @@ bool decode_tangent(const uint8_t* data, size_t n, const StripeParams& sp, Decod
   RangeDecoder rd(data, n);
   StripeParams p = sp;
   p.predictor = Predictor(rd.decode_direct(3));
-  if (p.predictor >= Predictor::count) return false;
+  if (p.predictor > Predictor::adaptive) return false;
   p.hex = rd.decode_direct(1);
   uint64_t step_bits = 0;
   for (int k = 0; k < 4; ++k) step_bits = (step_bits << 16) | rd.decode_direct(16);
