@@ -576,6 +576,12 @@ TEST(ImageFileGolden13, DecodeAsStoredAndWriterUnchanged) {
     uvc_status st;
     ASSERT_EQ(uvc_inspect(stored.data(), stored.size(), &info, &st), UVC_OK);
     EXPECT_EQ(info.format_minor, 3u);
+    // A large image is inspected from its payload's header alone: version 2 is known there too.
+    uvc::detail::ParsedFile pf;
+    ASSERT_TRUE(uvc::detail::parse_file(stored.data(), stored.size(), pf).ok());
+    uvc::detail::image::FileDesc fd;
+    const uvc::detail::Chunk* meta = nullptr;
+    EXPECT_TRUE(uvc::detail::image::inspect_file(pf, 1, fd, meta, 0).ok());
   }
 }
 

@@ -273,3 +273,26 @@ def test_tiles_refusals():
     assert e.value.code == Code.UNSUPPORTED
     with pytest.raises(Error):
         uvcodec.decode_image_tile(data[:-3], 0, 0)
+
+
+@pytest.mark.parametrize("dtype", [np.uint8, np.uint16])
+def test_correlated_noise_takes_the_linear_predictor(dtype):
+    """x noise that y follows (brushed metal): the 1.3 linear predictor codes it (payload version 2),
+    bit for bit in lossless, within the bound otherwise, smaller than the same map with y's noise
+    drawn independently."""
+    g = np.random.default_rng(7)
+    e = 0.08 * g.standard_normal((64, 96))
+    follow = np.stack([e, 0.7 * e, np.ones_like(e)], -1)
+    own = np.stack([e, 0.7 * g.permutation(e.ravel()).reshape(e.shape), np.ones_like(e)], -1)
+    sizes = {}
+    for name, n in (("follow", follow), ("own", own)):
+        v = codes(n / np.linalg.norm(n, axis=-1, keepdims=True), dtype)
+        data = uvcodec.encode_image(v, lossless=True)
+        assert np.array_equal(uvcodec.decode_image(data)[0], v)
+        sizes[name] = len(data)
+        if name == "follow":
+            assert uvcodec.info(data)["format_version"] == "1.3"
+            bounded = uvcodec.encode_image(v, max_error=0.2)
+            check(v, np.ones(v.shape[:2], bool), bounded, dtype)
+            assert uvcodec.info(bounded)["declared_max_error_deg"] <= 0.2
+    assert sizes["follow"] < 0.8 * sizes["own"]

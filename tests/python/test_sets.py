@@ -112,10 +112,11 @@ def test_ten_million_vectors():
 
 def test_versions():
     assert uvcodec.__version__.count(".") == 2
-    # Sets stay 1.0 files and predictive images 1.1; tiled images (1.2) are what the newest version adds.
+    # Sets stay 1.0 files and float predictive images 1.1; tiled images are 1.2, and 8 and 16-bit
+    # images whose stripes use the linear predictor (payload version 2) what the newest version adds.
     assert uvcodec.info(uvcodec.encode(unit_vectors(10)))["format_version"] == "1.0"
     image = uvcodec.encode_image(unit_vectors(12).reshape(3, 4, 3), max_error=0.5)
-    assert uvcodec.info(image)["format_version"] == "1.1" and uvcodec.FORMAT_VERSION == "1.2"
+    assert uvcodec.info(image)["format_version"] == "1.1" and uvcodec.FORMAT_VERSION == "1.3"
 
 
 def test_empty_set():

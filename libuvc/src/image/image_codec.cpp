@@ -269,7 +269,7 @@ Status decode(const uint8_t* data, size_t size, int threads, Decoded& out) {
   const auto corrupt = [](const std::string& what) { return fail(UVC_ERROR_CORRUPT, "image payload: " + what); };
   if (size == 0) return truncated();
   const uint8_t version = r.u8();
-  if (version != kVersion && version != kVersionLinear)
+  if (!payload_version_known(version))
     return fail(UVC_ERROR_UNSUPPORTED, "image payload: version " + std::to_string(version) + " is not 1 or 2");
   Header h;
   h.version = version;

@@ -79,6 +79,9 @@ struct Decoded {
   std::vector<uint8_t> typed; // 3 components per pixel in the output type, little-endian; invalid 0
 };
 
+// The payload versions this reader decodes (1; 2 from format 1.3, the lattice's linear predictor).
+inline bool payload_version_known(uint8_t v) { return v == 1 || v == 2; }
+
 // Safe on any bytes: every field is range-checked and every size bounded by what the bytes can
 // hold before anything is allocated. Errors: UVC_ERROR_TRUNCATED, UVC_ERROR_CORRUPT,
 // UVC_ERROR_UNSUPPORTED (a version or pixel type this reader does not know), UVC_ERROR_MEMORY.

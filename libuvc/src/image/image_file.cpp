@@ -428,7 +428,8 @@ Status inspect_file(const ParsedFile& f, int threads, FileDesc& out, const Chunk
   const uint64_t w = r.varint(), h = r.varint(), rows = r.varint();
   const uint8_t* me = r.take(8);
   if (!r.ok() || !me) return corrupt("the DATA payload ends inside its header");
-  if (version != 1) return fail(UVC_ERROR_UNSUPPORTED, "image payload: version " + std::to_string(version) + " is not 1");
+  if (!payload_version_known(version))
+    return fail(UVC_ERROR_UNSUPPORTED, "image payload: version " + std::to_string(version) + " is not 1 or 2");
   if (w != out.d.width || h != out.d.height || type != out.d.pixel_type || rows == 0 || rows > h || flags > 3 || mode > 1)
     return corrupt("the DATA payload's header does not match IMAG's");
   if (!(load_f64(me) == f.header.max_error_deg)) return corrupt("the payload's declared max error differs from the header's");
