@@ -144,14 +144,15 @@ void encode_stripe(const Source& s, const Header& h, const Candidates& c, double
     return double(o.bytes.size()) - taps + taps * share;
   };
   double best_cost = 0;
+  auto consider = [&](Predictor pr, size_t j, int v) {
+    StripeOut o;
+    run(pr, j, v, trial ? whole.y0 + kTrialRows : whole.y1, o);
+    const double oc = cost(o, pr);
+    if (!have || oc < best_cost) best = std::move(o), best_cost = oc, best_pr = pr, best_j = j, best_v = v, have = true;
+  };
   for (Predictor pr : c.predictors)
     for (size_t j = 0; j < n_alt; ++j)
-      for (int v = 0; v < (h.mode == kModeLattice ? variants(pr, j) : 1); ++v) {
-        StripeOut o;
-        run(pr, j, v, trial ? whole.y0 + kTrialRows : whole.y1, o);
-        const double oc = cost(o, pr);
-        if (!have || oc < best_cost) best = std::move(o), best_cost = oc, best_pr = pr, best_j = j, best_v = v, have = true;
-      }
+      for (int v = 0; v < (h.mode == kModeLattice ? variants(pr, j) : 1); ++v) consider(pr, j, v);
   if (trial) {
     best = StripeOut();
     run(best_pr, best_j, best_v, whole.y1, best);
@@ -227,7 +228,10 @@ Status encode(const Source& s, const Params& prm, Encoded& out) {
   try {  // nothing throws out of here: allocation failures become UVC_ERROR_MEMORY
     Candidates c;
     if (prm.predictor >= 0) c.predictors = {Predictor(prm.predictor)};
-    else if (lattice) c.predictors = {Predictor::wide, Predictor::planar, Predictor::linear};
+    // Planar (W + N - NW) lies in the linear predictor's span: without it as a candidate, the
+    // sizes of every 8-bit map of docs/image-codec.md stayed the same but data-gen's bumps (+0.25 %
+    // at 0.5 and 0.06 degrees and lossless), for a third fewer trials.
+    else if (lattice) c.predictors = {Predictor::wide, Predictor::linear};
     else c.predictors = {Predictor::adaptive};
     if (!lattice) {
       const double f = prm.step_factor > 0 ? prm.step_factor : kStepFactor;

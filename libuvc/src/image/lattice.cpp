@@ -195,9 +195,10 @@ UVC_PIXEL_INLINE int32_t z_from_unit(int32_t X, int32_t Y, int32_t pz, int32_t M
   return z_from_unit_formula(X, Y, negative, pz, M);
 }
 
-dvec3 lattice_vector(const int32_t v[3], int32_t M) {
-  const double m = double(M);
-  return dvec3(2.0 * v[0] / m - 1.0, 2.0 * v[1] / m - 1.0, 2.0 * v[2] / m - 1.0);
+// 2 v / M - 1 per component (the unit table's doubles: the same as the formula).
+UVC_PIXEL_INLINE dvec3 lattice_vector(const int32_t v[3], int32_t M) {
+  const double* u = unit_table(M);
+  return dvec3(u[v[0]], u[v[1]], u[v[2]]);
 }
 
 int64_t round_div(int64_t a, int64_t q) {  // nearest integer to a / q, q > 0 odd (no ties)
