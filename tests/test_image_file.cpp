@@ -493,29 +493,45 @@ std::vector<uint8_t> read_all(const fs::path& p) {
 
 }  // namespace
 
-TEST(ImageFileGolden, DecodeAsStoredAndWriterUnchanged) {
+// Writes (UVC_WRITE_GOLDEN) or checks the golden files in `dir`: each decodes as its expected text,
+// the writer still makes its bytes, its header says minor version `minor`, and a large image's
+// inspection (its payload's header alone) accepts it.
+static void check_goldens(const fs::path& dir, const std::vector<Golden>& sources, uint32_t minor) {
   const bool write = std::getenv("UVC_WRITE_GOLDEN") != nullptr;
-  for (const Golden& g : golden_sources()) {
+  for (const Golden& g : sources) {
     SCOPED_TRACE(g.name);
     const std::vector<uint8_t> bytes = encode(g.img, g.p, g.meta);
     Dec d;
     ASSERT_EQ(decode(bytes, d), UVC_OK);
     const std::string text = expected_text(d.d, d.mask, d.values);
     if (write) {
-      std::ofstream(kGolden / (g.name + ".uvc"), std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), long(bytes.size()));
-      std::ofstream(kGolden / (g.name + ".expect")) << text;
+      fs::create_directories(dir);
+      std::ofstream(dir / (g.name + ".uvc"), std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), long(bytes.size()));
+      std::ofstream(dir / (g.name + ".expect")) << text;
       continue;
     }
-    const std::vector<uint8_t> stored = read_all(kGolden / (g.name + ".uvc"));
-    ASSERT_FALSE(stored.empty()) << "missing " << (kGolden / (g.name + ".uvc"));
+    const std::vector<uint8_t> stored = read_all(dir / (g.name + ".uvc"));
+    ASSERT_FALSE(stored.empty()) << "missing " << (dir / (g.name + ".uvc"));
     Dec s;
     ASSERT_EQ(decode(stored, s), UVC_OK);
-    const std::vector<uint8_t> expect = read_all(kGolden / (g.name + ".expect"));
+    const std::vector<uint8_t> expect = read_all(dir / (g.name + ".expect"));
     EXPECT_EQ(expected_text(s.d, s.mask, s.values), std::string(expect.begin(), expect.end()));
     EXPECT_EQ(bytes, stored) << "the writer's bytes changed: a change to bytes written needs a new minor version";
     EXPECT_GE(check_round_trip(g.img, s), 0.0);
+    uvc_info info{};
+    info.struct_size = sizeof info;
+    uvc_status st;
+    ASSERT_EQ(uvc_inspect(stored.data(), stored.size(), &info, &st), UVC_OK);
+    EXPECT_EQ(info.format_minor, minor);
+    uvc::detail::ParsedFile pf;
+    ASSERT_TRUE(uvc::detail::parse_file(stored.data(), stored.size(), pf).ok());
+    uvc::detail::image::FileDesc fd;
+    const uvc::detail::Chunk* meta = nullptr;
+    EXPECT_TRUE(uvc::detail::image::inspect_file(pf, 1, fd, meta, 0).ok());
   }
 }
+
+TEST(ImageFileGolden, DecodeAsStoredAndWriterUnchanged) { check_goldens(kGolden, golden_sources(), 1); }
 
 // ---- golden files (tests/golden/1.3): 8 and 16-bit images whose stripes use the linear predictor
 
@@ -548,42 +564,8 @@ std::vector<Golden> golden13_sources() {
 
 }  // namespace
 
-TEST(ImageFileGolden13, DecodeAsStoredAndWriterUnchanged) {
-  const bool write = std::getenv("UVC_WRITE_GOLDEN") != nullptr;
-  for (const Golden& g : golden13_sources()) {
-    SCOPED_TRACE(g.name);
-    const std::vector<uint8_t> bytes = encode(g.img, g.p, g.meta);
-    Dec d;
-    ASSERT_EQ(decode(bytes, d), UVC_OK);
-    const std::string text = expected_text(d.d, d.mask, d.values);
-    if (write) {
-      fs::create_directories(kGolden13);
-      std::ofstream(kGolden13 / (g.name + ".uvc"), std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), long(bytes.size()));
-      std::ofstream(kGolden13 / (g.name + ".expect")) << text;
-      continue;
-    }
-    const std::vector<uint8_t> stored = read_all(kGolden13 / (g.name + ".uvc"));
-    ASSERT_FALSE(stored.empty()) << "missing " << (kGolden13 / (g.name + ".uvc"));
-    Dec s;
-    ASSERT_EQ(decode(stored, s), UVC_OK);
-    const std::vector<uint8_t> expect = read_all(kGolden13 / (g.name + ".expect"));
-    EXPECT_EQ(expected_text(s.d, s.mask, s.values), std::string(expect.begin(), expect.end()));
-    EXPECT_EQ(bytes, stored) << "the writer's bytes changed: a change to bytes written needs a new minor version";
-    EXPECT_GE(check_round_trip(g.img, s), 0.0);
-    // They cover what 1.3 adds: minor version 3, a version-2 payload.
-    uvc_info info{};
-    info.struct_size = sizeof info;
-    uvc_status st;
-    ASSERT_EQ(uvc_inspect(stored.data(), stored.size(), &info, &st), UVC_OK);
-    EXPECT_EQ(info.format_minor, 3u);
-    // A large image is inspected from its payload's header alone: version 2 is known there too.
-    uvc::detail::ParsedFile pf;
-    ASSERT_TRUE(uvc::detail::parse_file(stored.data(), stored.size(), pf).ok());
-    uvc::detail::image::FileDesc fd;
-    const uvc::detail::Chunk* meta = nullptr;
-    EXPECT_TRUE(uvc::detail::image::inspect_file(pf, 1, fd, meta, 0).ok());
-  }
-}
+// They cover what 1.3 adds: minor version 3, a version-2 payload (the linear predictor).
+TEST(ImageFileGolden13, DecodeAsStoredAndWriterUnchanged) { check_goldens(kGolden13, golden13_sources(), 3); }
 
 TEST(ImageFile, LargeImagesAreInspectedFromThePayloadHeader) {
   // Above kInspectDecodeMax pixels inspect checks the payload's header, not its stripes (a small
