@@ -228,10 +228,13 @@ Status encode(const Source& s, const Params& prm, Encoded& out) {
   try {  // nothing throws out of here: allocation failures become UVC_ERROR_MEMORY
     Candidates c;
     if (prm.predictor >= 0) c.predictors = {Predictor(prm.predictor)};
-    // Planar (W + N - NW) lies in the linear predictor's span: without it as a candidate, the
-    // sizes of every 8-bit map of docs/image-codec.md stayed the same but data-gen's bumps (+0.25 %
-    // at 0.5 and 0.06 degrees and lossless), for a third fewer trials.
-    else if (lattice) c.predictors = {Predictor::wide, Predictor::linear};
+    // 8 bits: without planar (W + N - NW) as a candidate, the sizes of every 8-bit map of
+    // docs/image-codec.md stayed the same but data-gen's bumps (+0.25 % at 0.5 and 0.06 degrees and
+    // lossless), for a third fewer trials. 16 bits from floats at bounds of tens of lattice steps:
+    // planar takes a third less than wide or linear (data-gen's bumps at 0.06 degrees: 4.72 b/px
+    // against 7.01 and 7.04), so it stays there.
+    else if (prm.type == PixelType::u8) c.predictors = {Predictor::wide, Predictor::linear};
+    else if (lattice) c.predictors = {Predictor::wide, Predictor::planar, Predictor::linear};
     else c.predictors = {Predictor::adaptive};
     if (!lattice) {
       const double f = prm.step_factor > 0 ? prm.step_factor : kStepFactor;

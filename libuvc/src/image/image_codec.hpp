@@ -54,7 +54,7 @@ struct Params {
   bool lossless = false;  // u8 / u16: the source's lattice values exactly
   int threads = 1;
   // Each stripe picks the smallest of its candidates; a value here fixes that choice instead.
-  int predictor = -1;        // a Predictor, or -1: adaptive (float, half); wide and linear tried (u8, u16)
+  int predictor = -1;        // a Predictor, or -1: adaptive (float, half); wide and linear (u8) and planar (u16) tried
   double step_factor = 0;    // float path: grid step / (sqrt(2) * bound); 0: the measured default, 0.95
   int delta = -1;            // integer path: quantizer half-width in lattice steps; -1: candidates from the bound
   uint32_t stripe_rows = 0;  // 0: about 2^17 pixels per stripe; stripes decode independently
