@@ -40,6 +40,7 @@ add_library(uvc_objects OBJECT
   src/cloud/cloud_codec.cpp
   src/cloud/knn.cpp
   src/cloud/normals.cpp
+  src/cloud/octree.cpp
   src/cloud/positions.cpp
   src/cloud/property.cpp
 )

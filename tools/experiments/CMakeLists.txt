@@ -19,3 +19,6 @@ endif()
 # SPEC.md 25.7's figures: fixed-rate tiles against plain per-pixel oct on data-gen's maps
 add_executable(uvc_tiles_measure tiles_measure.cpp)
 target_link_libraries(uvc_tiles_measure PRIVATE uvc_internal uvc_datagen_lib uvc_warnings)
+# docs/cloud-codec.md's positions figures: Morton differences against the octree, in turns
+add_executable(uvc_positions_bench positions_bench.cpp)
+target_link_libraries(uvc_positions_bench PRIVATE uvc_internal uvc_warnings)

@@ -23,10 +23,9 @@ Status encode(const Source& src, const Params& params, Encoded& out) {
     return fail(UVC_ERROR_ARGUMENT, "cloud: position error must be finite and >= 0");
   try {
     const size_t n = src.count;
-    choose_order(src, params.keep_order, out.order);
     std::vector<double> decoded;
     std::vector<uint8_t> usable;
-    UVC_TRY(encode_positions(src, out.order, params.position_error, out.positions, decoded, usable, out.max_position_error));
+    UVC_TRY(encode_positions(src, params, out.order, out.positions, decoded, usable, out.max_position_error));
     std::vector<float> normals(3 * n);
     for (size_t s = 0; s < n; ++s) {
       if (s + 16 < n) prefetch(src.normals + 3 * size_t(out.order[s + 16]));

@@ -37,6 +37,7 @@ struct Params {
   int neighbours = 0;  // k of the normal predictor, 3 .. 64 (grid cells of about k / 4 points); 0: the smaller of 48 and 16
   int predictor = -1;  // 0: plane of the k nearest; 1: quadric fitted to the k nearest;
                        // 2 or -1: one quadric per grid cell, fitted to the 27 cells around it
+  int position_coder = -1;  // quantized and reordered: -1 the octree (mode 2) where it applies, 1 Morton differences (mode 1)
 };
 
 struct Encoded {

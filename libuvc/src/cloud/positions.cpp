@@ -2,6 +2,7 @@
 // order-preserving integer images of the float bits between consecutive stored points; or
 // quantized on a grid of step < 2 * position_error, as differences of grid coordinates.
 #include "cloud/coder.hpp"
+#include "cloud/octree.hpp"
 #include "cloud/sort.hpp"
 #include "cloud/streams.hpp"
 
@@ -14,21 +15,11 @@ namespace uvc::detail::cloud {
 
 namespace {
 
-constexpr uint8_t kVersion = 1;
-constexpr uint8_t kLossless = 0, kQuantized = 1;
-constexpr size_t kHeader = 4, kQuantHeader = 4 + 5 * 8;
+constexpr uint8_t kVersion = 1, kOctreeVersion = 2;  // version 2: the octree mode (format 1.3)
+constexpr uint8_t kLossless = 0, kQuantized = 1, kOctree = 2;
+constexpr size_t kHeader = 4, kQuantHeader = 4 + 5 * 8, kOctreeHeader = kQuantHeader + 4 + 1;
 constexpr int kClasses = 65;  // wide_class values
 constexpr size_t kAhead = 16;
-
-uint64_t spread3(uint64_t v) {  // 21 bits to every third bit of 63
-  v &= 0x1FFFFF;
-  v = (v | (v << 32)) & 0x1F00000000FFFFull;
-  v = (v | (v << 16)) & 0x1F0000FF0000FFull;
-  v = (v | (v << 8)) & 0x100F00F00F00F00Full;
-  v = (v | (v << 4)) & 0x10C30C30C30C30C3ull;
-  v = (v | (v << 2)) & 0x1249249249249249ull;
-  return v;
-}
 
 double value_at(const Source& s, size_t i, int c) {
   if (s.position_type == PositionType::f32) return double(static_cast<const float*>(s.positions)[3 * i + size_t(c)]);
@@ -76,6 +67,149 @@ struct Models {
   Bit escape[2];
 };
 
+// The grid of modes 1 and 2: a point's grid integers q and its decoded values y, or false
+// (the point escapes) for a non-finite coordinate or one outside the bound once decoded.
+struct Grid {
+  double lo[3], step, bound;
+  int width;
+  bool quantize(const Source& s, size_t i, uint64_t q[3], double y[3], double& err) const {
+    if (!finite_point(s, i)) return false;
+    err = 0;
+    for (int c = 0; c < 3; ++c) {
+      const double x = value_at(s, i, c);
+      q[c] = uint64_t(int64_t(std::nearbyint((x - lo[c]) / step)));
+      y[c] = value(q[c], c);
+      err = std::max(err, std::fabs(y[c] - x));
+    }
+    return err <= bound;
+  }
+  double value(uint64_t q, int c) const {
+    const double v = lo[c] + double(int64_t(q)) * step;
+    return width == 32 ? double(float(v)) : v;
+  }
+};
+
+// Mode 2 (reordered grids of up to 2^21 steps an axis): the stored order is the grid points in
+// Morton order of q (ties by input index), then the escaped points in input order, which is the
+// order the decoder produces. False (nothing written) for a grid too fine for the octree.
+bool encode_octree_positions(const Source& src, const Grid& g, std::vector<uint32_t>& order, std::vector<uint8_t>& out,
+                             std::vector<double>& decoded, std::vector<uint8_t>& usable, double& max_error) {
+  const size_t n = src.count;
+  std::vector<std::pair<uint64_t, uint32_t>> keyed;
+  keyed.reserve(n);
+  std::vector<uint32_t> escaped;
+  uint64_t span = 0;
+  for (size_t i = 0; i < n; ++i) {
+    uint64_t q[3];
+    double y[3], err = 0;
+    if (!g.quantize(src, i, q, y, err)) {
+      escaped.push_back(uint32_t(i));
+      continue;
+    }
+    span |= q[0] | q[1] | q[2];
+    if (span >> kMaxOctreeDepth) return false;
+    keyed.push_back({spread3(q[0]) << 2 | spread3(q[1]) << 1 | spread3(q[2]), uint32_t(i)});
+  }
+  int depth = 0;
+  while (span >> depth) ++depth;
+  sort_by_key(keyed);
+  std::vector<uint64_t> codes(keyed.size());
+  order.resize(n);
+  decoded.assign(3 * n, 0);
+  usable.assign(n, 0);
+  max_error = 0;
+  for (size_t s = 0; s < keyed.size(); ++s) {
+    codes[s] = keyed[s].first;
+    const size_t i = order[s] = keyed[s].second;
+    uint64_t q[3];
+    double err = 0;
+    g.quantize(src, i, q, &decoded[3 * s], err);
+    max_error = std::max(max_error, err);
+    usable[s] = 1;
+  }
+  out.assign({kOctreeVersion, uint8_t(g.width == 32 ? 0 : 1), kOctree, 0});
+  put_f64(out, g.step);
+  for (int c = 0; c < 3; ++c) put_f64(out, g.lo[c]);
+  put_f64(out, max_error);
+  uint8_t e[4];
+  store_le(e, escaped.size(), 4);
+  out.insert(out.end(), e, e + 4);
+  out.push_back(uint8_t(depth));
+  RangeEncoder rc;
+  encode_octree(rc, codes, depth);
+  BitWriter raw;
+  for (size_t k = 0; k < escaped.size(); ++k) {  // the source's bits
+    const size_t s = keyed.size() + k, i = order[s] = escaped[k];
+    for (int c = 0; c < 3; ++c) {
+      const uint64_t b = bits_at(src, i, c);
+      put_bits(raw, b, g.width);
+      decoded[3 * s + size_t(c)] = value_of_bits(b, g.width);
+    }
+    usable[s] = finite_point(src, i);
+  }
+  append_bodies(out, rc.finish(), raw.finish());
+  return true;
+}
+
+// Mode 2 (version 2): the grid header, the escaped count and the depth, then the bodies.
+Status decode_octree_positions(const uint8_t* data, size_t size, size_t n, Decoded& out, std::vector<double>& decoded,
+                               std::vector<uint8_t>& usable) {
+  if (size < kOctreeHeader) return fail(UVC_ERROR_TRUNCATED, "cloud positions: the stream is shorter than its octree header");
+  if (data[1] > 1 || data[2] != kOctree || data[3] != 0) return fail(UVC_ERROR_CORRUPT, "cloud positions: bad header (type, mode or flags)");
+  Grid g{{0, 0, 0}, load_f64(data + 4), 0, data[1] == 0 ? 32 : 64};
+  for (int c = 0; c < 3; ++c) g.lo[c] = load_f64(data + 12 + 8 * c);
+  out.max_position_error = load_f64(data + 36);
+  const uint64_t escaped = load_le(data + 44, 4);
+  const int depth = data[48];
+  if (!(g.step > 0) || !std::isfinite(g.step) || !std::isfinite(g.lo[0]) || !std::isfinite(g.lo[1]) || !std::isfinite(g.lo[2]) ||
+      !(out.max_position_error >= 0) || !std::isfinite(out.max_position_error) || depth > kMaxOctreeDepth)
+    return fail(UVC_ERROR_CORRUPT, "cloud positions: bad grid (step, origin, declared error or depth)");
+  size_t body = 0, raw_size = 0;
+  if (!bodies_fit(data, size, kOctreeHeader, body, raw_size))
+    return fail(UVC_ERROR_TRUNCATED, "cloud positions: the stream's sizes do not match its bytes");
+  // every grid point costs a decision at least (its leaf's count), every escaped one its raw bits
+  if (n > 0xFFFFFFFFull || escaped > n || escaped * uint64_t(3 * g.width) > 8 * uint64_t(raw_size) ||
+      n - escaped > uint64_t(body) * kMaxDecisionsPerByte)
+    return fail(UVC_ERROR_CORRUPT, "cloud positions: the stream is too short for " + std::to_string(n) + " points");
+  const size_t grid = size_t(n - escaped), at = kOctreeHeader + 8;
+  Decoder rd(data + at, body);
+  std::vector<uint64_t> codes;
+  UVC_TRY(decode_octree(rd, depth, grid, codes));
+  if (!rd.ok()) return fail(UVC_ERROR_TRUNCATED, "cloud positions: the stream ends inside the octree");
+  out.count = n;
+  out.position_type = g.width == 32 ? PositionType::f32 : PositionType::f64;
+  const size_t vb = size_t(g.width / 8);
+  out.positions.assign(3 * n * vb, 0);
+  decoded.assign(3 * n, 0);
+  usable.assign(n, 0);
+  for (size_t s = 0; s < grid; ++s) {
+    for (int c = 0; c < 3; ++c) {
+      const uint64_t q = compact3(codes[s] >> (2 - c));
+      const double v = g.lo[c] + double(int64_t(q)) * g.step;
+      if (g.width == 32 && !(std::fabs(v) <= double(FLT_MAX)))  // the encoder's grid never leaves float32
+        return fail(UVC_ERROR_CORRUPT, "cloud positions: a value out of range at point " + std::to_string(s));
+      const double y = g.value(q, c);
+      decoded[3 * s + size_t(c)] = y;
+      store_le(out.positions.data() + (3 * s + size_t(c)) * vb, g.width == 32 ? f32_bits(float(y)) : f64_bits(y), int(vb));
+    }
+    usable[s] = 1;
+  }
+  BitReader raw(data + at + body + 8, raw_size);
+  for (size_t s = grid; s < n; ++s) {
+    bool finite = true;
+    for (int c = 0; c < 3; ++c) {
+      const uint64_t b = get_bits(raw, g.width);
+      const double v = value_of_bits(b, g.width);
+      finite = finite && std::isfinite(v);
+      decoded[3 * s + size_t(c)] = v;
+      store_le(out.positions.data() + (3 * s + size_t(c)) * vb, b, int(vb));
+    }
+    usable[s] = finite;
+  }
+  if (!raw.ok()) return fail(UVC_ERROR_TRUNCATED, "cloud positions: the stream ends inside its escaped points");
+  return Status::success();
+}
+
 }  // namespace
 
 void choose_order(const Source& src, bool keep_order, std::vector<uint32_t>& order) {
@@ -106,10 +240,10 @@ void choose_order(const Source& src, bool keep_order, std::vector<uint32_t>& ord
   for (size_t i = 0; i < n; ++i) order[i] = keyed[i].second;
 }
 
-Status encode_positions(const Source& src, const std::vector<uint32_t>& order, double position_error,
-                        std::vector<uint8_t>& out, std::vector<double>& decoded, std::vector<uint8_t>& usable,
-                        double& max_error) {
+Status encode_positions(const Source& src, const Params& params, std::vector<uint32_t>& order, std::vector<uint8_t>& out,
+                        std::vector<double>& decoded, std::vector<uint8_t>& usable, double& max_error) {
   const size_t n = src.count;
+  const double position_error = params.position_error;
   const int width = src.position_type == PositionType::f32 ? 32 : 64;
   decoded.assign(3 * n, 0);
   usable.assign(n, 0);
@@ -122,6 +256,11 @@ Status encode_positions(const Source& src, const std::vector<uint32_t>& order, d
   double step = 2 * (position_error - margin);
   const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
   const bool quantized = position_error > 0 && step > 0 && extent / step < 0x1p40;
+  const Grid grid{lo[0], lo[1], lo[2], step, position_error, width};
+  if (quantized && !params.keep_order && params.position_coder != 1 &&
+      encode_octree_positions(src, grid, order, out, decoded, usable, max_error))
+    return Status::success();
+  choose_order(src, params.keep_order, order);
   out.assign({kVersion, uint8_t(width == 32 ? 0 : 1), quantized ? kQuantized : kLossless, 0});
   const size_t measured_at = out.size() + 4 * 8;
   if (quantized) {
@@ -155,16 +294,7 @@ Status encode_positions(const Source& src, const std::vector<uint32_t>& order, d
     }
     uint64_t q[3] = {0, 0, 0};
     double y[3] = {0, 0, 0}, err = 0;
-    bool escape = !finite_point(src, i);
-    for (int c = 0; c < 3 && !escape; ++c) {
-      const double x = value_at(src, i, c);
-      const double t = std::nearbyint((x - lo[c]) / step);
-      q[c] = uint64_t(int64_t(t));
-      const double v = lo[c] + double(int64_t(q[c])) * step;
-      y[c] = width == 32 ? double(float(v)) : v;
-      err = std::max(err, std::fabs(y[c] - x));
-    }
-    if (!escape && !(err <= position_error)) escape = true;
+    const bool escape = !grid.quantize(src, i, q, y, err);
     rc.encode(models->escape[prev_escape], escape);
     prev_escape = escape;
     if (escape) {  // the source's bits
@@ -195,6 +325,7 @@ Status encode_positions(const Source& src, const std::vector<uint32_t>& order, d
 Status decode_positions(const uint8_t* data, size_t size, size_t n, Decoded& out, std::vector<double>& decoded,
                         std::vector<uint8_t>& usable) {
   if (size < kHeader) return fail(UVC_ERROR_TRUNCATED, "cloud positions: the stream is shorter than its header");
+  if (data[0] == kOctreeVersion) return decode_octree_positions(data, size, n, out, decoded, usable);
   if (data[0] != kVersion) return fail(UVC_ERROR_UNSUPPORTED, "cloud positions: unknown stream version " + std::to_string(data[0]));
   if (data[1] > 1 || data[2] > 1 || data[3] != 0) return fail(UVC_ERROR_CORRUPT, "cloud positions: bad header (type, mode or flags)");
   const int width = data[1] == 0 ? 32 : 64;

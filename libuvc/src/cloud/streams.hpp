@@ -10,11 +10,11 @@ namespace uvc::detail::cloud {
 // input order), or the identity with keep_order.
 void choose_order(const Source& src, bool keep_order, std::vector<uint32_t>& order);
 
-// Positions in stored order (src's values taken through order). Fills `decoded` (count * 3
-// doubles, what the decoder will see) and `usable` (1 where all three are finite).
-Status encode_positions(const Source& src, const std::vector<uint32_t>& order, double position_error,
-                        std::vector<uint8_t>& out, std::vector<double>& decoded, std::vector<uint8_t>& usable,
-                        double& max_error);
+// Positions in stored order, which it chooses: the octree's (Morton order of the grid integers,
+// then the escaped points) for a reordered grid, else choose_order's. Fills `order`, `decoded`
+// (count * 3 doubles, what the decoder will see) and `usable` (1 where all three are finite).
+Status encode_positions(const Source& src, const Params& params, std::vector<uint32_t>& order, std::vector<uint8_t>& out,
+                        std::vector<double>& decoded, std::vector<uint8_t>& usable, double& max_error);
 Status decode_positions(const uint8_t* data, size_t size, size_t count, Decoded& out, std::vector<double>& decoded,
                         std::vector<uint8_t>& usable);
 
