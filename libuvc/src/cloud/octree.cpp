@@ -3,6 +3,8 @@
 // learns them from the decisions, and both keep the same node lists, so their contexts agree.
 #include "cloud/octree.hpp"
 
+#include "cloud/sort.hpp"
+
 #include <memory>
 
 namespace uvc::detail::cloud {
@@ -28,56 +30,57 @@ uint64_t compact3(uint64_t v) {
 
 namespace {
 
-constexpr uint64_t kAxisMask[3] = {0x4924924924924924ull, 0x2492492492492492ull, 0x1249249249249249ull};  // x, y, z
-constexpr int kChildContexts = 8 * 8 * 4 * 4;
+constexpr int kChildContexts = 8 * 8 * 4 * 4 * 4;
 
 struct Models {
   Bit child[kChildContexts];
-  Bit direct[3];                        // by the node's occupied face neighbours: 0, 1, 2 or more
+  Bit direct;                           // an isolated node holds one leaf
   Bit direct_bit[3][kMaxOctreeDepth];   // by axis and the level of the bit
   Bit more[3];                          // another point in this leaf: by how many came before (0, 1, 2+)
 };
 
 struct Node {
-  uint64_t code;      // Morton code at its level
-  uint64_t full;      // finished (coded directly): its leaf's code
-  uint32_t begin, end;  // encoder: its points in the sorted codes; decoder, finished: end = count
-  uint8_t occ;        // the occupancy of its children, once coded
-  uint8_t finished;   // its one leaf is known (and its count coded)
-  uint8_t only;       // the only child of its parent
+  uint64_t code;        // Morton code at its level
+  uint32_t begin, end;  // encoder: its points in the sorted codes
+  uint32_t parent;      // its index in the level above
+  uint32_t first;       // its first child's index in the level below (children in digit order)
+  int32_t nb[6];        // the face neighbours' indices in its level (-x, +x, -y, +y, -z, +z), -1 none
+  uint8_t occ;          // the occupancy of its children, once coded
+  uint8_t only;         // the only child of its parent
 };
 
-// The nodes of one level by code: open addressing, the node's index + 1 (0 empty).
-class Table {
- public:
-  void build(const std::vector<Node>& nodes) {
-    size_t size = 16;
-    shift_ = 60;
-    while (size < 2 * nodes.size()) size *= 2, --shift_;
-    slots_.assign(size, 0);
-    for (size_t i = 0; i < nodes.size(); ++i) {
-      size_t h = slot(nodes[i].code);
-      while (slots_[h]) h = (h + 1) & (slots_.size() - 1);
-      slots_[h] = uint32_t(i + 1);
-    }
-    nodes_ = &nodes;
-  }
-  // The node's index, or -1.
-  long find(uint64_t code) const {
-    size_t h = slot(code);
-    while (const uint32_t s = slots_[h]) {
-      if ((*nodes_)[s - 1].code == code) return long(s - 1);
-      h = (h + 1) & (slots_.size() - 1);
-    }
-    return -1;
-  }
+inline int popcount8(unsigned v) {
+  v = v - ((v >> 1) & 0x55u);
+  v = (v & 0x33u) + ((v >> 2) & 0x33u);
+  return int((v + (v >> 4)) & 0x0Fu);
+}
 
- private:
-  size_t slot(uint64_t code) const { return size_t((code * 0x9E3779B97F4A7C15ull) >> shift_); }
-  std::vector<uint32_t> slots_;
-  const std::vector<Node>* nodes_ = nullptr;
-  int shift_ = 60;
-};
+// The index of child `digit` of node p in the level below, or -1.
+inline int32_t child_of(const std::vector<Node>& level, int32_t p, int digit) {
+  if (p < 0) return -1;
+  const Node& n = level[size_t(p)];
+  if (!((n.occ >> digit) & 1)) return -1;
+  return int32_t(n.first) + popcount8(n.occ & ((1u << digit) - 1));
+}
+
+// The face neighbours of every node of `below` from their parents' (`above`): a sibling where the
+// neighbour shares the parent, else a child of the parent's neighbour.
+void link(const std::vector<Node>& above, std::vector<Node>& below) {
+  for (Node& c : below) {
+    const Node& p = above[c.parent];
+    const int j = int(c.code & 7);
+    for (int a = 0; a < 3; ++a) {
+      const int ab = 4 >> a;
+      if (j & ab) {
+        c.nb[2 * a] = child_of(above, int32_t(c.parent), j ^ ab);
+        c.nb[2 * a + 1] = child_of(above, p.nb[2 * a + 1], j ^ ab);
+      } else {
+        c.nb[2 * a] = child_of(above, p.nb[2 * a], j | ab);
+        c.nb[2 * a + 1] = child_of(above, int32_t(c.parent), j | ab);
+      }
+    }
+  }
+}
 
 inline int code_bit(RangeEncoder& rc, Bit& b, int bit) {
   rc.encode(b, bit);
@@ -101,43 +104,35 @@ template <bool kEncode, class RC>
 Status walk(RC& rc, int depth, size_t count, const uint64_t* sorted, std::vector<uint64_t>& out) {
   auto m = std::make_unique<Models>();
   std::vector<Node> cur, next;
-  Table table;
-  cur.push_back({0, 0, 0, uint32_t(count), 0, 0, 1});
-  uint64_t emitted = 0;  // the decoder's points so far (finished leaves and leaves)
+  cur.push_back({0, 0, uint32_t(count), 0, 0, {-1, -1, -1, -1, -1, -1}, 0, 1});
+  uint64_t emitted = 0;  // the points so far (direct leaves and leaves)
+  std::vector<std::pair<uint64_t, uint32_t>> finished;  // the decoder's direct leaves: code, count
   for (int d = 0; d <= depth; ++d) {
-    if (d == depth) {  // the leaves: their counts, then the points in order
+    if (d == depth) {  // the leaves: their counts
       for (Node& nd : cur) {
-        if (!nd.finished) {
-          uint32_t k = nd.end - nd.begin;
-          if (!code_count(rc, *m, k, count - emitted)) return fail(UVC_ERROR_CORRUPT, "cloud positions: more points than the cloud has");
-          nd.full = nd.code, nd.end = k, emitted += k;
-        }
-        if (!kEncode) out.insert(out.end(), nd.end, nd.full);
+        uint32_t k = nd.end - nd.begin;
+        if (!code_count(rc, *m, k, count - emitted)) return fail(UVC_ERROR_CORRUPT, "cloud positions: more points than the cloud has");
+        emitted += k;
+        if (!kEncode) out.insert(out.end(), k, nd.code);
       }
       break;
     }
-    table.build(cur);
-    const uint64_t low = (uint64_t(1) << (3 * d)) - 1;  // the code bits of level d
-    const int shift = 3 * (depth - d - 1);              // the child's digit in a leaf code
+    const int shift = 3 * (depth - d - 1);  // the child's digit in a leaf code
     next.clear();
     for (size_t i = 0; i < cur.size(); ++i) {
       Node& nd = cur[i];
-      if (!nd.finished) {
-        // the 6 face neighbours: those before (smaller code) have their children coded
+      nd.first = uint32_t(next.size());
+      {
+        // the face neighbours before it (smaller codes) have their children coded
         int minus[3], plus[3], around = 0;
         for (int a = 0; a < 3; ++a) {
-          const uint64_t mask = kAxisMask[a] & low, part = nd.code & mask, rest = nd.code & ~mask;
-          long lo = -1, hi = -1;
-          if (part != 0) lo = table.find(rest | ((part - 1) & mask));
-          if (part != mask) hi = table.find(rest | (((part | ~mask) + 1) & mask));
+          const int32_t lo = nd.nb[2 * a], hi = nd.nb[2 * a + 1];
           minus[a] = lo >= 0 ? cur[size_t(lo)].occ : 0;
           plus[a] = hi >= 0;
           around += (lo >= 0) + (hi >= 0);
         }
-        if (nd.only) {
-          int direct = kEncode ? sorted[nd.begin] == sorted[nd.end - 1] : 0;
-          direct = code_bit(rc, m->direct[around < 2 ? around : 2], direct);
-          if (direct) {
+        if (nd.only && around == 0) {  // isolated: often a single point below
+          if (code_bit(rc, m->direct, kEncode ? sorted[nd.begin] == sorted[nd.end - 1] : 0)) {
             uint64_t full = nd.code;
             for (int k = d + 1; k <= depth; ++k) {
               const int digit = kEncode ? int((sorted[nd.begin] >> (3 * (depth - k))) & 7) : 0;
@@ -148,11 +143,11 @@ Status walk(RC& rc, int depth, size_t count, const uint64_t* sorted, std::vector
             uint32_t k = nd.end - nd.begin;
             if (!code_count(rc, *m, k, count - emitted)) return fail(UVC_ERROR_CORRUPT, "cloud positions: more points than the cloud has");
             emitted += k;
-            nd.finished = 1, nd.full = full;
-            if (!kEncode) nd.begin = 0, nd.end = k;
+            if (!kEncode) finished.push_back({full, k});
+            continue;  // it has no node below: its neighbours there see it as empty
           }
         }
-        if (!nd.finished) {
+        {
           int o = 0;
           if (kEncode)
             for (uint32_t p = nd.begin; p < nd.end; ++p) o |= 1 << ((sorted[p] >> shift) & 7);
@@ -162,7 +157,9 @@ Status walk(RC& rc, int depth, size_t count, const uint64_t* sorted, std::vector
               got |= 1 << 7;
               break;
             }
-            int pat = 0, near = 0;
+            // the child's face neighbours: known ones (a coded sibling, or a child of the
+            // neighbour before), and how many of the neighbours after exist, beside it and across
+            int pat = 0, near = 0, far = 0;
             for (int a = 0; a < 3; ++a) {
               const int ab = 4 >> a;
               if (j & ab) {
@@ -170,9 +167,10 @@ Status walk(RC& rc, int depth, size_t count, const uint64_t* sorted, std::vector
                 near += plus[a];
               } else {
                 pat |= ((minus[a] >> (j | ab)) & 1) << a;
+                far += plus[a];
               }
             }
-            const int ctx = ((j * 8 + pat) * 4 + near) * 4 + (seen < 3 ? seen : 3);
+            const int ctx = (((j * 8 + pat) * 4 + near) * 4 + far) * 4 + (seen < 3 ? seen : 3);
             const int bit = code_bit(rc, m->child[ctx], (o >> j) & 1);
             got |= bit << j;
             seen += bit;
@@ -182,7 +180,7 @@ Status walk(RC& rc, int depth, size_t count, const uint64_t* sorted, std::vector
           uint32_t p = nd.begin;
           for (int j = 0; j < 8; ++j) {
             if (!((got >> j) & 1)) continue;
-            Node c{(nd.code << 3) | uint64_t(j), 0, 0, 0, 0, 0, only};
+            Node c{(nd.code << 3) | uint64_t(j), nd.begin, nd.end, uint32_t(i), 0, {-1, -1, -1, -1, -1, -1}, 0, only};
             if (kEncode) {
               c.begin = p;
               while (p < nd.end && int((sorted[p] >> shift) & 7) == j) ++p;
@@ -191,17 +189,27 @@ Status walk(RC& rc, int depth, size_t count, const uint64_t* sorted, std::vector
             next.push_back(c);
           }
           if (!kEncode && next.size() > count) return fail(UVC_ERROR_CORRUPT, "cloud positions: more octree nodes than points");
-          continue;
         }
       }
-      // finished: its one child, known
-      nd.occ = uint8_t(1 << ((nd.full >> shift) & 7));
-      next.push_back({nd.full >> shift, nd.full, nd.begin, nd.end, 0, 1, 1});
     }
-    if constexpr (!kEncode) if (!rc.ok()) return fail(UVC_ERROR_TRUNCATED, "cloud positions: the stream ends inside the octree");
+    if constexpr (!kEncode)
+      if (!rc.ok()) return fail(UVC_ERROR_TRUNCATED, "cloud positions: the stream ends inside the octree");
+    link(cur, next);
     cur.swap(next);
   }
   if (!kEncode && emitted != count) return fail(UVC_ERROR_CORRUPT, "cloud positions: the octree holds fewer points than the cloud");
+  if constexpr (!kEncode) {  // the directly coded leaves into the Morton order of the others
+    sort_by_key(finished);
+    std::vector<uint64_t> merged;
+    merged.reserve(count);
+    size_t at = 0;
+    for (const auto& f : finished) {
+      while (at < out.size() && out[at] < f.first) merged.push_back(out[at++]);
+      merged.insert(merged.end(), f.second, f.first);
+    }
+    merged.insert(merged.end(), out.begin() + long(at), out.end());
+    out.swap(merged);
+  }
   return Status::success();
 }
 
