@@ -1,7 +1,8 @@
 // The cloud codec (libuvc/src/cloud): round trips in both orders with the bound checked at every
 // point, positions bit for bit or within position_error, invalid normals and NaN points kept bit
 // for bit, 0 / 1 / 2 points and duplicates, the same bytes for 1, 2 and 7 threads, and decoders
-// that fail cleanly (or decode safely) on every prefix and many bit flips of their payloads.
+// that fail cleanly (or decode safely) on every prefix and many bit flips of their payloads; the
+// octree of reordered grids (its stored order, escapes, duplicates, hostile header fields).
 #include "cloud/cloud_codec.hpp"
 #include "uvc/uvc.h"
 #include "splitmix.hpp"
@@ -450,6 +451,214 @@ TEST(CloudCodec, HostileHeaderFieldsDecodeSafely) {
         EXPECT_EQ(d.normals.size(), 3 * c.count());
       }
     }
+}
+
+// ---- the octree (positions stream version 2, mode 2) ----
+
+double f64_at(const std::vector<uint8_t>& v, size_t at) {
+  double d;
+  std::memcpy(&d, v.data() + at, 8);
+  return d;
+}
+uint64_t spread(uint64_t v) {  // every bit to every third
+  uint64_t r = 0;
+  for (int b = 0; b < 21; ++b) r |= ((v >> b) & 1) << (3 * b);
+  return r;
+}
+
+TEST(CloudOctree, ReorderedGridsUseItOthersDoNot) {
+  const Cloud c = make_cloud(4000, 30);
+  Params p;
+  p.position_error = 5e-4;
+  Encoded oct, diff, keep, lossless;
+  ASSERT_TRUE(encode(source_of(c), p, oct).ok());
+  EXPECT_EQ(oct.positions[0], 2);  // version 2, mode 2
+  EXPECT_EQ(oct.positions[2], 2);
+  p.position_coder = 1;
+  ASSERT_TRUE(encode(source_of(c), p, diff).ok());
+  EXPECT_EQ(diff.positions[0], 1);
+  EXPECT_EQ(diff.positions[2], 1);
+  p.position_coder = -1;
+  p.keep_order = true;  // keep-order keeps the differences
+  ASSERT_TRUE(encode(source_of(c), p, keep).ok());
+  EXPECT_EQ(keep.positions[0], 1);
+  EXPECT_EQ(keep.positions[2], 1);
+  p.keep_order = false;
+  p.position_error = 0;
+  ASSERT_TRUE(encode(source_of(c), p, lossless).ok());
+  EXPECT_EQ(lossless.positions[0], 1);
+  EXPECT_EQ(lossless.positions[2], 0);
+  // the octree codes this surface in fewer bits than the differences do, same grid, same bound
+  EXPECT_LT(oct.positions.size(), diff.positions.size());
+  EXPECT_EQ(f64_at(oct.positions, 4), f64_at(diff.positions, 4));
+  p.position_error = 5e-4;
+  check_round_trip(c, p, oct, decode_ok(oct, c.count()));
+  p.position_coder = 1;
+  check_round_trip(c, p, diff, decode_ok(diff, c.count()));
+}
+
+TEST(CloudOctree, StoredOrderIsTheMortonOrderOfTheGridTiesByInputIndex) {
+  Cloud c = make_cloud(3000, 31);
+  for (size_t i = 0; i < 300; ++i)  // duplicates of other points, and runs of one place
+    for (int k = 0; k < 3; ++k) c.p[3 * (i + 1000) + size_t(k)] = c.p[3 * (i % 7) + size_t(k)];
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (size_t i = 40; i < c.count(); i += 211) c.p[3 * i + 1] = nan;  // escaped: last, input order
+  Params p;
+  p.position_error = 2e-3;
+  Encoded e;
+  ASSERT_TRUE(encode(source_of(c), p, e).ok());
+  ASSERT_EQ(e.positions[2], 2);
+  const Decoded d = decode_ok(e, c.count());
+  check_round_trip(c, p, e, d);
+  const double step = f64_at(e.positions, 4);
+  uint64_t prev_key = 0;
+  uint32_t prev_index = 0;
+  bool escaped = false;
+  size_t grid = 0;
+  for (size_t s = 0; s < c.count(); ++s) {
+    const size_t i = e.order[s];
+    bool finite = true;
+    for (int k = 0; k < 3; ++k) finite = finite && std::isfinite(c.p[3 * i + size_t(k)]);
+    if (!finite) {  // after every grid point
+      if (escaped) {
+        EXPECT_GT(i, prev_index);
+      }
+      escaped = true, prev_index = uint32_t(i);
+      continue;
+    }
+    ASSERT_FALSE(escaped) << "a grid point after an escaped one, at " << s;
+    uint64_t key = 0;
+    for (int k = 0; k < 3; ++k) {
+      float f;
+      std::memcpy(&f, d.positions.data() + 4 * (3 * s + size_t(k)), 4);
+      const double q = std::nearbyint((double(f) - f64_at(e.positions, 12 + 8 * size_t(k))) / step);
+      key |= spread(uint64_t(q)) << (2 - k);
+    }
+    if (grid++) {
+      EXPECT_GE(key, prev_key) << s;
+      if (key == prev_key) {
+        EXPECT_GT(i, prev_index) << s;
+      }
+    }
+    prev_key = key, prev_index = uint32_t(i);
+  }
+  uint32_t escapes;
+  std::memcpy(&escapes, e.positions.data() + 44, 4);
+  EXPECT_EQ(size_t(escapes), c.count() - grid);
+  EXPECT_GT(escapes, 0u);
+}
+
+TEST(CloudOctree, SmallCloudsDuplicatesAndOnePlace) {
+  for (size_t n : {1, 2, 3, 9}) {
+    const Cloud c = make_cloud(n, 32);
+    Params p;
+    p.position_error = 1e-3;
+    Encoded e;
+    ASSERT_TRUE(encode(source_of(c), p, e).ok()) << n;
+    EXPECT_EQ(e.positions[2], 2) << n;
+    check_round_trip(c, p, e, decode_ok(e, n));
+  }
+  Cloud same = make_cloud(500, 33);  // every point at one place: a tree of depth 0
+  for (size_t i = 0; i < same.count(); ++i)
+    for (int k = 0; k < 3; ++k) same.p[3 * i + size_t(k)] = 0.125f * float(k + 1);
+  Params p;
+  p.position_error = 1e-3;
+  Encoded e;
+  ASSERT_TRUE(encode(source_of(same), p, e).ok());
+  EXPECT_EQ(e.positions[2], 2);
+  EXPECT_EQ(e.positions[48], 0);
+  check_round_trip(same, p, e, decode_ok(e, same.count()));
+  Cloud nan = make_cloud(20, 34);  // every point escaped: no tree
+  for (size_t i = 0; i < nan.count(); ++i) nan.p[3 * i] = std::numeric_limits<float>::quiet_NaN();
+  ASSERT_TRUE(encode(source_of(nan), p, e).ok());
+  EXPECT_EQ(e.positions[2], 2);
+  check_round_trip(nan, p, e, decode_ok(e, nan.count()));
+}
+
+TEST(CloudOctree, GridsFinerThan21BitsKeepTheDifferences) {
+  const Cloud c = make_cloud(2000, 35);  // extent about 2: over 2^21 steps of 8e-7
+  std::vector<double> p64(c.p.begin(), c.p.end());
+  Source s = source_of(c);
+  s.position_type = PositionType::f64;
+  s.positions = p64.data();
+  for (double perr : {4e-7, 1e-5}) {
+    Params p;
+    p.position_error = perr;
+    Encoded e;
+    ASSERT_TRUE(encode(s, p, e).ok());
+    EXPECT_EQ(e.positions[2], perr < 1e-6 ? 1 : 2) << perr;
+    const Decoded d = decode_ok(e, c.count());
+    for (size_t st = 0; st < c.count(); ++st)
+      for (int k = 0; k < 3; ++k) {
+        double v;
+        std::memcpy(&v, d.positions.data() + 8 * (3 * st + size_t(k)), 8);
+        EXPECT_LE(std::fabs(v - p64[3 * size_t(e.order[st]) + size_t(k)]), perr);
+      }
+  }
+}
+
+TEST(CloudOctree, SameBytesForAnyThreadCount) {
+  const Cloud c = make_cloud(9000, 36);
+  std::vector<uint8_t> pos1, nrm1;
+  for (int threads : {1, 2, 7}) {
+    Params p;
+    p.threads = threads;
+    p.position_error = 1e-3;
+    Encoded e;
+    ASSERT_TRUE(encode(source_of(c), p, e).ok());
+    ASSERT_EQ(e.positions[2], 2);
+    if (threads == 1) {
+      pos1 = e.positions, nrm1 = e.normals;
+      continue;
+    }
+    EXPECT_EQ(e.positions, pos1) << threads;
+    EXPECT_EQ(e.normals, nrm1) << threads;
+  }
+}
+
+TEST(CloudOctree, HostileStreamsFailCleanly) {
+  Cloud c = make_cloud(80, 37);
+  for (int k = 0; k < 3; ++k) c.p[3 * 5 + size_t(k)] = c.p[3 * 6 + size_t(k)];  // a duplicate
+  c.p[3 * 9] = std::numeric_limits<float>::infinity();  // an escaped point
+  Params p;
+  p.position_error = 1e-3;
+  Encoded e;
+  ASSERT_TRUE(encode(source_of(c), p, e).ok());
+  ASSERT_EQ(e.positions[2], 2);
+  hostile(e.positions, e.normals, c.count());
+  // the octree header's fields: the escaped count (44) and the depth (48) at any value, the count
+  // of points too large for the bytes: refused or decoded to the right shape
+  for (uint32_t v : {0u, 1u, 2u, 79u, 80u, 81u, 1u << 20, 0xFFFFFFFFu}) {
+    std::vector<uint8_t> pos = e.positions;
+    std::memcpy(pos.data() + 44, &v, 4);
+    Decoded d;
+    const Status st = decode(pos.data(), pos.size(), e.normals.data(), e.normals.size(), c.count(), 1, d);
+    if (st.ok()) {
+      EXPECT_EQ(d.count, c.count());
+    }
+  }
+  for (int depth : {0, 1, 5, 21, 22, 255}) {
+    std::vector<uint8_t> pos = e.positions;
+    pos[48] = uint8_t(depth);
+    Decoded d;
+    const Status st = decode(pos.data(), pos.size(), e.normals.data(), e.normals.size(), c.count(), 1, d);
+    if (depth > 21) {
+      EXPECT_EQ(st.code, UVC_ERROR_CORRUPT);
+    }
+    if (st.ok()) {
+      EXPECT_EQ(d.count, c.count());
+    }
+  }
+  for (size_t n : {size_t(0), size_t(79), size_t(81), size_t(1) << 31}) {
+    Decoded d;
+    EXPECT_FALSE(decode(e.positions.data(), e.positions.size(), e.normals.data(), e.normals.size(), n, 1, d).ok()) << n;
+  }
+  std::vector<uint8_t> pos = e.positions;  // another mode under version 2
+  pos[2] = 1;
+  Decoded d;
+  EXPECT_EQ(decode(pos.data(), pos.size(), e.normals.data(), e.normals.size(), c.count(), 1, d).code, UVC_ERROR_CORRUPT);
+  pos[0] = 3;  // a later version
+  EXPECT_EQ(decode(pos.data(), pos.size(), e.normals.data(), e.normals.size(), c.count(), 1, d).code, UVC_ERROR_UNSUPPORTED);
 }
 
 TEST(CloudProperty, RoundTrips) {

@@ -194,7 +194,8 @@ Status encode_cloud(const uvc_cloud& c, const uvc_cloud_params& p, std::vector<u
   }
 
   Header h;
-  h.minor = 1;
+  // 1.3: the positions stream's version 2 (the octree, docs/cloud-codec.md); else a 1.1 file
+  h.minor = !enc.positions.empty() && enc.positions[0] >= 2 ? 3 : 1;
   h.layout = kLayoutCloud;
   h.codec = kCodecCloud;
   h.quantizer = kQuantizerCloudGrid;

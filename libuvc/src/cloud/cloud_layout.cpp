@@ -173,6 +173,8 @@ Status read_cloud(const ParsedFile& f, CloudFile& out) {
   out.faces = f.find(kTagFaces);
   out.text = f.find(kTagText);
   if (!out.positions) return fail(UVC_ERROR_CORRUPT, "the positions chunk 'POSN' is missing");
+  if (out.positions->size && out.positions->body[0] >= 2 && h.minor < 3)
+    return corrupt("POSN", "a version 2 stream (the octree) in a file marked 1." + std::to_string(h.minor) + " (it is 1.3)");
   if (!out.normals) return fail(UVC_ERROR_CORRUPT, "the normals chunk 'PNRM' is missing");
   if (bool(out.faces) != (d.face_count > 0)) return fail(UVC_ERROR_CORRUPT, d.face_count ? "the faces chunk 'PFAC' is missing" : "a 'PFAC' chunk but no faces declared");
   // 4. The property table: one stream per property column, sizes adding up to the chunk.
