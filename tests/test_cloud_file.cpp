@@ -1,7 +1,9 @@
 // The cloud layout (SPEC.md section 24) through the C API: both orders, properties bit for bit,
 // faces remapped, tiny and degenerate clouds, invalid normals, the bound at every point, damage
-// rejected, thread-count independence, and the goldens of tests/golden/1.1/.
+// rejected, thread-count independence, and the goldens of tests/golden/1.1/ and 1.3/ (the octree).
 #include <uvc/uvc.h>
+
+#include "internal/container.hpp"
 
 #include <gtest/gtest.h>
 
@@ -398,33 +400,38 @@ TEST(CloudFile, SameBytesForAnyThreadCount) {
   TestCloud t;
   make(t, 70, 9, true);
   for (bool keep : {false, true}) {
-    const std::vector<uint8_t> one = encode(t.c, 0.3, keep, 0, 1);
-    EXPECT_EQ(encode(t.c, 0.3, keep, 0, 2), one);
-    EXPECT_EQ(encode(t.c, 0.3, keep, 0, 7), one);
-    Back b1, b7;
-    ASSERT_EQ(decode(one, b1, 1), UVC_OK);
-    ASSERT_EQ(decode(one, b7, 7), UVC_OK);
-    EXPECT_EQ(b1.nrm, b7.nrm);
+    for (double perr : {0.0, 1e-3}) {  // reordered within 1e-3: the octree
+      const std::vector<uint8_t> one = encode(t.c, 0.3, keep, perr, 1);
+      EXPECT_EQ(encode(t.c, 0.3, keep, perr, 2), one);
+      EXPECT_EQ(encode(t.c, 0.3, keep, perr, 7), one);
+      Back b1, b7;
+      ASSERT_EQ(decode(one, b1, 1), UVC_OK);
+      ASSERT_EQ(decode(one, b7, 7), UVC_OK);
+      EXPECT_EQ(b1.nrm, b7.nrm);
+      EXPECT_EQ(b1.pos, b7.pos);
+    }
   }
 }
 
 TEST(CloudFile, EveryPrefixAndBitFlipIsRejected) {
   TestCloud t;
   make(t, 5, 10, true);
-  const std::vector<uint8_t> f = encode(t.c, 0.5, false);
-  Back ok;
-  ASSERT_EQ(decode(f, ok), UVC_OK);
-  for (size_t len = 0; len < f.size(); ++len) {
-    const std::vector<uint8_t> cut(f.begin(), f.begin() + long(len));
-    Back b;
-    EXPECT_NE(decode(cut, b), UVC_OK) << "prefix of " << len << " bytes";
-  }
-  for (size_t bit = 0; bit < 8 * f.size(); ++bit) {
-    std::vector<uint8_t> bad = f;
-    bad[bit / 8] ^= uint8_t(1u << (bit % 8));
-    Back b;
-    // Byte 18 (optional flags) may be anything but is under the header check; so is every bit.
-    EXPECT_NE(decode(bad, b), UVC_OK) << "bit " << bit;
+  for (double perr : {0.0, 1e-3}) {  // 1e-3: the octree
+    const std::vector<uint8_t> f = encode(t.c, 0.5, false, perr);
+    Back ok;
+    ASSERT_EQ(decode(f, ok), UVC_OK);
+    for (size_t len = 0; len < f.size(); ++len) {
+      const std::vector<uint8_t> cut(f.begin(), f.begin() + long(len));
+      Back b;
+      EXPECT_NE(decode(cut, b), UVC_OK) << "prefix of " << len << " bytes";
+    }
+    for (size_t bit = 0; bit < 8 * f.size(); ++bit) {
+      std::vector<uint8_t> bad = f;
+      bad[bit / 8] ^= uint8_t(1u << (bit % 8));
+      Back b;
+      // Byte 18 (optional flags) may be anything but is under the header check; so is every bit.
+      EXPECT_NE(decode(bad, b), UVC_OK) << "bit " << bit;
+    }
   }
 }
 
@@ -504,6 +511,57 @@ TEST(CloudFile, GoldensDecodeAsExpected) {
     ++seen;
   }
   EXPECT_EQ(seen, 4);
+}
+
+// Format 1.3 (the octree of reordered grids, docs/cloud-codec.md): tests/golden/1.3/.
+void make_octree_golden(TestCloud& t) {
+  make(t, 7, 103, true);
+  t.pos[3 * 10 + 1] = std::numeric_limits<float>::quiet_NaN();  // an escaped point
+  for (int k = 0; k < 3; ++k) t.pos[3 * 20 + size_t(k)] = t.pos[3 * 21 + size_t(k)];  // a duplicate
+}
+
+TEST(CloudFile, Goldens13DecodeAsExpected) {
+  const std::string dir = std::string(UVC_SOURCE_DIR) + "/tests/golden/1.3/";
+  const std::vector<uint8_t> f = read_all(dir + "cloud-octree.uvc");
+  const std::vector<uint8_t> want = read_all(dir + "cloud-octree.expected");
+  ASSERT_FALSE(f.empty());
+  ASSERT_FALSE(want.empty());
+  EXPECT_EQ(f[9], 3);  // minor version
+  Back b;
+  ASSERT_EQ(decode(f, b), UVC_OK);
+  EXPECT_EQ(dump(b), want);
+}
+
+TEST(CloudFile, MinorVersionIsThreeOnlyWithTheOctree) {
+  TestCloud t;
+  make(t, 6, 104);
+  const std::vector<uint8_t> octree = encode(t.c, 0.5, false, 1e-3), kept = encode(t.c, 0.5, true, 1e-3),
+                             lossless = encode(t.c, 0.5, false);
+  EXPECT_EQ(octree[9], 3);
+  EXPECT_EQ(kept[9], 1);
+  EXPECT_EQ(lossless[9], 1);
+  Back b;
+  ASSERT_EQ(decode(octree, b), UVC_OK);
+  // the same file marked 1.1 (header check rewritten) is refused: a 1.1 file has no octree
+  uvc::detail::ParsedFile pf;
+  ASSERT_TRUE(uvc::detail::parse_file(octree.data(), octree.size(), pf).ok());
+  uvc::detail::Header h = pf.header;
+  h.minor = 1;
+  std::vector<uint8_t> marked = octree;
+  uvc::detail::write_header(h, marked.data());
+  EXPECT_EQ(decode(marked, b), UVC_ERROR_CORRUPT);
+}
+
+TEST(CloudFile, DISABLED_WriteGoldens13) {
+  const std::string dir = std::string(UVC_SOURCE_DIR) + "/tests/golden/1.3/";
+  TestCloud t;
+  make_octree_golden(t);
+  const std::vector<uint8_t> f = encode(t.c, 0.5, false, 1e-3);
+  std::ofstream(dir + "cloud-octree.uvc", std::ios::binary).write(reinterpret_cast<const char*>(f.data()), std::streamsize(f.size()));
+  Back b;
+  ASSERT_EQ(decode(f, b), UVC_OK);
+  const std::vector<uint8_t> d = dump(b);
+  std::ofstream(dir + "cloud-octree.expected", std::ios::binary).write(reinterpret_cast<const char*>(d.data()), std::streamsize(d.size()));
 }
 
 // The goldens' generator, run by tests/golden/1.1/make_cloud_goldens.sh only (disabled in test runs).
