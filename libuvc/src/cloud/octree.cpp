@@ -34,7 +34,7 @@ constexpr int kChildContexts = 8 * 8 * 4 * 4 * 4;
 
 struct Models {
   Bit child[kChildContexts];
-  Bit direct;                           // an isolated node holds one leaf
+  Bit direct[2];                        // an isolated node holds one leaf: by its chain, 2 or 3
   Bit direct_bit[3][kMaxOctreeDepth];   // by axis and the level of the bit
   Bit more[3];                          // another point in this leaf: by how many came before (0, 1, 2+)
 };
@@ -46,7 +46,7 @@ struct Node {
   uint32_t first;       // its first child's index in the level below (children in digit order)
   int32_t nb[6];        // the face neighbours' indices in its level (-x, +x, -y, +y, -z, +z), -1 none
   uint8_t occ;          // the occupancy of its children, once coded
-  uint8_t only;         // the only child of its parent
+  uint8_t chain;        // how many levels it has been an only child, 0 .. 3 (the root: 1)
 };
 
 inline int popcount8(unsigned v) {
@@ -131,8 +131,8 @@ Status walk(RC& rc, int depth, size_t count, const uint64_t* sorted, std::vector
           plus[a] = hi >= 0;
           around += (lo >= 0) + (hi >= 0);
         }
-        if (nd.only && around == 0) {  // isolated: often a single point below
-          if (code_bit(rc, m->direct, kEncode ? sorted[nd.begin] == sorted[nd.end - 1] : 0)) {
+        if (nd.chain >= 2 && around == 0) {  // isolated: often a single point below
+          if (code_bit(rc, m->direct[nd.chain - 2], kEncode ? sorted[nd.begin] == sorted[nd.end - 1] : 0)) {
             uint64_t full = nd.code;
             for (int k = d + 1; k <= depth; ++k) {
               const int digit = kEncode ? int((sorted[nd.begin] >> (3 * (depth - k))) & 7) : 0;
@@ -176,11 +176,11 @@ Status walk(RC& rc, int depth, size_t count, const uint64_t* sorted, std::vector
             seen += bit;
           }
           nd.occ = uint8_t(got);
-          const uint8_t only = seen == 1 || got == 0x80;
+          const uint8_t chain = seen == 1 || got == 0x80 ? uint8_t(nd.chain < 3 ? nd.chain + 1 : 3) : 0;
           uint32_t p = nd.begin;
           for (int j = 0; j < 8; ++j) {
             if (!((got >> j) & 1)) continue;
-            Node c{(nd.code << 3) | uint64_t(j), nd.begin, nd.end, uint32_t(i), 0, {-1, -1, -1, -1, -1, -1}, 0, only};
+            Node c{(nd.code << 3) | uint64_t(j), nd.begin, nd.end, uint32_t(i), 0, {-1, -1, -1, -1, -1, -1}, 0, chain};
             if (kEncode) {
               c.begin = p;
               while (p < nd.end && int((sorted[p] >> shift) & 7) == j) ++p;
