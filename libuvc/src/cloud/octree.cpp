@@ -124,12 +124,13 @@ Status walk(RC& rc, int depth, size_t count, const uint64_t* sorted, std::vector
       nd.first = uint32_t(next.size());
       {
         // the face neighbours before it (smaller codes) have their children coded
-        int minus[3], plus[3], around = 0;
+        int minus[3], plus[3], around = 0, above = 0;
         for (int a = 0; a < 3; ++a) {
           const int32_t lo = nd.nb[2 * a], hi = nd.nb[2 * a + 1];
           minus[a] = lo >= 0 ? cur[size_t(lo)].occ : 0;
           plus[a] = hi >= 0;
           around += (lo >= 0) + (hi >= 0);
+          above += hi >= 0;
         }
         if (nd.chain >= 2 && around == 0) {  // isolated: often a single point below
           if (code_bit(rc, m->direct[nd.chain - 2], kEncode ? sorted[nd.begin] == sorted[nd.end - 1] : 0)) {
@@ -159,18 +160,14 @@ Status walk(RC& rc, int depth, size_t count, const uint64_t* sorted, std::vector
             }
             // the child's face neighbours: known ones (a coded sibling, or a child of the
             // neighbour before), and how many of the neighbours after exist, beside it and across
-            int pat = 0, near = 0, far = 0;
+            int pat = 0, near = 0;
             for (int a = 0; a < 3; ++a) {
               const int ab = 4 >> a;
-              if (j & ab) {
-                pat |= ((got >> (j ^ ab)) & 1) << a;
-                near += plus[a];
-              } else {
-                pat |= ((minus[a] >> (j | ab)) & 1) << a;
-                far += plus[a];
-              }
+              const int sib = (j & ab) != 0;
+              pat |= (((sib ? got : minus[a]) >> (j ^ ab)) & 1) << a;
+              near += sib & plus[a];
             }
-            const int ctx = (((j * 8 + pat) * 4 + near) * 4 + far) * 4 + (seen < 3 ? seen : 3);
+            const int ctx = (((j * 8 + pat) * 4 + near) * 4 + above - near) * 4 + (seen < 3 ? seen : 3);
             const int bit = code_bit(rc, m->child[ctx], (o >> j) & 1);
             got |= bit << j;
             seen += bit;
