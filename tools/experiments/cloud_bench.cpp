@@ -3,6 +3,7 @@
 // per position, the measured max errors, encode and decode times, and checks the round trip.
 //   uvc_cloud_bench POS.f32 NRM.f32 [--threads N] [--position-error D] [--k K] [--predictor 0|1] [--keep 0|1] BOUND_DEG...
 #include "cloud/cloud_codec.hpp"
+#include "raw_arrays.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -16,22 +17,11 @@
 using namespace uvc::detail::cloud;
 using uvc::detail::Status;
 
+using uvc_experiments::now;
+using uvc_experiments::read_floats;
+
 namespace {
 
-std::vector<float> read_floats(const char* path) {
-  std::vector<float> v;
-  FILE* f = std::fopen(path, "rb");
-  if (!f) return v;
-  std::fseek(f, 0, SEEK_END);
-  const long n = std::ftell(f);
-  std::fseek(f, 0, SEEK_SET);
-  v.resize(size_t(n) / 4);
-  if (std::fread(v.data(), 4, v.size(), f) != v.size()) v.clear();
-  std::fclose(f);
-  return v;
-}
-
-double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 double cpu() { return double(std::clock()) / CLOCKS_PER_SEC; }  // the process's CPU time, all threads
 
 double angle_deg(const float* a, const float* b) {

@@ -4,9 +4,9 @@
 // trip checked (the bound on every coordinate, the stored order a permutation).
 //   uvc_positions_bench POS.f32... [--qp 14] [--runs 5]
 #include "cloud/streams.hpp"
+#include "raw_arrays.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -16,22 +16,10 @@
 
 using namespace uvc::detail::cloud;
 
+using uvc_experiments::now;
+using uvc_experiments::read_floats;
+
 namespace {
-
-std::vector<float> read_floats(const char* path) {
-  std::vector<float> v;
-  FILE* f = std::fopen(path, "rb");
-  if (!f) return v;
-  std::fseek(f, 0, SEEK_END);
-  const long n = std::ftell(f);
-  std::fseek(f, 0, SEEK_SET);
-  v.resize(size_t(n) / 4);
-  if (std::fread(v.data(), 4, v.size(), f) != v.size()) v.clear();
-  std::fclose(f);
-  return v;
-}
-
-double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
