@@ -120,74 +120,72 @@ Status walk(RC& rc, int depth, size_t count, const uint64_t* sorted, std::vector
     const int shift = 3 * (depth - d - 1);  // the child's digit in a leaf code
     next.clear();
     for (size_t i = 0; i < cur.size(); ++i) {
+      if constexpr (!kEncode)  // damaged bytes: stop soon, not at the level's end
+        if ((i & 4095) == 0 && !rc.ok()) return fail(UVC_ERROR_TRUNCATED, "cloud positions: the stream ends inside the octree");
       Node& nd = cur[i];
       nd.first = uint32_t(next.size());
-      {
-        // the face neighbours before it (smaller codes) have their children coded
-        int minus[3], plus[3], around = 0, above = 0;
-        for (int a = 0; a < 3; ++a) {
-          const int32_t lo = nd.nb[2 * a], hi = nd.nb[2 * a + 1];
-          minus[a] = lo >= 0 ? cur[size_t(lo)].occ : 0;
-          plus[a] = hi >= 0;
-          around += (lo >= 0) + (hi >= 0);
-          above += hi >= 0;
-        }
-        if (nd.chain >= 2 && around == 0) {  // isolated: often a single point below
-          if (code_bit(rc, m->direct[nd.chain - 2], kEncode ? sorted[nd.begin] == sorted[nd.end - 1] : 0)) {
-            uint64_t full = nd.code;
-            for (int k = d + 1; k <= depth; ++k) {
-              const int digit = kEncode ? int((sorted[nd.begin] >> (3 * (depth - k))) & 7) : 0;
-              int got = 0;
-              for (int a = 0; a < 3; ++a) got |= code_bit(rc, m->direct_bit[a][depth - k], (digit >> (2 - a)) & 1) << (2 - a);
-              full = (full << 3) | uint64_t(got);
-            }
-            uint32_t k = nd.end - nd.begin;
-            if (!code_count(rc, *m, k, count - emitted)) return fail(UVC_ERROR_CORRUPT, "cloud positions: more points than the cloud has");
-            emitted += k;
-            if (!kEncode) finished.push_back({full, k});
-            continue;  // it has no node below: its neighbours there see it as empty
+      // the face neighbours before it (smaller codes) have their children coded
+      int minus[3], plus[3], around = 0, above = 0;
+      for (int a = 0; a < 3; ++a) {
+        const int32_t lo = nd.nb[2 * a], hi = nd.nb[2 * a + 1];
+        minus[a] = lo >= 0 ? cur[size_t(lo)].occ : 0;
+        plus[a] = hi >= 0;
+        around += (lo >= 0) + (hi >= 0);
+        above += hi >= 0;
+      }
+      if (nd.chain >= 2 && around == 0) {  // isolated: often a single point below
+        if (code_bit(rc, m->direct[nd.chain - 2], kEncode ? sorted[nd.begin] == sorted[nd.end - 1] : 0)) {
+          uint64_t full = nd.code;
+          for (int k = d + 1; k <= depth; ++k) {
+            const int digit = kEncode ? int((sorted[nd.begin] >> (3 * (depth - k))) & 7) : 0;
+            int got = 0;
+            for (int a = 0; a < 3; ++a) got |= code_bit(rc, m->direct_bit[a][depth - k], (digit >> (2 - a)) & 1) << (2 - a);
+            full = (full << 3) | uint64_t(got);
           }
-        }
-        {
-          int o = 0;
-          if (kEncode)
-            for (uint32_t p = nd.begin; p < nd.end; ++p) o |= 1 << ((sorted[p] >> shift) & 7);
-          int got = 0, seen = 0;
-          for (int j = 0; j < 8; ++j) {
-            if (j == 7 && seen == 0) {  // a node has a child
-              got |= 1 << 7;
-              break;
-            }
-            // the child's face neighbours: known ones (a coded sibling, or a child of the
-            // neighbour before), and how many of the neighbours after exist, beside it and across
-            int pat = 0, near = 0;
-            for (int a = 0; a < 3; ++a) {
-              const int ab = 4 >> a;
-              const int sib = (j & ab) != 0;
-              pat |= (((sib ? got : minus[a]) >> (j ^ ab)) & 1) << a;
-              near += sib & plus[a];
-            }
-            const int ctx = (((j * 8 + pat) * 4 + near) * 4 + above - near) * 4 + (seen < 3 ? seen : 3);
-            const int bit = code_bit(rc, m->child[ctx], (o >> j) & 1);
-            got |= bit << j;
-            seen += bit;
-          }
-          nd.occ = uint8_t(got);
-          const uint8_t chain = seen == 1 || got == 0x80 ? uint8_t(nd.chain < 3 ? nd.chain + 1 : 3) : 0;
-          uint32_t p = nd.begin;
-          for (int j = 0; j < 8; ++j) {
-            if (!((got >> j) & 1)) continue;
-            Node c{(nd.code << 3) | uint64_t(j), nd.begin, nd.end, uint32_t(i), 0, {-1, -1, -1, -1, -1, -1}, 0, chain};
-            if (kEncode) {
-              c.begin = p;
-              while (p < nd.end && int((sorted[p] >> shift) & 7) == j) ++p;
-              c.end = p;
-            }
-            next.push_back(c);
-          }
-          if (!kEncode && next.size() > count) return fail(UVC_ERROR_CORRUPT, "cloud positions: more octree nodes than points");
+          uint32_t k = nd.end - nd.begin;
+          if (!code_count(rc, *m, k, count - emitted)) return fail(UVC_ERROR_CORRUPT, "cloud positions: more points than the cloud has");
+          emitted += k;
+          if (!kEncode) finished.push_back({full, k});
+          continue;  // it has no node below: its neighbours there see it as empty
         }
       }
+      int o = 0;
+      if (kEncode)
+        for (uint32_t p = nd.begin; p < nd.end; ++p) o |= 1 << ((sorted[p] >> shift) & 7);
+      int got = 0, seen = 0;
+      for (int j = 0; j < 8; ++j) {
+        if (j == 7 && seen == 0) {  // a node has a child
+          got |= 1 << 7;
+          break;
+        }
+        // the child's face neighbours: known ones (a coded sibling, or a child of the neighbour
+        // before), and how many of the neighbours after exist, beside it and across
+        int pat = 0, near = 0;
+        for (int a = 0; a < 3; ++a) {
+          const int ab = 4 >> a;
+          const int sib = (j & ab) != 0;
+          pat |= (((sib ? got : minus[a]) >> (j ^ ab)) & 1) << a;
+          near += sib & plus[a];
+        }
+        const int ctx = (((j * 8 + pat) * 4 + near) * 4 + above - near) * 4 + (seen < 3 ? seen : 3);
+        const int bit = code_bit(rc, m->child[ctx], (o >> j) & 1);
+        got |= bit << j;
+        seen += bit;
+      }
+      nd.occ = uint8_t(got);
+      const uint8_t chain = seen == 1 || got == 0x80 ? uint8_t(nd.chain < 3 ? nd.chain + 1 : 3) : 0;
+      uint32_t p = nd.begin;
+      for (int j = 0; j < 8; ++j) {
+        if (!((got >> j) & 1)) continue;
+        Node c{(nd.code << 3) | uint64_t(j), nd.begin, nd.end, uint32_t(i), 0, {-1, -1, -1, -1, -1, -1}, 0, chain};
+        if (kEncode) {
+          c.begin = p;
+          while (p < nd.end && int((sorted[p] >> shift) & 7) == j) ++p;
+          c.end = p;
+        }
+        next.push_back(c);
+      }
+      if (!kEncode && next.size() > count) return fail(UVC_ERROR_CORRUPT, "cloud positions: more octree nodes than points");
     }
     if constexpr (!kEncode)
       if (!rc.ok()) return fail(UVC_ERROR_TRUNCATED, "cloud positions: the stream ends inside the octree");

@@ -1,6 +1,7 @@
 // The positions stream (docs/cloud-codec.md, "Positions"): lossless, as differences of the
 // order-preserving integer images of the float bits between consecutive stored points; or
-// quantized on a grid of step < 2 * position_error, as differences of grid coordinates.
+// quantized on a grid of step < 2 * position_error, as differences of grid coordinates (mode 1)
+// or, reordered, as the leaves of an octree of the grid coordinates (mode 2, cloud/octree.hpp).
 #include "cloud/coder.hpp"
 #include "cloud/octree.hpp"
 #include "cloud/sort.hpp"
