@@ -3,6 +3,8 @@
 // rejected, thread-count independence, and the goldens of tests/golden/1.1/ and 1.3/ (the octree).
 #include <uvc/uvc.h>
 
+#include "cloud/cloud_codec.hpp"
+#include "cloud/cloud_layout.hpp"
 #include "internal/container.hpp"
 
 #include <gtest/gtest.h>
@@ -550,6 +552,72 @@ TEST(CloudFile, MinorVersionIsThreeOnlyWithTheOctree) {
   std::vector<uint8_t> marked = octree;
   uvc::detail::write_header(h, marked.data());
   EXPECT_EQ(decode(marked, b), UVC_ERROR_CORRUPT);
+}
+
+// A reordered grid as writers before 1.3 wrote it (a 1.1 file, its positions as Morton
+// differences, mode 1), built here from the codec's streams: it decodes within the bound, and
+// uvc_cloud_order finds its order from the source (the stream's version says which coder).
+TEST(CloudFile, ReorderedGridOfA11FileDecodesAndOrders) {
+  namespace ud = uvc::detail;
+  TestCloud t;
+  make(t, 9, 105);
+  t.c.property_count = 0;  // x y z nx ny nz
+  const uint32_t nc[3] = {3, 4, 5};
+  std::memcpy(t.c.normal_columns, nc, sizeof nc);
+  t.c.comments = nullptr;
+  const std::vector<uint8_t> f13 = encode(t.c, 0.5, false, 1e-3);
+  ud::ParsedFile pf;
+  ASSERT_TRUE(ud::parse_file(f13.data(), f13.size(), pf).ok());
+  ud::cloud::CloudFile cf;
+  ASSERT_TRUE(ud::cloud::read_cloud(pf, cf).ok());
+  ud::cloud::Source s;
+  s.count = t.n;
+  s.positions = t.pos.data();
+  s.normals = t.nrm.data();
+  ud::cloud::Params p;
+  p.max_error_deg = 0.5;
+  p.position_error = 1e-3;
+  p.position_coder = 1;
+  ud::cloud::Encoded e;
+  ASSERT_TRUE(ud::cloud::encode(s, p, e).ok());
+  ASSERT_EQ(e.positions[0], 1);
+  ASSERT_EQ(e.positions[2], 1);
+  ud::cloud::Description d = cf.d;
+  d.max_position_error = e.max_position_error;
+  std::vector<uint8_t> f(ud::kHeaderSize, 0);
+  const auto chunk = [&](uint32_t tag, const std::vector<uint8_t>& body) {
+    const size_t at = f.size();
+    f.resize(at + ud::kChunkOverhead + body.size());
+    std::memcpy(f.data() + at + 12, body.data(), body.size());
+    ud::finish_chunk(f.data() + at, tag, body.size());
+  };
+  chunk(ud::cloud::kTagCloud, ud::cloud::description_body(d));
+  chunk(ud::cloud::kTagPositions, e.positions);
+  chunk(ud::cloud::kTagNormals, e.normals);
+  ud::Header h = pf.header;
+  h.minor = 1;
+  h.max_error_deg = e.max_error_deg;
+  h.chunk_count = 3;
+  h.file_size = f.size();
+  ud::write_header(h, f.data());
+  Back b;
+  ASSERT_EQ(decode(f, b), UVC_OK);
+  EXPECT_EQ(b.info.max_position_error, e.max_position_error);
+  for (size_t i = 0; i < 3 * t.n; ++i) {
+    float v;
+    std::memcpy(&v, b.pos.data() + 4 * i, 4);
+    EXPECT_LE(std::fabs(double(v) - double(t.pos[3 * size_t(e.order[i / 3]) + i % 3])), 1e-3);
+  }
+  std::vector<uint32_t> order(t.n);
+  uvc_status st;
+  ASSERT_EQ(uvc_cloud_order(f.data(), f.size(), t.pos.data(), UVC_SCALAR_FLOAT32, t.nrm.data(), t.n, order.data(), &st), UVC_OK) << st.message;
+  EXPECT_EQ(order, e.order);
+  // and the 1.3 file of the same cloud: the octree's order
+  std::vector<uint32_t> order13;
+  encode(t.c, 0.5, false, 1e-3, 1, &order13);
+  ASSERT_EQ(uvc_cloud_order(f13.data(), f13.size(), t.pos.data(), UVC_SCALAR_FLOAT32, t.nrm.data(), t.n, order.data(), &st), UVC_OK) << st.message;
+  EXPECT_EQ(order, order13);
+  EXPECT_NE(order13, e.order);
 }
 
 TEST(CloudFile, DISABLED_WriteGoldens13) {

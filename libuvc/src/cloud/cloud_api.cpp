@@ -452,6 +452,8 @@ uvc_code uvc_cloud_order(const void* src, size_t size, const void* positions, ui
     p.position_error = c.d.requested_position_error;
     p.keep_order = c.d.keep_order != 0;
     p.threads = int(team());
+    // a version 1 positions stream (files before 1.3) holds a reordered grid as differences
+    if (c.positions->size && c.positions->body[0] == 1) p.position_coder = 1;
     Encoded enc;
     UVC_TRY(encode(s, p, enc));
     const bool same = enc.positions.size() == c.positions->size && std::equal(enc.positions.begin(), enc.positions.end(), c.positions->body) &&
