@@ -549,7 +549,7 @@ TEST(CloudOctree, StoredOrderIsTheMortonOrderOfTheGridTiesByInputIndex) {
 }
 
 TEST(CloudOctree, SmallCloudsDuplicatesAndOnePlace) {
-  for (size_t n : {1, 2, 3, 9}) {
+  for (size_t n : {0, 1, 2, 3, 9}) {
     const Cloud c = make_cloud(n, 32);
     Params p;
     p.position_error = 1e-3;
