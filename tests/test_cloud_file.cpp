@@ -1,7 +1,11 @@
 // The cloud layout (SPEC.md section 24) through the C API: both orders, properties bit for bit,
 // faces remapped, tiny and degenerate clouds, invalid normals, the bound at every point, damage
-// rejected, thread-count independence, and the goldens of tests/golden/1.1/.
+// rejected, thread-count independence, and the goldens of tests/golden/1.1/ and 1.3/ (the octree).
 #include <uvc/uvc.h>
+
+#include "cloud/cloud_codec.hpp"
+#include "cloud/cloud_layout.hpp"
+#include "internal/container.hpp"
 
 #include <gtest/gtest.h>
 
@@ -398,33 +402,38 @@ TEST(CloudFile, SameBytesForAnyThreadCount) {
   TestCloud t;
   make(t, 70, 9, true);
   for (bool keep : {false, true}) {
-    const std::vector<uint8_t> one = encode(t.c, 0.3, keep, 0, 1);
-    EXPECT_EQ(encode(t.c, 0.3, keep, 0, 2), one);
-    EXPECT_EQ(encode(t.c, 0.3, keep, 0, 7), one);
-    Back b1, b7;
-    ASSERT_EQ(decode(one, b1, 1), UVC_OK);
-    ASSERT_EQ(decode(one, b7, 7), UVC_OK);
-    EXPECT_EQ(b1.nrm, b7.nrm);
+    for (double perr : {0.0, 1e-3}) {  // reordered within 1e-3: the octree
+      const std::vector<uint8_t> one = encode(t.c, 0.3, keep, perr, 1);
+      EXPECT_EQ(encode(t.c, 0.3, keep, perr, 2), one);
+      EXPECT_EQ(encode(t.c, 0.3, keep, perr, 7), one);
+      Back b1, b7;
+      ASSERT_EQ(decode(one, b1, 1), UVC_OK);
+      ASSERT_EQ(decode(one, b7, 7), UVC_OK);
+      EXPECT_EQ(b1.nrm, b7.nrm);
+      EXPECT_EQ(b1.pos, b7.pos);
+    }
   }
 }
 
 TEST(CloudFile, EveryPrefixAndBitFlipIsRejected) {
   TestCloud t;
   make(t, 5, 10, true);
-  const std::vector<uint8_t> f = encode(t.c, 0.5, false);
-  Back ok;
-  ASSERT_EQ(decode(f, ok), UVC_OK);
-  for (size_t len = 0; len < f.size(); ++len) {
-    const std::vector<uint8_t> cut(f.begin(), f.begin() + long(len));
-    Back b;
-    EXPECT_NE(decode(cut, b), UVC_OK) << "prefix of " << len << " bytes";
-  }
-  for (size_t bit = 0; bit < 8 * f.size(); ++bit) {
-    std::vector<uint8_t> bad = f;
-    bad[bit / 8] ^= uint8_t(1u << (bit % 8));
-    Back b;
-    // Byte 18 (optional flags) may be anything but is under the header check; so is every bit.
-    EXPECT_NE(decode(bad, b), UVC_OK) << "bit " << bit;
+  for (double perr : {0.0, 1e-3}) {  // 1e-3: the octree
+    const std::vector<uint8_t> f = encode(t.c, 0.5, false, perr);
+    Back ok;
+    ASSERT_EQ(decode(f, ok), UVC_OK);
+    for (size_t len = 0; len < f.size(); ++len) {
+      const std::vector<uint8_t> cut(f.begin(), f.begin() + long(len));
+      Back b;
+      EXPECT_NE(decode(cut, b), UVC_OK) << "prefix of " << len << " bytes";
+    }
+    for (size_t bit = 0; bit < 8 * f.size(); ++bit) {
+      std::vector<uint8_t> bad = f;
+      bad[bit / 8] ^= uint8_t(1u << (bit % 8));
+      Back b;
+      // Byte 18 (optional flags) may be anything but is under the header check; so is every bit.
+      EXPECT_NE(decode(bad, b), UVC_OK) << "bit " << bit;
+    }
   }
 }
 
@@ -504,6 +513,123 @@ TEST(CloudFile, GoldensDecodeAsExpected) {
     ++seen;
   }
   EXPECT_EQ(seen, 4);
+}
+
+// Format 1.3 (the octree of reordered grids, docs/cloud-codec.md): tests/golden/1.3/.
+void make_octree_golden(TestCloud& t) {
+  make(t, 7, 103, true);
+  t.pos[3 * 10 + 1] = std::numeric_limits<float>::quiet_NaN();  // an escaped point
+  for (int k = 0; k < 3; ++k) t.pos[3 * 20 + size_t(k)] = t.pos[3 * 21 + size_t(k)];  // a duplicate
+}
+
+TEST(CloudFile, Goldens13DecodeAsExpected) {
+  const std::string dir = std::string(UVC_SOURCE_DIR) + "/tests/golden/1.3/";
+  const std::vector<uint8_t> f = read_all(dir + "cloud-octree.uvc");
+  const std::vector<uint8_t> want = read_all(dir + "cloud-octree.expected");
+  ASSERT_FALSE(f.empty());
+  ASSERT_FALSE(want.empty());
+  EXPECT_EQ(f[9], 3);  // minor version
+  Back b;
+  ASSERT_EQ(decode(f, b), UVC_OK);
+  EXPECT_EQ(dump(b), want);
+}
+
+TEST(CloudFile, MinorVersionIsThreeOnlyWithTheOctree) {
+  TestCloud t;
+  make(t, 6, 104);
+  const std::vector<uint8_t> octree = encode(t.c, 0.5, false, 1e-3), kept = encode(t.c, 0.5, true, 1e-3),
+                             lossless = encode(t.c, 0.5, false);
+  EXPECT_EQ(octree[9], 3);
+  EXPECT_EQ(kept[9], 1);
+  EXPECT_EQ(lossless[9], 1);
+  Back b;
+  ASSERT_EQ(decode(octree, b), UVC_OK);
+  // the same file marked 1.1 (header check rewritten) is refused: a 1.1 file has no octree
+  uvc::detail::ParsedFile pf;
+  ASSERT_TRUE(uvc::detail::parse_file(octree.data(), octree.size(), pf).ok());
+  uvc::detail::Header h = pf.header;
+  h.minor = 1;
+  std::vector<uint8_t> marked = octree;
+  uvc::detail::write_header(h, marked.data());
+  EXPECT_EQ(decode(marked, b), UVC_ERROR_CORRUPT);
+}
+
+// A reordered grid as writers before 1.3 wrote it (a 1.1 file, its positions as Morton
+// differences, mode 1), built here from the codec's streams: it decodes within the bound, and
+// uvc_cloud_order finds its order from the source (the stream's version says which coder).
+TEST(CloudFile, ReorderedGridOfA11FileDecodesAndOrders) {
+  namespace ud = uvc::detail;
+  TestCloud t;
+  make(t, 9, 105);
+  t.c.property_count = 0;  // x y z nx ny nz
+  const uint32_t nc[3] = {3, 4, 5};
+  std::memcpy(t.c.normal_columns, nc, sizeof nc);
+  t.c.comments = nullptr;
+  const std::vector<uint8_t> f13 = encode(t.c, 0.5, false, 1e-3);
+  ud::ParsedFile pf;
+  ASSERT_TRUE(ud::parse_file(f13.data(), f13.size(), pf).ok());
+  ud::cloud::CloudFile cf;
+  ASSERT_TRUE(ud::cloud::read_cloud(pf, cf).ok());
+  ud::cloud::Source s;
+  s.count = t.n;
+  s.positions = t.pos.data();
+  s.normals = t.nrm.data();
+  ud::cloud::Params p;
+  p.max_error_deg = 0.5;
+  p.position_error = 1e-3;
+  p.position_coder = 1;
+  ud::cloud::Encoded e;
+  ASSERT_TRUE(ud::cloud::encode(s, p, e).ok());
+  ASSERT_EQ(e.positions[0], 1);
+  ASSERT_EQ(e.positions[2], 1);
+  ud::cloud::Description d = cf.d;
+  d.max_position_error = e.max_position_error;
+  std::vector<uint8_t> f(ud::kHeaderSize, 0);
+  const auto chunk = [&](uint32_t tag, const std::vector<uint8_t>& body) {
+    const size_t at = f.size();
+    f.resize(at + ud::kChunkOverhead + body.size());
+    std::memcpy(f.data() + at + 12, body.data(), body.size());
+    ud::finish_chunk(f.data() + at, tag, body.size());
+  };
+  chunk(ud::cloud::kTagCloud, ud::cloud::description_body(d));
+  chunk(ud::cloud::kTagPositions, e.positions);
+  chunk(ud::cloud::kTagNormals, e.normals);
+  ud::Header h = pf.header;
+  h.minor = 1;
+  h.max_error_deg = e.max_error_deg;
+  h.chunk_count = 3;
+  h.file_size = f.size();
+  ud::write_header(h, f.data());
+  Back b;
+  ASSERT_EQ(decode(f, b), UVC_OK);
+  EXPECT_EQ(b.info.max_position_error, e.max_position_error);
+  for (size_t i = 0; i < 3 * t.n; ++i) {
+    float v;
+    std::memcpy(&v, b.pos.data() + 4 * i, 4);
+    EXPECT_LE(std::fabs(double(v) - double(t.pos[3 * size_t(e.order[i / 3]) + i % 3])), 1e-3);
+  }
+  std::vector<uint32_t> order(t.n);
+  uvc_status st;
+  ASSERT_EQ(uvc_cloud_order(f.data(), f.size(), t.pos.data(), UVC_SCALAR_FLOAT32, t.nrm.data(), t.n, order.data(), &st), UVC_OK) << st.message;
+  EXPECT_EQ(order, e.order);
+  // and the 1.3 file of the same cloud: the octree's order
+  std::vector<uint32_t> order13;
+  encode(t.c, 0.5, false, 1e-3, 1, &order13);
+  ASSERT_EQ(uvc_cloud_order(f13.data(), f13.size(), t.pos.data(), UVC_SCALAR_FLOAT32, t.nrm.data(), t.n, order.data(), &st), UVC_OK) << st.message;
+  EXPECT_EQ(order, order13);
+  EXPECT_NE(order13, e.order);
+}
+
+TEST(CloudFile, DISABLED_WriteGoldens13) {
+  const std::string dir = std::string(UVC_SOURCE_DIR) + "/tests/golden/1.3/";
+  TestCloud t;
+  make_octree_golden(t);
+  const std::vector<uint8_t> f = encode(t.c, 0.5, false, 1e-3);
+  std::ofstream(dir + "cloud-octree.uvc", std::ios::binary).write(reinterpret_cast<const char*>(f.data()), std::streamsize(f.size()));
+  Back b;
+  ASSERT_EQ(decode(f, b), UVC_OK);
+  const std::vector<uint8_t> d = dump(b);
+  std::ofstream(dir + "cloud-octree.expected", std::ios::binary).write(reinterpret_cast<const char*>(d.data()), std::streamsize(d.size()));
 }
 
 // The goldens' generator, run by tests/golden/1.1/make_cloud_goldens.sh only (disabled in test runs).
