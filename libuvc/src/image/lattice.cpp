@@ -469,7 +469,7 @@ bool solve_normal(const double (&g)[N][N], const int* idx, int k, int target, do
 
 // The linear predictor's taps: least squares over the stripe's source lattice values (every pixel
 // whose 9 neighbours are valid; in stripes of 2^16 pixels or more a sample, kFitRowStep), in
-// double on centred sums. x and y share
+// double. x and y share
 // one Gram matrix (x's 9 neighbours, y's, the pixel's own x and y), z has its own. A channel whose
 // fit fails (too few pixels, a singular system) predicts from W. The decoder never fits.
 void fit_linear(const Source& s, const StripeParams& p, LinearFit& fit) {
@@ -503,28 +503,32 @@ void fit_linear(const Source& s, const StripeParams& p, LinearFit& fit) {
       }
     }
   };
+  // One pass over the samples, on their offsets from the first sample's features: the sums of
+  // integer-valued products stay exact (8 bits; 16 bits below 2^21 samples), and a flat stripe's
+  // are exactly zero, so the centred matrix, S2 - S1 S1^T / n, loses nothing to cancellation.
   double* mean = fit.mean;
   double* meanz = fit.meanz;
   double& n = fit.n;
   auto& g = fit.g;
   auto& gz = fit.gz;
+  double o[kXY], oz[kZ];
   each([&] {
-    for (int j = 0; j < kXY; ++j) mean[j] += u[j];
-    for (int j = 0; j < kZ; ++j) meanz[j] += uz[j];
+    if (n == 0) std::copy(u, u + kXY, o), std::copy(uz, uz + kZ, oz);
+    for (int j = 0; j < kXY; ++j) u[j] -= o[j], mean[j] += u[j];
+    for (int j = 0; j < kZ; ++j) uz[j] -= oz[j], meanz[j] += uz[j];
+    for (int i = 0; i < kXY; ++i)  // the whole square: a fixed inner loop the compiler vectorizes
+      for (int j = 0; j < kXY; ++j) g[i][j] += u[i] * u[j];
+    for (int i = 0; i < kZ; ++i)
+      for (int j = 0; j < kZ; ++j) gz[i][j] += uz[i] * uz[j];
     n += 1;
   });
-  if (n >= 64) {
-    for (int j = 0; j < kXY; ++j) mean[j] /= n;
-    for (int j = 0; j < kZ; ++j) meanz[j] /= n;
-    each([&] {
-      for (int j = 0; j < kXY; ++j) u[j] -= mean[j];
-      for (int j = 0; j < kZ; ++j) uz[j] -= meanz[j];
-      for (int i = 0; i < kXY; ++i)
-        for (int j = 0; j <= i; ++j) g[i][j] += u[i] * u[j];
-      for (int i = 0; i < kZ; ++i)
-        for (int j = 0; j <= i; ++j) gz[i][j] += uz[i] * uz[j];
-    });
-  }
+  if (n == 0) return;
+  for (int i = 0; i < kXY; ++i)
+    for (int j = 0; j <= i; ++j) g[i][j] -= mean[i] * mean[j] / n;
+  for (int i = 0; i < kZ; ++i)
+    for (int j = 0; j <= i; ++j) gz[i][j] -= meanz[i] * meanz[j] / n;
+  for (int j = 0; j < kXY; ++j) mean[j] = o[j] + mean[j] / n;
+  for (int j = 0; j < kZ; ++j) meanz[j] = oz[j] + meanz[j] / n;
 }
 
 // The taps for quantizer half-width delta: decoded neighbours carry its quantization noise
