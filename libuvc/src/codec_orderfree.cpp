@@ -268,14 +268,22 @@ bool read_values(ByteReader& in, uint64_t count, Sink&& sink) {
   RansDecoder dec(f, stream, size_t(len));
   if (!dec.ok()) return false;
   BitReader raw(in.pos(), in.left());
-  if (nsym == 1 && k == 0) {
-    // Symbol 0 at frequency 4096 leaves the state as it is and reads no byte, and k = 0 reads no
-    // raw bit: count zeros, checked at once (the same verdict as reading them one by one).
+  // A symbol at frequency 4096 (symbol 0 when nsym = 1, or any with the others at 0) leaves the
+  // state as it is and reads no byte, and k = 0 reads no raw bit: the values left are all that
+  // symbol, counted at once (the same verdict as reading them one by one, which took 0.4 s on a
+  // 118-byte file declaring 2^26 cells, 30 s under the fuzzer: tests/fuzz/findings/reseal_set).
+  int whole = -1;
+  for (int s = 0; s < nsym; ++s)
+    if (f[size_t(s)] == kRansTotal) whole = s;
+  if (whole >= 0 && whole != kEscape && k == 0) {
     dec.next();
-    return sink(0, count) && dec.finished() && raw.at_end();
+    return sink(uint64_t(whole), count) && dec.finished() && raw.at_end();
   }
   for (uint64_t i = 0; i < count; ++i) {
     uint64_t q = dec.next();
+    // Out of stream or raw bytes: the verdict is already "corrupt" (finished() and at_end() need
+    // them), so stop here rather than after the declared count.
+    if (!dec.ok() || !raw.ok()) return false;
     if (q == uint64_t(kEscape)) {
       const uint64_t extra = raw.get_gamma();
       if (extra > (uint64_t(1) << 62)) return false;
