@@ -257,7 +257,7 @@ Status encode_positions(const Source& src, const Params& params, std::vector<uin
   double step = 2 * (position_error - margin);
   const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
   const bool quantized = position_error > 0 && step > 0 && extent / step < 0x1p40;
-  const Grid grid{lo[0], lo[1], lo[2], step, position_error, width};
+  const Grid grid{{lo[0], lo[1], lo[2]}, step, position_error, width};
   if (quantized && !params.keep_order && params.position_coder != 1 &&
       encode_octree_positions(src, grid, order, out, decoded, usable, max_error))
     return Status::success();
