@@ -4,6 +4,7 @@
 
 #include "cloud/cloud_codec.hpp"
 #include "cloud/cloud_layout.hpp"
+#include "cloud/streams.hpp"
 #include "internal/bytes.hpp"
 #include "internal/c_api.hpp"
 #include "internal/container.hpp"
@@ -195,7 +196,7 @@ Status encode_cloud(const uvc_cloud& c, const uvc_cloud_params& p, std::vector<u
 
   Header h;
   // 1.3: the positions stream's version 2 (the octree, docs/cloud-codec.md); else a 1.1 file
-  h.minor = !enc.positions.empty() && enc.positions[0] >= 2 ? 3 : 1;
+  h.minor = !enc.positions.empty() && enc.positions[0] >= kPositionsOctreeVersion ? 3 : 1;
   h.layout = kLayoutCloud;
   h.codec = kCodecCloud;
   h.quantizer = kQuantizerCloudGrid;
@@ -453,7 +454,7 @@ uvc_code uvc_cloud_order(const void* src, size_t size, const void* positions, ui
     p.keep_order = c.d.keep_order != 0;
     p.threads = int(team());
     // a version 1 positions stream (files before 1.3) holds a reordered grid as differences
-    if (c.positions->size && c.positions->body[0] == 1) p.position_coder = 1;
+    if (c.positions->size && c.positions->body[0] == kPositionsVersion) p.position_coder = 1;
     Encoded enc;
     UVC_TRY(encode(s, p, enc));
     const bool same = enc.positions.size() == c.positions->size && std::equal(enc.positions.begin(), enc.positions.end(), c.positions->body) &&

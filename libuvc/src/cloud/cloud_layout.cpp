@@ -3,6 +3,7 @@
 #include "cloud/cloud_layout.hpp"
 
 #include "cloud/cloud_codec.hpp"
+#include "cloud/streams.hpp"
 #include "internal/bytes.hpp"
 
 #include <cmath>
@@ -173,7 +174,7 @@ Status read_cloud(const ParsedFile& f, CloudFile& out) {
   out.faces = f.find(kTagFaces);
   out.text = f.find(kTagText);
   if (!out.positions) return fail(UVC_ERROR_CORRUPT, "the positions chunk 'POSN' is missing");
-  if (out.positions->size && out.positions->body[0] >= 2 && h.minor < 3)
+  if (out.positions->size && out.positions->body[0] >= kPositionsOctreeVersion && h.minor < 3)
     return corrupt("POSN", "a version 2 stream (the octree) in a file marked 1." + std::to_string(h.minor) + " (it is 1.3)");
   if (!out.normals) return fail(UVC_ERROR_CORRUPT, "the normals chunk 'PNRM' is missing");
   if (bool(out.faces) != (d.face_count > 0)) return fail(UVC_ERROR_CORRUPT, d.face_count ? "the faces chunk 'PFAC' is missing" : "a 'PFAC' chunk but no faces declared");

@@ -9,25 +9,6 @@
 
 namespace uvc::detail::cloud {
 
-uint64_t spread3(uint64_t v) {
-  v &= 0x1FFFFF;
-  v = (v | (v << 32)) & 0x1F00000000FFFFull;
-  v = (v | (v << 16)) & 0x1F0000FF0000FFull;
-  v = (v | (v << 8)) & 0x100F00F00F00F00Full;
-  v = (v | (v << 4)) & 0x10C30C30C30C30C3ull;
-  v = (v | (v << 2)) & 0x1249249249249249ull;
-  return v;
-}
-uint64_t compact3(uint64_t v) {
-  v &= 0x1249249249249249ull;
-  v = (v | (v >> 2)) & 0x10C30C30C30C30C3ull;
-  v = (v | (v >> 4)) & 0x100F00F00F00F00Full;
-  v = (v | (v >> 8)) & 0x1F0000FF0000FFull;
-  v = (v | (v >> 16)) & 0x1F00000000FFFFull;
-  v = (v | (v >> 32)) & 0x1FFFFF;
-  return v;
-}
-
 namespace {
 
 constexpr int kChildContexts = 8 * 8 * 4 * 4 * 4;

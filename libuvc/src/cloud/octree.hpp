@@ -14,10 +14,6 @@ namespace uvc::detail::cloud {
 
 constexpr int kMaxOctreeDepth = 21;
 
-// 21 bits to every third bit of 63, and back.
-uint64_t spread3(uint64_t v);
-uint64_t compact3(uint64_t v);
-
 // codes: sorted ascending (duplicates adjacent), each below 2^(3 depth); depth 0 .. 21.
 void encode_octree(RangeEncoder& rc, const std::vector<uint64_t>& codes, int depth);
 // Exactly `count` codes, sorted, or CORRUPT / TRUNCATED. `count` must be bounded by the caller

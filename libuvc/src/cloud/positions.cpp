@@ -6,6 +6,7 @@
 #include "cloud/octree.hpp"
 #include "cloud/sort.hpp"
 #include "cloud/streams.hpp"
+#include "internal/morton.hpp"
 
 #include <algorithm>
 #include <cfloat>
@@ -16,7 +17,6 @@ namespace uvc::detail::cloud {
 
 namespace {
 
-constexpr uint8_t kVersion = 1, kOctreeVersion = 2;  // version 2: the octree mode (format 1.3)
 constexpr uint8_t kLossless = 0, kQuantized = 1, kOctree = 2;
 constexpr size_t kHeader = 4, kQuantHeader = 4 + 5 * 8, kOctreeHeader = kQuantHeader + 4 + 1;
 constexpr int kClasses = 65;  // wide_class values
@@ -71,8 +71,8 @@ struct Models {
 // The grid of modes 1 and 2: a point's grid integers q and its decoded values y, or false
 // (the point escapes) for a non-finite coordinate or one outside the bound once decoded.
 struct Grid {
-  double lo[3], step, bound;
-  int width;
+  double lo[3] = {0, 0, 0}, step = 0, bound = 0;
+  int width = 32;
   bool quantize(const Source& s, size_t i, uint64_t q[3], double y[3], double& err) const {
     if (!finite_point(s, i)) return false;
     err = 0;
@@ -84,11 +84,32 @@ struct Grid {
     }
     return err <= bound;
   }
-  double value(uint64_t q, int c) const {
-    const double v = lo[c] + double(int64_t(q)) * step;
-    return width == 32 ? double(float(v)) : v;
+  // grid integer q's coordinate c, in double and as the position type holds it
+  double exact(uint64_t q, int c) const { return lo[c] + double(int64_t(q)) * step; }
+  double typed(double v) const { return width == 32 ? double(float(v)) : v; }
+  double value(uint64_t q, int c) const { return typed(exact(q, c)); }
+  // The decoder's value(): false where float32 cannot hold the coordinate (a damaged stream: the
+  // encoder's grid never leaves float32).
+  bool decode(uint64_t q, int c, double& y) const {
+    const double v = exact(q, c);
+    if (width == 32 && !(std::fabs(v) <= double(FLT_MAX))) return false;
+    y = typed(v);
+    return true;
   }
+  // The bits the position type stores for a value() or decode() result.
+  uint64_t bits(double y) const { return width == 32 ? f32_bits(float(y)) : f64_bits(y); }
 };
+
+// The grid header of modes 1 and 2 (bytes 4 to 43): step, origin, declared max error; false
+// unless they are finite, the step above 0 and the error at least 0.
+bool read_grid(const uint8_t* data, int width, Grid& g, double& declared) {
+  g = Grid{{0, 0, 0}, load_f64(data + 4), 0, width};
+  for (int c = 0; c < 3; ++c) g.lo[c] = load_f64(data + 12 + 8 * c);
+  declared = load_f64(data + 36);
+  return g.step > 0 && std::isfinite(g.step) && std::isfinite(g.lo[0]) && std::isfinite(g.lo[1]) && std::isfinite(g.lo[2]) &&
+         declared >= 0 && std::isfinite(declared);
+}
+
 
 // Mode 2 (reordered grids of up to 2^21 steps an axis): the stored order is the grid points in
 // Morton order of q (ties by input index), then the escaped points in input order, which is the
@@ -99,17 +120,20 @@ bool encode_octree_positions(const Source& src, const Grid& g, std::vector<uint3
   std::vector<std::pair<uint64_t, uint32_t>> keyed;
   keyed.reserve(n);
   std::vector<uint32_t> escaped;
+  std::vector<double> values(3 * n);  // the decoded values, by input index (grid points)
   uint64_t span = 0;
+  max_error = 0;
   for (size_t i = 0; i < n; ++i) {
     uint64_t q[3];
-    double y[3], err = 0;
-    if (!g.quantize(src, i, q, y, err)) {
+    double err = 0;
+    if (!g.quantize(src, i, q, &values[3 * i], err)) {
       escaped.push_back(uint32_t(i));
       continue;
     }
+    max_error = std::max(max_error, err);
     span |= q[0] | q[1] | q[2];
     if (span >> kMaxOctreeDepth) return false;
-    keyed.push_back({spread3(q[0]) << 2 | spread3(q[1]) << 1 | spread3(q[2]), uint32_t(i)});
+    keyed.push_back({morton3_encode(q[0], q[1], q[2]), uint32_t(i)});
   }
   int depth = 0;
   while (span >> depth) ++depth;
@@ -118,17 +142,13 @@ bool encode_octree_positions(const Source& src, const Grid& g, std::vector<uint3
   order.resize(n);
   decoded.assign(3 * n, 0);
   usable.assign(n, 0);
-  max_error = 0;
   for (size_t s = 0; s < keyed.size(); ++s) {
     codes[s] = keyed[s].first;
     const size_t i = order[s] = keyed[s].second;
-    uint64_t q[3];
-    double err = 0;
-    g.quantize(src, i, q, &decoded[3 * s], err);
-    max_error = std::max(max_error, err);
+    std::copy(&values[3 * i], &values[3 * i] + 3, &decoded[3 * s]);
     usable[s] = 1;
   }
-  out.assign({kOctreeVersion, uint8_t(g.width == 32 ? 0 : 1), kOctree, 0});
+  out.assign({kPositionsOctreeVersion, uint8_t(g.width == 32 ? 0 : 1), kOctree, 0});
   put_f64(out, g.step);
   for (int c = 0; c < 3; ++c) put_f64(out, g.lo[c]);
   put_f64(out, max_error);
@@ -157,13 +177,11 @@ Status decode_octree_positions(const uint8_t* data, size_t size, size_t n, Decod
                                std::vector<uint8_t>& usable) {
   if (size < kOctreeHeader) return fail(UVC_ERROR_TRUNCATED, "cloud positions: the stream is shorter than its octree header");
   if (data[1] > 1 || data[2] != kOctree || data[3] != 0) return fail(UVC_ERROR_CORRUPT, "cloud positions: bad header (type, mode or flags)");
-  Grid g{{0, 0, 0}, load_f64(data + 4), 0, data[1] == 0 ? 32 : 64};
-  for (int c = 0; c < 3; ++c) g.lo[c] = load_f64(data + 12 + 8 * c);
-  out.max_position_error = load_f64(data + 36);
+  Grid g;
+  const bool grid_ok = read_grid(data, data[1] == 0 ? 32 : 64, g, out.max_position_error);
   const uint64_t escaped = load_le(data + 44, 4);
   const int depth = data[48];
-  if (!(g.step > 0) || !std::isfinite(g.step) || !std::isfinite(g.lo[0]) || !std::isfinite(g.lo[1]) || !std::isfinite(g.lo[2]) ||
-      !(out.max_position_error >= 0) || !std::isfinite(out.max_position_error) || depth > kMaxOctreeDepth)
+  if (!grid_ok || depth > kMaxOctreeDepth)
     return fail(UVC_ERROR_CORRUPT, "cloud positions: bad grid (step, origin, declared error or depth)");
   size_t body = 0, raw_size = 0;
   if (!bodies_fit(data, size, kOctreeHeader, body, raw_size))
@@ -185,13 +203,11 @@ Status decode_octree_positions(const uint8_t* data, size_t size, size_t n, Decod
   usable.assign(n, 0);
   for (size_t s = 0; s < grid; ++s) {
     for (int c = 0; c < 3; ++c) {
-      const uint64_t q = compact3(codes[s] >> (2 - c));
-      const double v = g.lo[c] + double(int64_t(q)) * g.step;
-      if (g.width == 32 && !(std::fabs(v) <= double(FLT_MAX)))  // the encoder's grid never leaves float32
-        return fail(UVC_ERROR_CORRUPT, "cloud positions: a value out of range at point " + std::to_string(s));
-      const double y = g.value(q, c);
+      const uint64_t q = morton3_compact(codes[s] >> (2 - c));
+      double y;
+      if (!g.decode(q, c, y)) return fail(UVC_ERROR_CORRUPT, "cloud positions: a value out of range at point " + std::to_string(s));
       decoded[3 * s + size_t(c)] = y;
-      store_le(out.positions.data() + (3 * s + size_t(c)) * vb, g.width == 32 ? f32_bits(float(y)) : f64_bits(y), int(vb));
+      store_le(out.positions.data() + (3 * s + size_t(c)) * vb, g.bits(y), int(vb));
     }
     usable[s] = 1;
   }
@@ -227,13 +243,14 @@ void choose_order(const Source& src, bool keep_order, std::vector<uint32_t>& ord
   for (size_t i = 0; i < n; ++i) {
     uint64_t key = ~uint64_t(0);  // non-finite points last, in input order
     if (finite_point(src, i)) {
-      key = 0;
+      uint64_t q[3];
       for (int c = 0; c < 3; ++c) {
         double t = (value_at(src, i, c) - lo[c]) * scale;
         if (!(t >= 0)) t = 0;
         if (t > double((1 << 21) - 1)) t = double((1 << 21) - 1);
-        key |= spread3(uint64_t(t)) << (2 - c);
+        q[c] = uint64_t(t);
       }
+      key = morton3_encode(q[0], q[1], q[2]);
     }
     keyed[i] = {key, uint32_t(i)};
   }
@@ -262,7 +279,7 @@ Status encode_positions(const Source& src, const Params& params, std::vector<uin
       encode_octree_positions(src, grid, order, out, decoded, usable, max_error))
     return Status::success();
   choose_order(src, params.keep_order, order);
-  out.assign({kVersion, uint8_t(width == 32 ? 0 : 1), quantized ? kQuantized : kLossless, 0});
+  out.assign({kPositionsVersion, uint8_t(width == 32 ? 0 : 1), quantized ? kQuantized : kLossless, 0});
   const size_t measured_at = out.size() + 4 * 8;
   if (quantized) {
     put_f64(out, step);
@@ -326,21 +343,17 @@ Status encode_positions(const Source& src, const Params& params, std::vector<uin
 Status decode_positions(const uint8_t* data, size_t size, size_t n, Decoded& out, std::vector<double>& decoded,
                         std::vector<uint8_t>& usable) {
   if (size < kHeader) return fail(UVC_ERROR_TRUNCATED, "cloud positions: the stream is shorter than its header");
-  if (data[0] == kOctreeVersion) return decode_octree_positions(data, size, n, out, decoded, usable);
-  if (data[0] != kVersion) return fail(UVC_ERROR_UNSUPPORTED, "cloud positions: unknown stream version " + std::to_string(data[0]));
+  if (data[0] == kPositionsOctreeVersion) return decode_octree_positions(data, size, n, out, decoded, usable);
+  if (data[0] != kPositionsVersion) return fail(UVC_ERROR_UNSUPPORTED, "cloud positions: unknown stream version " + std::to_string(data[0]));
   if (data[1] > 1 || data[2] > 1 || data[3] != 0) return fail(UVC_ERROR_CORRUPT, "cloud positions: bad header (type, mode or flags)");
   const int width = data[1] == 0 ? 32 : 64;
   const bool quantized = data[2] == kQuantized;
-  double step = 0, lo[3] = {0, 0, 0};
+  Grid g;
   size_t at = kHeader;
   out.max_position_error = 0;
   if (quantized) {
     if (size < kQuantHeader) return fail(UVC_ERROR_TRUNCATED, "cloud positions: the stream is shorter than its grid header");
-    step = load_f64(data + 4);
-    for (int c = 0; c < 3; ++c) lo[c] = load_f64(data + 12 + 8 * c);
-    out.max_position_error = load_f64(data + 36);
-    if (!(step > 0) || !std::isfinite(step) || !std::isfinite(lo[0]) || !std::isfinite(lo[1]) || !std::isfinite(lo[2]) ||
-        !(out.max_position_error >= 0) || !std::isfinite(out.max_position_error))
+    if (!read_grid(data, width, g, out.max_position_error))
       return fail(UVC_ERROR_CORRUPT, "cloud positions: bad grid (step, origin or declared error)");
     at = kQuantHeader;
   }
@@ -393,17 +406,10 @@ Status decode_positions(const uint8_t* data, size_t size, size_t n, Decoded& out
         const uint64_t d = decode_wide(rd, raw, models->d[c][wide_class(prev_d[c])][jump(prev_d, cur_d, c)]);
         prev[c] += d;
         cur_d[c] = d;
-        const double v = lo[c] + double(int64_t(prev[c])) * step;
-        if (width == 32) {
-          if (!(std::fabs(v) <= double(FLT_MAX)))  // the encoder's grid never leaves float32
-            return fail(UVC_ERROR_CORRUPT, "cloud positions: a value out of range at point " + std::to_string(s));
-          const float f = float(v);
-          bits[c] = f32_bits(f);
-          decoded[3 * s + size_t(c)] = double(f);
-        } else {
-          bits[c] = f64_bits(v);
-          decoded[3 * s + size_t(c)] = v;
-        }
+        double y;
+        if (!g.decode(prev[c], c, y)) return fail(UVC_ERROR_CORRUPT, "cloud positions: a value out of range at point " + std::to_string(s));
+        bits[c] = g.bits(y);
+        decoded[3 * s + size_t(c)] = y;
         finite = finite && std::isfinite(decoded[3 * s + size_t(c)]);
       }
     }

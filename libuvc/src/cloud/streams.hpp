@@ -10,6 +10,10 @@ namespace uvc::detail::cloud {
 // input order), or the identity with keep_order.
 void choose_order(const Source& src, bool keep_order, std::vector<uint32_t>& order);
 
+// The positions stream's first byte: version 1 (lossless, or a grid as differences, mode 1), or
+// version 2 (format 1.3: a reordered grid as an octree, mode 2).
+constexpr uint8_t kPositionsVersion = 1, kPositionsOctreeVersion = 2;
+
 // Positions in stored order, which it chooses: the octree's (Morton order of the grid integers,
 // then the escaped points) for a reordered grid, else choose_order's. Fills `order`, `decoded`
 // (count * 3 doubles, what the decoder will see) and `usable` (1 where all three are finite).

@@ -31,9 +31,6 @@ int pixel_bytes(PixelType t) {
 
 namespace {
 
-// Version 1: predictors 0..5. Version 2 (format 1.3) adds the lattice path's linear predictor; a
-// writer writes it only when a stripe uses that predictor, so every other payload stays version 1.
-constexpr uint8_t kVersion = 1, kVersionLinear = 2;
 constexpr uint32_t kMaxSide = 1u << 24;
 constexpr int kModeTangent = 0, kModeLattice = 1;
 
@@ -53,7 +50,7 @@ uint32_t default_stripe_rows(uint32_t w, uint32_t h) {
 }
 
 struct Header {
-  uint8_t version = kVersion;
+  uint8_t version = kPayloadVersion;
   PixelType type = PixelType::f32;
   int mode = kModeTangent;
   bool has_mask = false, lossless = false;
@@ -180,7 +177,7 @@ Status encode_stripes(const Source& s, Header& h, const Candidates& c, double ta
       return fail(UVC_ERROR_INPUT, "image codec: pixel " + std::to_string(o.bad_index % h.width) + "," +
                                        std::to_string(o.bad_index / h.width) + " is marked valid but is NaN, Inf or of zero length");
     max_ratio = std::max(max_ratio, o.max_ratio);
-    if (o.predictor == Predictor::linear) h.version = kVersionLinear;
+    if (o.predictor == Predictor::linear) h.version = kPayloadVersionLinear;
   }
   // A few parts in 10^12 above the measured angle, so that any verifier's rounding stays below it
   // (the pixels were checked a part in 10^9 inside the bound).

@@ -79,8 +79,10 @@ struct Decoded {
   std::vector<uint8_t> typed; // 3 components per pixel in the output type, little-endian; invalid 0
 };
 
-// The payload versions this reader decodes (1; 2 from format 1.3, the lattice's linear predictor).
-inline bool payload_version_known(uint8_t v) { return v == 1 || v == 2; }
+// Payload versions: 1 (predictors 0..5); 2 (format 1.3) adds the lattice path's linear predictor,
+// and a writer writes it only when a stripe uses that predictor, so every other payload stays 1.
+constexpr uint8_t kPayloadVersion = 1, kPayloadVersionLinear = 2;
+inline bool payload_version_known(uint8_t v) { return v == kPayloadVersion || v == kPayloadVersionLinear; }
 
 // Safe on any bytes: every field is range-checked and every size bounded by what the bytes can
 // hold before anything is allocated. Errors: UVC_ERROR_TRUNCATED, UVC_ERROR_CORRUPT,

@@ -237,7 +237,7 @@ Status encode_file(const uvc_image_desc& desc, const uint8_t* pixels, size_t pix
   out.assign(size_t(total), 0);
   Header hd;
   // 1.1 images; 1.2 tiles; 1.3 a predictive payload of version 2 (the lattice's linear predictor).
-  hd.minor = tiled ? 2 : !enc.payload.empty() && enc.payload[0] == 2 ? 3 : 1;
+  hd.minor = tiled ? 2 : !enc.payload.empty() && enc.payload[0] == kPayloadVersionLinear ? 3 : 1;
   hd.layout = kLayoutImage;
   hd.codec = tiled ? tiles::kCodecTiles : uint8_t(kCodecImage);
   hd.quantizer = tiled ? uint8_t(tp.quantizer) : uint8_t(kQuantizerImageGrid);

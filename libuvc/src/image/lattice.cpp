@@ -228,17 +228,16 @@ void source_lattice(const Source& s, const dvec3& t, uint32_t x, uint32_t y, int
 
 // The linear predictor's taps in the stripe's stream, after the quantizer: per channel its taps
 // (18, 19, 9), 16 bits each, two's complement, then the bias, 32 bits.
-int taps_of(int c) { return LinearCoefs::taps(c); }
 void write_linear(RangeEncoder& rc, const LinearCoefs& lc) {
   for (int c = 0; c < 3; ++c) {
-    for (int k = 0; k < taps_of(c); ++k) rc.encode_direct(uint32_t(lc.tap[c][k]) & 0xFFFF, 16);
+    for (int k = 0; k < LinearCoefs::taps(c); ++k) rc.encode_direct(uint32_t(lc.tap[c][k]) & 0xFFFF, 16);
     rc.encode_direct(uint32_t(lc.bias[c]) >> 16, 16);
     rc.encode_direct(uint32_t(lc.bias[c]) & 0xFFFF, 16);
   }
 }
 void read_linear(RangeDecoder& rd, LinearCoefs& lc) {
   for (int c = 0; c < 3; ++c) {
-    for (int k = 0; k < taps_of(c); ++k) lc.tap[c][k] = int32_t(int16_t(uint16_t(rd.decode_direct(16))));
+    for (int k = 0; k < LinearCoefs::taps(c); ++k) lc.tap[c][k] = int32_t(int16_t(uint16_t(rd.decode_direct(16))));
     const uint32_t hi = rd.decode_direct(16), lo = rd.decode_direct(16);
     lc.bias[c] = int32_t(hi << 16 | lo);
   }
@@ -428,17 +427,17 @@ bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decod
   return rd.ok();
 }
 
-// Solves the normal equations of k features (their indices into the centred Gram matrix g, lower
-// triangle, and the target's) by Cholesky with a small ridge (a flat stripe has g = 0); false
-// where the system is singular even so.
+// Solves the normal equations of k features (their indices into the centred Gram matrix g, and
+// the target's) by Cholesky with a small ridge (a flat stripe has g = 0); false where the system
+// is singular even so.
 template <int N>
 bool solve_normal(const double (&g)[N][N], const int* idx, int k, int target, double n, double noise, double* a) {
   double A[N][N] = {}, b[N] = {};
   double tr = 0;
   for (int i = 0; i < k; ++i) {
     const int ii = idx[i];
-    b[i] = g[std::max(ii, target)][std::min(ii, target)];
-    for (int j = 0; j <= i; ++j) A[i][j] = g[std::max(ii, idx[j])][std::min(ii, idx[j])];
+    b[i] = g[ii][target];
+    for (int j = 0; j <= i; ++j) A[i][j] = g[ii][idx[j]];
     tr += A[i][i];
   }
   const double ridge = 1e-6 * tr / k + 1e-9 * n + noise * n;
@@ -469,9 +468,9 @@ bool solve_normal(const double (&g)[N][N], const int* idx, int k, int target, do
 
 // The linear predictor's taps: least squares over the stripe's source lattice values (every pixel
 // whose 9 neighbours are valid; in stripes of 2^16 pixels or more a sample, kFitRowStep), in
-// double. x and y share
-// one Gram matrix (x's 9 neighbours, y's, the pixel's own x and y), z has its own. A channel whose
-// fit fails (too few pixels, a singular system) predicts from W. The decoder never fits.
+// double. x and y share one Gram matrix (x's 9 neighbours, y's, the pixel's own x and y), z has
+// its own. A channel whose fit fails (too few pixels, a singular system) predicts from W. The
+// decoder never fits.
 void fit_linear(const Source& s, const StripeParams& p, LinearFit& fit) {
   fit = LinearFit();
   const uint32_t W = p.width, H = p.y1 - p.y0;
@@ -524,9 +523,9 @@ void fit_linear(const Source& s, const StripeParams& p, LinearFit& fit) {
   });
   if (n == 0) return;
   for (int i = 0; i < kXY; ++i)
-    for (int j = 0; j <= i; ++j) g[i][j] -= mean[i] * mean[j] / n;
+    for (int j = 0; j < kXY; ++j) g[i][j] -= mean[i] * mean[j] / n;
   for (int i = 0; i < kZ; ++i)
-    for (int j = 0; j <= i; ++j) gz[i][j] -= meanz[i] * meanz[j] / n;
+    for (int j = 0; j < kZ; ++j) gz[i][j] -= meanz[i] * meanz[j] / n;
   for (int j = 0; j < kXY; ++j) mean[j] = o[j] + mean[j] / n;
   for (int j = 0; j < kZ; ++j) meanz[j] = oz[j] + meanz[j] / n;
 }
@@ -548,7 +547,7 @@ void solve_linear(const LinearFit& fit, int delta, double noise_share, LinearCoe
   static constexpr int kTarget[3] = {18, 19, 9};
   const double unit = double(1 << LinearCoefs::kShift);
   for (int c = 0; c < 3; ++c) {
-    const int k = taps_of(c);
+    const int k = LinearCoefs::taps(c);
     double a[LinearCoefs::kMaxTaps];
     const bool ok = n >= 64 && (c < 2 ? solve_normal(fit.g, kIdx[c], k, kTarget[c], n, noise, a) : solve_normal(fit.gz, kIdx[c], k, kTarget[c], n, noise, a));
     if (!ok) {

@@ -33,13 +33,13 @@ using glm::dvec3;
 // (units of 2^-12) on the decoded neighbours W, N, NW, NE, WW, NN, NEE, NNW, NNE, and a bias. x: 9
 // taps on x, 9 on y; y: 9 on y, 9 on x, and one on the pixel's own decoded x; z: 9 on z.
 struct LinearCoefs {
-  static constexpr int kNeighbours = 9, kMaxTaps = 19, kShift = 12;
+  static constexpr int kMaxTaps = 19, kShift = 12;
   static constexpr int taps(int c) { return c == 0 ? 18 : c == 1 ? 19 : 9; }
   int32_t tap[3][kMaxTaps] = {};
   int32_t bias[3] = {};
 };
-// What the taps take in a stripe's stream: 46 taps of 16 bits and 3 biases of 32.
-constexpr double kLinearTapBytes = (46 * 16 + 3 * 32) / 8.0;
+// What the taps take in a stripe's stream: 16 bits a tap and 32 a bias (104 bytes).
+constexpr double kLinearTapBytes = ((LinearCoefs::taps(0) + LinearCoefs::taps(1) + LinearCoefs::taps(2)) * 16 + 3 * 32) / 8.0;
 
 struct StripeParams {
   PixelType type = PixelType::f32;
@@ -166,7 +166,7 @@ void encode_tangent(const Source& s, const StripeParams& p, StripeOut& out);
 bool decode_tangent(const uint8_t* data, size_t n, const StripeParams& p, Decoded& out);
 void encode_lattice(const Source& s, const StripeParams& p, StripeOut& out);
 // The linear predictor's least squares over a stripe's source lattice values: the centred Gram
-// matrices (lower triangles) of x's and y's features (x's 9 neighbours, y's, the pixel's own x, y)
+// matrices of x's and y's features (x's 9 neighbours, y's, the pixel's own x, y)
 // and of z's (z's 9 neighbours, the pixel's z), their means and the count; fitted once per stripe,
 // solved for each quantizer half-width the stripe tries.
 struct LinearFit {
