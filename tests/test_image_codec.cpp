@@ -3,6 +3,7 @@
 // thread counts, and a decoder that fails cleanly on every prefix and bit flip of small payloads.
 #include "image/half.hpp"
 #include "image/image_codec.hpp"
+#include "image/linear_u8.hpp"
 #include "image/range_coder.hpp"
 #include "internal/sphere.hpp"
 #ifdef UVC_HAVE_DATAGEN
@@ -339,6 +340,54 @@ TEST(ImageCodec, EightBitTangentMapsNearLosslessAndLossless) {
 // The lattice path's linear predictor (payload version 2): lossless bit for bit and the bound held
 // in 8 and 16 bits, with a mask, at widths where its 9 neighbours never or rarely exist, and on a
 // constant image (its fit's system is then zero but for the ridge).
+// The 8-bit stripes' linear sums in 16-bit lanes (linear_u8.hpp) against the scalar 64-bit sum of
+// the format's definition, at the edges of their range: taps of -32768 and 32767 on values of 0 and
+// 255, where a 16-bit product or a 32-bit sum of 18 would overflow if the bounds were wrong.
+TEST(ImageCodec, EightBitLinearSumsMatchTheScalarSumsAtTheirExtremes) {
+  const uint32_t w = 9;
+  Rand rng{17};
+  for (int round = 0; round < 400; ++round) {
+    LinearCoefs lc;
+    for (int c = 0; c < 3; ++c) {
+      for (int k = 0; k < LinearCoefs::taps(c); ++k) {
+        const uint64_t r = rng.next();
+        lc.tap[c][k] = round < 4 ? (round % 2 ? 32767 : -32768) : (r % 3 == 0 ? (r & 8 ? 32767 : -32768) : int32_t(r % 65536) - 32768);
+      }
+      lc.bias[c] = round % 3 == 0 ? (c % 2 ? 2147483647 : -2147483647 - 1) : int32_t(uint32_t(rng.next()));
+    }
+    LinearLanes lanes;
+    make_lanes(lc, lanes);
+    U8Planes planes(w);
+    int32_t v[3][3][9];  // [row: cur, prev, prev2][channel][x]
+    for (uint32_t row = 0; row < 3; ++row) {  // rows 0, 1, 2: prev2, prev, cur at row 2
+      const U8Planes::View pv = planes.at(row);
+      for (int c = 0; c < 3; ++c)
+        for (uint32_t x = 0; x < w; ++x) {
+          const uint64_t r = rng.next();
+          const int32_t val = round < 8 ? (round % 4 < 2 ? 255 : 0) : (r % 4 == 0 ? 255 : r % 4 == 1 ? 0 : int32_t(r % 256));
+          pv.cur[c][x] = int16_t(val);
+          v[2 - row][c][x] = val;
+        }
+    }
+    const U8Planes::View pv = planes.at(2);
+    for (uint32_t x = 2; x + 2 < w; ++x) {
+      // W, N, NW, NE, WW, NN, NEE, NNW, NNE as (row, dx)
+      static constexpr int kAt[9][2] = {{0, -1}, {1, 0}, {1, -1}, {1, 1}, {0, -2}, {2, 0}, {1, 2}, {2, -1}, {2, 1}};
+      int64_t got[3], portable[3];
+      linear_sums_u8(lanes, pv, x, got);
+      linear_sums_u8_portable(lanes, pv, x, portable);
+      for (int c = 0; c < 3; ++c) {
+        ASSERT_EQ(portable[c], got[c]) << "round " << round << " x " << x << " channel " << c;
+        int64_t want = lc.bias[c];
+        for (int k = 0; k < 9; ++k) want += int64_t(lc.tap[c][k]) * v[kAt[k][0]][c][x + kAt[k][1]];
+        if (c < 2)
+          for (int k = 0; k < 9; ++k) want += int64_t(lc.tap[c][9 + k]) * v[kAt[k][0]][1 - c][x + kAt[k][1]];
+        ASSERT_EQ(got[c], want) << "round " << round << " x " << x << " channel " << c;
+      }
+    }
+  }
+}
+
 TEST(ImageCodec, LinearPredictorRoundTripsAtEveryEdge) {
   for (uint32_t w : {1u, 4u, 5u, 37u}) {
     const uint32_t h = 23;

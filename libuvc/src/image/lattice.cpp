@@ -4,6 +4,7 @@
 // neighbours) and only a small correction is coded. Near the equator, where unit length says
 // little about z, z is predicted like x and y. The encoder checks the angle of the written lattice
 // value, tries the cells around, and escapes to the exact lattice value where none passes.
+#include "image/linear_u8.hpp"
 #include "image/stripe.hpp"
 
 #include <algorithm>
@@ -102,22 +103,48 @@ UVC_PIXEL_INLINE bool linear_taps(const Px* cur, const Px* prev, const Px* prev2
   return all;
 }
 
+// An 8-bit stripe's linear predictor (linear_u8.hpp): its taps in lanes and its rows as planes;
+// all_valid: the stripe has no mask, so only the stripe's edges leave a neighbour out.
+struct U8Linear {
+  const LinearLanes* lanes = nullptr;  // null: the scalar sums
+  U8Planes::View rows{};
+  bool all_valid = false;
+};
+
+// The linear sums of the three channels where all 9 neighbours are valid pixels of the stripe; else false.
+UVC_PIXEL_INLINE bool linear_sums(const Px* cur, const Px* prev, const Px* prev2, uint32_t x, uint32_t width, const LinearCoefs& lc,
+                                  const U8Linear& u8, int64_t acc[3]) {
+  if (u8.lanes) {
+    if (x < 2 || x + 2 >= width || !prev2) return false;
+    if (!u8.all_valid) {
+      const Px* t[9];
+      if (!linear_taps(cur, prev, prev2, x, width, t)) return false;
+    }
+    linear_sums_u8(*u8.lanes, u8.rows, x, acc);
+    return true;
+  }
+  const Px* t[9];
+  if (!linear_taps(cur, prev, prev2, x, width, t)) return false;
+  for (int c = 0; c < 3; ++c) acc[c] = linear_sum(lc, c, t);
+  return true;
+}
+
 // Per-channel prediction of the three lattice values; fallbacks as in the tangent path.
 UVC_PIXEL_INLINE void predict(const Px* cur, const Px* prev, const Px* prev2, uint32_t x, uint32_t width, Predictor pr,
-                              const LinearCoefs& lc, int32_t M, Pred& out) {
+                              const LinearCoefs& lc, const U8Linear& u8, int32_t M, Pred& out) {
   const auto clamp = [M](int64_t v) { return int32_t(std::min<int64_t>(M, std::max<int64_t>(0, v))); };
   out.M = M;
   out.linear = false;
   out.fx = 0;
   if (pr == Predictor::linear) {
-    const Px* t[9];
-    if (linear_taps(cur, prev, prev2, x, width, t)) {
-      const int64_t ax = linear_sum(lc, 0, t);
+    int64_t acc[3];
+    if (linear_sums(cur, prev, prev2, x, width, lc, u8, acc)) {
+      const int64_t ax = acc[0];
       out.v[0] = clamp(lin_round(ax));
-      out.v[2] = clamp(lin_round(linear_sum(lc, 2, t)));
+      out.v[2] = clamp(lin_round(acc[2]));
       out.fx = lin_quarter(ax);
       out.linear = true;
-      out.acc_y = linear_sum(lc, 1, t);
+      out.acc_y = acc[1];
       out.cross = lc.tap[1][18];
       out.v[1] = out.y_at(out.v[0]);  // y at x's prediction (what a caller sees before x is known)
       return;
@@ -243,6 +270,35 @@ void read_linear(RangeDecoder& rd, LinearCoefs& lc) {
   }
 }
 
+// The planes an 8-bit stripe with the linear predictor keeps for linear_sums_u8 (none otherwise).
+class U8Rows {
+ public:
+  U8Rows(const StripeParams& p, uint32_t w) {
+    if (p.type != PixelType::u8 || p.predictor != Predictor::linear) return;
+    planes_ = std::make_unique<U8Planes>(w);
+    make_lanes(p.linear, lanes_);
+    all_valid_ = !p.has_mask;
+  }
+  U8Linear at(uint32_t row) {
+    U8Linear u;
+    if (!planes_) return u;
+    u.lanes = &lanes_;
+    u.rows = planes_->at(row);
+    u.all_valid = all_valid_;
+    return u;
+  }
+  // Pixel x's decoded values (written only where they are valid; the lanes read no others).
+  static void put(const U8Linear& u, uint32_t x, const int32_t R[3]) {
+    if (u.lanes)
+      for (int k = 0; k < 3; ++k) u.rows.cur[k][x] = int16_t(R[k]);
+  }
+
+ private:
+  std::unique_ptr<U8Planes> planes_;
+  LinearLanes lanes_;
+  bool all_valid_ = false;
+};
+
 }  // namespace
 
 void encode_lattice(const Source& s, const StripeParams& p, StripeOut& out) {
@@ -257,8 +313,10 @@ void encode_lattice(const Source& s, const StripeParams& p, StripeOut& out) {
   rc.encode_direct(uint32_t(p.delta), 16);
   if (p.predictor == Predictor::linear) write_linear(rc, p.linear);
   out.predictor = p.predictor;
+  U8Rows u8rows(p, W);
   for (uint32_t y = p.y0; y < p.y1; ++y) {
     const auto [cur, prev, prev2, mc, mp, zc, zp, vc, vp] = rows.at(y - p.y0);
+    const U8Linear u8 = u8rows.at(y - p.y0);
     for (uint32_t x = 0; x < W; ++x) {
       const bool v = source_valid(s, x, y);
       if (p.has_mask) rc.encode(m->mask.at(vc, vp, x, W), v);
@@ -274,7 +332,7 @@ void encode_lattice(const Source& s, const StripeParams& p, StripeOut& out) {
       int32_t T[3];
       source_lattice(s, t, x, y, M, T);
       Pred P;
-      predict(cur, prev, prev2, x, W, p.predictor, p.linear, M, P);
+      predict(cur, prev, prev2, x, W, p.predictor, p.linear, u8, M, P);
       const int32_t* pr = P.v;
       bool found = false;
       int64_t kx = 0, ky = 0, rz = 0;
@@ -342,6 +400,7 @@ void encode_lattice(const Source& s, const StripeParams& p, StripeOut& out) {
       }
       out.max_ratio = std::max(out.max_ratio, ratio);
       std::memcpy(cur[x].v, R, sizeof R);
+      u8rows.put(u8, x, R);
     }
   }
   out.bytes = rc.finish();
@@ -362,8 +421,10 @@ bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decod
   auto m = std::make_unique<Models>();
   RowWindow<Px> rows(W);
   const float* unit = unit_table<float>(M);
+  U8Rows u8rows(p, W);
   for (uint32_t y = p.y0; y < p.y1; ++y) {
     const auto [cur, prev, prev2, mc, mp, zc, zp, vc, vp] = rows.at(y - p.y0);
+    const U8Linear u8 = u8rows.at(y - p.y0);
     for (uint32_t x = 0; x < W; ++x) {
       const size_t i = size_t(y) * W + x;
       const bool v = p.has_mask ? rd.decode(m->mask.at(vc, vp, x, W)) != 0 : true;
@@ -375,7 +436,7 @@ bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decod
       const uint32_t act = activity(mc, mp, x, W);
       const int escaped_near = (x > 0 && mc[x - 1] == kEscapeMag) || (mp && mp[x] == kEscapeMag);
       Pred P;
-      predict(cur, prev, prev2, x, W, p.predictor, p.linear, M, P);
+      predict(cur, prev, prev2, x, W, p.predictor, p.linear, u8, M, P);
       const int32_t* pr = P.v;
       int64_t R[3];
       const int ba = bucket(act);
@@ -412,6 +473,8 @@ bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decod
         mc[x] = kEscapeMag;
       }
       if (R[2] < 0 || R[2] > M || !rd.ok()) return false;
+      const int32_t r32[3] = {int32_t(R[0]), int32_t(R[1]), int32_t(R[2])};
+      u8rows.put(u8, x, r32);
       for (int k = 0; k < 3; ++k) {
         cur[x].v[k] = int32_t(R[k]);
         out.xyz[3 * i + k] = unit[R[k]];
