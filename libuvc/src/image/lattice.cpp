@@ -212,11 +212,15 @@ std::vector<int16_t> make_z8_table() {
       for (int32_t Y = 0; Y < 256; ++Y) t[size_t(neg << 16 | X << 8 | Y)] = int16_t(z_from_unit_formula(X, Y, neg, -1, 255));
   return t;
 }
-UVC_PIXEL_INLINE int32_t z_from_unit(int32_t X, int32_t Y, int32_t pz, int32_t M) {
+const int16_t* z8_table() {
+  static const std::vector<int16_t> t = make_z8_table();
+  return t.data();
+}
+// z8: z8_table() for 8 bits (fetched once per stripe, not once per pixel), else null.
+UVC_PIXEL_INLINE int32_t z_from_unit(int32_t X, int32_t Y, int32_t pz, int32_t M, const int16_t* z8) {
   const bool negative = 2 * pz < M;
-  if (M == 255) {
-    static const std::vector<int16_t> t = make_z8_table();
-    const int32_t z = t[size_t(int32_t(negative) << 16 | X << 8 | Y)];
+  if (z8) {
+    const int32_t z = z8[size_t(int32_t(negative) << 16 | X << 8 | Y)];
     return z < 0 ? pz : z;
   }
   return z_from_unit_formula(X, Y, negative, pz, M);
@@ -305,6 +309,7 @@ void encode_lattice(const Source& s, const StripeParams& p, StripeOut& out) {
   const uint32_t W = p.width;
   const int32_t M = p.type == PixelType::u8 ? 255 : 65535;
   const int64_t q = 2 * int64_t(p.delta) + 1;
+  const int16_t* z8 = M == 255 ? z8_table() : nullptr;
   RangeEncoder rc;
   auto m = std::make_unique<Models>();
   RowWindow<Px> rows(W);
@@ -354,7 +359,7 @@ void encode_lattice(const Source& s, const StripeParams& p, StripeOut& out) {
         if (X < 0 || X > M) return false;
         const int64_t Y = P.y_at(X) + q * ay;
         if (Y < 0 || Y > M) return false;
-        const int32_t zp = z_from_unit(int32_t(X), int32_t(Y), pr[2], M);
+        const int32_t zp = z_from_unit(int32_t(X), int32_t(Y), pr[2], M, z8);
         if (!p.lossless) {
           if (take(ax, ay, int32_t(X), int32_t(Y), zp, zp)) return true;
           const double vx = 2.0 * double(X) / M - 1.0, vy = 2.0 * double(Y) / M - 1.0, sxy = vx * t.x + vy * t.y;
@@ -372,10 +377,10 @@ void encode_lattice(const Source& s, const StripeParams& p, StripeOut& out) {
       };
       const int64_t k0x = round_div(int64_t(T[0]) - pr[0], q), k0y = round_div(int64_t(T[1]) - P.y_at(pr[0] + q * k0x), q);
       for (int d = 0; d < (p.delta == 0 ? 1 : 9) && !found; ++d) found = try_cell(k0x + kOrder[d][0], k0y + kOrder[d][1]);
-      const uint32_t act = activity(mc, mp, x, W);
-      const int escaped_near = (x > 0 && mc[x - 1] == kEscapeMag) || (mp && mp[x] == kEscapeMag);
+      const uint32_t act = activity(mc, mp, x);
+      const int escaped_near = mc[ptrdiff_t(x) - 1] == kEscapeMag || mp[x] == kEscapeMag;
       const int ba = bucket(act);
-      const uint32_t za = activity(zc, zp, x, W);
+      const uint32_t za = activity(zc, zp, x);
       const bool zero = found && kx == 0 && ky == 0 && rz == 0;
       rc.encode(m->zero[ba][za != 0][frac_ctx(ba, P.fx)], !zero);
       if (!zero) rc.encode(m->escape[escaped_near], !found);
@@ -392,7 +397,7 @@ void encode_lattice(const Source& s, const StripeParams& p, StripeOut& out) {
       } else {
         encode_int(rc, m->ex, int64_t(T[0]) - pr[0]);
         encode_int(rc, m->ey, int64_t(T[1]) - P.y_at(T[0]));
-        encode_int(rc, m->ez, int64_t(T[2]) - z_from_unit(T[0], T[1], pr[2], M));
+        encode_int(rc, m->ez, int64_t(T[2]) - z_from_unit(T[0], T[1], pr[2], M, z8));
         std::memcpy(R, T, sizeof R);
         ratio = angle_ratio(lattice_vector(R, M), t);
         mc[x] = kEscapeMag;
@@ -421,6 +426,7 @@ bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decod
   auto m = std::make_unique<Models>();
   RowWindow<Px> rows(W);
   const float* unit = unit_table<float>(M);
+  const int16_t* z8 = M == 255 ? z8_table() : nullptr;
   U8Rows u8rows(p, W);
   for (uint32_t y = p.y0; y < p.y1; ++y) {
     const auto [cur, prev, prev2, mc, mp, zc, zp, vc, vp] = rows.at(y - p.y0);
@@ -433,14 +439,14 @@ bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decod
       mc[x] = zc[x] = 0;
       out.mask[i] = v;
       if (!v) continue;
-      const uint32_t act = activity(mc, mp, x, W);
-      const int escaped_near = (x > 0 && mc[x - 1] == kEscapeMag) || (mp && mp[x] == kEscapeMag);
+      const uint32_t act = activity(mc, mp, x);
+      const int escaped_near = mc[ptrdiff_t(x) - 1] == kEscapeMag || mp[x] == kEscapeMag;
       Pred P;
       predict(cur, prev, prev2, x, W, p.predictor, p.linear, u8, M, P);
       const int32_t* pr = P.v;
       int64_t R[3];
       const int ba = bucket(act);
-      const uint32_t za = activity(zc, zp, x, W);
+      const uint32_t za = activity(zc, zp, x);
       const bool zero = !rd.decode(m->zero[ba][za != 0][frac_ctx(ba, P.fx)]);
       if (zero || !rd.decode(m->escape[escaped_near])) {
         int64_t kx = 0, ky = 0, rz = 0;
@@ -457,7 +463,7 @@ bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decod
           R[1] = py + q * ky;
           if (R[1] < 0 || R[1] > M) return false;
         }
-        R[2] = z_from_unit(int32_t(R[0]), int32_t(R[1]), pr[2], M) + rz;
+        R[2] = z_from_unit(int32_t(R[0]), int32_t(R[1]), pr[2], M, z8) + rz;
         mc[x] = std::min(mag3(kx) + mag3(ky), kEscapeMag - 1);
         zc[x] = mag3(rz);
       } else {
@@ -469,7 +475,7 @@ bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decod
         if (R[0] < 0 || R[0] > M) return false;
         R[1] = P.y_at(R[0]) + e[1];
         if (R[1] < 0 || R[1] > M) return false;
-        R[2] = z_from_unit(int32_t(R[0]), int32_t(R[1]), pr[2], M) + e[2];
+        R[2] = z_from_unit(int32_t(R[0]), int32_t(R[1]), pr[2], M, z8) + e[2];
         mc[x] = kEscapeMag;
       }
       if (R[2] < 0 || R[2] > M || !rd.ok()) return false;

@@ -14,6 +14,7 @@
 #include <glm/vec3.hpp>
 
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -114,20 +115,18 @@ struct MaskModel {
   }
 };
 
-// Sum of the neighbours' residual magnitudes: W + N + (NW + NE) / 2.
-inline uint32_t activity(const uint32_t* cur, const uint32_t* prev, uint32_t x, uint32_t width) {
-  uint32_t a = x > 0 ? cur[x - 1] : 0, d = 0;
-  if (prev) {
-    a += prev[x];
-    if (x > 0) d += prev[x - 1];
-    if (x + 1 < width) d += prev[x + 1];
-  }
-  return a + d / 2;
+// Sum of the neighbours' residual magnitudes: W + N + (NW + NE) / 2, a neighbour outside the
+// stripe counting 0. The rows come from RowWindow: one zero on either side, and a row of zeros
+// above the first, so no neighbour needs a test.
+UVC_PIXEL_INLINE uint32_t activity(const uint32_t* cur, const uint32_t* prev, uint32_t x) {
+  const ptrdiff_t i = ptrdiff_t(x);  // i - 1 is -1 at the left edge: the zero before the row
+  return cur[i - 1] + prev[i] + (prev[i - 1] + prev[i + 1]) / 2;
 }
 
 // The rows a stripe coder keeps: pixels of rows y, y - 1 and y - 2 (the wide predictor reaches NN),
 // and two per-pixel magnitudes and the validity of rows y and y - 1 (for the contexts). Pointers
-// into rows above the stripe are null.
+// into rows above the stripe are null, but for the magnitudes: zeros there, and one zero at either
+// end of every magnitude row (activity()).
 template <class Px>
 class RowWindow {
  public:
@@ -144,21 +143,22 @@ class RowWindow {
   };
   explicit RowWindow(uint32_t w) {
     for (auto& r : px_) r.resize(w);
-    for (int i = 0; i < 2; ++i) m0_[i].assign(w, 0), m1_[i].assign(w, 0), valid_[i].assign(w, 0);
+    for (int i = 0; i < 2; ++i) m0_[i].assign(size_t(w) + 2, 0), m1_[i].assign(size_t(w) + 2, 0), valid_[i].assign(w, 0);
+    zeros_.assign(size_t(w) + 2, 0);
   }
   View at(uint32_t row) {  // row: y - y0
     const int c = int(row & 1), o = c ^ 1;
     const bool first = row == 0;
     return {px_[row % 3].data(),        first ? nullptr : px_[(row + 2) % 3].data(),
             row < 2 ? nullptr : px_[(row + 1) % 3].data(),
-            m0_[c].data(),              first ? nullptr : m0_[o].data(),
-            m1_[c].data(),              first ? nullptr : m1_[o].data(),
+            m0_[c].data() + 1,          (first ? zeros_ : m0_[o]).data() + 1,
+            m1_[c].data() + 1,          (first ? zeros_ : m1_[o]).data() + 1,
             valid_[c].data(),           first ? nullptr : valid_[o].data()};
   }
 
  private:
   std::vector<Px> px_[3];
-  std::vector<uint32_t> m0_[2], m1_[2];
+  std::vector<uint32_t> m0_[2], m1_[2], zeros_;  // magnitudes: index 0 and w + 1 stay 0
   std::vector<uint8_t> valid_[2];
 };
 

@@ -245,8 +245,8 @@ void encode_tangent(const Source& s, const StripeParams& p, StripeOut& out) {
           }
         }
       }
-      const uint32_t act = activity(mc, mp, x, W);
-      const int escaped_near = (x > 0 && mc[x - 1] == kEscapeMag) || (mp && mp[x] == kEscapeMag);
+      const uint32_t act = activity(mc, mp, x);
+      const int escaped_near = mc[ptrdiff_t(x) - 1] == kEscapeMag || mp[x] == kEscapeMag;
       const int ba = bucket(act);
       const bool zero_cell = found && best_a == 0 && best_b == 0;
       rc.encode(m->zero_cell[ba], !zero_cell);
@@ -320,8 +320,8 @@ bool decode_tangent(const uint8_t* data, size_t n, const StripeParams& sp, Decod
       mc[x] = 0;
       out.mask[i] = v;
       if (!v) continue;
-      const uint32_t act = activity(mc, mp, x, W);
-      const int escaped_near = (x > 0 && mc[x - 1] == kEscapeMag) || (mp && mp[x] == kEscapeMag);
+      const uint32_t act = activity(mc, mp, x);
+      const int escaped_near = mc[ptrdiff_t(x) - 1] == kEscapeMag || mp[x] == kEscapeMag;
       float o[3];
       uint16_t h[3];
       Parts parts;
