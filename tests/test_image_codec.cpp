@@ -388,6 +388,36 @@ TEST(ImageCodec, EightBitLinearSumsMatchTheScalarSumsAtTheirExtremes) {
   }
 }
 
+// The 8-bit fit's Gram sums in integer lanes (PairGram) against the plain sums of products, for
+// offsets at -255 and 255 (the largest products), an odd count (the last sample paired with
+// zeros) and more pairs than its 32-bit sums take before a flush.
+TEST(ImageCodec, PairGramSumsMatchTheProductSums) {
+  constexpr int N = 10;
+  Rand rng{23};
+  // The last: 20000 pairs at the largest products, past what 32 bits hold without a flush.
+  for (int count : {0, 1, 2, 7, 2 * 8192 + 3, 40000}) {
+    SCOPED_TRACE(count);
+    PairGram<N> pg;
+    int64_t want[N][N] = {};
+    for (int k = 0; k < count; ++k) {
+      int16_t u[N];
+      for (int j = 0; j < N; ++j) {
+        const uint64_t r = rng.next();
+        u[j] = int16_t(k % 5 == 0 ? (r & 1 ? 255 : -255) : int32_t(r % 511) - 255);
+      }
+      if (k % 7 == 3 || count == 40000)
+        for (int j = 0; j < N; ++j) u[j] = j % 2 ? 255 : -255;  // every entry at its largest product
+      pg.add(u);
+      for (int i = 0; i < N; ++i)
+        for (int j = 0; j < N; ++j) want[i][j] += int64_t(u[i]) * u[j];
+    }
+    double got[N][N];
+    pg.finish(got);
+    for (int i = 0; i < N; ++i)
+      for (int j = 0; j < N; ++j) ASSERT_EQ(got[i][j], double(want[i][j])) << i << "," << j;
+  }
+}
+
 TEST(ImageCodec, LinearPredictorRoundTripsAtEveryEdge) {
   for (uint32_t w : {1u, 4u, 5u, 37u}) {
     const uint32_t h = 23;

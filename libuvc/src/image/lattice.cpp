@@ -555,8 +555,8 @@ void fit_linear(const Source& s, const StripeParams& p, LinearFit& fit) {
   const bool sparse = uint64_t(W) * H >= (uint64_t(1) << 16);
   const uint32_t sy = sparse ? kFitRowStep : 1, sx = sparse ? kFitColStep : 1;
   constexpr int kXY = LinearFit::kXY, kZ = LinearFit::kZ;
-  double u[kXY], uz[kZ];
-  // Calls f() for every sampled pixel whose neighbours are all valid, its features in u and uz.
+  int32_t v[kXY], vz[kZ];
+  // Calls f() for every sampled pixel whose neighbours are all valid, its features in v and vz.
   auto each = [&](auto&& f) {
     const Px* t[9];
     for (uint32_t y = 2; y < H; y += sy) {
@@ -565,8 +565,8 @@ void fit_linear(const Source& s, const StripeParams& p, LinearFit& fit) {
       const Px* r2 = r1 - W;
       for (uint32_t x = 2; x + 2 < W; x += sx) {
         if (!r0[x].valid || !linear_taps(r0, r1, r2, x, W, t)) continue;
-        for (int j = 0; j < 9; ++j) u[j] = t[j]->v[0], u[9 + j] = t[j]->v[1], uz[j] = t[j]->v[2];
-        u[18] = r0[x].v[0], u[19] = r0[x].v[1], uz[9] = r0[x].v[2];
+        for (int j = 0; j < 9; ++j) v[j] = t[j]->v[0], v[9 + j] = t[j]->v[1], vz[j] = t[j]->v[2];
+        v[18] = r0[x].v[0], v[19] = r0[x].v[1], vz[9] = r0[x].v[2];
         f();
       }
     }
@@ -579,18 +579,40 @@ void fit_linear(const Source& s, const StripeParams& p, LinearFit& fit) {
   double& n = fit.n;
   auto& g = fit.g;
   auto& gz = fit.gz;
-  double o[kXY], oz[kZ];
+  int32_t o[kXY], oz[kZ];
+  // 8 bits: the offsets are integers in -255..255, summed in integer lanes (PairGram, the same
+  // sums); 16 bits: in double, the upper triangle (the lower is its mirror: u_i u_j = u_j u_i
+  // exactly, summed in the same order).
+  const bool lanes = M == 255;
+  auto gxy = lanes ? std::make_unique<PairGram<kXY>>() : nullptr;
+  auto gzz = lanes ? std::make_unique<PairGram<kZ>>() : nullptr;
+  double u[kXY], uz[kZ];
   each([&] {
-    if (n == 0) std::copy(u, u + kXY, o), std::copy(uz, uz + kZ, oz);
-    for (int j = 0; j < kXY; ++j) u[j] -= o[j], mean[j] += u[j];
-    for (int j = 0; j < kZ; ++j) uz[j] -= oz[j], meanz[j] += uz[j];
-    for (int i = 0; i < kXY; ++i)  // the whole square: a fixed inner loop the compiler vectorizes
-      for (int j = 0; j < kXY; ++j) g[i][j] += u[i] * u[j];
-    for (int i = 0; i < kZ; ++i)
-      for (int j = 0; j < kZ; ++j) gz[i][j] += uz[i] * uz[j];
+    if (n == 0) std::copy(v, v + kXY, o), std::copy(vz, vz + kZ, oz);
+    if (lanes) {
+      int16_t a[kXY], az[kZ];
+      for (int j = 0; j < kXY; ++j) a[j] = int16_t(v[j] - o[j]), mean[j] += a[j];
+      for (int j = 0; j < kZ; ++j) az[j] = int16_t(vz[j] - oz[j]), meanz[j] += az[j];
+      gxy->add(a), gzz->add(az);
+    } else {
+      for (int j = 0; j < kXY; ++j) u[j] = double(v[j] - o[j]), mean[j] += u[j];
+      for (int j = 0; j < kZ; ++j) uz[j] = double(vz[j] - oz[j]), meanz[j] += uz[j];
+      for (int i = 0; i < kXY; ++i)
+        for (int j = i; j < kXY; ++j) g[i][j] += u[i] * u[j];
+      for (int i = 0; i < kZ; ++i)
+        for (int j = i; j < kZ; ++j) gz[i][j] += uz[i] * uz[j];
+    }
     n += 1;
   });
   if (n == 0) return;
+  if (lanes) {
+    gxy->finish(g), gzz->finish(gz);
+  } else {
+    for (int i = 0; i < kXY; ++i)
+      for (int j = 0; j < i; ++j) g[i][j] = g[j][i];
+    for (int i = 0; i < kZ; ++i)
+      for (int j = 0; j < i; ++j) gz[i][j] = gz[j][i];
+  }
   for (int i = 0; i < kXY; ++i)
     for (int j = 0; j < kXY; ++j) g[i][j] -= mean[i] * mean[j] / n;
   for (int i = 0; i < kZ; ++i)

@@ -1,5 +1,8 @@
-// The linear predictor's sums on 8-bit stripes (lattice.cpp, docs/image-codec.md "The linear
-// predictor"), from rows kept as 16-bit planes: with SSE2, the 9 neighbours of a channel are two
+// The 8-bit lattice path's linear predictor in 16-bit lanes: its sums (below) and the encoder's
+// least-squares fit of its taps (PairGram, further below).
+//
+// The sums (lattice.cpp, docs/image-codec.md "The linear predictor") come from rows kept as 16-bit
+// planes: with SSE2, the 9 neighbours of a channel are two
 // loads (NW N NE NEE of the row above, NNW NN NNE of the one above it; WW W of the pixel's row)
 // and each channel's taps two multiply-adds of 8 lanes (pmaddwd), where the pixel loop would take
 // 46 scalar products. Exact: a tap is a 16-bit integer and a value at most 255, so a product is
@@ -108,5 +111,76 @@ UVC_PIXEL_INLINE void linear_sums_u8(const LinearLanes& l, const U8Planes::View&
   linear_sums_u8_portable(l, r, x, acc);
 #endif
 }
+
+// The encoder's fit (fit_linear) on 8-bit stripes: the Gram sums of N features, each an offset in
+// -255..255, two samples at a time. With SSE2 a register holds four features' pairs (u_j of the
+// first sample, of the second) and one multiply-add against feature i's pair broadcast gives four
+// entries' u_i u_j + u_i' u_j' (pmaddwd), where the double loop takes a multiply and an add per
+// entry and sample. The 32-bit sums are flushed to 64 bits every kFlush pairs (an entry gains at
+// most 2 * 255^2 = 130050 a pair). Exact: the double sums are the same integers (products below
+// 2^16, sums far below 2^53), in any order.
+template <int N>
+class PairGram {
+ public:
+  // One sample's features.
+  void add(const int16_t* u) {
+    for (int j = 0; j < N; ++j) half_[j] = u[j];
+    if (!have_half_) {
+      have_half_ = true;
+      std::memcpy(first_, half_, sizeof first_);
+      return;
+    }
+    have_half_ = false;
+    pair(first_, half_);
+  }
+  // The sums, out[i][j] = sum over samples of u_i u_j.
+  void finish(double (&out)[N][N]) {
+    if (have_half_) {
+      int16_t zero[kPad] = {};
+      pair(first_, zero);
+      have_half_ = false;
+    }
+    flush();
+    for (int i = 0; i < N; ++i)
+      for (int j = 0; j < N; ++j) out[i][j] = double(sum_[i][j]);
+  }
+
+ private:
+  static constexpr int kBlocks = (N + 3) / 4, kPad = 4 * kBlocks;
+  static constexpr int kFlush = 8192;  // 8192 * 130050 < 2^31
+
+  void pair(const int16_t* a, const int16_t* b) {
+#if defined(UVC_LINEAR_SSE2)
+    alignas(16) int16_t lanes[2 * kPad];
+    for (int j = 0; j < kPad; ++j) lanes[2 * j] = a[j], lanes[2 * j + 1] = b[j];
+    __m128i v[kBlocks];
+    for (int k = 0; k < kBlocks; ++k) v[k] = _mm_load_si128(reinterpret_cast<const __m128i*>(lanes + 8 * k));
+    for (int i = 0; i < N; ++i) {
+      int32_t pi;
+      std::memcpy(&pi, lanes + 2 * i, 4);
+      const __m128i bi = _mm_set1_epi32(pi);
+      for (int k = 0; k < kBlocks; ++k) {
+        __m128i* acc = reinterpret_cast<__m128i*>(acc_[i] + 4 * k);
+        _mm_store_si128(acc, _mm_add_epi32(_mm_load_si128(acc), _mm_madd_epi16(bi, v[k])));
+      }
+    }
+#else
+    for (int i = 0; i < N; ++i)
+      for (int j = 0; j < N; ++j) acc_[i][j] += int32_t(a[i]) * a[j] + int32_t(b[i]) * b[j];
+#endif
+    if (++pairs_ == kFlush) flush();
+  }
+  void flush() {
+    for (int i = 0; i < N; ++i)
+      for (int j = 0; j < N; ++j) sum_[i][j] += acc_[i][j], acc_[i][j] = 0;
+    pairs_ = 0;
+  }
+
+  alignas(16) int32_t acc_[N][kPad] = {};
+  int64_t sum_[N][N] = {};
+  alignas(16) int16_t first_[kPad] = {}, half_[kPad] = {};
+  bool have_half_ = false;
+  int pairs_ = 0;
+};
 
 }  // namespace uvc::detail::image
