@@ -65,11 +65,11 @@ struct Ranks {
 };
 constexpr Ranks kRank;
 
-// The index of child `digit` of node p (0: none) in the level below, or 0.
+// The index of child `digit` of node p (0: none) in the level below, or 0. Masks, not branches:
+// which neighbours exist is close to random.
 inline uint32_t child_of(const Level& level, uint32_t p, int digit) {
   const Kids k = level.kids[p];
-  const uint32_t c = k.first + kRank.r[k.occ][digit];
-  return (k.occ >> digit) & 1 ? c : 0;
+  return (k.first + kRank.r[k.occ][digit]) & (0u - ((k.occ >> digit) & 1));
 }
 
 inline int code_bit(RangeEncoder& rc, Bit& b, int bit) {
@@ -127,9 +127,9 @@ Status walk(RC& rc, int depth, size_t count, const uint64_t* sorted, std::vector
       int minus[3], plus[3], around = 0, up = 0;
       for (int a = 0; a < 3; ++a) {
         const int ab = 4 >> a;
-        const bool sib = (jp & ab) != 0;
-        const uint32_t lo = child_of(above, sib ? P : pnb[2 * a], jp ^ ab);
-        const uint32_t hi = child_of(above, sib ? pnb[2 * a + 1] : P, jp ^ ab);
+        const uint32_t sib = 0u - uint32_t((jp & ab) != 0);  // all ones where the neighbour is a sibling
+        const uint32_t lo = child_of(above, pnb[2 * a] ^ ((P ^ pnb[2 * a]) & sib), jp ^ ab);
+        const uint32_t hi = child_of(above, P ^ ((P ^ pnb[2 * a + 1]) & sib), jp ^ ab);
         nb[2 * a] = lo, nb[2 * a + 1] = hi;
         minus[a] = int(cur.kids[lo].occ);
         plus[a] = hi != 0;
