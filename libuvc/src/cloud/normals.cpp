@@ -81,50 +81,67 @@ void basis(const double p[3], double t1[3], double t2[3]) {
   t2[2] = p[0] * t1[1] - p[1] * t1[0];
 }
 
-// Symmetric 3x3 eigen-decomposition by cyclic Jacobi rotations (a fixed number of sweeps): the
-// eigenvalues ascending in w, their vectors as the columns of V.
-void eigen3(double A[3][3], double V[3][3], double w[3]) {
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) V[r][c] = r == c;
+// Symmetric 3x3 eigen-decompositions by cyclic Jacobi rotations (a fixed number of sweeps), of L
+// matrices at once: the eigenvalues ascending in w, their vectors as the columns of V. Each
+// rotation waits on the one before (divisions and square roots), so the L decompositions advance
+// rotation by rotation, side by side; each does the same operations in the same order as alone.
+template <int L>
+void eigen3(double A[][3][3], double V[][3][3], double w[][3]) {
+  for (int l = 0; l < L; ++l)
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) V[l][r][c] = r == c;
   static constexpr int kP[3] = {0, 0, 1}, kQ[3] = {1, 2, 2};
   for (int sweep = 0; sweep < 6; ++sweep) {
     for (int t = 0; t < 3; ++t) {
       const int p = kP[t], q = kQ[t];
-      const double apq = A[p][q];
-      if (apq == 0) continue;
-      const double theta = (A[q][q] - A[p][p]) / (2 * apq);
-      const double at = std::fabs(theta);
-      double tn = at > 1e150 ? 1 / (2 * at) : 1 / (at + std::sqrt(theta * theta + 1));
-      if (theta < 0) tn = -tn;
-      const double cs = 1 / std::sqrt(tn * tn + 1), sn = tn * cs;
-      for (int k = 0; k < 3; ++k) {  // A <- A J (columns p, q)
-        const double akp = A[k][p], akq = A[k][q];
-        A[k][p] = cs * akp - sn * akq;
-        A[k][q] = sn * akp + cs * akq;
+      // each step for every matrix before the next step, so that their divisions and square
+      // roots, which do not wait on each other, are issued together
+      double cs[L], sn[L];
+      for (int l = 0; l < L; ++l) {  // (a matrix with A[p][q] == 0 skips the rotation)
+        const double apq = A[l][p][q];
+        const double theta = (A[l][q][q] - A[l][p][p]) / (2 * apq);
+        const double at = std::fabs(theta);
+        double tn = at > 1e150 ? 1 / (2 * at) : 1 / (at + std::sqrt(theta * theta + 1));
+        if (theta < 0) tn = -tn;
+        cs[l] = tn, sn[l] = tn;
       }
-      for (int k = 0; k < 3; ++k) {  // A <- J^T A (rows p, q)
-        const double apk = A[p][k], aqk = A[q][k];
-        A[p][k] = cs * apk - sn * aqk;
-        A[q][k] = sn * apk + cs * aqk;
-      }
-      for (int k = 0; k < 3; ++k) {
-        const double vkp = V[k][p], vkq = V[k][q];
-        V[k][p] = cs * vkp - sn * vkq;
-        V[k][q] = sn * vkp + cs * vkq;
+      for (int l = 0; l < L; ++l) cs[l] = 1 / std::sqrt(cs[l] * cs[l] + 1);
+      for (int l = 0; l < L; ++l) {
+        if (A[l][p][q] == 0) continue;
+        double(&a)[3][3] = A[l];
+        double(&v)[3][3] = V[l];
+        const double c = cs[l], s = sn[l] * cs[l];
+        for (int k = 0; k < 3; ++k) {  // A <- A J (columns p, q)
+          const double akp = a[k][p], akq = a[k][q];
+          a[k][p] = c * akp - s * akq;
+          a[k][q] = s * akp + c * akq;
+        }
+        for (int k = 0; k < 3; ++k) {  // A <- J^T A (rows p, q)
+          const double apk = a[p][k], aqk = a[q][k];
+          a[p][k] = c * apk - s * aqk;
+          a[q][k] = s * apk + c * aqk;
+        }
+        for (int k = 0; k < 3; ++k) {
+          const double vkp = v[k][p], vkq = v[k][q];
+          v[k][p] = c * vkp - s * vkq;
+          v[k][q] = s * vkp + c * vkq;
+        }
       }
     }
   }
-  int idx[3] = {0, 1, 2};
-  for (int a = 0; a < 3; ++a)
-    for (int b = a + 1; b < 3; ++b)
-      if (A[idx[b]][idx[b]] < A[idx[a]][idx[a]]) std::swap(idx[a], idx[b]);
-  double W[3][3];
-  for (int c = 0; c < 3; ++c) {
-    w[c] = A[idx[c]][idx[c]];
-    for (int r = 0; r < 3; ++r) W[r][c] = V[r][idx[c]];
+  for (int l = 0; l < L; ++l) {
+    int idx[3] = {0, 1, 2};
+    for (int a = 0; a < 3; ++a)
+      for (int b = a + 1; b < 3; ++b)
+        if (A[l][idx[b]][idx[b]] < A[l][idx[a]][idx[a]]) std::swap(idx[a], idx[b]);
+    double W[3][3];
+    for (int c = 0; c < 3; ++c) {
+      w[l][c] = A[l][idx[c]][idx[c]];
+      for (int r = 0; r < 3; ++r) W[r][c] = V[l][r][idx[c]];
+    }
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) V[l][r][c] = W[r][c];
   }
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) V[r][c] = W[r][c];
 }
 
 // Solves the 6x6 system M x = y by Gaussian elimination with partial pivoting; false when a pivot
@@ -220,21 +237,8 @@ void moments(const double* q, int m, const Patch& f, double inv_r, double out[kM
 }
 #endif
 
-bool fit_patch(const double* q, int m, Predictor pr, Patch& f) {
-  if (m < 3) return false;
-  double mean[3] = {0, 0, 0};
-  for (int t = 0; t < m; ++t)
-    for (int c = 0; c < 3; ++c) mean[c] += q[3 * t + c];
-  for (int c = 0; c < 3; ++c) mean[c] /= m;
-  // six scalar sums (an array of the differences costs a failed store forwarding a point)
-  double cxx = 0, cxy = 0, cxz = 0, cyy = 0, cyz = 0, czz = 0;
-  for (int t = 0; t < m; ++t) {
-    const double dx = q[3 * t] - mean[0], dy = q[3 * t + 1] - mean[1], dz = q[3 * t + 2] - mean[2];
-    cxx += dx * dx, cxy += dx * dy, cxz += dx * dz, cyy += dy * dy, cyz += dy * dz, czz += dz * dz;
-  }
-  double C[3][3] = {{cxx, cxy, cxz}, {cxy, cyy, cyz}, {cxz, cyz, czz}};
-  double V[3][3], ev[3];
-  eigen3(C, V, ev);
+// The rest of a patch's fit, from the eigen-decomposition of its points' covariance.
+bool fit_frame(const double* q, int m, Predictor pr, const double V[3][3], const double ev[3], Patch& f) {
   if (!(ev[1] > 0) || !std::isfinite(ev[2])) return false;
   for (int c = 0; c < 3; ++c) f.e0[c] = V[c][0], f.e1[c] = V[c][1], f.e2[c] = V[c][2];
   if (!normalize(f.e0)) return false;
@@ -275,6 +279,52 @@ bool fit_patch(const double* q, int m, Predictor pr, Patch& f) {
   return true;
 }
 
+
+// L patches at once (points q[l], m[l] of them; fewer than 3: no patch, ok[l] false): the sums of
+// the L point sets advance side by side (each sum adds its own set's points in order, as alone),
+// then the eigen-decompositions (eigen3), then each patch's rest.
+template <int L>
+void fit_patches(const double* const q[], const int m[], Predictor pr, Patch f[], bool ok[]) {
+  int mm[L], most = 0;
+  double mean[L][3];
+  for (int l = 0; l < L; ++l) {
+    mm[l] = m[l] >= 3 ? m[l] : 0;
+    most = std::max(most, mm[l]);
+    mean[l][0] = mean[l][1] = mean[l][2] = 0;
+  }
+  for (int t = 0; t < most; ++t)
+    for (int l = 0; l < L; ++l)
+      if (t < mm[l])
+        for (int c = 0; c < 3; ++c) mean[l][c] += q[l][3 * t + c];
+  for (int l = 0; l < L; ++l)
+    if (mm[l] > 0)
+      for (int c = 0; c < 3; ++c) mean[l][c] /= mm[l];
+  // six scalar sums a set (an array of the differences costs a failed store forwarding a point)
+  double cxx[L], cxy[L], cxz[L], cyy[L], cyz[L], czz[L];
+  for (int l = 0; l < L; ++l) cxx[l] = cxy[l] = cxz[l] = cyy[l] = cyz[l] = czz[l] = 0;
+  for (int t = 0; t < most; ++t)
+    for (int l = 0; l < L; ++l) {
+      if (t >= mm[l]) continue;
+      const double* r = q[l] + 3 * t;
+      const double dx = r[0] - mean[l][0], dy = r[1] - mean[l][1], dz = r[2] - mean[l][2];
+      cxx[l] += dx * dx, cxy[l] += dx * dy, cxz[l] += dx * dz, cyy[l] += dy * dy, cyz[l] += dy * dz, czz[l] += dz * dz;
+    }
+  double C[L][3][3], V[L][3][3], ev[L][3];
+  for (int l = 0; l < L; ++l) {
+    const double c[3][3] = {{cxx[l], cxy[l], cxz[l]}, {cxy[l], cyy[l], cyz[l]}, {cxz[l], cyz[l], czz[l]}};
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 3; ++k) C[l][r][k] = c[r][k];
+  }
+  eigen3<L>(C, V, ev);
+  for (int l = 0; l < L; ++l) ok[l] = mm[l] > 0 && fit_frame(q[l], mm[l], pr, V[l], ev[l], f[l]);
+}
+
+bool fit_patch(const double* q, int m, Predictor pr, Patch& f) {
+  bool ok = false;
+  fit_patches<1>(&q, &m, pr, &f, &ok);
+  return ok;
+}
+
 // The patch's normal at offset q from its origin (the plane's, or the quadric's gradient there).
 bool patch_normal(const Patch& f, const double q[3], double n[3]) {
   for (int c = 0; c < 3; ++c) n[c] = f.e0[c];
@@ -306,11 +356,13 @@ void nearest(const uint32_t* ids, const double* d2, int m, uint32_t self, uint32
   for (int t = 0; t < kNear; ++t) near[t] = t < u ? ids[order[t]] : ~uint32_t(0);
 }
 
+constexpr int kLanes = 4;  // the grid cells fitted side by side (fit_patches)
+
 struct Workspace {
   QueryScratch query;
-  std::vector<uint32_t> ids, entries;
+  std::vector<uint32_t> ids, entries;  // kLanes blocks of kMaxScan (a point's query: the first)
   std::vector<double> xyz, d2;
-  Workspace() : ids(kMaxScan), entries(kMaxScan), xyz(3 * kMaxScan), d2(kMaxScan) {}
+  Workspace() : ids(kLanes * kMaxScan), entries(kLanes * kMaxScan), xyz(3 * kLanes * kMaxScan), d2(kMaxScan) {}
 };
 
 // Per point: the patch of its k nearest, evaluated at the point.
@@ -333,51 +385,71 @@ void predict_point(const Grid& g, const double* pos, const uint8_t* usable, size
 }
 
 // Per grid cell: one patch fitted to the points of the 27 cells around it, evaluated at each of
-// the cell's points (an order of magnitude fewer fits and no k-nearest selection).
-void predict_cell(const Grid& g, size_t cell, Predictor pr, double s, Workspace& w, Pred* preds) {
-  const int m = g.block(cell, w.entries.data());
-  const uint32_t b = g.cell_begin(cell), e = g.cell_end(cell);
-  double o[3] = {0, 0, 0};
-  for (uint32_t t = b; t < e; ++t)
-    for (int c = 0; c < 3; ++c) o[c] += g.at(t)[c];
-  for (int c = 0; c < 3; ++c) o[c] /= double(e - b);
-  double* q = w.xyz.data();
-  for (int t = 0; t < m; ++t) {
-    const double* pt = g.at(w.entries[size_t(t)]);
-    for (int c = 0; c < 3; ++c) q[3 * t + c] = pt[c] - o[c];
-    w.ids[size_t(t)] = g.id(w.entries[size_t(t)]);
-  }
-  Patch f;
-  const bool fitted = fit_patch(q, m, pr, f);
-  // Orientation neighbours: the cell's first point (smallest stored index) takes the nearest
-  // decoded points of the block; every later point of the cell the cell's earlier points, latest
-  // first, then the first point's list (they are decoded before it, and as near as the cell).
-  uint32_t first_near[kNear];
-  for (uint32_t t = b; t < e; ++t) {
-    Pred& out = preds[g.id(t)];
-    out = Pred::none();
-    out.group = uint32_t(cell);
-    const double* pt = g.at(t);
-    const uint32_t self = g.id(t);
-    if (t == b) {
-      for (int u = 0; u < m; ++u) {
-        if (w.ids[size_t(u)] >= self) continue;  // not read by nearest()
-        const double* pu = g.at(w.entries[size_t(u)]);
-        const double ex = pu[0] - pt[0], ey = pu[1] - pt[1], ez = pu[2] - pt[2];
-        w.d2[size_t(u)] = ex * ex + ey * ey + ez * ez;
-      }
-      nearest(w.ids.data(), w.d2.data(), m, self, out.near);
-      for (int u = 0; u < kNear; ++u) first_near[u] = out.near[u];
-    } else {
-      int u = 0;
-      for (uint32_t r = t; r > b && u < kNear;) out.near[u++] = g.id(--r);
-      for (int v = 0; u < kNear; ++v) out.near[u++] = first_near[v];
+// the cell's points (an order of magnitude fewer fits and no k-nearest selection). Cells
+// [first, first + count), count <= kLanes, fitted side by side.
+void predict_cells(const Grid& g, size_t first, int count, Predictor pr, double s, Workspace& w, Pred* preds) {
+  const double* q[kLanes];
+  int m[kLanes];
+  double o[kLanes][3];
+  for (int l = 0; l < kLanes; ++l) {
+    uint32_t* entries = w.entries.data() + size_t(l) * kMaxScan;
+    double* xyz = w.xyz.data() + 3 * size_t(l) * kMaxScan;
+    q[l] = xyz;
+    m[l] = 0;
+    if (l >= count) continue;
+    const size_t cell = first + size_t(l);
+    m[l] = g.block(cell, entries);
+    const uint32_t b = g.cell_begin(cell), e = g.cell_end(cell);
+    double* c0 = o[l];
+    c0[0] = c0[1] = c0[2] = 0;
+    for (uint32_t t = b; t < e; ++t)
+      for (int c = 0; c < 3; ++c) c0[c] += g.at(t)[c];
+    for (int c = 0; c < 3; ++c) c0[c] /= double(e - b);
+    uint32_t* ids = w.ids.data() + size_t(l) * kMaxScan;
+    for (int t = 0; t < m[l]; ++t) {
+      const double* pt = g.at(entries[size_t(t)]);
+      for (int c = 0; c < 3; ++c) xyz[3 * t + c] = pt[c] - c0[c];
+      ids[size_t(t)] = g.id(entries[size_t(t)]);
     }
-    if (!fitted) continue;
-    const double d[3] = {pt[0] - o[0], pt[1] - o[1], pt[2] - o[2]};
-    patch_normal(f, d, out.n);
-    out.ok = 1;
-    out.quality = quality_class(f.err2, s);
+  }
+  Patch f[kLanes];
+  bool fitted[kLanes];
+  fit_patches<kLanes>(q, m, pr, f, fitted);
+  for (int l = 0; l < count; ++l) {
+    const size_t cell = first + size_t(l);
+    const uint32_t* entries = w.entries.data() + size_t(l) * kMaxScan;
+    uint32_t* ids = w.ids.data() + size_t(l) * kMaxScan;
+    const uint32_t b = g.cell_begin(cell), e = g.cell_end(cell);
+    // Orientation neighbours: the cell's first point (smallest stored index) takes the nearest
+    // decoded points of the block; every later point of the cell the cell's earlier points, latest
+    // first, then the first point's list (they are decoded before it, and as near as the cell).
+    uint32_t first_near[kNear];
+    for (uint32_t t = b; t < e; ++t) {
+      Pred& out = preds[g.id(t)];
+      out = Pred::none();
+      out.group = uint32_t(cell);
+      const double* pt = g.at(t);
+      const uint32_t self = g.id(t);
+      if (t == b) {
+        for (int u = 0; u < m[l]; ++u) {
+          if (ids[size_t(u)] >= self) continue;  // not read by nearest()
+          const double* pu = g.at(entries[size_t(u)]);
+          const double ex = pu[0] - pt[0], ey = pu[1] - pt[1], ez = pu[2] - pt[2];
+          w.d2[size_t(u)] = ex * ex + ey * ey + ez * ez;
+        }
+        nearest(ids, w.d2.data(), m[l], self, out.near);
+        for (int u = 0; u < kNear; ++u) first_near[u] = out.near[u];
+      } else {
+        int u = 0;
+        for (uint32_t r = t; r > b && u < kNear;) out.near[u++] = g.id(--r);
+        for (int v = 0; u < kNear; ++v) out.near[u++] = first_near[v];
+      }
+      if (!fitted[l]) continue;
+      const double d[3] = {pt[0] - o[l][0], pt[1] - o[l][1], pt[2] - o[l][2]};
+      patch_normal(f[l], d, out.n);
+      out.ok = 1;
+      out.quality = quality_class(f[l].err2, s);
+    }
   }
 }
 
@@ -395,14 +467,14 @@ size_t predict_all(const double* pos, const uint8_t* usable, size_t n, int k, Pr
   if (pr == kCell) {
     const int64_t cells = int64_t(g.cells());
     const Predictor fit = kQuadric;
-#pragma omp parallel for schedule(dynamic, 256) num_threads(threads)
-    for (int64_t c = 0; c < cells; ++c) {
+#pragma omp parallel for schedule(dynamic, 64) num_threads(threads)
+    for (int64_t c = 0; c < cells; c += kLanes) {
 #ifdef _OPENMP
       const int t = omp_get_thread_num();
 #else
       const int t = 0;
 #endif
-      predict_cell(g, size_t(c), fit, s, *ws[size_t(t)], preds);
+      predict_cells(g, size_t(c), int(std::min<int64_t>(kLanes, cells - c)), fit, s, *ws[size_t(t)], preds);
     }
     for (size_t i = 0; i < n; ++i)  // the points in no cell
       if (!usable[i]) preds[i] = Pred::none();
