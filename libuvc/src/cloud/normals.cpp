@@ -492,11 +492,14 @@ size_t predict_all(const double* pos, const uint8_t* usable, size_t n, int k, Pr
   return 0;
 }
 
+void unit_float(const double r[3], float out[3]) {
+  const double l = std::sqrt(dot(r, r));
+  for (int c = 0; c < 3; ++c) out[c] = float(r[c] / l);
+}
 void reconstruct(const double P[3], const double t1[3], const double t2[3], int64_t a, int64_t b, double s, float out[3]) {
   double r[3];
   for (int c = 0; c < 3; ++c) r[c] = P[c] + (double(a) * s) * t1[c] + (double(b) * s) * t2[c];
-  const double l = std::sqrt(dot(r, r));
-  for (int c = 0; c < 3; ++c) out[c] = float(r[c] / l);
+  unit_float(r, out);
 }
 
 void face_frame(int f, double P[3], double t1[3], double t2[3]) {
@@ -596,9 +599,12 @@ void orient(const Pred& p, size_t i, const State& st, Context& cx) {
 
 // After the flip decision: P0 the oriented prediction, cx.P it corrected by the patch's bias, and
 // the tangent frame of cx.P.
-void frame(const State& st, const Pred& p, bool flip, Context& cx, double P0[3], double t1[3], double t2[3]) {
+void aim(const State& st, const Pred& p, bool flip, Context& cx, double P0[3]) {
   for (int c = 0; c < 3; ++c) P0[c] = flip ? -cx.P[c] : cx.P[c];
   correct(st, p, P0, cx.P);
+}
+void frame(const State& st, const Pred& p, bool flip, Context& cx, double P0[3], double t1[3], double t2[3]) {
+  aim(st, p, flip, cx, P0);
   basis(cx.P, t1, t2);
 }
 
@@ -806,11 +812,19 @@ Status decode_normals(const uint8_t* data, size_t size, size_t n, const std::vec
     Context cx;
     orient(preds[i], i, st, cx);
     double P0[3], t1[3], t2[3];
-    frame(st, preds[i], rd.decode(m->flip[cx.flip_ctx]), cx, P0, t1, t2);
+    aim(st, preds[i], rd.decode(m->flip[cx.flip_ctx]), cx, P0);
     uint32_t mag = 0;
     if (rd.decode(m->zero[cx.ctx_q][cx.ctx_a])) {
-      reconstruct(cx.P, t1, t2, 0, 0, s, dec);
+      // cell (0, 0): P + 0 t1 + 0 t2 is P itself where no coordinate of P is zero (a zero's sign
+      // could change), so the frame is needed only then
+      if (cx.P[0] != 0 && cx.P[1] != 0 && cx.P[2] != 0) {
+        unit_float(cx.P, dec);
+      } else {
+        basis(cx.P, t1, t2);
+        reconstruct(cx.P, t1, t2, 0, 0, s, dec);
+      }
     } else if (!rd.decode(m->escape[cx.ctx_q])) {
+      basis(cx.P, t1, t2);
       int64_t a, b;
       decode_int(rd, m->a[cx.ctx_q][cx.ctx_a], a);
       const int64_t aa = a < 0 ? -a : a;
