@@ -342,18 +342,21 @@ bool patch_normal(const Patch& f, const double q[3], double n[3]) {
 // (squared distances d2), nearest first, ties by candidate position: what orientation and
 // contexts read.
 void nearest(const uint32_t* ids, const double* d2, int m, uint32_t self, uint32_t near[kNear]) {
-  int order[kNear], u = 0;
+  double dist[kNear];  // the kept ones' squared distances and ids, nearest first
+  uint32_t kept[kNear];
+  int u = 0;
   for (int t = 0; t < m; ++t) {
     if (ids[t] >= self) continue;
-    if (u == kNear && !(d2[t] < d2[order[kNear - 1]])) continue;
+    const double d = d2[t];
+    if (u == kNear && !(d < dist[kNear - 1])) continue;
     int at = u < kNear ? u++ : kNear;
-    while (at > 0 && d2[t] < d2[order[at - 1]]) {
-      if (at < kNear) order[at] = order[at - 1];
+    while (at > 0 && d < dist[at - 1]) {
+      if (at < kNear) dist[at] = dist[at - 1], kept[at] = kept[at - 1];
       --at;
     }
-    if (at < kNear) order[at] = t;
+    if (at < kNear) dist[at] = d, kept[at] = ids[t];
   }
-  for (int t = 0; t < kNear; ++t) near[t] = t < u ? ids[order[t]] : ~uint32_t(0);
+  for (int t = 0; t < kNear; ++t) near[t] = t < u ? kept[t] : ~uint32_t(0);
 }
 
 constexpr int kLanes = 4;  // the grid cells fitted side by side (fit_patches)

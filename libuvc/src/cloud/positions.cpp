@@ -43,7 +43,7 @@ bool finite_point(const Source& s, size_t i) {
 int jump(const uint64_t prev_d[3], const uint64_t cur_d[3], int c) {
   if (c == 0) return 0;
   const int now = wide_class(cur_d[c - 1]), before = wide_class(prev_d[c - 1]);
-  return now >= before + 2 ? 1 : now + 2 <= before ? 2 : 0;
+  return int(now >= before + 2) + 2 * int(now + 2 <= before);  // (no branch: the classes are noisy)
 }
 
 // Per-axis bounds of the points with three finite coordinates, and their largest |coordinate|.
