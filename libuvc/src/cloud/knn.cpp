@@ -19,10 +19,22 @@ int64_t cell_coord(double x, double o, double h) {
   return int64_t(t);
 }
 uint64_t key_of(const int64_t c[3]) { return (uint64_t(c[0]) << 42) | (uint64_t(c[1]) << 21) | uint64_t(c[2]); }
-uint64_t cell_key(const double* q, const double o[3], double h) {
-  const int64_t c[3] = {cell_coord(q[0], o[0], h), cell_coord(q[1], o[1], h), cell_coord(q[2], o[2], h)};
-  return key_of(c);
-}
+// Cells numbered x, then y, then z within the bounds' cells (cell_coord is monotonic, so no
+// point's cell passes the cell of hi): the order of the cell keys, in fewer bits, so that the
+// radix sort makes fewer passes.
+struct Dense {
+  uint64_t ny, nz;
+  Dense(const double o[3], const double hi[3], double h)
+      : ny(uint64_t(cell_coord(hi[1], o[1], h)) + 1), nz(uint64_t(cell_coord(hi[2], o[2], h)) + 1) {}
+  uint64_t key(const double* q, const double o[3], double h) const {
+    const uint64_t x = uint64_t(cell_coord(q[0], o[0], h)), y = uint64_t(cell_coord(q[1], o[1], h));
+    return (x * ny + y) * nz + uint64_t(cell_coord(q[2], o[2], h));  // < 2^63
+  }
+  uint64_t cell_key(uint64_t k) const {
+    const int64_t c[3] = {int64_t(k / nz / ny), int64_t(k / nz % ny), int64_t(k % nz)};
+    return key_of(c);
+  }
+};
 uint64_t hash_key(uint64_t k) {
   k ^= k >> 33;
   k *= 0xFF51AFD7ED558CCDull;
@@ -51,10 +63,11 @@ void Grid::build(const double* p, const uint8_t* usable, size_t n, double h) {
   h_ = h;
   double hi[3];
   bounds(p, usable, n, o_, hi);
+  const Dense dense(o_, hi, h_);
   std::vector<std::pair<uint64_t, uint32_t>> keyed;
   keyed.reserve(n);
   for (size_t i = 0; i < n; ++i)
-    if (usable[i]) keyed.emplace_back(cell_key(p + 3 * i, o_, h_), uint32_t(i));
+    if (usable[i]) keyed.emplace_back(dense.key(p + 3 * i, o_, h_), uint32_t(i));
   sort_by_key(keyed);
   ids_.resize(keyed.size());
   pts_.resize(3 * keyed.size());
@@ -66,8 +79,8 @@ void Grid::build(const double* p, const uint8_t* usable, size_t n, double h) {
     for (int a = 0; a < 3; ++a) pts_[3 * i + size_t(a)] = p[3 * size_t(keyed[i].second) + size_t(a)];
     if (i == 0 || keyed[i].first != keyed[i - 1].first) {
       cell_start_.push_back(uint32_t(i));
-      cell_key_.push_back(keyed[i].first);
-      columns += i == 0 || (keyed[i].first >> 21) != (keyed[i - 1].first >> 21);
+      cell_key_.push_back(dense.cell_key(keyed[i].first));
+      columns += i == 0 || (cell_key_.back() >> 21) != (cell_key_[cell_key_.size() - 2] >> 21);
     }
   }
   cell_start_.push_back(uint32_t(keyed.size()));
@@ -197,11 +210,10 @@ double choose_cell(const double* p, const uint8_t* usable, size_t n, int k) {
   keys.reserve(m);
   for (int iter = 0; iter < 2; ++iter) {
     keys.clear();
+    const Dense dense(lo, hi, h);
     for (size_t i = 0; i < n; ++i) {
       if (!usable[i]) continue;
-      int64_t c[3];
-      for (int a = 0; a < 3; ++a) c[a] = cell_coord(p[3 * i + a], lo[a], h);
-      const uint64_t key = key_of(c);
+      const uint64_t key = dense.key(p + 3 * i, lo, h);
       if (keys.empty() || keys.back() != key) keys.push_back(key);  // runs of a cell: one key (the count is the same)
     }
     sort_by_key(keys);
