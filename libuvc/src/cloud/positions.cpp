@@ -30,6 +30,11 @@ uint64_t bits_at(const Source& s, size_t i, int c) {
   if (s.position_type == PositionType::f32) return f32_bits(static_cast<const float*>(s.positions)[3 * i + size_t(c)]);
   return f64_bits(static_cast<const double*>(s.positions)[3 * i + size_t(c)]);
 }
+// A coordinate's bits into the output (vb bytes, 4 or 8): with a constant width, one store.
+void store_value(uint8_t* p, uint64_t bits, size_t vb) {
+  if (vb == 4) store_le(p, bits, 4);
+  else store_le(p, bits, 8);
+}
 double value_of_bits(uint64_t b, int width) { return width == 32 ? double(f32_from(uint32_t(b))) : f64_from(b); }
 
 bool finite_point(const Source& s, size_t i) {
@@ -207,7 +212,7 @@ Status decode_octree_positions(const uint8_t* data, size_t size, size_t n, Decod
       double y;
       if (!g.decode(q, c, y)) return fail(UVC_ERROR_CORRUPT, "cloud positions: a value out of range at point " + std::to_string(s));
       decoded[3 * s + size_t(c)] = y;
-      store_le(out.positions.data() + (3 * s + size_t(c)) * vb, g.bits(y), int(vb));
+      store_value(out.positions.data() + (3 * s + size_t(c)) * vb, g.bits(y), vb);
     }
     usable[s] = 1;
   }
@@ -219,7 +224,7 @@ Status decode_octree_positions(const uint8_t* data, size_t size, size_t n, Decod
       const double v = value_of_bits(b, g.width);
       finite = finite && std::isfinite(v);
       decoded[3 * s + size_t(c)] = v;
-      store_le(out.positions.data() + (3 * s + size_t(c)) * vb, b, int(vb));
+      store_value(out.positions.data() + (3 * s + size_t(c)) * vb, b, vb);
     }
     usable[s] = finite;
   }
@@ -415,7 +420,7 @@ Status decode_positions(const uint8_t* data, size_t size, size_t n, Decoded& out
     }
     if (!escape) std::copy(cur_d, cur_d + 3, prev_d);
     usable[s] = finite;
-    for (int c = 0; c < 3; ++c) store_le(out.positions.data() + (3 * s + size_t(c)) * vb, bits[c], int(vb));
+    for (int c = 0; c < 3; ++c) store_value(out.positions.data() + (3 * s + size_t(c)) * vb, bits[c], vb);
     if (!rd.ok() || !raw.ok()) return fail(UVC_ERROR_TRUNCATED, "cloud positions: the stream ends inside point " + std::to_string(s));
   }
   return Status::success();
