@@ -184,7 +184,7 @@ uint8_t quality_class(double e2, double s) {
 // (e0 the normal of the plane), and with the quadric predictor z = c0 x^2 + c1 x y + c2 y^2 + c3 x
 // + c4 y + c5 in that frame, coordinates scaled by r; err2 the expected squared slope error.
 struct Patch {
-  double e0[3], e1[3], e2[3], r = 1, c[6] = {0, 0, 0, 0, 0, 0}, err2 = 0;
+  double e0[3], e1[3], e2[3], r = 1, inv_r = 1, c[6] = {0, 0, 0, 0, 0, 0}, err2 = 0;  // inv_r: 1 / r
   bool quadric = false;
 };
 
@@ -249,7 +249,7 @@ bool fit_frame(const double* q, int m, Predictor pr, const double V[3][3], const
   if (pr == kPlane || m < 10) return true;
   f.r = std::sqrt(spread / m);
   // the normal equations from the moments of X, Y (to degree 4) and Z
-  const double inv_r = 1 / f.r;
+  const double inv_r = f.inv_r = 1 / f.r;
   double sm[kMoments];
   moments(q, m, f, inv_r, sm);
   const double sx = sm[0], sy = sm[1], sz = sm[2], sxx = sm[4], sxy = sm[5], syy = sm[6], zz = sm[7];
@@ -329,8 +329,7 @@ bool fit_patch(const double* q, int m, Predictor pr, Patch& f) {
 bool patch_normal(const Patch& f, const double q[3], double n[3]) {
   for (int c = 0; c < 3; ++c) n[c] = f.e0[c];
   if (!f.quadric) return true;
-  const double inv_r = 1 / f.r;
-  const double X = dot(q, f.e2) * inv_r, Y = dot(q, f.e1) * inv_r;
+  const double X = dot(q, f.e2) * f.inv_r, Y = dot(q, f.e1) * f.inv_r;
   const double zx = 2 * f.c[0] * X + f.c[1] * Y + f.c[3], zy = f.c[1] * X + 2 * f.c[2] * Y + f.c[4];
   for (int c = 0; c < 3; ++c) n[c] = f.e0[c] - zx * f.e2[c] - zy * f.e1[c];
   if (normalize(n)) return true;
@@ -427,6 +426,7 @@ void predict_cells(const Grid& g, size_t first, int count, Predictor pr, double 
     // decoded points of the block; every later point of the cell the cell's earlier points, latest
     // first, then the first point's list (they are decoded before it, and as near as the cell).
     uint32_t first_near[kNear];
+    const uint8_t quality = fitted[l] ? quality_class(f[l].err2, s) : 0;
     for (uint32_t t = b; t < e; ++t) {
       Pred& out = preds[g.id(t)];
       out = Pred::none();
@@ -451,7 +451,7 @@ void predict_cells(const Grid& g, size_t first, int count, Predictor pr, double 
       const double d[3] = {pt[0] - o[l][0], pt[1] - o[l][1], pt[2] - o[l][2]};
       patch_normal(f[l], d, out.n);
       out.ok = 1;
-      out.quality = quality_class(f[l].err2, s);
+      out.quality = quality;
     }
   }
 }
