@@ -188,57 +188,72 @@ struct Patch {
   bool quadric = false;
 };
 
-// The sums over the m points of X, Y, Z (q in the patch's frame, scaled by inv_r) and of the
-// products the quadric's normal equations read, each summed in point order: sx sy sz -, sxx sxy
-// syy zz, sxxx sxxy sxyy syyy, s4x s3x1y s2x2y s1x3y, szx szy szxx szxy, szyy s4y - -. Where the
-// compiler has vector types, four sums advance together (lanes of one vector, each the same
-// operations in the same order as alone, so the same bits); x86-64 glibc builds (ifunc) also get
-// an AVX2 clone, chosen when the processor has it (without FMA: no contraction).
+// The sums over the m[l] points q[l] of X, Y, Z (q in patch f[l]'s frame, scaled by its inv_r)
+// and of the products the quadric's normal equations read, each summed in point order: sx sy sz
+// -, sxx sxy syy zz, sxxx sxxy sxyy syyy, s4x s3x1y s2x2y s1x3y, szx szy szxx szxy, szyy s4y - -,
+// for kLanes patches at once (m[l] = 0: none). Where the compiler has vector types, the lanes of
+// a vector are the patches: each sum is the same operations in the same order as alone, with no
+// shuffle between lanes; a patch that has run out of points adds the terms of q = 0, which are
+// +-0 and leave a sum unchanged (a sum that starts at +0 is never -0). x86-64 glibc builds
+// (ifunc) also get an AVX2 clone, chosen when the processor has it (without FMA: no contraction).
 constexpr int kMoments = 24;
+constexpr int kLanes = 4;  // the grid cells fitted side by side (fit_patches)
 #if (defined(__GNUC__) || defined(__clang__))
 typedef double V4 __attribute__((vector_size(32)));
+static_assert(kLanes == 4, "one patch a lane of V4");
 #if defined(__x86_64__) && defined(__GLIBC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__) && !defined(UVC_NO_CLONES)
 __attribute__((target_clones("avx2", "default")))
 #endif
-void moments(const double* q, int m, const Patch& f, double inv_r, double out[kMoments]) {
-  const V4 fa = {f.e2[0], f.e1[0], f.e0[0], 0}, fb = {f.e2[1], f.e1[1], f.e0[1], 0}, fc = {f.e2[2], f.e1[2], f.e0[2], 0};
-  const V4 ir = {inv_r, inv_r, inv_r, inv_r}, zero = {0, 0, 0, 0};
-  V4 acc[6] = {zero, zero, zero, zero, zero, zero};
-  for (int t = 0; t < m; ++t) {
-    const double q0 = q[3 * t], q1 = q[3 * t + 1], q2 = q[3 * t + 2];
-    const V4 Q0 = {q0, q0, q0, q0}, Q1 = {q1, q1, q1, q1}, Q2 = {q2, q2, q2, q2};
-    const V4 v = (Q0 * fa + Q1 * fb + Q2 * fc) * ir;  // X, Y, Z, 0 (dot's order, then the scale)
-    const double X = v[0], Y = v[1], Z = v[2];
-    const V4 w = V4{X, X, Y, Z} * V4{X, Y, Y, Z};  // xx, xy, yy, Z Z
-    const double xx = w[0], xy = w[1], yy = w[2];
-    acc[0] += v;
-    acc[1] += w;
-    acc[2] += V4{xx, xx, xy, yy} * V4{X, Y, Y, Y};
-    acc[3] += V4{xx, xx, xx, xy} * V4{xx, xy, yy, yy};
-    acc[4] += V4{Z, Z, Z, Z} * V4{X, Y, xx, xy};
-    acc[5] += V4{Z, yy, 0, 0} * V4{yy, yy, 0, 0};
+void moments(const double* const q[kLanes], const int m[kLanes], const Patch f[kLanes], double out[kLanes][kMoments]) {
+  V4 e[3][3], ir;  // e[axis][c]: component c of the patch's e2 (X), e1 (Y), e0 (Z), by lane
+  for (int l = 0; l < kLanes; ++l) {
+    for (int c = 0; c < 3; ++c) e[0][c][l] = f[l].e2[c], e[1][c][l] = f[l].e1[c], e[2][c][l] = f[l].e0[c];
+    ir[l] = f[l].inv_r;
   }
-  for (int a = 0; a < 6; ++a)
-    for (int l = 0; l < 4; ++l) out[4 * a + l] = acc[a][l];
+  V4 acc[kMoments];
+  for (V4& a : acc) a = V4{0, 0, 0, 0};
+  static const double kNone[3] = {0, 0, 0};
+  const int most = std::max(std::max(m[0], m[1]), std::max(m[2], m[3]));
+  for (int t = 0; t < most; ++t) {
+    const double* r[kLanes];
+    for (int l = 0; l < kLanes; ++l) r[l] = t < m[l] ? q[l] + 3 * t : kNone;
+    const V4 q0 = {r[0][0], r[1][0], r[2][0], r[3][0]}, q1 = {r[0][1], r[1][1], r[2][1], r[3][1]};
+    const V4 q2 = {r[0][2], r[1][2], r[2][2], r[3][2]};
+    const V4 X = (q0 * e[0][0] + q1 * e[0][1] + q2 * e[0][2]) * ir;  // dot's order, then the scale
+    const V4 Y = (q0 * e[1][0] + q1 * e[1][1] + q2 * e[1][2]) * ir;
+    const V4 Z = (q0 * e[2][0] + q1 * e[2][1] + q2 * e[2][2]) * ir;
+    const V4 xx = X * X, xy = X * Y, yy = Y * Y;
+    acc[0] += X, acc[1] += Y, acc[2] += Z, acc[4] += xx, acc[5] += xy, acc[6] += yy, acc[7] += Z * Z;
+    acc[8] += xx * X, acc[9] += xx * Y, acc[10] += xy * Y, acc[11] += yy * Y;
+    acc[12] += xx * xx, acc[13] += xx * xy, acc[14] += xx * yy, acc[15] += xy * yy;
+    acc[16] += Z * X, acc[17] += Z * Y, acc[18] += Z * xx, acc[19] += Z * xy, acc[20] += Z * yy, acc[21] += yy * yy;
+  }
+  for (int l = 0; l < kLanes; ++l)
+    for (int k = 0; k < kMoments; ++k) out[l][k] = acc[k][l];
 }
 #else
-void moments(const double* q, int m, const Patch& f, double inv_r, double out[kMoments]) {
-  for (int a = 0; a < kMoments; ++a) out[a] = 0;
-  for (int t = 0; t < m; ++t) {
-    const double q0 = q[3 * t], q1 = q[3 * t + 1], q2 = q[3 * t + 2];
-    const double X = (q0 * f.e2[0] + q1 * f.e2[1] + q2 * f.e2[2]) * inv_r;
-    const double Y = (q0 * f.e1[0] + q1 * f.e1[1] + q2 * f.e1[2]) * inv_r;
-    const double Z = (q0 * f.e0[0] + q1 * f.e0[1] + q2 * f.e0[2]) * inv_r;
-    const double xx = X * X, xy = X * Y, yy = Y * Y;
-    const double v[kMoments] = {X, Y, Z, 0, xx, xy, yy, Z * Z, xx * X, xx * Y, xy * Y, yy * Y,
-                                xx * xx, xx * xy, xx * yy, xy * yy, Z * X, Z * Y, Z * xx, Z * xy, Z * yy, yy * yy, 0, 0};
-    for (int a = 0; a < kMoments; ++a) out[a] += v[a];
+void moments(const double* const q[kLanes], const int m[kLanes], const Patch f[kLanes], double out[kLanes][kMoments]) {
+  for (int l = 0; l < kLanes; ++l) {
+    double* o = out[l];
+    for (int a = 0; a < kMoments; ++a) o[a] = 0;
+    for (int t = 0; t < m[l]; ++t) {
+      const double q0 = q[l][3 * t], q1 = q[l][3 * t + 1], q2 = q[l][3 * t + 2];
+      const double X = (q0 * f[l].e2[0] + q1 * f[l].e2[1] + q2 * f[l].e2[2]) * f[l].inv_r;
+      const double Y = (q0 * f[l].e1[0] + q1 * f[l].e1[1] + q2 * f[l].e1[2]) * f[l].inv_r;
+      const double Z = (q0 * f[l].e0[0] + q1 * f[l].e0[1] + q2 * f[l].e0[2]) * f[l].inv_r;
+      const double xx = X * X, xy = X * Y, yy = Y * Y;
+      const double v[kMoments] = {X, Y, Z, 0, xx, xy, yy, Z * Z, xx * X, xx * Y, xy * Y, yy * Y,
+                                  xx * xx, xx * xy, xx * yy, xy * yy, Z * X, Z * Y, Z * xx, Z * xy, Z * yy, yy * yy, 0, 0};
+      for (int a = 0; a < kMoments; ++a) o[a] += v[a];
+    }
   }
 }
 #endif
 
-// The rest of a patch's fit, from the eigen-decomposition of its points' covariance.
-bool fit_frame(const double* q, int m, Predictor pr, const double V[3][3], const double ev[3], Patch& f) {
+// The plane of a patch from the eigen-decomposition of its points' covariance; `quadric` when
+// the quadric is to be fitted too (its scale r set), from the moments (fit_quadric).
+bool fit_frame(int m, Predictor pr, const double V[3][3], const double ev[3], Patch& f, bool& quadric) {
+  quadric = false;
   if (!(ev[1] > 0) || !std::isfinite(ev[2])) return false;
   for (int c = 0; c < 3; ++c) f.e0[c] = V[c][0], f.e1[c] = V[c][1], f.e2[c] = V[c][2];
   if (!normalize(f.e0)) return false;
@@ -248,10 +263,13 @@ bool fit_frame(const double* q, int m, Predictor pr, const double V[3][3], const
   f.quadric = false;
   if (pr == kPlane || m < 10) return true;
   f.r = std::sqrt(spread / m);
-  // the normal equations from the moments of X, Y (to degree 4) and Z
-  const double inv_r = f.inv_r = 1 / f.r;
-  double sm[kMoments];
-  moments(q, m, f, inv_r, sm);
+  f.inv_r = 1 / f.r;
+  quadric = true;
+  return true;
+}
+
+// The quadric z(x, y) of a patch, from the normal equations on its moments sm.
+void fit_quadric(int m, const double sm[kMoments], Patch& f) {
   const double sx = sm[0], sy = sm[1], sz = sm[2], sxx = sm[4], sxy = sm[5], syy = sm[6], zz = sm[7];
   const double sxxx = sm[8], sxxy = sm[9], sxyy = sm[10], syyy = sm[11], s4x = sm[12], s3x1y = sm[13];
   const double s2x2y = sm[14], s1x3y = sm[15], szx = sm[16], szy = sm[17], szxx = sm[18], szxy = sm[19];
@@ -267,18 +285,16 @@ bool fit_frame(const double* q, int m, Predictor pr, const double V[3][3], const
   double rhs[6];
   for (int a = 0; a < 6; ++a) rhs[a] = M[a][6];
   double x[6];
-  if (!solve6(M, x)) return true;
+  if (!solve6(M, x)) return;
   for (int a = 0; a < 6; ++a)
-    if (!std::isfinite(x[a])) return true;
+    if (!std::isfinite(x[a])) return;
   // residual sum of squares from the normal equations (a context only: cancellation is harmless)
   double res2 = zz;
   for (int a = 0; a < 6; ++a) res2 -= x[a] * rhs[a];
   for (int a = 0; a < 6; ++a) f.c[a] = x[a];
   f.err2 = std::max(res2, 0.0) / (m - 6) / m;
   f.quadric = true;
-  return true;
 }
-
 
 // L patches at once (points q[l], m[l] of them; fewer than 3: no patch, ok[l] false): the sums of
 // the L point sets advance side by side (each sum adds its own set's points in order, as alone),
@@ -316,7 +332,22 @@ void fit_patches(const double* const q[], const int m[], Predictor pr, Patch f[]
       for (int k = 0; k < 3; ++k) C[l][r][k] = c[r][k];
   }
   eigen3<L>(C, V, ev);
-  for (int l = 0; l < L; ++l) ok[l] = mm[l] > 0 && fit_frame(q[l], mm[l], pr, V[l], ev[l], f[l]);
+  static_assert(L <= kLanes, "moments() takes kLanes patches");
+  const double* mq[kLanes];
+  int mm2[kLanes];
+  for (int l = 0; l < kLanes; ++l) mq[l] = q[0], mm2[l] = 0;
+  for (int l = 0; l < L; ++l) {
+    bool quadric = false;
+    ok[l] = mm[l] > 0 && fit_frame(mm[l], pr, V[l], ev[l], f[l], quadric);
+    if (ok[l] && quadric) mq[l] = q[l], mm2[l] = mm[l];
+  }
+  Patch fm[kLanes] = {};  // the lanes without a quadric: zeros
+  for (int l = 0; l < L; ++l)
+    if (mm2[l] > 0) fm[l] = f[l];
+  double sm[kLanes][kMoments];
+  moments(mq, mm2, fm, sm);
+  for (int l = 0; l < L; ++l)
+    if (mm2[l] > 0) fit_quadric(mm2[l], sm[l], f[l]);
 }
 
 bool fit_patch(const double* q, int m, Predictor pr, Patch& f) {
@@ -357,8 +388,6 @@ void nearest(const uint32_t* ids, const double* d2, int m, uint32_t self, uint32
   }
   for (int t = 0; t < kNear; ++t) near[t] = t < u ? kept[t] : ~uint32_t(0);
 }
-
-constexpr int kLanes = 4;  // the grid cells fitted side by side (fit_patches)
 
 struct Workspace {
   QueryScratch query;
