@@ -81,50 +81,67 @@ void basis(const double p[3], double t1[3], double t2[3]) {
   t2[2] = p[0] * t1[1] - p[1] * t1[0];
 }
 
-// Symmetric 3x3 eigen-decomposition by cyclic Jacobi rotations (a fixed number of sweeps): the
-// eigenvalues ascending in w, their vectors as the columns of V.
-void eigen3(double A[3][3], double V[3][3], double w[3]) {
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) V[r][c] = r == c;
+// Symmetric 3x3 eigen-decompositions by cyclic Jacobi rotations (a fixed number of sweeps), of L
+// matrices at once: the eigenvalues ascending in w, their vectors as the columns of V. Each
+// rotation waits on the one before (divisions and square roots), so the L decompositions advance
+// rotation by rotation, side by side; each does the same operations in the same order as alone.
+template <int L>
+void eigen3(double A[][3][3], double V[][3][3], double w[][3]) {
+  for (int l = 0; l < L; ++l)
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) V[l][r][c] = r == c;
   static constexpr int kP[3] = {0, 0, 1}, kQ[3] = {1, 2, 2};
   for (int sweep = 0; sweep < 6; ++sweep) {
     for (int t = 0; t < 3; ++t) {
       const int p = kP[t], q = kQ[t];
-      const double apq = A[p][q];
-      if (apq == 0) continue;
-      const double theta = (A[q][q] - A[p][p]) / (2 * apq);
-      const double at = std::fabs(theta);
-      double tn = at > 1e150 ? 1 / (2 * at) : 1 / (at + std::sqrt(theta * theta + 1));
-      if (theta < 0) tn = -tn;
-      const double cs = 1 / std::sqrt(tn * tn + 1), sn = tn * cs;
-      for (int k = 0; k < 3; ++k) {  // A <- A J (columns p, q)
-        const double akp = A[k][p], akq = A[k][q];
-        A[k][p] = cs * akp - sn * akq;
-        A[k][q] = sn * akp + cs * akq;
+      // each step for every matrix before the next step, so that their divisions and square
+      // roots, which do not wait on each other, are issued together
+      double cs[L], sn[L];
+      for (int l = 0; l < L; ++l) {  // (a matrix with A[p][q] == 0 skips the rotation)
+        const double apq = A[l][p][q];
+        const double theta = (A[l][q][q] - A[l][p][p]) / (2 * apq);
+        const double at = std::fabs(theta);
+        double tn = at > 1e150 ? 1 / (2 * at) : 1 / (at + std::sqrt(theta * theta + 1));
+        if (theta < 0) tn = -tn;
+        cs[l] = tn, sn[l] = tn;
       }
-      for (int k = 0; k < 3; ++k) {  // A <- J^T A (rows p, q)
-        const double apk = A[p][k], aqk = A[q][k];
-        A[p][k] = cs * apk - sn * aqk;
-        A[q][k] = sn * apk + cs * aqk;
-      }
-      for (int k = 0; k < 3; ++k) {
-        const double vkp = V[k][p], vkq = V[k][q];
-        V[k][p] = cs * vkp - sn * vkq;
-        V[k][q] = sn * vkp + cs * vkq;
+      for (int l = 0; l < L; ++l) cs[l] = 1 / std::sqrt(cs[l] * cs[l] + 1);
+      for (int l = 0; l < L; ++l) {
+        if (A[l][p][q] == 0) continue;
+        double(&a)[3][3] = A[l];
+        double(&v)[3][3] = V[l];
+        const double c = cs[l], s = sn[l] * cs[l];
+        for (int k = 0; k < 3; ++k) {  // A <- A J (columns p, q)
+          const double akp = a[k][p], akq = a[k][q];
+          a[k][p] = c * akp - s * akq;
+          a[k][q] = s * akp + c * akq;
+        }
+        for (int k = 0; k < 3; ++k) {  // A <- J^T A (rows p, q)
+          const double apk = a[p][k], aqk = a[q][k];
+          a[p][k] = c * apk - s * aqk;
+          a[q][k] = s * apk + c * aqk;
+        }
+        for (int k = 0; k < 3; ++k) {
+          const double vkp = v[k][p], vkq = v[k][q];
+          v[k][p] = c * vkp - s * vkq;
+          v[k][q] = s * vkp + c * vkq;
+        }
       }
     }
   }
-  int idx[3] = {0, 1, 2};
-  for (int a = 0; a < 3; ++a)
-    for (int b = a + 1; b < 3; ++b)
-      if (A[idx[b]][idx[b]] < A[idx[a]][idx[a]]) std::swap(idx[a], idx[b]);
-  double W[3][3];
-  for (int c = 0; c < 3; ++c) {
-    w[c] = A[idx[c]][idx[c]];
-    for (int r = 0; r < 3; ++r) W[r][c] = V[r][idx[c]];
+  for (int l = 0; l < L; ++l) {
+    int idx[3] = {0, 1, 2};
+    for (int a = 0; a < 3; ++a)
+      for (int b = a + 1; b < 3; ++b)
+        if (A[l][idx[b]][idx[b]] < A[l][idx[a]][idx[a]]) std::swap(idx[a], idx[b]);
+    double W[3][3];
+    for (int c = 0; c < 3; ++c) {
+      w[l][c] = A[l][idx[c]][idx[c]];
+      for (int r = 0; r < 3; ++r) W[r][c] = V[l][r][idx[c]];
+    }
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) V[l][r][c] = W[r][c];
   }
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) V[r][c] = W[r][c];
 }
 
 // Solves the 6x6 system M x = y by Gaussian elimination with partial pivoting; false when a pivot
@@ -167,74 +184,76 @@ uint8_t quality_class(double e2, double s) {
 // (e0 the normal of the plane), and with the quadric predictor z = c0 x^2 + c1 x y + c2 y^2 + c3 x
 // + c4 y + c5 in that frame, coordinates scaled by r; err2 the expected squared slope error.
 struct Patch {
-  double e0[3], e1[3], e2[3], r = 1, c[6] = {0, 0, 0, 0, 0, 0}, err2 = 0;
+  double e0[3], e1[3], e2[3], r = 1, inv_r = 1, c[6] = {0, 0, 0, 0, 0, 0}, err2 = 0;  // inv_r: 1 / r
   bool quadric = false;
 };
 
-// The sums over the m points of X, Y, Z (q in the patch's frame, scaled by inv_r) and of the
-// products the quadric's normal equations read, each summed in point order: sx sy sz -, sxx sxy
-// syy zz, sxxx sxxy sxyy syyy, s4x s3x1y s2x2y s1x3y, szx szy szxx szxy, szyy s4y - -. Where the
-// compiler has vector types, four sums advance together (lanes of one vector, each the same
-// operations in the same order as alone, so the same bits); x86-64 glibc builds (ifunc) also get
-// an AVX2 clone, chosen when the processor has it (without FMA: no contraction).
+// The sums over the m[l] points q[l] of X, Y, Z (q in patch f[l]'s frame, scaled by its inv_r)
+// and of the products the quadric's normal equations read, each summed in point order: sx sy sz
+// -, sxx sxy syy zz, sxxx sxxy sxyy syyy, s4x s3x1y s2x2y s1x3y, szx szy szxx szxy, szyy s4y - -,
+// for kLanes patches at once (m[l] = 0: none). Where the compiler has vector types, the lanes of
+// a vector are the patches: each sum is the same operations in the same order as alone, with no
+// shuffle between lanes; a patch that has run out of points adds the terms of q = 0, which are
+// +-0 and leave a sum unchanged (a sum that starts at +0 is never -0). x86-64 glibc builds
+// (ifunc) also get an AVX2 clone, chosen when the processor has it (without FMA: no contraction).
 constexpr int kMoments = 24;
+constexpr int kLanes = 4;  // the grid cells fitted side by side (fit_patches)
 #if (defined(__GNUC__) || defined(__clang__))
 typedef double V4 __attribute__((vector_size(32)));
+static_assert(kLanes == 4, "one patch a lane of V4");
 #if defined(__x86_64__) && defined(__GLIBC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__) && !defined(UVC_NO_CLONES)
 __attribute__((target_clones("avx2", "default")))
 #endif
-void moments(const double* q, int m, const Patch& f, double inv_r, double out[kMoments]) {
-  const V4 fa = {f.e2[0], f.e1[0], f.e0[0], 0}, fb = {f.e2[1], f.e1[1], f.e0[1], 0}, fc = {f.e2[2], f.e1[2], f.e0[2], 0};
-  const V4 ir = {inv_r, inv_r, inv_r, inv_r}, zero = {0, 0, 0, 0};
-  V4 acc[6] = {zero, zero, zero, zero, zero, zero};
-  for (int t = 0; t < m; ++t) {
-    const double q0 = q[3 * t], q1 = q[3 * t + 1], q2 = q[3 * t + 2];
-    const V4 Q0 = {q0, q0, q0, q0}, Q1 = {q1, q1, q1, q1}, Q2 = {q2, q2, q2, q2};
-    const V4 v = (Q0 * fa + Q1 * fb + Q2 * fc) * ir;  // X, Y, Z, 0 (dot's order, then the scale)
-    const double X = v[0], Y = v[1], Z = v[2];
-    const V4 w = V4{X, X, Y, Z} * V4{X, Y, Y, Z};  // xx, xy, yy, Z Z
-    const double xx = w[0], xy = w[1], yy = w[2];
-    acc[0] += v;
-    acc[1] += w;
-    acc[2] += V4{xx, xx, xy, yy} * V4{X, Y, Y, Y};
-    acc[3] += V4{xx, xx, xx, xy} * V4{xx, xy, yy, yy};
-    acc[4] += V4{Z, Z, Z, Z} * V4{X, Y, xx, xy};
-    acc[5] += V4{Z, yy, 0, 0} * V4{yy, yy, 0, 0};
+void moments(const double* const q[kLanes], const int m[kLanes], const Patch f[kLanes], double out[kLanes][kMoments]) {
+  V4 e[3][3], ir;  // e[axis][c]: component c of the patch's e2 (X), e1 (Y), e0 (Z), by lane
+  for (int l = 0; l < kLanes; ++l) {
+    for (int c = 0; c < 3; ++c) e[0][c][l] = f[l].e2[c], e[1][c][l] = f[l].e1[c], e[2][c][l] = f[l].e0[c];
+    ir[l] = f[l].inv_r;
   }
-  for (int a = 0; a < 6; ++a)
-    for (int l = 0; l < 4; ++l) out[4 * a + l] = acc[a][l];
+  V4 acc[kMoments];
+  for (V4& a : acc) a = V4{0, 0, 0, 0};
+  static const double kNone[3] = {0, 0, 0};
+  const int most = std::max(std::max(m[0], m[1]), std::max(m[2], m[3]));
+  for (int t = 0; t < most; ++t) {
+    const double* r[kLanes];
+    for (int l = 0; l < kLanes; ++l) r[l] = t < m[l] ? q[l] + 3 * t : kNone;
+    const V4 q0 = {r[0][0], r[1][0], r[2][0], r[3][0]}, q1 = {r[0][1], r[1][1], r[2][1], r[3][1]};
+    const V4 q2 = {r[0][2], r[1][2], r[2][2], r[3][2]};
+    const V4 X = (q0 * e[0][0] + q1 * e[0][1] + q2 * e[0][2]) * ir;  // dot's order, then the scale
+    const V4 Y = (q0 * e[1][0] + q1 * e[1][1] + q2 * e[1][2]) * ir;
+    const V4 Z = (q0 * e[2][0] + q1 * e[2][1] + q2 * e[2][2]) * ir;
+    const V4 xx = X * X, xy = X * Y, yy = Y * Y;
+    acc[0] += X, acc[1] += Y, acc[2] += Z, acc[4] += xx, acc[5] += xy, acc[6] += yy, acc[7] += Z * Z;
+    acc[8] += xx * X, acc[9] += xx * Y, acc[10] += xy * Y, acc[11] += yy * Y;
+    acc[12] += xx * xx, acc[13] += xx * xy, acc[14] += xx * yy, acc[15] += xy * yy;
+    acc[16] += Z * X, acc[17] += Z * Y, acc[18] += Z * xx, acc[19] += Z * xy, acc[20] += Z * yy, acc[21] += yy * yy;
+  }
+  for (int l = 0; l < kLanes; ++l)
+    for (int k = 0; k < kMoments; ++k) out[l][k] = acc[k][l];
 }
 #else
-void moments(const double* q, int m, const Patch& f, double inv_r, double out[kMoments]) {
-  for (int a = 0; a < kMoments; ++a) out[a] = 0;
-  for (int t = 0; t < m; ++t) {
-    const double q0 = q[3 * t], q1 = q[3 * t + 1], q2 = q[3 * t + 2];
-    const double X = (q0 * f.e2[0] + q1 * f.e2[1] + q2 * f.e2[2]) * inv_r;
-    const double Y = (q0 * f.e1[0] + q1 * f.e1[1] + q2 * f.e1[2]) * inv_r;
-    const double Z = (q0 * f.e0[0] + q1 * f.e0[1] + q2 * f.e0[2]) * inv_r;
-    const double xx = X * X, xy = X * Y, yy = Y * Y;
-    const double v[kMoments] = {X, Y, Z, 0, xx, xy, yy, Z * Z, xx * X, xx * Y, xy * Y, yy * Y,
-                                xx * xx, xx * xy, xx * yy, xy * yy, Z * X, Z * Y, Z * xx, Z * xy, Z * yy, yy * yy, 0, 0};
-    for (int a = 0; a < kMoments; ++a) out[a] += v[a];
+void moments(const double* const q[kLanes], const int m[kLanes], const Patch f[kLanes], double out[kLanes][kMoments]) {
+  for (int l = 0; l < kLanes; ++l) {
+    double* o = out[l];
+    for (int a = 0; a < kMoments; ++a) o[a] = 0;
+    for (int t = 0; t < m[l]; ++t) {
+      const double q0 = q[l][3 * t], q1 = q[l][3 * t + 1], q2 = q[l][3 * t + 2];
+      const double X = (q0 * f[l].e2[0] + q1 * f[l].e2[1] + q2 * f[l].e2[2]) * f[l].inv_r;
+      const double Y = (q0 * f[l].e1[0] + q1 * f[l].e1[1] + q2 * f[l].e1[2]) * f[l].inv_r;
+      const double Z = (q0 * f[l].e0[0] + q1 * f[l].e0[1] + q2 * f[l].e0[2]) * f[l].inv_r;
+      const double xx = X * X, xy = X * Y, yy = Y * Y;
+      const double v[kMoments] = {X, Y, Z, 0, xx, xy, yy, Z * Z, xx * X, xx * Y, xy * Y, yy * Y,
+                                  xx * xx, xx * xy, xx * yy, xy * yy, Z * X, Z * Y, Z * xx, Z * xy, Z * yy, yy * yy, 0, 0};
+      for (int a = 0; a < kMoments; ++a) o[a] += v[a];
+    }
   }
 }
 #endif
 
-bool fit_patch(const double* q, int m, Predictor pr, Patch& f) {
-  if (m < 3) return false;
-  double mean[3] = {0, 0, 0};
-  for (int t = 0; t < m; ++t)
-    for (int c = 0; c < 3; ++c) mean[c] += q[3 * t + c];
-  for (int c = 0; c < 3; ++c) mean[c] /= m;
-  // six scalar sums (an array of the differences costs a failed store forwarding a point)
-  double cxx = 0, cxy = 0, cxz = 0, cyy = 0, cyz = 0, czz = 0;
-  for (int t = 0; t < m; ++t) {
-    const double dx = q[3 * t] - mean[0], dy = q[3 * t + 1] - mean[1], dz = q[3 * t + 2] - mean[2];
-    cxx += dx * dx, cxy += dx * dy, cxz += dx * dz, cyy += dy * dy, cyz += dy * dz, czz += dz * dz;
-  }
-  double C[3][3] = {{cxx, cxy, cxz}, {cxy, cyy, cyz}, {cxz, cyz, czz}};
-  double V[3][3], ev[3];
-  eigen3(C, V, ev);
+// The plane of a patch from the eigen-decomposition of its points' covariance; `quadric` when
+// the quadric is to be fitted too (its scale r set), from the moments (fit_quadric).
+bool fit_frame(int m, Predictor pr, const double V[3][3], const double ev[3], Patch& f, bool& quadric) {
+  quadric = false;
   if (!(ev[1] > 0) || !std::isfinite(ev[2])) return false;
   for (int c = 0; c < 3; ++c) f.e0[c] = V[c][0], f.e1[c] = V[c][1], f.e2[c] = V[c][2];
   if (!normalize(f.e0)) return false;
@@ -244,10 +263,13 @@ bool fit_patch(const double* q, int m, Predictor pr, Patch& f) {
   f.quadric = false;
   if (pr == kPlane || m < 10) return true;
   f.r = std::sqrt(spread / m);
-  // the normal equations from the moments of X, Y (to degree 4) and Z
-  const double inv_r = 1 / f.r;
-  double sm[kMoments];
-  moments(q, m, f, inv_r, sm);
+  f.inv_r = 1 / f.r;
+  quadric = true;
+  return true;
+}
+
+// The quadric z(x, y) of a patch, from the normal equations on its moments sm.
+void fit_quadric(int m, const double sm[kMoments], Patch& f) {
   const double sx = sm[0], sy = sm[1], sz = sm[2], sxx = sm[4], sxy = sm[5], syy = sm[6], zz = sm[7];
   const double sxxx = sm[8], sxxy = sm[9], sxyy = sm[10], syyy = sm[11], s4x = sm[12], s3x1y = sm[13];
   const double s2x2y = sm[14], s1x3y = sm[15], szx = sm[16], szy = sm[17], szxx = sm[18], szxy = sm[19];
@@ -263,24 +285,82 @@ bool fit_patch(const double* q, int m, Predictor pr, Patch& f) {
   double rhs[6];
   for (int a = 0; a < 6; ++a) rhs[a] = M[a][6];
   double x[6];
-  if (!solve6(M, x)) return true;
+  if (!solve6(M, x)) return;
   for (int a = 0; a < 6; ++a)
-    if (!std::isfinite(x[a])) return true;
+    if (!std::isfinite(x[a])) return;
   // residual sum of squares from the normal equations (a context only: cancellation is harmless)
   double res2 = zz;
   for (int a = 0; a < 6; ++a) res2 -= x[a] * rhs[a];
   for (int a = 0; a < 6; ++a) f.c[a] = x[a];
   f.err2 = std::max(res2, 0.0) / (m - 6) / m;
   f.quadric = true;
-  return true;
+}
+
+// L patches at once (points q[l], m[l] of them; fewer than 3: no patch, ok[l] false): the sums of
+// the L point sets advance side by side (each sum adds its own set's points in order, as alone),
+// then the eigen-decompositions (eigen3), then each patch's rest.
+template <int L>
+void fit_patches(const double* const q[], const int m[], Predictor pr, Patch f[], bool ok[]) {
+  int mm[L], most = 0;
+  double mean[L][3];
+  for (int l = 0; l < L; ++l) {
+    mm[l] = m[l] >= 3 ? m[l] : 0;
+    most = std::max(most, mm[l]);
+    mean[l][0] = mean[l][1] = mean[l][2] = 0;
+  }
+  for (int t = 0; t < most; ++t)
+    for (int l = 0; l < L; ++l)
+      if (t < mm[l])
+        for (int c = 0; c < 3; ++c) mean[l][c] += q[l][3 * t + c];
+  for (int l = 0; l < L; ++l)
+    if (mm[l] > 0)
+      for (int c = 0; c < 3; ++c) mean[l][c] /= mm[l];
+  // six scalar sums a set (an array of the differences costs a failed store forwarding a point)
+  double cxx[L], cxy[L], cxz[L], cyy[L], cyz[L], czz[L];
+  for (int l = 0; l < L; ++l) cxx[l] = cxy[l] = cxz[l] = cyy[l] = cyz[l] = czz[l] = 0;
+  for (int t = 0; t < most; ++t)
+    for (int l = 0; l < L; ++l) {
+      if (t >= mm[l]) continue;
+      const double* r = q[l] + 3 * t;
+      const double dx = r[0] - mean[l][0], dy = r[1] - mean[l][1], dz = r[2] - mean[l][2];
+      cxx[l] += dx * dx, cxy[l] += dx * dy, cxz[l] += dx * dz, cyy[l] += dy * dy, cyz[l] += dy * dz, czz[l] += dz * dz;
+    }
+  double C[L][3][3], V[L][3][3], ev[L][3];
+  for (int l = 0; l < L; ++l) {
+    const double c[3][3] = {{cxx[l], cxy[l], cxz[l]}, {cxy[l], cyy[l], cyz[l]}, {cxz[l], cyz[l], czz[l]}};
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 3; ++k) C[l][r][k] = c[r][k];
+  }
+  eigen3<L>(C, V, ev);
+  static_assert(L <= kLanes, "moments() takes kLanes patches");
+  const double* mq[kLanes];
+  int mm2[kLanes];
+  for (int l = 0; l < kLanes; ++l) mq[l] = q[0], mm2[l] = 0;
+  for (int l = 0; l < L; ++l) {
+    bool quadric = false;
+    ok[l] = mm[l] > 0 && fit_frame(mm[l], pr, V[l], ev[l], f[l], quadric);
+    if (ok[l] && quadric) mq[l] = q[l], mm2[l] = mm[l];
+  }
+  Patch fm[kLanes] = {};  // the lanes without a quadric: zeros
+  for (int l = 0; l < L; ++l)
+    if (mm2[l] > 0) fm[l] = f[l];
+  double sm[kLanes][kMoments];
+  moments(mq, mm2, fm, sm);
+  for (int l = 0; l < L; ++l)
+    if (mm2[l] > 0) fit_quadric(mm2[l], sm[l], f[l]);
+}
+
+bool fit_patch(const double* q, int m, Predictor pr, Patch& f) {
+  bool ok = false;
+  fit_patches<1>(&q, &m, pr, &f, &ok);
+  return ok;
 }
 
 // The patch's normal at offset q from its origin (the plane's, or the quadric's gradient there).
 bool patch_normal(const Patch& f, const double q[3], double n[3]) {
   for (int c = 0; c < 3; ++c) n[c] = f.e0[c];
   if (!f.quadric) return true;
-  const double inv_r = 1 / f.r;
-  const double X = dot(q, f.e2) * inv_r, Y = dot(q, f.e1) * inv_r;
+  const double X = dot(q, f.e2) * f.inv_r, Y = dot(q, f.e1) * f.inv_r;
   const double zx = 2 * f.c[0] * X + f.c[1] * Y + f.c[3], zy = f.c[1] * X + 2 * f.c[2] * Y + f.c[4];
   for (int c = 0; c < 3; ++c) n[c] = f.e0[c] - zx * f.e2[c] - zy * f.e1[c];
   if (normalize(n)) return true;
@@ -292,25 +372,28 @@ bool patch_normal(const Patch& f, const double q[3], double n[3]) {
 // (squared distances d2), nearest first, ties by candidate position: what orientation and
 // contexts read.
 void nearest(const uint32_t* ids, const double* d2, int m, uint32_t self, uint32_t near[kNear]) {
-  int order[kNear], u = 0;
+  double dist[kNear];  // the kept ones' squared distances and ids, nearest first
+  uint32_t kept[kNear];
+  int u = 0;
   for (int t = 0; t < m; ++t) {
     if (ids[t] >= self) continue;
-    if (u == kNear && !(d2[t] < d2[order[kNear - 1]])) continue;
+    const double d = d2[t];
+    if (u == kNear && !(d < dist[kNear - 1])) continue;
     int at = u < kNear ? u++ : kNear;
-    while (at > 0 && d2[t] < d2[order[at - 1]]) {
-      if (at < kNear) order[at] = order[at - 1];
+    while (at > 0 && d < dist[at - 1]) {
+      if (at < kNear) dist[at] = dist[at - 1], kept[at] = kept[at - 1];
       --at;
     }
-    if (at < kNear) order[at] = t;
+    if (at < kNear) dist[at] = d, kept[at] = ids[t];
   }
-  for (int t = 0; t < kNear; ++t) near[t] = t < u ? ids[order[t]] : ~uint32_t(0);
+  for (int t = 0; t < kNear; ++t) near[t] = t < u ? kept[t] : ~uint32_t(0);
 }
 
 struct Workspace {
   QueryScratch query;
-  std::vector<uint32_t> ids, entries;
+  std::vector<uint32_t> ids, entries;  // kLanes blocks of kMaxScan (a point's query: the first)
   std::vector<double> xyz, d2;
-  Workspace() : ids(kMaxScan), entries(kMaxScan), xyz(3 * kMaxScan), d2(kMaxScan) {}
+  Workspace() : ids(kLanes * kMaxScan), entries(kLanes * kMaxScan), xyz(3 * kLanes * kMaxScan), d2(kMaxScan) {}
 };
 
 // Per point: the patch of its k nearest, evaluated at the point.
@@ -333,51 +416,72 @@ void predict_point(const Grid& g, const double* pos, const uint8_t* usable, size
 }
 
 // Per grid cell: one patch fitted to the points of the 27 cells around it, evaluated at each of
-// the cell's points (an order of magnitude fewer fits and no k-nearest selection).
-void predict_cell(const Grid& g, size_t cell, Predictor pr, double s, Workspace& w, Pred* preds) {
-  const int m = g.block(cell, w.entries.data());
-  const uint32_t b = g.cell_begin(cell), e = g.cell_end(cell);
-  double o[3] = {0, 0, 0};
-  for (uint32_t t = b; t < e; ++t)
-    for (int c = 0; c < 3; ++c) o[c] += g.at(t)[c];
-  for (int c = 0; c < 3; ++c) o[c] /= double(e - b);
-  double* q = w.xyz.data();
-  for (int t = 0; t < m; ++t) {
-    const double* pt = g.at(w.entries[size_t(t)]);
-    for (int c = 0; c < 3; ++c) q[3 * t + c] = pt[c] - o[c];
-    w.ids[size_t(t)] = g.id(w.entries[size_t(t)]);
-  }
-  Patch f;
-  const bool fitted = fit_patch(q, m, pr, f);
-  // Orientation neighbours: the cell's first point (smallest stored index) takes the nearest
-  // decoded points of the block; every later point of the cell the cell's earlier points, latest
-  // first, then the first point's list (they are decoded before it, and as near as the cell).
-  uint32_t first_near[kNear];
-  for (uint32_t t = b; t < e; ++t) {
-    Pred& out = preds[g.id(t)];
-    out = Pred::none();
-    out.group = uint32_t(cell);
-    const double* pt = g.at(t);
-    const uint32_t self = g.id(t);
-    if (t == b) {
-      for (int u = 0; u < m; ++u) {
-        if (w.ids[size_t(u)] >= self) continue;  // not read by nearest()
-        const double* pu = g.at(w.entries[size_t(u)]);
-        const double ex = pu[0] - pt[0], ey = pu[1] - pt[1], ez = pu[2] - pt[2];
-        w.d2[size_t(u)] = ex * ex + ey * ey + ez * ez;
-      }
-      nearest(w.ids.data(), w.d2.data(), m, self, out.near);
-      for (int u = 0; u < kNear; ++u) first_near[u] = out.near[u];
-    } else {
-      int u = 0;
-      for (uint32_t r = t; r > b && u < kNear;) out.near[u++] = g.id(--r);
-      for (int v = 0; u < kNear; ++v) out.near[u++] = first_near[v];
+// the cell's points (an order of magnitude fewer fits and no k-nearest selection). Cells
+// [first, first + count), count <= kLanes, fitted side by side.
+void predict_cells(const Grid& g, size_t first, int count, Predictor pr, double s, Workspace& w, Pred* preds) {
+  const double* q[kLanes];
+  int m[kLanes];
+  double o[kLanes][3];
+  for (int l = 0; l < kLanes; ++l) {
+    uint32_t* entries = w.entries.data() + size_t(l) * kMaxScan;
+    double* xyz = w.xyz.data() + 3 * size_t(l) * kMaxScan;
+    q[l] = xyz;
+    m[l] = 0;
+    if (l >= count) continue;
+    const size_t cell = first + size_t(l);
+    m[l] = g.block(cell, entries);
+    const uint32_t b = g.cell_begin(cell), e = g.cell_end(cell);
+    double* c0 = o[l];
+    c0[0] = c0[1] = c0[2] = 0;
+    for (uint32_t t = b; t < e; ++t)
+      for (int c = 0; c < 3; ++c) c0[c] += g.at(t)[c];
+    for (int c = 0; c < 3; ++c) c0[c] /= double(e - b);
+    uint32_t* ids = w.ids.data() + size_t(l) * kMaxScan;
+    for (int t = 0; t < m[l]; ++t) {
+      const double* pt = g.at(entries[size_t(t)]);
+      for (int c = 0; c < 3; ++c) xyz[3 * t + c] = pt[c] - c0[c];
+      ids[size_t(t)] = g.id(entries[size_t(t)]);
     }
-    if (!fitted) continue;
-    const double d[3] = {pt[0] - o[0], pt[1] - o[1], pt[2] - o[2]};
-    patch_normal(f, d, out.n);
-    out.ok = 1;
-    out.quality = quality_class(f.err2, s);
+  }
+  Patch f[kLanes];
+  bool fitted[kLanes];
+  fit_patches<kLanes>(q, m, pr, f, fitted);
+  for (int l = 0; l < count; ++l) {
+    const size_t cell = first + size_t(l);
+    const uint32_t* entries = w.entries.data() + size_t(l) * kMaxScan;
+    uint32_t* ids = w.ids.data() + size_t(l) * kMaxScan;
+    const uint32_t b = g.cell_begin(cell), e = g.cell_end(cell);
+    // Orientation neighbours: the cell's first point (smallest stored index) takes the nearest
+    // decoded points of the block; every later point of the cell the cell's earlier points, latest
+    // first, then the first point's list (they are decoded before it, and as near as the cell).
+    uint32_t first_near[kNear];
+    const uint8_t quality = fitted[l] ? quality_class(f[l].err2, s) : 0;
+    for (uint32_t t = b; t < e; ++t) {
+      Pred& out = preds[g.id(t)];
+      out = Pred::none();
+      out.group = uint32_t(cell);
+      const double* pt = g.at(t);
+      const uint32_t self = g.id(t);
+      if (t == b) {
+        for (int u = 0; u < m[l]; ++u) {
+          if (ids[size_t(u)] >= self) continue;  // not read by nearest()
+          const double* pu = g.at(entries[size_t(u)]);
+          const double ex = pu[0] - pt[0], ey = pu[1] - pt[1], ez = pu[2] - pt[2];
+          w.d2[size_t(u)] = ex * ex + ey * ey + ez * ez;
+        }
+        nearest(ids, w.d2.data(), m[l], self, out.near);
+        for (int u = 0; u < kNear; ++u) first_near[u] = out.near[u];
+      } else {
+        int u = 0;
+        for (uint32_t r = t; r > b && u < kNear;) out.near[u++] = g.id(--r);
+        for (int v = 0; u < kNear; ++v) out.near[u++] = first_near[v];
+      }
+      if (!fitted[l]) continue;
+      const double d[3] = {pt[0] - o[l][0], pt[1] - o[l][1], pt[2] - o[l][2]};
+      patch_normal(f[l], d, out.n);
+      out.ok = 1;
+      out.quality = quality;
+    }
   }
 }
 
@@ -395,14 +499,14 @@ size_t predict_all(const double* pos, const uint8_t* usable, size_t n, int k, Pr
   if (pr == kCell) {
     const int64_t cells = int64_t(g.cells());
     const Predictor fit = kQuadric;
-#pragma omp parallel for schedule(dynamic, 256) num_threads(threads)
-    for (int64_t c = 0; c < cells; ++c) {
+#pragma omp parallel for schedule(dynamic, 64) num_threads(threads)
+    for (int64_t c = 0; c < cells; c += kLanes) {
 #ifdef _OPENMP
       const int t = omp_get_thread_num();
 #else
       const int t = 0;
 #endif
-      predict_cell(g, size_t(c), fit, s, *ws[size_t(t)], preds);
+      predict_cells(g, size_t(c), int(std::min<int64_t>(kLanes, cells - c)), fit, s, *ws[size_t(t)], preds);
     }
     for (size_t i = 0; i < n; ++i)  // the points in no cell
       if (!usable[i]) preds[i] = Pred::none();
@@ -420,11 +524,14 @@ size_t predict_all(const double* pos, const uint8_t* usable, size_t n, int k, Pr
   return 0;
 }
 
+void unit_float(const double r[3], float out[3]) {
+  const double l = std::sqrt(dot(r, r));
+  for (int c = 0; c < 3; ++c) out[c] = float(r[c] / l);
+}
 void reconstruct(const double P[3], const double t1[3], const double t2[3], int64_t a, int64_t b, double s, float out[3]) {
   double r[3];
   for (int c = 0; c < 3; ++c) r[c] = P[c] + (double(a) * s) * t1[c] + (double(b) * s) * t2[c];
-  const double l = std::sqrt(dot(r, r));
-  for (int c = 0; c < 3; ++c) out[c] = float(r[c] / l);
+  unit_float(r, out);
 }
 
 void face_frame(int f, double P[3], double t1[3], double t2[3]) {
@@ -524,9 +631,12 @@ void orient(const Pred& p, size_t i, const State& st, Context& cx) {
 
 // After the flip decision: P0 the oriented prediction, cx.P it corrected by the patch's bias, and
 // the tangent frame of cx.P.
-void frame(const State& st, const Pred& p, bool flip, Context& cx, double P0[3], double t1[3], double t2[3]) {
+void aim(const State& st, const Pred& p, bool flip, Context& cx, double P0[3]) {
   for (int c = 0; c < 3; ++c) P0[c] = flip ? -cx.P[c] : cx.P[c];
   correct(st, p, P0, cx.P);
+}
+void frame(const State& st, const Pred& p, bool flip, Context& cx, double P0[3], double t1[3], double t2[3]) {
+  aim(st, p, flip, cx, P0);
   basis(cx.P, t1, t2);
 }
 
@@ -734,11 +844,19 @@ Status decode_normals(const uint8_t* data, size_t size, size_t n, const std::vec
     Context cx;
     orient(preds[i], i, st, cx);
     double P0[3], t1[3], t2[3];
-    frame(st, preds[i], rd.decode(m->flip[cx.flip_ctx]), cx, P0, t1, t2);
+    aim(st, preds[i], rd.decode(m->flip[cx.flip_ctx]), cx, P0);
     uint32_t mag = 0;
     if (rd.decode(m->zero[cx.ctx_q][cx.ctx_a])) {
-      reconstruct(cx.P, t1, t2, 0, 0, s, dec);
+      // cell (0, 0): P + 0 t1 + 0 t2 is P itself where no coordinate of P is zero (a zero's sign
+      // could change), so the frame is needed only then
+      if (cx.P[0] != 0 && cx.P[1] != 0 && cx.P[2] != 0) {
+        unit_float(cx.P, dec);
+      } else {
+        basis(cx.P, t1, t2);
+        reconstruct(cx.P, t1, t2, 0, 0, s, dec);
+      }
     } else if (!rd.decode(m->escape[cx.ctx_q])) {
+      basis(cx.P, t1, t2);
       int64_t a, b;
       decode_int(rd, m->a[cx.ctx_q][cx.ctx_a], a);
       const int64_t aa = a < 0 ? -a : a;
