@@ -142,7 +142,9 @@ CloudData parse_ply_cloud(const uint8_t* data, size_t size, const std::string& p
     while (eol < size && data[eol] != '\n') ++eol;
     if (eol == size) throw bad("the header has no end_header line");
     std::string line(reinterpret_cast<const char*>(data + pos), eol - pos);
-    if (!line.empty() && line.back() == '\r') line.pop_back();
+    // CRLF (or more carriage returns) ends the line: all are dropped, so that a comment written
+    // back with '\n' reads back the same (dropping one left "x\r\r" as "x\r": a fuzz finding).
+    while (!line.empty() && line.back() == '\r') line.pop_back();
     pos = eol + 1;
     ++line_no;
     if (line_no == 1) continue;  // "ply"
