@@ -114,18 +114,15 @@ struct U8Linear {
 // The linear sums of the three channels where all 9 neighbours are valid pixels of the stripe; else false.
 UVC_PIXEL_INLINE bool linear_sums(const Px* cur, const Px* prev, const Px* prev2, uint32_t x, uint32_t width, const LinearCoefs& lc,
                                   const U8Linear& u8, int64_t acc[3]) {
-  if (u8.lanes) {
-    if (x < 2 || x + 2 >= width || !prev2) return false;
-    if (!u8.all_valid) {
-      const Px* t[9];
-      if (!linear_taps(cur, prev, prev2, x, width, t)) return false;
-    }
-    linear_sums_u8(*u8.lanes, u8.rows, x, acc);
-    return true;
-  }
   const Px* t[9];
-  if (!linear_taps(cur, prev, prev2, x, width, t)) return false;
-  for (int c = 0; c < 3; ++c) acc[c] = linear_sum(lc, c, t);
+  if (u8.lanes && u8.all_valid) {  // only the stripe's edges to test
+    if (x < 2 || x + 2 >= width || !prev2) return false;
+  } else if (!linear_taps(cur, prev, prev2, x, width, t)) {
+    return false;
+  }
+  if (u8.lanes) linear_sums_u8(*u8.lanes, u8.rows, x, acc);
+  else
+    for (int c = 0; c < 3; ++c) acc[c] = linear_sum(lc, c, t);
   return true;
 }
 

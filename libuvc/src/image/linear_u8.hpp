@@ -124,21 +124,16 @@ class PairGram {
  public:
   // One sample's features.
   void add(const int16_t* u) {
-    for (int j = 0; j < N; ++j) half_[j] = u[j];
-    if (!have_half_) {
-      have_half_ = true;
-      std::memcpy(first_, half_, sizeof first_);
-      return;
-    }
-    have_half_ = false;
-    pair(first_, half_);
+    std::memcpy(have_first_ ? second_ : first_, u, N * sizeof(int16_t));
+    have_first_ = !have_first_;
+    if (!have_first_) pair(first_, second_);
   }
   // The sums, out[i][j] = sum over samples of u_i u_j.
   void finish(double (&out)[N][N]) {
-    if (have_half_) {
-      int16_t zero[kPad] = {};
+    if (have_first_) {
+      const int16_t zero[kPad] = {};
       pair(first_, zero);
-      have_half_ = false;
+      have_first_ = false;
     }
     flush();
     for (int i = 0; i < N; ++i)
@@ -178,8 +173,8 @@ class PairGram {
 
   alignas(16) int32_t acc_[N][kPad] = {};
   int64_t sum_[N][N] = {};
-  alignas(16) int16_t first_[kPad] = {}, half_[kPad] = {};
-  bool have_half_ = false;
+  int16_t first_[kPad] = {}, second_[kPad] = {};  // a pair's samples (lanes past N stay 0)
+  bool have_first_ = false;                       // first_ waits for its second
   int pairs_ = 0;
 };
 
