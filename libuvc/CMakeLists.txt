@@ -33,6 +33,7 @@ add_library(uvc_objects OBJECT
   src/image/image_codec.cpp
   src/image/image_file.cpp   # layout 1 in the container
   src/image/lattice.cpp
+  src/image/token_coder.cpp  # token stripes (format 1.4)
   src/image/tangent.cpp
   src/image/tiles.cpp        # codec 4: fixed-rate tiles (format 1.2)
   src/cloud/cloud_layout.cpp  # the cloud layout (SPEC.md section 24) and its C API

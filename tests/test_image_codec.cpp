@@ -5,6 +5,8 @@
 #include "image/image_codec.hpp"
 #include "image/linear_u8.hpp"
 #include "image/range_coder.hpp"
+#include "image/token_coder.hpp"
+#include "internal/entropy.hpp"
 #include "internal/sphere.hpp"
 #ifdef UVC_HAVE_DATAGEN
 #include "normal_maps.hpp"
@@ -239,6 +241,158 @@ TEST(ImageRangeCoder, BitsDirectBitsAndIntegersRoundTrip) {
     }
   }
   EXPECT_TRUE(rd.ok());
+}
+
+// ---- token stripes (payload version 3): the token coder alone ---------------------------------
+
+TEST(ImageTokens, IntegersMapToTokensAndBackAtTheirExtremes) {
+  const TokenMeaning& tm = token_meaning();
+  const int64_t mags[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 11, 12, 1000, (int64_t(1) << 30) - 1, int64_t(1) << 30, (int64_t(1) << 31) - 1};
+  for (int64_t a : mags)
+    for (int64_t r : {a, -a}) {
+      uint32_t raw;
+      int n;
+      const int t = int_token(r, raw, n);
+      ASSERT_GE(t, 0);
+      ASSERT_LT(t, kTokens) << r;
+      EXPECT_EQ(n, tm.nraw[t]) << r;
+      EXPECT_LT(uint64_t(raw), uint64_t(1) << n) << r;
+      EXPECT_EQ((int64_t(tm.base[t]) + raw) * (tm.neg[t] ? -1 : 1), r) << r;
+    }
+  // 0, +1, -1, then 3 + 4 (class - 1) + 2 top bit + sign, class 30 the last
+  uint32_t raw;
+  int n;
+  EXPECT_EQ(int_token(0, raw, n), 0);
+  EXPECT_EQ(int_token(-1, raw, n), 2);
+  EXPECT_EQ(int_token(2, raw, n), 3);
+  EXPECT_EQ(int_token(-2, raw, n), 4);
+  EXPECT_EQ(int_token(3, raw, n), 5);
+  EXPECT_EQ(int_token(4, raw, n), 7);
+  EXPECT_EQ(int_token(-((int64_t(1) << 31) - 1), raw, n), kTokens - 1);
+  EXPECT_EQ(n, 29);
+}
+
+namespace {
+
+// A token stripe's symbol layer by itself: the head bits, the tables of F flag contexts and I
+// integer contexts in order, then the symbols; false if the bytes do not decode to `flags`/`ints`
+// exactly (each symbol is {context, value}).
+struct Sym {
+  bool is_flag;
+  uint32_t ctx;
+  int64_t v;
+};
+bool decode_symbols(const std::vector<uint8_t>& b, int F, int I, uint32_t head, const std::vector<Sym>& want) {
+  if (b.empty() || b[0] != kTokenStripeMarker) return false;
+  ByteReader br(b.data() + 1, b.size() - 1);
+  const uint64_t len = br.varint();
+  if (!br.ok() || len > br.left()) return false;
+  TokenStream ts;
+  if (!ts.assign(br.pos(), size_t(len))) return false;
+  RawBits bits(br.pos() + len, br.left() - size_t(len));
+  if (bits.get(20) != head) return false;
+  std::vector<FlagTable> ft(static_cast<size_t>(F));
+  std::vector<IntTable> it(static_cast<size_t>(I));
+  const FlagTable* pf = nullptr;
+  const IntTable* pi = nullptr;
+  for (auto& t : ft) {
+    if (!read_flag_table(bits, t, pf)) return false;
+    if (!t.absent) pf = &t;
+  }
+  for (auto& t : it) {
+    if (!read_int_table(bits, t, pi)) return false;
+    if (!t.absent) pi = &t;
+  }
+  TokenDecoder td(ts, bits);
+  for (const Sym& s : want) {
+    const int64_t v = s.is_flag ? td.flag(ft[s.ctx]) : td.integer(it[s.ctx - uint32_t(F)]);
+    if (v != s.v) return false;
+  }
+  return td.finished();
+}
+
+}  // namespace
+
+// Flags and integers under contexts of every shape the tables meet: certain flags (the 4088 cap),
+// even ones, an integer context that saw one value (its table needs a second token), peaked and
+// wide ones, extremes, unused contexts, one reusing its predecessor's table; then every prefix of
+// the bytes and every flipped bit of the first 64 bytes fails or decodes something else.
+TEST(ImageTokens, FlagsAndIntegersRoundTripUnderEveryTableShape) {
+  constexpr int F = 5, I = 7;
+  auto make = [&](bool certain, std::vector<Sym>& syms) {
+    Rand r{31};
+    TokenWriter tw(F, I);
+    tw.head().put(0xABCDE, 20);
+    auto flag = [&](uint32_t c, int b) { tw.flag(c, b), syms.push_back({true, c, b}); };
+    auto integer = [&](uint32_t c, int64_t v) { tw.integer(F + c, v), syms.push_back({false, F + c, v}); };
+    const int64_t extremes[] = {(int64_t(1) << 31) - 1, -((int64_t(1) << 31) - 1), int64_t(1) << 30, -2, 2, 3};
+    for (int i = 0; i < 30000; ++i) {
+      if (certain) flag(0, 0);                       // always 0
+      flag(1, r.uniform() < 0.5);                    // even
+      if (i % 3 == 0) flag(3, r.uniform() < 0.002);  // rare ones
+      if (certain) integer(0, -3);                   // one value only (no raw bits)
+      integer(1, r.uniform() < 0.9 ? 0 : int64_t(r.next() % 5) - 2);
+      if (i % 4 == 0) integer(2, int64_t(r.next() % 20001) - 10000);
+      if (i % 4 == 0) integer(3, int64_t(r.next() % 20001) - 10000);  // like 2: reuses its table
+      if (i % 5000 == 0) integer(5, extremes[(i / 5000) % 6]);
+      if (i % 2 == 0) integer(6, int64_t(r.next() % 3) - 1);
+    }
+    return tw.finish();
+  };
+  std::vector<Sym> syms, fewer;
+  const std::vector<uint8_t> b = make(true, syms), without = make(false, fewer);
+  ASSERT_TRUE(decode_symbols(b, F, I, 0xABCDE, syms));
+  ASSERT_TRUE(decode_symbols(without, F, I, 0xABCDE, fewer));
+  // The certain flag and the one-value context cost the floor, 30000 x 0.00282 bits each (21
+  // bytes for both), and their tables.
+  EXPECT_LE(b.size(), without.size() + 21 + 8);
+  for (size_t n = 0; n < b.size(); n += (n < 200 ? 1 : 97)) {
+    std::vector<uint8_t> c(b.begin(), b.begin() + ptrdiff_t(n));
+    EXPECT_FALSE(decode_symbols(c, F, I, 0xABCDE, syms)) << "prefix " << n;
+  }
+  for (size_t bit = 0; bit < 64 * 8; ++bit) {
+    std::vector<uint8_t> c = b;
+    c[bit / 8] ^= uint8_t(1u << (bit % 8));
+    EXPECT_FALSE(decode_symbols(c, F, I, 0xABCDE, syms)) << "bit " << bit;
+  }
+}
+
+TEST(ImageTokens, TablesHoldTheCapAndEveryCountShape) {
+  // choose_int_table: frequencies sum to 4096, each used token has one, none above 4088, and the
+  // sent table (its kept bits) is exactly those frequencies.
+  Rand r{5};
+  for (int trial = 0; trial < 400; ++trial) {
+    uint32_t counts[kTokens] = {};
+    const int kind = trial % 4;
+    if (kind == 0) counts[int(r.next() % kTokens)] = uint32_t(1 + r.next() % 100000);  // one token
+    if (kind == 1) counts[0] = 1000000, counts[1] = 1;                                   // past the cap
+    if (kind >= 2)
+      for (int t = 0; t < kTokens; ++t)
+        if (r.uniform() < (kind == 2 ? 0.2 : 1.0)) counts[t] = uint32_t(r.next() % (kind == 2 ? 50 : 100000));
+    uint64_t n = 0;
+    for (uint32_t c : counts) n += c;
+    if (!n) continue;
+    const IntTableChoice c = choose_int_table(counts);
+    uint32_t sum = 0;
+    for (int t = 0; t < kTokens; ++t) {
+      sum += c.f[t];
+      if (counts[t]) {
+        EXPECT_GE(c.f[t], 1u) << trial << " token " << t;
+      }
+      EXPECT_LE(c.f[t], kTokenMaxFreq) << trial;
+    }
+    EXPECT_EQ(sum, kTokenTotal) << trial;
+    // through a writer: one context holding these counts' symbols, decoded back
+    TokenWriter tw(0, 1);
+    tw.head().put(0, 20);
+    std::vector<Sym> syms;
+    for (int t = 0; t < kTokens; ++t)
+      for (uint32_t k = 0; k < std::min<uint32_t>(counts[t], 50); ++k) {
+        const int64_t v = token_meaning().neg[t] ? -int64_t(token_meaning().base[t]) : int64_t(token_meaning().base[t]);
+        tw.integer(0, v), syms.push_back({false, 0, v});
+      }
+    EXPECT_TRUE(decode_symbols(tw.finish(), 0, 1, 0, syms)) << trial;
+  }
 }
 
 TEST(ImageRangeCoder, CertainBitsCostAlmostNothingAndReadingPastTheEndIsCaught) {
@@ -480,10 +634,12 @@ TEST(ImageCodec, LinearPredictorNeedsVersionTwo) {
   std::vector<uint8_t> v1 = e.payload;
   v1[0] = 1;
   EXPECT_EQ(decode(v1.data(), v1.size(), 1, d).code, UVC_ERROR_CORRUPT);
-  v1[0] = 3;
+  v1[0] = 4;
   EXPECT_EQ(decode(v1.data(), v1.size(), 1, d).code, UVC_ERROR_UNSUPPORTED);
-  // Without the linear predictor the payload stays version 1, byte for byte what 1.2 wrote.
+  // Without the linear predictor (and token stripes) the payload stays version 1, byte for byte
+  // what 1.2 wrote.
   p.predictor = int(Predictor::wide);
+  p.token_stripes = 0;
   ASSERT_TRUE(encode(s, p, e).ok());
   EXPECT_EQ(e.payload[0], 1);
   const Scene sc = scene(8, 8, 43);
@@ -491,6 +647,78 @@ TEST(ImageCodec, LinearPredictorNeedsVersionTwo) {
   p.type = PixelType::f16;
   p.predictor = int(Predictor::linear);
   EXPECT_EQ(encode(f, p, e).code, UVC_ERROR_ARGUMENT);
+}
+
+// Token stripes code the encoder's same decisions: forced on, every shape of 8 and 16-bit image
+// decodes to exactly the pixels the adaptive coder's stripes give, within the bound; the payload
+// is version 3, and a version-2 payload holding a token stripe is CORRUPT.
+TEST(ImageCodec, TokenStripesDecodeToTheAdaptiveCodersPixels) {
+  struct Case {
+    uint32_t w, h;
+    PixelType t;
+    double bound;  // 0: lossless
+    int mask;      // 0 none, 1 random, 2 all invalid, 3 one valid, 4 all valid (given, not coded)
+    int predictor;
+  };
+  const Case cases[] = {{40, 30, PixelType::u8, 0.5, 0, -1},    {40, 30, PixelType::u8, 0.06, 1, -1},
+                        {40, 30, PixelType::u8, 0, 1, -1},      {17, 9, PixelType::u8, 3.0, 0, int(Predictor::linear)},
+                        {1, 1, PixelType::u8, 0.5, 0, -1},      {4097, 3, PixelType::u8, 0.3, 1, -1},
+                        {20, 20, PixelType::u8, 0.5, 2, -1},    {20, 20, PixelType::u8, 0.5, 3, -1},
+                        {30, 20, PixelType::u16, 0.01, 1, -1},  {30, 20, PixelType::u16, 0, 0, -1},
+                        {30, 20, PixelType::u16, 0.5, 4, int(Predictor::linear)}, {24, 40, PixelType::u8, 1.0, 4, -1}};
+  Rand r{77};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(std::to_string(c.w) + "x" + std::to_string(c.h) + " type " + std::to_string(int(c.t)) + " bound " + std::to_string(c.bound));
+    const Scene sc = scene(c.w, c.h, 900 + c.w, 0.02);
+    std::vector<uint16_t> ints = tangent_map(c.w, c.h, 901 + c.h, 1.0);
+    if (c.t == PixelType::u16)
+      for (auto& v : ints) v = uint16_t(std::min(65535, v * 257 + int(r.next() % 200)));
+    std::vector<uint8_t> mask(size_t(c.w) * c.h, 1);
+    for (auto& m : mask) m = c.mask == 1 ? r.uniform() < 0.8 : c.mask == 2 ? 0 : c.mask == 3 ? 0 : 1;
+    if (c.mask == 3) mask[mask.size() / 2] = 1;
+    Source s;
+    s.width = c.w, s.height = c.h, s.ints = ints.data(), s.mask = c.mask ? mask.data() : nullptr;
+    Params p;
+    p.type = c.t;
+    p.lossless = c.bound == 0;
+    p.max_error_deg = c.bound == 0 ? 0.5 : c.bound;
+    p.predictor = c.predictor;
+    p.stripe_rows = c.h > 16 ? 16 : 0;
+    p.token_stripes = 1;
+    Encoded tok, ada;
+    round_trip(s, p, &tok);
+    ASSERT_FALSE(tok.payload.empty());
+    EXPECT_EQ(tok.payload[0], kPayloadVersionTokens);
+    EXPECT_EQ(tok.payload[3] & 1, c.mask == 1 || c.mask == 2 || c.mask == 3 ? 1 : 0) << "an all-valid mask is not coded";
+    p.token_stripes = 0;
+    ASSERT_TRUE(encode(s, p, ada).ok());
+    EXPECT_EQ(tok.max_error_deg, ada.max_error_deg);
+    Decoded dt, da;
+    ASSERT_TRUE(decode(tok.payload.data(), tok.payload.size(), 2, dt).ok());
+    ASSERT_TRUE(decode(ada.payload.data(), ada.payload.size(), 2, da).ok());
+    EXPECT_EQ(dt.typed, da.typed);
+    EXPECT_EQ(dt.mask, da.mask);
+    std::vector<uint8_t> v2 = tok.payload;
+    v2[0] = kPayloadVersionLinear;
+    EXPECT_EQ(decode(v2.data(), v2.size(), 1, dt).code, UVC_ERROR_CORRUPT);
+  }
+  // Asked for a payload a 1.3 reader knows (version 2 at most), the encoder writes no token stripe.
+  const std::vector<uint16_t> ints = tangent_map(40, 30, 3, 1.0);
+  Source s;
+  s.width = 40, s.height = 30, s.ints = ints.data();
+  Params p;
+  p.type = PixelType::u8;
+  p.token_stripes = 1;
+  p.max_version = kPayloadVersionLinear;
+  Encoded e;
+  ASSERT_TRUE(encode(s, p, e).ok());
+  EXPECT_LE(e.payload[0], kPayloadVersionLinear);
+  p.max_version = kPayloadVersion;
+  p.predictor = int(Predictor::linear);
+  EXPECT_EQ(encode(s, p, e).code, UVC_ERROR_ARGUMENT);
+  p.predictor = -1;
+  ASSERT_TRUE(encode(s, p, e).ok());
+  EXPECT_EQ(e.payload[0], kPayloadVersion);
 }
 
 TEST(ImageCodec, SixteenBitFromFloats) {
@@ -667,7 +895,8 @@ TEST(ImageCodec, BadInputAndArguments) {
 TEST(ImageCodec, DecoderSurvivesEveryPrefixAndBitFlip) {
   const Scene sc = scene(12, 10, 13, 0.05);
   const std::vector<uint16_t> ints = tangent_map(12, 10, 14, 1.0);
-  for (PixelType t : {PixelType::f32, PixelType::f16, PixelType::u8}) {
+  for (int k = 0; k < 4; ++k) {
+    const PixelType t = k == 0 ? PixelType::f32 : k == 1 ? PixelType::f16 : PixelType::u8;
     Source s = source_of(sc);
     if (t == PixelType::u8) s.ints = ints.data();
     Params p;
@@ -675,6 +904,7 @@ TEST(ImageCodec, DecoderSurvivesEveryPrefixAndBitFlip) {
     p.max_error_deg = 0.4;
     p.stripe_rows = 4;
     if (t == PixelType::u8) p.predictor = int(Predictor::linear);  // its taps are the stripes' first bytes
+    p.token_stripes = k == 3 ? 1 : 0;                                // and as token stripes
     Encoded e;
     ASSERT_TRUE(encode(s, p, e).ok());
     Decoded d;

@@ -500,7 +500,10 @@ static void check_goldens(const fs::path& dir, const std::vector<Golden>& source
   const bool write = std::getenv("UVC_WRITE_GOLDEN") != nullptr;
   for (const Golden& g : sources) {
     SCOPED_TRACE(g.name);
-    const std::vector<uint8_t> bytes = encode(g.img, g.p, g.meta);
+    // Asked for a file of the golden's minor version, the writer writes what it wrote then.
+    uvc_image_params gp = g.p;
+    gp.format_minor = minor;
+    const std::vector<uint8_t> bytes = encode(g.img, gp, g.meta);
     Dec d;
     ASSERT_EQ(decode(bytes, d), UVC_OK);
     const std::string text = expected_text(d.d, d.mask, d.values);
@@ -566,6 +569,29 @@ std::vector<Golden> golden13_sources() {
 
 // They cover what 1.3 adds: minor version 3, a version-2 payload (the linear predictor).
 TEST(ImageFileGolden13, DecodeAsStoredAndWriterUnchanged) { check_goldens(kGolden13, golden13_sources(), 3); }
+
+// ---- golden files (tests/golden/1.4): 8 and 16-bit images as token stripes (payload version 3)
+
+namespace {
+
+const fs::path kGolden14 = fs::path(UVC_SOURCE_DIR) / "tests" / "golden" / "1.4";
+
+// make_golden.sh in tests/golden/1.4 writes them with UVC_WRITE_GOLDEN=1. Large enough that the
+// writer's own choice is token stripes (their tables paid for; at 128 x 64 the u8 one is not).
+std::vector<Golden> golden14_sources() {
+  std::vector<Golden> g;
+  Golden a{"image-u8-tokens", brushed(128, 128, UVC_PIXEL_U8, 401), params(0.5), {}};
+  a.img.mask[7] = a.img.mask[9000] = 0;  // two pixels without a normal: a coded mask
+  g.push_back(a);
+  g.push_back(Golden{"image-u16-tokens-lossless", brushed(96, 32, UVC_PIXEL_U16, 402), params(0.0, true), {}});
+  return g;
+}
+
+}  // namespace
+
+// They cover what 1.4 adds: minor version 4, a version-3 payload (token stripes, one with a mask
+// and the linear predictor's taps in its bit stream).
+TEST(ImageFileGolden14, DecodeAsStoredAndWriterUnchanged) { check_goldens(kGolden14, golden14_sources(), 4); }
 
 TEST(ImageFile, LargeImagesAreInspectedFromThePayloadHeader) {
   // Above kInspectDecodeMax pixels inspect checks the payload's header, not its stripes (a small

@@ -68,9 +68,9 @@ put("f32", "index_u32", struct.pack("<10I", *range(10)))
 put("f32", "index_u64", struct.pack("<10Q", *range(10)))
 put("f32", "empty", b"")
 
-# The image layout (formats 1.1 to 1.3: predictive, tiled, linear-predictor images): their golden
+# The image layout (formats 1.1 to 1.4: predictive, tiled, linear-predictor, token-stripe images): their golden
 # files seed its own target.
-for minor in ("1.1", "1.2", "1.3"):
+for minor in ("1.1", "1.2", "1.3", "1.4"):
     images = os.path.join(root, "golden", minor)
     for name in sorted(os.listdir(images)):
         if name.endswith(".uvc"):

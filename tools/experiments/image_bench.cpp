@@ -3,7 +3,7 @@
 // max error, median encode and decode times). tools/experiments/nm_measure.py drives it.
 //
 //   uvc_image_bench W H XYZ.f32 BOUND_DEG TYPE [key=value ...]
-//   keys: mask=FILE.u8 ints=FILE.u16 lossless=1 predictor=0..5 step=F rows=N delta=N hex=1 threads=N repeat=N
+//   keys: mask=FILE.u8 ints=FILE.u16 lossless=1 predictor=0..5 step=F rows=N delta=N hex=1 tokens=-1|0|1 threads=N repeat=N
 //         decode_repeat=N (decode N times instead of repeat: to profile the decoder) payload=FILE (write it)
 #include "image/image_codec.hpp"
 #include "internal/sphere.hpp"
@@ -73,6 +73,7 @@ int main(int argc, char** argv) {
     else if (k == "step") prm.step_factor = std::atof(v.c_str());
     else if (k == "rows") prm.stripe_rows = uint32_t(std::atol(v.c_str()));
     else if (k == "delta") prm.delta = std::atoi(v.c_str());
+    else if (k == "tokens") prm.token_stripes = std::atoi(v.c_str());
     else if (k == "threads") prm.threads = std::atoi(v.c_str());
     else if (k == "hex") prm.hex_grid = v == "1";
     else if (k == "repeat") repeat = std::max(1, std::atoi(v.c_str()));

@@ -531,13 +531,19 @@ typedef struct uvc_image_params {
                             and max_error_deg is ignored (the file declares the measured maximum) */
   uint32_t bits;         /* tiles: bits per pixel's code, 8..32 (default 16) */
   uint32_t quantizer;    /* tiles: UVC_QUANTIZER_OCT (default) or UVC_QUANTIZER_SF */
+  /* Format 1.4, read when struct_size covers it: */
+  uint32_t format_minor; /* 0 (default): the newest format. 1..4: a file that readers of format 1.N
+                            decode (below 4 no token stripes; below 3 no linear predictor; tiles need
+                            2 or more): for pipelines whose readers are older than this library */
 } uvc_image_params;
-/* The least struct_size accepted: a caller built before format 1.2 (its sizeof, 24, is below the
- * current one) gets the predictive codec; the tile fields are read only when struct_size is the
- * current sizeof. */
+/* The struct sizes of earlier versions, accepted: a caller built before format 1.2 (its sizeof,
+ * 24) gets the predictive codec and the newest format; one built for 1.2 or 1.3 the newest format.
+ * A field is read only when struct_size covers it. */
 #define UVC_IMAGE_PARAMS_SIZE_1_1 ((uint32_t)offsetof(uvc_image_params, tile_size))
+#define UVC_IMAGE_PARAMS_SIZE_1_2 ((uint32_t)offsetof(uvc_image_params, format_minor))
 
-/* Defaults: not lossless, max_error_deg 0.5, threads 0, tile_size 0, bits 16, quantizer oct. */
+/* Defaults: not lossless, max_error_deg 0.5, threads 0, tile_size 0, bits 16, quantizer oct,
+ * format_minor 0. */
 UVC_API void uvc_image_params_init(uvc_image_params* params);
 
 /* Encodes an image. Pixel (x, y) component c is read at pixels + y * row_stride + x * pixel_stride

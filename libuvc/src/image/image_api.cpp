@@ -122,9 +122,11 @@ uvc_code uvc_image_encode(const uvc_image_desc* desc, const void* pixels, size_t
     if (!written) return fail(UVC_ERROR_ARGUMENT, "written is NULL");
     *written = 0;
     if (!params || params->struct_size < UVC_IMAGE_PARAMS_SIZE_1_1) return fail(UVC_ERROR_ARGUMENT, "params is NULL or params->struct_size is too small: call uvc_image_params_init");
-    uvc_image_params prm;  // a caller built before format 1.2: no tiles
+    uvc_image_params prm;  // the fields of the caller's version; the others at their defaults
     uvc_image_params_init(&prm);
-    std::memcpy(&prm, params, params->struct_size < sizeof prm ? UVC_IMAGE_PARAMS_SIZE_1_1 : sizeof prm);
+    const uint32_t ss = params->struct_size;
+    std::memcpy(&prm, params, ss >= sizeof prm ? sizeof prm : ss >= UVC_IMAGE_PARAMS_SIZE_1_2 ? UVC_IMAGE_PARAMS_SIZE_1_2 : UVC_IMAGE_PARAMS_SIZE_1_1);
+    prm.struct_size = uint32_t(sizeof prm);
     if (!metadata && metadata_size) return fail(UVC_ERROR_ARGUMENT, "metadata is NULL but metadata_size is not 0");
     uvc_image_desc d;
     UVC_TRY(check_desc(desc, d));

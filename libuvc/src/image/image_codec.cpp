@@ -91,7 +91,12 @@ struct Candidates {
   std::vector<double> steps;
   std::vector<int> deltas;
   bool hex = false;
+  int token_stripes = -1;  // Params::token_stripes
 };
+
+// A token stripe decodes 1.6-2.5 x faster than the adaptive coder's stream (docs/image-codec.md,
+// "Token stripes"); it is taken where it costs at most this much more.
+constexpr double kTokenSlack = 0.02;
 
 // With more than one candidate, each is tried on the stripe's first kTrialRows rows (all of it if
 // the stripe is short) and the winner codes the whole stripe.
@@ -126,6 +131,7 @@ void encode_stripe(const Source& s, const Header& h, const Candidates& c, double
       return;
     }
     p.delta = c.deltas[j];
+    p.tokens = c.token_stripes != 0 && y1 == whole.y1;  // the stripe's last run also codes its tokens
     if (pr == Predictor::linear) solve_linear(*fit, p.delta, kLinearNoise[v], p.linear);
     encode_lattice(s, p, o);
   };
@@ -154,6 +160,12 @@ void encode_stripe(const Source& s, const Header& h, const Candidates& c, double
     best = StripeOut();
     run(best_pr, best_j, best_v, whole.y1, best);
   }
+  if (!best.token_bytes.empty() &&
+      (c.token_stripes == 1 || double(best.token_bytes.size()) <= double(best.bytes.size()) * (1 + kTokenSlack))) {
+    best.bytes = std::move(best.token_bytes);
+    best.token = true;
+  }
+  best.token_bytes = std::vector<uint8_t>();
 }
 
 Status encode_stripes(const Source& s, Header& h, const Candidates& c, double tan_bound, int threads,
@@ -177,7 +189,8 @@ Status encode_stripes(const Source& s, Header& h, const Candidates& c, double ta
       return fail(UVC_ERROR_INPUT, "image codec: pixel " + std::to_string(o.bad_index % h.width) + "," +
                                        std::to_string(o.bad_index / h.width) + " is marked valid but is NaN, Inf or of zero length");
     max_ratio = std::max(max_ratio, o.max_ratio);
-    if (o.predictor == Predictor::linear) h.version = kPayloadVersionLinear;
+    if (o.predictor == Predictor::linear) h.version = std::max(h.version, kPayloadVersionLinear);
+    if (o.token) h.version = kPayloadVersionTokens;
   }
   // A few parts in 10^12 above the measured angle, so that any verifier's rounding stays below it
   // (the pixels were checked a part in 10^9 inside the bound).
@@ -210,11 +223,15 @@ Status encode(const Source& s, const Params& prm, Encoded& out) {
     for (size_t i = 0; i < size_t(s.width) * s.height * 3; ++i)
       if (s.ints[i] > 255) return fail(UVC_ERROR_ARGUMENT, "image codec: an 8-bit source value is above 255");
   if (prm.threads < 1) return fail(UVC_ERROR_ARGUMENT, "image codec: threads must be at least 1");
+  if (!payload_version_known(prm.max_version)) return fail(UVC_ERROR_ARGUMENT, "image codec: max_version must be 1..3");
 
   Header h;
   h.type = prm.type;
   h.mode = lattice ? kModeLattice : kModeTangent;
-  h.has_mask = s.mask != nullptr;
+  // From payload version 3 on, a mask without an invalid pixel is not coded (it costs a decision a
+  // pixel to decode); a writer asked for an earlier version writes what that version's writer did.
+  const size_t px = size_t(s.width) * s.height;
+  h.has_mask = s.mask && (prm.max_version < kPayloadVersionTokens || std::find(s.mask, s.mask + px, uint8_t(0)) != s.mask + px);
   h.lossless = prm.lossless;
   h.width = s.width;
   h.height = s.height;
@@ -224,6 +241,7 @@ Status encode(const Source& s, const Params& prm, Encoded& out) {
   const double tan_bound = prm.lossless ? 0.0 : std::tan(bound_rad * (1 - 1e-9));
   try {  // nothing throws out of here: allocation failures become UVC_ERROR_MEMORY
     Candidates c;
+    c.token_stripes = prm.max_version < kPayloadVersionTokens ? 0 : prm.token_stripes;
     if (prm.predictor >= 0) c.predictors = {Predictor(prm.predictor)};
     // 8 bits: without planar (W + N - NW) as a candidate, the sizes of every 8-bit map of
     // docs/image-codec.md stayed the same but data-gen's bumps (+0.25 % at 0.5 and 0.06 degrees and
@@ -233,6 +251,10 @@ Status encode(const Source& s, const Params& prm, Encoded& out) {
     else if (prm.type == PixelType::u8) c.predictors = {Predictor::wide, Predictor::linear};
     else if (lattice) c.predictors = {Predictor::wide, Predictor::planar, Predictor::linear};
     else c.predictors = {Predictor::adaptive};
+    if (prm.max_version < kPayloadVersionLinear) {
+      if (prm.predictor == int(Predictor::linear)) return fail(UVC_ERROR_ARGUMENT, "image codec: the linear predictor needs payload version 2 (format 1.3)");
+      c.predictors.erase(std::remove(c.predictors.begin(), c.predictors.end(), Predictor::linear), c.predictors.end());
+    }
     if (!lattice) {
       const double f = prm.step_factor > 0 ? prm.step_factor : kStepFactor;
       // A cell's farthest point is step / sqrt(2) from its centre on the square grid, step / sqrt(3)
@@ -274,7 +296,7 @@ Status decode(const uint8_t* data, size_t size, int threads, Decoded& out) {
   if (size == 0) return truncated();
   const uint8_t version = r.u8();
   if (!payload_version_known(version))
-    return fail(UVC_ERROR_UNSUPPORTED, "image payload: version " + std::to_string(version) + " is not 1 or 2");
+    return fail(UVC_ERROR_UNSUPPORTED, "image payload: version " + std::to_string(version) + " is not 1, 2 or 3");
   Header h;
   h.version = version;
   const uint8_t type = r.u8(), mode = r.u8(), flags = r.u8();

@@ -34,6 +34,12 @@ enum class Predictor : uint8_t {
   count = 7,
 };
 
+// Payload versions: 1 (predictors 0..5); 2 (format 1.3) adds the lattice path's linear predictor;
+// 3 (format 1.4) adds the lattice path's token stripes. A writer writes the lowest version its
+// stripes need, so every other payload stays as it was.
+constexpr uint8_t kPayloadVersion = 1, kPayloadVersionLinear = 2, kPayloadVersionTokens = 3;
+inline bool payload_version_known(uint8_t v) { return v >= kPayloadVersion && v <= kPayloadVersionTokens; }
+
 struct Source {
   uint32_t width = 0, height = 0;
   // Unit vectors (any non-zero length: they are normalized in double), pixel (x, y) at
@@ -59,6 +65,13 @@ struct Params {
   int delta = -1;            // integer path: quantizer half-width in lattice steps; -1: candidates from the bound
   uint32_t stripe_rows = 0;  // 0: about 2^17 pixels per stripe; stripes decode independently
   bool hex_grid = false;     // float path: hexagonal residual grid (measured: no gain, docs/image-codec.md)
+  // Lattice path: a stripe is written as a token stripe (a table lookup per integer to decode,
+  // against 3-8 binary decisions) where that costs at most kTokenSlack more bytes than the
+  // adaptive coder (-1, the default), never (0), or always (1).
+  int token_stripes = -1;
+  // The newest payload version the file may use (a reader of format 1.1 or 1.2 knows 1, of 1.3
+  // knows 2): 1 leaves out the linear predictor and token stripes, 2 token stripes.
+  uint8_t max_version = kPayloadVersionTokens;
 };
 
 struct Encoded {
@@ -78,11 +91,6 @@ struct Decoded {
   std::vector<float> xyz;     // 3 per pixel: the output-typed value as float (u8/u16: 2 v / M - 1); invalid 0
   std::vector<uint8_t> typed; // 3 components per pixel in the output type, little-endian; invalid 0
 };
-
-// Payload versions: 1 (predictors 0..5); 2 (format 1.3) adds the lattice path's linear predictor,
-// and a writer writes it only when a stripe uses that predictor, so every other payload stays 1.
-constexpr uint8_t kPayloadVersion = 1, kPayloadVersionLinear = 2;
-inline bool payload_version_known(uint8_t v) { return v == kPayloadVersion || v == kPayloadVersionLinear; }
 
 // Safe on any bytes: every field is range-checked and every size bounded by what the bytes can
 // hold before anything is allocated. Errors: UVC_ERROR_TRUNCATED, UVC_ERROR_CORRUPT,

@@ -14,6 +14,8 @@
 
 namespace uvc::detail::image {
 
+constexpr uint32_t kMinorTokens = 4;  // format 1.4: token stripes
+
 namespace {
 
 constexpr uint32_t kMaxSide = 1u << 24;
@@ -212,6 +214,11 @@ Status encode_file(const uvc_image_desc& desc, const uint8_t* pixels, size_t pix
   cp.threads = threads;
   if (cp.lossless && !ints) return fail(UVC_ERROR_ARGUMENT, "lossless needs 8- or 16-bit codes (pixel type U8 or U16)");
   const bool tiled = prm.tile_size != 0;  // format 1.2: fixed-rate tiles (tiles.hpp)
+  // The newest format the file may use: the payload versions a reader of that minor version knows.
+  if (prm.format_minor > kMinorTokens) return fail(UVC_ERROR_ARGUMENT, "format_minor " + std::to_string(prm.format_minor) + " is not 0..4");
+  if (tiled && prm.format_minor == 1) return fail(UVC_ERROR_ARGUMENT, "tiles need format 1.2 or later (format_minor 2..4, or 0)");
+  cp.max_version = prm.format_minor == 0 || prm.format_minor >= kMinorTokens ? kPayloadVersionTokens
+                   : prm.format_minor == 3 ? kPayloadVersionLinear : kPayloadVersion;
   if (!cp.lossless && !tiled && !(prm.max_error_deg > 0 && prm.max_error_deg < 90)) return fail(UVC_ERROR_ARGUMENT, "max_error_deg must be in (0, 90) degrees");
   Encoded enc;
   tiles::Params tp;
@@ -236,8 +243,10 @@ Status encode_file(const uvc_image_desc& desc, const uint8_t* pixels, size_t pix
   const uint64_t total = kHeaderSize + (kChunkOverhead + imag.size()) + (kChunkOverhead + data_body) + (meta_size ? kChunkOverhead + meta_size : 0);
   out.assign(size_t(total), 0);
   Header hd;
-  // 1.1 images; 1.2 tiles; 1.3 a predictive payload of version 2 (the lattice's linear predictor).
-  hd.minor = tiled ? 2 : !enc.payload.empty() && enc.payload[0] == kPayloadVersionLinear ? 3 : 1;
+  // The lowest minor version that knows the file: 1.1 images; 1.2 tiles; 1.3 a predictive payload
+  // of version 2 (the lattice's linear predictor); 1.4 of version 3 (token stripes).
+  const uint8_t pv = enc.payload.empty() ? kPayloadVersion : enc.payload[0];
+  hd.minor = tiled ? 2 : pv == kPayloadVersionTokens ? kMinorTokens : pv == kPayloadVersionLinear ? 3 : 1;
   hd.layout = kLayoutImage;
   hd.codec = tiled ? tiles::kCodecTiles : uint8_t(kCodecImage);
   hd.quantizer = tiled ? uint8_t(tp.quantizer) : uint8_t(kQuantizerImageGrid);

@@ -6,6 +6,7 @@
 // value, tries the cells around, and escapes to the exact lattice value where none passes.
 #include "image/linear_u8.hpp"
 #include "image/stripe.hpp"
+#include "image/token_coder.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -32,17 +33,117 @@ constexpr uint32_t kFitRowStep = 2, kFitColStep = 2;
 constexpr int kFracBuckets = 5;
 UVC_PIXEL_INLINE int frac_ctx(int ba, int f) { return ba < kFracBuckets ? f : 0; }
 
-struct Models {
-  MaskModel mask;
+// The contexts of a lattice stripe, for any coder: F a flag's context, I an integer's (an adaptive
+// Bit and IntModel for the range coder, tables for a token stripe, both for the encoder's last run).
+template <class F, class I>
+struct ModelSet {
+  MaskContexts<F> mask;
   // The linear predictor adds the quarter of its rounding cell that x's (y's) unrounded prediction
   // fell in (kFrac): where it sat near a rounding edge, a residual of one towards it is likelier.
   // The other predictors use quarter 0 only.
-  Bit zero[kBuckets][2][kFrac];  // kx = ky = rz = 0, the prediction itself: one decision for most pixels
-  Bit escape[2];
-  IntModel x[kBuckets][kFrac];
-  IntModel y[kBuckets][5][kFrac];  // by |kx| (0..2); the linear predictor by kx's sign too (-2..2)
-  IntModel z[kBuckets];
-  IntModel ex, ey, ez;
+  F zero[kBuckets][2][kFrac];  // kx = ky = rz = 0, the prediction itself: one decision for most pixels
+  F escape[2];
+  I x[kBuckets][kFrac];
+  I y[kBuckets][5][kFrac];  // by |kx| (0..2); the linear predictor by kx's sign too (-2..2)
+  I z[kBuckets];            // a token stripe: two tables each, the second where kx = ky = 0 (rz != 0)
+  I ex, ey, ez;
+};
+using Models = ModelSet<Bit, IntModel>;
+
+// A token stripe's tables in order: the flags (mask, zero, escape), then the integers (x, y, z
+// and z where it is known nonzero, the escapes' three); v.flag(F&), v.integer(I&, tables).
+template <class M, class V>
+void visit_contexts(M& m, V& v) {
+  for (auto& b : m.mask.bit) v.flag(b);
+  for (auto& a : m.zero)
+    for (auto& b : a)
+      for (auto& c : b) v.flag(c);
+  for (auto& b : m.escape) v.flag(b);
+  for (auto& a : m.x)
+    for (auto& b : a) v.integer(b, 1);
+  for (auto& a : m.y)
+    for (auto& b : a)
+      for (auto& c : b) v.integer(c, 1);
+  for (auto& b : m.z) v.integer(b, 2);
+  v.integer(m.ex, 1), v.integer(m.ey, 1), v.integer(m.ez, 1);
+}
+constexpr int kTokenFlags = 32 + kBuckets * 2 * kFrac + 2;
+constexpr int kTokenInts = kBuckets * kFrac + kBuckets * 5 * kFrac + 2 * kBuckets + 3;
+
+// ---- the coders the stripe loops run on ---------------------------------------------------------
+
+struct RangeSink {  // trials: the adaptive coder alone
+  RangeEncoder rc;
+  void flag(Bit& b, int bit) { rc.encode(b, bit); }
+  void integer(IntModel& m, int64_t r, bool known_nonzero) { encode_int(rc, m, r, known_nonzero); }
+};
+
+// The encoder's last run codes the stripe both ways at once (the pixels' search is shared).
+struct DualFlag {
+  Bit b;
+  uint32_t id = 0;
+};
+struct DualInt {
+  IntModel m;
+  uint32_t id[2] = {0, 0};
+};
+struct DualSink {
+  RangeEncoder rc;
+  TokenWriter tw{kTokenFlags, kTokenInts};
+  void flag(DualFlag& f, int bit) { rc.encode(f.b, bit), tw.flag(f.id, bit); }
+  void integer(DualInt& m, int64_t r, bool known_nonzero) {
+    encode_int(rc, m.m, r, known_nonzero);
+    tw.integer(m.id[known_nonzero], r);
+  }
+};
+struct IdAssigner {
+  uint32_t next_flag = 0, next_int = kTokenFlags;
+  void flag(DualFlag& f) { f.id = next_flag++; }
+  void integer(DualInt& m, int tables) {
+    m.id[0] = next_int++;
+    m.id[1] = tables == 2 ? next_int++ : m.id[0];
+  }
+};
+
+struct RangeSource {
+  RangeDecoder rd;
+  int flag(Bit& b) { return rd.decode(b); }
+  void integer(IntModel& m, int64_t& r, bool known_nonzero) { decode_int(rd, m, r, known_nonzero); }
+  bool ok() const { return rd.ok(); }
+  bool finished() const { return rd.ok(); }
+};
+struct TokenInt {
+  const IntTable* t[2] = {nullptr, nullptr};
+};
+struct TokenSource {
+  TokenDecoder td;
+  UVC_PIXEL_INLINE int flag(const FlagTable& f) { return td.flag(f); }
+  UVC_PIXEL_INLINE void integer(const TokenInt& m, int64_t& r, bool known_nonzero) { r = td.integer(*m.t[known_nonzero]); }
+  // Any bytes decode in bounded time (reads past the end give zeros): checked once, at the end.
+  static constexpr bool ok() { return true; }
+  bool finished() const { return td.finished(); }
+};
+// Reads the tables in order into the decoder's contexts.
+struct TableReader {
+  RawBits& bits;
+  IntTable* tables;  // kTokenInts of them
+  int next = 0;
+  bool ok = true;
+  const FlagTable* prev_flag = nullptr;
+  const IntTable* prev_int = nullptr;
+  void flag(FlagTable& f) {
+    ok = read_flag_table(bits, f, prev_flag) && ok;
+    if (!f.absent) prev_flag = &f;
+  }
+  void integer(TokenInt& m, int n) {
+    for (int k = 0; k < n; ++k) {
+      ok = read_int_table(bits, tables[next + k], prev_int) && ok;
+      if (!tables[next + k].absent) prev_int = &tables[next + k];
+    }
+    m.t[0] = &tables[next];
+    m.t[1] = &tables[next + n - 1];
+    next += n;
+  }
 };
 
 int32_t med(int32_t a, int32_t b, int32_t c) {
@@ -255,20 +356,40 @@ void source_lattice(const Source& s, const dvec3& t, uint32_t x, uint32_t y, int
 }
 
 // The linear predictor's taps in the stripe's stream, after the quantizer: per channel its taps
-// (18, 19, 9), 16 bits each, two's complement, then the bias, 32 bits.
-void write_linear(RangeEncoder& rc, const LinearCoefs& lc) {
+// (18, 19, 9), 16 bits each, two's complement, then the bias, 32 bits (high half first). put(v, n)
+// and get(n) are the stream's raw bits (the range coder's, or a token stripe's bit stream).
+template <class Put>
+void write_linear(Put put, const LinearCoefs& lc) {
   for (int c = 0; c < 3; ++c) {
-    for (int k = 0; k < LinearCoefs::taps(c); ++k) rc.encode_direct(uint32_t(lc.tap[c][k]) & 0xFFFF, 16);
-    rc.encode_direct(uint32_t(lc.bias[c]) >> 16, 16);
-    rc.encode_direct(uint32_t(lc.bias[c]) & 0xFFFF, 16);
+    for (int k = 0; k < LinearCoefs::taps(c); ++k) put(uint32_t(lc.tap[c][k]) & 0xFFFF, 16);
+    put(uint32_t(lc.bias[c]) >> 16, 16);
+    put(uint32_t(lc.bias[c]) & 0xFFFF, 16);
   }
 }
-void read_linear(RangeDecoder& rd, LinearCoefs& lc) {
+template <class Get>
+void read_linear(Get get, LinearCoefs& lc) {
   for (int c = 0; c < 3; ++c) {
-    for (int k = 0; k < LinearCoefs::taps(c); ++k) lc.tap[c][k] = int32_t(int16_t(uint16_t(rd.decode_direct(16))));
-    const uint32_t hi = rd.decode_direct(16), lo = rd.decode_direct(16);
+    for (int k = 0; k < LinearCoefs::taps(c); ++k) lc.tap[c][k] = int32_t(int16_t(uint16_t(get(16))));
+    const uint32_t hi = get(16), lo = get(16);
     lc.bias[c] = int32_t(hi << 16 | lo);
   }
+}
+// The stripe's own choices first: predictor (3 bits), delta (16), the linear taps.
+template <class Put>
+void write_choices(Put put, const StripeParams& p) {
+  put(uint32_t(p.predictor), 3);
+  put(uint32_t(p.delta), 16);
+  if (p.predictor == Predictor::linear) write_linear(put, p.linear);
+}
+template <class Get>
+bool read_choices(Get get, StripeParams& p, int32_t M) {
+  p.predictor = Predictor(get(3));
+  if (p.predictor == Predictor::adaptive || p.predictor > Predictor::linear) return false;
+  if (p.predictor == Predictor::linear && p.version < 2) return false;
+  p.delta = int(get(16));
+  if (p.delta > M / 4) return false;
+  if (p.predictor == Predictor::linear) read_linear(get, p.linear);
+  return true;
 }
 
 // The planes an 8-bit stripe with the linear predictor keeps for linear_sums_u8 (none otherwise).
@@ -300,28 +421,21 @@ class U8Rows {
   bool all_valid_ = false;
 };
 
-}  // namespace
-
-void encode_lattice(const Source& s, const StripeParams& p, StripeOut& out) {
+template <class Sink, class Mods>
+void encode_pixels(const Source& s, const StripeParams& p, StripeOut& out, Sink& sink, Mods& m) {
   const uint32_t W = p.width;
   const int32_t M = p.type == PixelType::u8 ? 255 : 65535;
   const int64_t q = 2 * int64_t(p.delta) + 1;
   const int16_t* z8 = M == 255 ? z8_table() : nullptr;
-  RangeEncoder rc;
-  auto m = std::make_unique<Models>();
   RowWindow<Px> rows(W);
   static constexpr int kOrder[9][2] = {{0, 0}, {1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, 1}, {1, -1}, {-1, -1}};
-  rc.encode_direct(uint32_t(p.predictor), 3);  // the stripe's own choices first
-  rc.encode_direct(uint32_t(p.delta), 16);
-  if (p.predictor == Predictor::linear) write_linear(rc, p.linear);
-  out.predictor = p.predictor;
   U8Rows u8rows(p, W);
   for (uint32_t y = p.y0; y < p.y1; ++y) {
     const auto [cur, prev, prev2, mc, mp, zc, zp, vc, vp] = rows.at(y - p.y0);
     const U8Linear u8 = u8rows.at(y - p.y0);
     for (uint32_t x = 0; x < W; ++x) {
       const bool v = source_valid(s, x, y);
-      if (p.has_mask) rc.encode(m->mask.at(vc, vp, x, W), v);
+      if (p.has_mask) sink.flag(m.mask.at(vc, vp, x, W), v);
       vc[x] = v;
       cur[x].valid = v;
       mc[x] = zc[x] = 0;
@@ -379,22 +493,22 @@ void encode_lattice(const Source& s, const StripeParams& p, StripeOut& out) {
       const int ba = bucket(act);
       const uint32_t za = activity(zc, zp, x);
       const bool zero = found && kx == 0 && ky == 0 && rz == 0;
-      rc.encode(m->zero[ba][za != 0][frac_ctx(ba, P.fx)], !zero);
-      if (!zero) rc.encode(m->escape[escaped_near], !found);
+      sink.flag(m.zero[ba][za != 0][frac_ctx(ba, P.fx)], !zero);
+      if (!zero) sink.flag(m.escape[escaped_near], !found);
       if (zero) {
         mc[x] = zc[x] = 0;
       } else if (found) {
         int fy;
         P.y_at(pr[0] + q * kx, &fy);
-        encode_int(rc, m->x[ba][frac_ctx(ba, P.fx)], kx);
-        encode_int(rc, m->y[ba][y_context(kx, p.predictor)][frac_ctx(ba, fy)], ky);
-        encode_int(rc, m->z[bucket(za)], rz, kx == 0 && ky == 0);
+        sink.integer(m.x[ba][frac_ctx(ba, P.fx)], kx, false);
+        sink.integer(m.y[ba][y_context(kx, p.predictor)][frac_ctx(ba, fy)], ky, false);
+        sink.integer(m.z[bucket(za)], rz, kx == 0 && ky == 0);
         mc[x] = std::min(mag3(kx) + mag3(ky), kEscapeMag - 1);
         zc[x] = mag3(rz);
       } else {
-        encode_int(rc, m->ex, int64_t(T[0]) - pr[0]);
-        encode_int(rc, m->ey, int64_t(T[1]) - P.y_at(T[0]));
-        encode_int(rc, m->ez, int64_t(T[2]) - z_from_unit(T[0], T[1], pr[2], M, z8));
+        sink.integer(m.ex, int64_t(T[0]) - pr[0], false);
+        sink.integer(m.ey, int64_t(T[1]) - P.y_at(T[0]), false);
+        sink.integer(m.ez, int64_t(T[2]) - z_from_unit(T[0], T[1], pr[2], M, z8), false);
         std::memcpy(R, T, sizeof R);
         ratio = angle_ratio(lattice_vector(R, M), t);
         mc[x] = kEscapeMag;
@@ -405,22 +519,41 @@ void encode_lattice(const Source& s, const StripeParams& p, StripeOut& out) {
       u8rows.put(u8, x, R);
     }
   }
-  out.bytes = rc.finish();
 }
 
-bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decoded& out) {
-  const uint32_t W = sp.width;
-  const int32_t M = sp.type == PixelType::u8 ? 255 : 65535;
-  RangeDecoder rd(data, n);
-  StripeParams p = sp;
-  p.predictor = Predictor(rd.decode_direct(3));
-  if (p.predictor == Predictor::adaptive || p.predictor > Predictor::linear) return false;
-  if (p.predictor == Predictor::linear && p.version < 2) return false;
-  p.delta = int(rd.decode_direct(16));
-  if (p.delta > M / 4) return false;
-  if (p.predictor == Predictor::linear) read_linear(rd, p.linear);
+}  // namespace
+
+void encode_lattice(const Source& s, const StripeParams& p, StripeOut& out) {
+  out.predictor = p.predictor;
+  if (!p.tokens) {
+    RangeSink k;
+    write_choices([&](uint32_t v, int n) { k.rc.encode_direct(v, n); }, p);
+    auto m = std::make_unique<Models>();
+    encode_pixels(s, p, out, k, *m);
+    out.bytes = k.rc.finish();
+    return;
+  }
+  auto k = std::make_unique<DualSink>();
+  write_choices([&](uint32_t v, int n) { k->rc.encode_direct(v, n), k->tw.head().put(v, n); }, p);
+  auto m = std::make_unique<ModelSet<DualFlag, DualInt>>();
+  IdAssigner ids;
+  visit_contexts(*m, ids);
+  encode_pixels(s, p, out, *k, *m);
+  out.bytes = k->rc.finish();
+  out.token_bytes = k->tw.finish();
+}
+
+namespace {
+
+// make() builds the coder here, a local whose address never escapes, so that the compiler keeps its
+// state in registers (through a reference or a by-value parameter, which the ABI passes by address
+// for a class like these, every byte the loop stores might alias it).
+template <class Make, class Mods>
+bool decode_pixels(Make make, Mods& m, const StripeParams& p, Decoded& out) {
+  auto src = make();
+  const uint32_t W = p.width;
+  const int32_t M = p.type == PixelType::u8 ? 255 : 65535;
   const int64_t q = 2 * int64_t(p.delta) + 1;
-  auto m = std::make_unique<Models>();
   RowWindow<Px> rows(W);
   const float* unit = unit_table<float>(M);
   const int16_t* z8 = M == 255 ? z8_table() : nullptr;
@@ -430,7 +563,7 @@ bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decod
     const U8Linear u8 = u8rows.at(y - p.y0);
     for (uint32_t x = 0; x < W; ++x) {
       const size_t i = size_t(y) * W + x;
-      const bool v = p.has_mask ? rd.decode(m->mask.at(vc, vp, x, W)) != 0 : true;
+      const bool v = p.has_mask ? src.flag(m.mask.at(vc, vp, x, W)) != 0 : true;
       vc[x] = v;
       cur[x].valid = v;
       mc[x] = zc[x] = 0;
@@ -444,19 +577,19 @@ bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decod
       int64_t R[3];
       const int ba = bucket(act);
       const uint32_t za = activity(zc, zp, x);
-      const bool zero = !rd.decode(m->zero[ba][za != 0][frac_ctx(ba, P.fx)]);
-      if (zero || !rd.decode(m->escape[escaped_near])) {
+      const bool zero = !src.flag(m.zero[ba][za != 0][frac_ctx(ba, P.fx)]);
+      if (zero || !src.flag(m.escape[escaped_near])) {
         int64_t kx = 0, ky = 0, rz = 0;
         if (zero) {
           R[0] = pr[0], R[1] = pr[1];
         } else {
-          decode_int(rd, m->x[ba][frac_ctx(ba, P.fx)], kx);
+          src.integer(m.x[ba][frac_ctx(ba, P.fx)], kx, false);
           R[0] = pr[0] + q * kx;
           if (R[0] < 0 || R[0] > M) return false;
           int fy;
           const int32_t py = P.y_at(R[0], &fy);
-          decode_int(rd, m->y[ba][y_context(kx, p.predictor)][frac_ctx(ba, fy)], ky);
-          decode_int(rd, m->z[bucket(za)], rz, kx == 0 && ky == 0);
+          src.integer(m.y[ba][y_context(kx, p.predictor)][frac_ctx(ba, fy)], ky, false);
+          src.integer(m.z[bucket(za)], rz, kx == 0 && ky == 0);
           R[1] = py + q * ky;
           if (R[1] < 0 || R[1] > M) return false;
         }
@@ -465,9 +598,9 @@ bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decod
         zc[x] = mag3(rz);
       } else {
         int64_t e[3];
-        decode_int(rd, m->ex, e[0]);
-        decode_int(rd, m->ey, e[1]);
-        decode_int(rd, m->ez, e[2]);
+        src.integer(m.ex, e[0], false);
+        src.integer(m.ey, e[1], false);
+        src.integer(m.ez, e[2], false);
         R[0] = pr[0] + e[0];
         if (R[0] < 0 || R[0] > M) return false;
         R[1] = P.y_at(R[0]) + e[1];
@@ -475,7 +608,7 @@ bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decod
         R[2] = z_from_unit(int32_t(R[0]), int32_t(R[1]), pr[2], M, z8) + e[2];
         mc[x] = kEscapeMag;
       }
-      if (R[2] < 0 || R[2] > M || !rd.ok()) return false;
+      if (R[2] < 0 || R[2] > M || !src.ok()) return false;
       const int32_t r32[3] = {int32_t(R[0]), int32_t(R[1]), int32_t(R[2])};
       u8rows.put(u8, x, r32);
       for (int k = 0; k < 3; ++k) {
@@ -490,7 +623,36 @@ bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decod
       }
     }
   }
-  return rd.ok();
+  return src.finished();
+}
+
+}  // namespace
+
+bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decoded& out) {
+  const int32_t M = sp.type == PixelType::u8 ? 255 : 65535;
+  StripeParams p = sp;
+  if (n > 0 && data[0] == kTokenStripeMarker) {  // a token stripe (payload version 3)
+    if (p.version < kPayloadVersionTokens) return false;
+    ByteReader br(data + 1, n - 1);
+    const uint64_t len = br.varint();
+    if (!br.ok() || len > br.left()) return false;
+    const uint8_t* rans = br.pos();
+    RawBits bits(rans + len, br.left() - size_t(len));
+    if (!read_choices([&](int k) { return bits.get(k); }, p, M)) return false;
+    auto m = std::make_unique<ModelSet<FlagTable, TokenInt>>();
+    auto tables = std::make_unique<IntTable[]>(kTokenInts);
+    TableReader tr{bits, tables.get()};
+    visit_contexts(*m, tr);
+    if (!tr.ok) return false;
+    TokenStream stream;
+    if (!stream.assign(rans, size_t(len))) return false;
+    return decode_pixels([&] { return TokenSource{TokenDecoder(stream, bits)}; }, *m, p, out);
+  }
+  // The choices are read by a first decoder, whose state the stripe's goes on from.
+  RangeDecoder head(data, n);
+  if (!read_choices([&](int k) { return head.decode_direct(k); }, p, M)) return false;
+  auto m = std::make_unique<Models>();
+  return decode_pixels([&] { return RangeSource{head}; }, *m, p, out);
 }
 
 // Solves the normal equations of k features (their indices into the centred Gram matrix g, and

@@ -50,7 +50,8 @@ struct StripeParams {
   bool hex = false;       // tangent: hexagonal grid (else square)
   int delta = 0;          // lattice: quantizer half-width in lattice steps
   bool lossless = false;  // lattice: code the source's lattice values exactly
-  uint8_t version = 1;    // decoder: the payload's version (2 allows the linear predictor)
+  uint8_t version = 1;    // decoder: the payload's version (2 allows the linear predictor, 3 token stripes)
+  bool tokens = false;    // encoder, lattice: also code the stripe as a token stripe (StripeOut::token_bytes)
   LinearCoefs linear;     // encoder, linear predictor: the stripe's fitted taps (the decoder reads its own)
   double tan_bound = 0;   // encoder: a pixel passes when |a x r| <= tan_bound * <a, r>
   uint32_t width = 0, y0 = 0, y1 = 0;
@@ -58,7 +59,9 @@ struct StripeParams {
 
 struct StripeOut {
   std::vector<uint8_t> bytes;
+  std::vector<uint8_t> token_bytes;  // with StripeParams::tokens: the same pixels as a token stripe
   Predictor predictor = Predictor::west;  // the one the stripe used (linear needs payload version 2)
+  bool token = false;                     // bytes hold a token stripe (payload version 3)
   double max_ratio = 0;  // largest |a x r| / <a, r> over the stripe's valid pixels
   bool bad_input = false;
   uint64_t bad_index = 0;
@@ -98,10 +101,12 @@ inline bool within(const dvec3& a, const dvec3& b, double tan_bound) {
   return glm::dot(c, c) <= (tan_bound * d) * (tan_bound * d);
 }
 
-// Mask bit of pixel x from its stripe neighbours (outside the stripe counts as invalid).
-struct MaskModel {
-  Bit bit[32];
-  Bit& at(const uint8_t* cur, const uint8_t* prev, uint32_t x, uint32_t width) {
+// Mask bit of pixel x from its stripe neighbours (outside the stripe counts as invalid); F: the
+// coder's flag context (an adaptive Bit, or a token stripe's table).
+template <class F>
+struct MaskContexts {
+  F bit[32];
+  F& at(const uint8_t* cur, const uint8_t* prev, uint32_t x, uint32_t width) {
     int c = 0;
     if (x > 0) c |= cur[x - 1];
     if (prev) {
@@ -114,6 +119,7 @@ struct MaskModel {
     return bit[c];
   }
 };
+using MaskModel = MaskContexts<Bit>;
 
 // Sum of the neighbours' residual magnitudes: W + N + (NW + NE) / 2, a neighbour outside the
 // stripe counting 0. The rows come from RowWindow: one zero on either side, and a row of zeros
