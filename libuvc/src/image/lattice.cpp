@@ -107,9 +107,9 @@ struct IdAssigner {
 
 struct RangeSource {
   RangeDecoder rd;
-  int flag(Bit& b) { return rd.decode(b); }
-  void integer(IntModel& m, int64_t& r, bool known_nonzero) { decode_int(rd, m, r, known_nonzero); }
-  bool ok() const { return rd.ok(); }
+  UVC_PIXEL_INLINE int flag(Bit& b) { return rd.decode(b); }
+  UVC_PIXEL_INLINE void integer(IntModel& m, int64_t& r, bool known_nonzero) { decode_int(rd, m, r, known_nonzero); }
+  UVC_PIXEL_INLINE bool ok() const { return rd.ok(); }
   bool finished() const { return rd.ok(); }
 };
 struct TokenInt {
@@ -119,8 +119,7 @@ struct TokenSource {
   TokenDecoder td;
   UVC_PIXEL_INLINE int flag(const FlagTable& f) { return td.flag(f); }
   UVC_PIXEL_INLINE void integer(const TokenInt& m, int64_t& r, bool known_nonzero) { r = td.integer(*m.t[known_nonzero]); }
-  // Any bytes decode in bounded time (reads past the end give zeros): checked once, at the end.
-  static constexpr bool ok() { return true; }
+  UVC_PIXEL_INLINE bool ok() const { return td.ok(); }
   bool finished() const { return td.finished(); }
 };
 // Reads the tables in order into the decoder's contexts.
@@ -152,11 +151,24 @@ int32_t med(int32_t a, int32_t b, int32_t c) {
   return a + b - c;
 }
 
-// floor((acc + 2^11) / 2^12): the linear predictor's rounding, the same for negative sums.
-UVC_PIXEL_INLINE int64_t lin_round(int64_t acc) {
-  const int64_t t = acc + (int64_t(1) << (LinearCoefs::kShift - 1));
-  return t >= 0 ? t >> LinearCoefs::kShift : -((-t + (int64_t(1) << LinearCoefs::kShift) - 1) >> LinearCoefs::kShift);
+// |a| capped at 4095, without a branch (the residuals' signs are close to random).
+UVC_PIXEL_INLINE uint32_t mag3(int64_t a) {
+  const uint64_t m = (uint64_t(a) ^ uint64_t(a >> 63)) - uint64_t(a >> 63);
+  return uint32_t(m < 4095 ? m : 4095);
 }
+
+// v clamped to [lo, hi] by selects the compiler turns into conditional moves (std::min and
+// std::max through references became branches here, mispredicted on residuals' random signs).
+UVC_PIXEL_INLINE int64_t clamp_branchless(int64_t v, int64_t lo, int64_t hi) {
+  v = v < lo ? lo : v;
+  return v > hi ? hi : v;
+}
+
+// floor((acc + 2^11) / 2^12): the linear predictor's rounding, the same for negative sums.
+// An arithmetic shift is that floor (C++20 says so; GCC, Clang and MSVC did before), and takes no
+// branch on the sum's sign, which a sum near 0 (a z near the equator) mispredicts.
+static_assert((int64_t(-5) >> 1) == -3, "right shifts of negative integers must be arithmetic");
+UVC_PIXEL_INLINE int64_t lin_round(int64_t acc) { return (acc + (int64_t(1) << (LinearCoefs::kShift - 1))) >> LinearCoefs::kShift; }
 
 // The quarter of its rounding cell a linear sum fell in: 0 just above the lower edge .. 3 below the upper.
 UVC_PIXEL_INLINE int lin_quarter(int64_t acc) {
@@ -180,7 +192,7 @@ struct Pred {
     }
     const int64_t acc = acc_y + int64_t(cross) * X;
     if (quarter) *quarter = lin_quarter(acc);
-    return int32_t(std::min<int64_t>(M, std::max<int64_t>(0, lin_round(acc))));
+    return int32_t(clamp_branchless(lin_round(acc), 0, M));
   }
 };
 
@@ -230,7 +242,7 @@ UVC_PIXEL_INLINE bool linear_sums(const Px* cur, const Px* prev, const Px* prev2
 // Per-channel prediction of the three lattice values; fallbacks as in the tangent path.
 UVC_PIXEL_INLINE void predict(const Px* cur, const Px* prev, const Px* prev2, uint32_t x, uint32_t width, Predictor pr,
                               const LinearCoefs& lc, const U8Linear& u8, int32_t M, Pred& out) {
-  const auto clamp = [M](int64_t v) { return int32_t(std::min<int64_t>(M, std::max<int64_t>(0, v))); };
+  const auto clamp = [M](int64_t v) { return int32_t(clamp_branchless(v, 0, M)); };
   out.M = M;
   out.linear = false;
   out.fx = 0;
@@ -334,15 +346,14 @@ int64_t round_div(int64_t a, int64_t q) {  // nearest integer to a / q, q > 0 od
   return a >= 0 ? (a + q / 2) / q : -((-a + q / 2) / q);
 }
 
-uint32_t mag3(int64_t a) { return uint32_t(std::min<int64_t>(a < 0 ? -a : a, 4095)); }
 
 constexpr uint32_t kEscapeMag = 4095;
 
 // y's context from x's residual: its magnitude (0, 1, 2 or more); with the linear predictor, whose
 // x and y residuals are correlated (brushed metal), its sign as well.
 UVC_PIXEL_INLINE int y_context(int64_t kx, Predictor pr) {
-  if (pr == Predictor::linear) return int(std::min<int64_t>(2, std::max<int64_t>(-2, kx)) + 2);
-  return int(std::min<int64_t>(std::abs(kx), 2));
+  if (pr == Predictor::linear) return int(clamp_branchless(kx, -2, 2) + 2);
+  return int(std::min<uint32_t>(mag3(kx), 2));
 }
 
 // The source's lattice value: its own integers, or the nearest lattice point of its vector t.
@@ -503,7 +514,7 @@ void encode_pixels(const Source& s, const StripeParams& p, StripeOut& out, Sink&
         sink.integer(m.x[ba][frac_ctx(ba, P.fx)], kx, false);
         sink.integer(m.y[ba][y_context(kx, p.predictor)][frac_ctx(ba, fy)], ky, false);
         sink.integer(m.z[bucket(za)], rz, kx == 0 && ky == 0);
-        mc[x] = std::min(mag3(kx) + mag3(ky), kEscapeMag - 1);
+        mc[x] = uint32_t(clamp_branchless(mag3(kx) + mag3(ky), 0, kEscapeMag - 1));
         zc[x] = mag3(rz);
       } else {
         sink.integer(m.ex, int64_t(T[0]) - pr[0], false);
@@ -548,11 +559,11 @@ namespace {
 // make() builds the coder here, a local whose address never escapes, so that the compiler keeps its
 // state in registers (through a reference or a by-value parameter, which the ABI passes by address
 // for a class like these, every byte the loop stores might alias it).
-template <class Make, class Mods>
+// M (255 or 65535) a constant: its clamps, the z table and the typed stores resolved at compile time.
+template <int32_t M, class Make, class Mods>
 bool decode_pixels(Make make, Mods& m, const StripeParams& p, Decoded& out) {
   auto src = make();
   const uint32_t W = p.width;
-  const int32_t M = p.type == PixelType::u8 ? 255 : 65535;
   const int64_t q = 2 * int64_t(p.delta) + 1;
   RowWindow<Px> rows(W);
   const float* unit = unit_table<float>(M);
@@ -568,7 +579,10 @@ bool decode_pixels(Make make, Mods& m, const StripeParams& p, Decoded& out) {
       cur[x].valid = v;
       mc[x] = zc[x] = 0;
       out.mask[i] = v;
-      if (!v) continue;
+      if (!v) {
+        if (!src.ok()) return false;  // a run of invalid pixels reads too
+        continue;
+      }
       const uint32_t act = activity(mc, mp, x);
       const int escaped_near = mc[ptrdiff_t(x) - 1] == kEscapeMag || mp[x] == kEscapeMag;
       Pred P;
@@ -578,23 +592,22 @@ bool decode_pixels(Make make, Mods& m, const StripeParams& p, Decoded& out) {
       const int ba = bucket(act);
       const uint32_t za = activity(zc, zp, x);
       const bool zero = !src.flag(m.zero[ba][za != 0][frac_ctx(ba, P.fx)]);
-      if (zero || !src.flag(m.escape[escaped_near])) {
+      if (zero) {  // the prediction itself (its magnitudes stay 0)
+        R[0] = pr[0], R[1] = pr[1];
+        R[2] = z_from_unit(pr[0], pr[1], pr[2], M, z8);
+      } else if (!src.flag(m.escape[escaped_near])) {
         int64_t kx = 0, ky = 0, rz = 0;
-        if (zero) {
-          R[0] = pr[0], R[1] = pr[1];
-        } else {
-          src.integer(m.x[ba][frac_ctx(ba, P.fx)], kx, false);
-          R[0] = pr[0] + q * kx;
-          if (R[0] < 0 || R[0] > M) return false;
-          int fy;
-          const int32_t py = P.y_at(R[0], &fy);
-          src.integer(m.y[ba][y_context(kx, p.predictor)][frac_ctx(ba, fy)], ky, false);
-          src.integer(m.z[bucket(za)], rz, kx == 0 && ky == 0);
-          R[1] = py + q * ky;
-          if (R[1] < 0 || R[1] > M) return false;
-        }
+        src.integer(m.x[ba][frac_ctx(ba, P.fx)], kx, false);
+        R[0] = pr[0] + q * kx;
+        if (R[0] < 0 || R[0] > M) return false;
+        int fy;
+        const int32_t py = P.y_at(R[0], &fy);
+        src.integer(m.y[ba][y_context(kx, p.predictor)][frac_ctx(ba, fy)], ky, false);
+        src.integer(m.z[bucket(za)], rz, kx == 0 && ky == 0);
+        R[1] = py + q * ky;
+        if (R[1] < 0 || R[1] > M) return false;
         R[2] = z_from_unit(int32_t(R[0]), int32_t(R[1]), pr[2], M, z8) + rz;
-        mc[x] = std::min(mag3(kx) + mag3(ky), kEscapeMag - 1);
+        mc[x] = uint32_t(clamp_branchless(mag3(kx) + mag3(ky), 0, kEscapeMag - 1));
         zc[x] = mag3(rz);
       } else {
         int64_t e[3];
@@ -614,7 +627,7 @@ bool decode_pixels(Make make, Mods& m, const StripeParams& p, Decoded& out) {
       for (int k = 0; k < 3; ++k) {
         cur[x].v[k] = int32_t(R[k]);
         out.xyz[3 * i + k] = unit[R[k]];
-        if (p.type == PixelType::u8) {
+        if (M == 255) {
           out.typed[3 * i + k] = uint8_t(R[k]);
         } else {
           out.typed[6 * i + 2 * k] = uint8_t(R[k]);
@@ -646,13 +659,15 @@ bool decode_lattice(const uint8_t* data, size_t n, const StripeParams& sp, Decod
     if (!tr.ok) return false;
     TokenStream stream;
     if (!stream.assign(rans, size_t(len))) return false;
-    return decode_pixels([&] { return TokenSource{TokenDecoder(stream, bits)}; }, *m, p, out);
+    const auto make = [&] { return TokenSource{TokenDecoder(stream, bits)}; };
+    return M == 255 ? decode_pixels<255>(make, *m, p, out) : decode_pixels<65535>(make, *m, p, out);
   }
   // The choices are read by a first decoder, whose state the stripe's goes on from.
   RangeDecoder head(data, n);
   if (!read_choices([&](int k) { return head.decode_direct(k); }, p, M)) return false;
   auto m = std::make_unique<Models>();
-  return decode_pixels([&] { return RangeSource{head}; }, *m, p, out);
+  const auto make = [&] { return RangeSource{head}; };
+  return M == 255 ? decode_pixels<255>(make, *m, p, out) : decode_pixels<65535>(make, *m, p, out);
 }
 
 // Solves the normal equations of k features (their indices into the centred Gram matrix g, and

@@ -197,7 +197,7 @@ inline void encode_int(RangeEncoder& rc, IntModel& m, int64_t r, bool known_nonz
 bool decode_int_nonzero(RangeDecoder& rd, IntModel& m, int64_t& r);
 
 // Returns false (and 0) on a class past kMaxClass, which the encoder never writes.
-inline bool decode_int(RangeDecoder& rd, IntModel& m, int64_t& r, bool known_nonzero = false) {
+UVC_CODER_INLINE bool decode_int(RangeDecoder& rd, IntModel& m, int64_t& r, bool known_nonzero = false) {
   r = 0;
   if (!known_nonzero && !rd.decode(m.zero)) return true;
   return decode_int_nonzero(rd, m, r);

@@ -33,10 +33,10 @@ bool read_flag_table(RawBits& b, FlagTable& t, const FlagTable* prev) {
   return b.ok() && t.f0 >= kTokenTotal - kTokenMaxFreq && t.f0 <= kTokenMaxFreq;
 }
 
-void clear_int_table(IntTable& t) {
+void clear_int_table(IntTable& t) {  // the default table: token 0 4088, token 1 8
   t.cum[0] = 0;
-  for (int k = 1; k <= kTokens; ++k) t.cum[k] = uint16_t(kTokenTotal);
-  std::fill(std::begin(t.coarse), std::end(t.coarse), uint8_t(0));
+  for (int k = 1; k <= kTokens; ++k) t.cum[k] = uint16_t(k == 1 ? kTokenMaxFreq : kTokenTotal);
+  for (uint32_t j = 0; j < kTokenTotal / 16; ++j) t.coarse[j] = uint8_t(16 * j >= kTokenMaxFreq);
   t.absent = 1;
 }
 

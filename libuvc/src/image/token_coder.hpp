@@ -25,7 +25,8 @@ constexpr int kTokens = 123;  // 0; +1, -1; classes 1..30 times top bit times si
 constexpr uint32_t kTokenScale = 12, kTokenTotal = 1u << kTokenScale;
 constexpr uint32_t kTokenMaxFreq = kTokenTotal - 8;
 constexpr uint32_t kTokenLow = 1u << 16;  // the rANS state lies in [2^16, 2^32)
-constexpr uint8_t kTokenStripeMarker = 1;  // a token stripe's first byte (a range-coder stream's is 0)
+constexpr uint8_t kTokenStripeMarker = 1;
+constexpr int kTokenPadWords = 8;  // zero words after a stream's end: more than a pixel's symbols  // a token stripe's first byte (a range-coder stream's is 0)
 
 // r -> its token, and the mantissa bits below the top one (n of them) that go raw.
 UVC_CODER_INLINE int int_token(int64_t r, uint32_t& raw, int& n) {
@@ -47,21 +48,23 @@ const TokenMeaning& token_meaning();
 
 // ---- decoder ----------------------------------------------------------------------------------
 
-// A flag context's table: the frequency of 0 (1 takes the rest). `absent`: the stripe sent none,
-// and decoding from it marks the stripe corrupt.
+// A flag context's table: the frequency of 0 (1 takes the rest). A context the stripe sent no
+// table for (`absent`: it is not used) has the default one, f0 = 4088, so that the decoder needs
+// no test for it.
 struct FlagTable {
-  uint32_t f0 = 0;
+  uint32_t f0 = kTokenMaxFreq;
   uint32_t absent = 1;
 };
 // An integer context's table: cumulative frequencies over all tokens (unused ones are empty), and
-// for each 16 slots the token holding the first of them.
+// for each 16 slots the token holding the first of them. Absent, the default: token 0 4088, token 1 8.
 struct IntTable {
   uint16_t cum[kTokens + 1];
   uint8_t coarse[kTokenTotal / 16];
   uint32_t absent;
 };
 
-// LSB-first bits, 32 at a time at most; past the end it reads zeros.
+// LSB-first bits, 32 at a time at most; past the end it reads zeros. A refill loads 8 bytes at
+// once where 8 are left (the bits past those it takes are loaded again, the same, by the next).
 class RawBits {
  public:
   RawBits(const uint8_t* p, size_t n) : p_(p), end_(p + n), bits_(uint64_t(n) * 8) {}
@@ -70,31 +73,42 @@ class RawBits {
     const uint32_t v = uint32_t(buf_ & ((uint64_t(1) << n) - 1));
     buf_ >>= n;
     fill_ -= n;
-    pos_ += uint64_t(n);
     return v;
   }
   // Every bit read but the zero padding of the last byte, and none past the end.
-  bool at_end() const { return pos_ <= bits_ && (pos_ + 7) / 8 * 8 == bits_ && buf_ == 0; }
-  bool ok() const { return pos_ <= bits_; }
+  bool at_end() const {
+    const uint64_t pos = loaded_ - uint64_t(fill_);
+    return pos <= bits_ && (pos + 7) / 8 * 8 == bits_ && buf_ == 0;
+  }
+  bool ok() const { return loaded_ - uint64_t(fill_) <= bits_; }  // nothing read past the end
 
  private:
   void refill() {
+    if (end_ - p_ >= 8) {
+      uint64_t w;
+      std::memcpy(&w, p_, 8);  // little-endian hosts (libuvc's platforms; the build checks)
+      buf_ |= w << fill_;
+      const int bytes = (63 - fill_) >> 3;
+      p_ += bytes, fill_ += 8 * bytes, loaded_ += uint64_t(8 * bytes);
+      return;
+    }
     while (fill_ <= 56) {
       buf_ |= uint64_t(p_ < end_ ? *p_++ : 0) << fill_;
-      fill_ += 8;
+      fill_ += 8, loaded_ += 8;
     }
   }
   const uint8_t* p_;
   const uint8_t* end_;
-  uint64_t bits_, pos_ = 0;
+  uint64_t bits_, loaded_ = 0;
   uint64_t buf_ = 0;
   int fill_ = 0;
 };
 
 // The rANS state x lies in [2^16, 2^32); after each symbol, below 2^16 it takes one 16-bit word
-// (little-endian). The words are read from a copy with two zero bytes after its end (TokenStream),
-// so that the renormalization needs no branch: past the end it reads zeros and stays there, and
-// finished() fails. The decoder is a few scalars, for the compiler to keep in registers.
+// (little-endian). The words are read from a copy with zero words after its end (TokenStream), so
+// that the renormalization needs no branch and no test: a damaged stream reads zeros past the end,
+// which ok() catches once a pixel and finished() at the end. The decoder is a few scalars, for
+// the compiler to keep in registers.
 class TokenStream {
  public:
   // bytes: the rANS stream: the initial state (u32, little-endian), then the words; false if it
@@ -103,12 +117,12 @@ class TokenStream {
     if (n < 4 || (n - 4) % 2 != 0) return false;
     x0_ = uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
     words_.assign(p + 4, p + n);
-    words_.push_back(0), words_.push_back(0);
+    words_.resize(words_.size() + 2 * kTokenPadWords + 2, 0);
     return x0_ >= kTokenLow;
   }
   uint32_t x0() const { return x0_; }
   const uint8_t* begin() const { return words_.data(); }
-  const uint8_t* end() const { return words_.data() + words_.size() - 2; }
+  const uint8_t* end() const { return words_.data() + words_.size() - 2 * kTokenPadWords - 2; }
 
  private:
   std::vector<uint8_t> words_;
@@ -118,9 +132,8 @@ class TokenStream {
 class TokenDecoder {
  public:
   TokenDecoder(const TokenStream& s, const RawBits& raw)
-      : w_(s.begin()), begin_(s.begin()), end_(s.end()), raw_(raw), meaning_(&token_meaning()), x_(s.x0()) {}
+      : w_(s.begin()), end_(s.end()), raw_(raw), meaning_(&token_meaning()), x_(s.x0()) {}
   UVC_CODER_INLINE int flag(const FlagTable& t) {
-    bad_ |= t.absent;
     const uint32_t slot = x_ & (kTokenTotal - 1);
     const uint32_t bit = slot >= t.f0, mask = 0u - bit;
     const uint32_t f = t.f0 ^ ((t.f0 ^ (kTokenTotal - t.f0)) & mask), c = t.f0 & mask;  // by masks: no branch on the bit
@@ -129,7 +142,6 @@ class TokenDecoder {
     return int(bit);
   }
   UVC_CODER_INLINE int token(const IntTable& t) {
-    bad_ |= t.absent;
     const uint32_t slot = x_ & (kTokenTotal - 1);
     uint32_t i = t.coarse[slot >> 4];
     while (slot >= t.cum[i + 1]) ++i;
@@ -143,30 +155,29 @@ class TokenDecoder {
     const int64_t neg = meaning_->neg[k];
     return (a ^ -neg) + neg;
   }
-  // Every word used and the encoder's initial state reached, nothing read from an absent table.
+  // Every word used and the encoder's initial state reached.
   // The bit stream too: every bit read but the last byte's zero padding.
-  bool finished() const { return !bad_ && w_ == end_ && needs_ == uint64_t(end_ - begin_) / 2 && x_ == kTokenLow && raw_.at_end(); }
+  bool finished() const { return w_ == end_ && x_ == kTokenLow && raw_.at_end(); }
+  // The words read stay within the padding: true while at most kTokenPadWords past the end, which
+  // a caller checks once a pixel (a pixel reads at most 6 symbols).
+  UVC_CODER_INLINE bool ok() const { return w_ <= end_ + 2 * kTokenPadWords; }
 
  private:
   UVC_CODER_INLINE void renorm() {
     const uint32_t need = x_ < kTokenLow;
     const uint32_t w = uint32_t(w_[0]) | uint32_t(w_[1]) << 8;
-    x_ = need ? (x_ << 16) | w : x_;
-    needs_ += need;                      // finished(): as many as there are words
-    w_ += 2 * (need & uint32_t(w_ < end_));  // at the end it stays on the zero padding
+    x_ = (x_ << (need << 4)) | (w & (0u - need));  // by a shift of 16 or 0: no branch
+    w_ += 2 * need;
   }
   const uint8_t* w_;
-  const uint8_t* begin_;
   const uint8_t* end_;
   RawBits raw_;
   const TokenMeaning* meaning_;
   uint32_t x_;
-  uint32_t bad_ = 0;
-  uint64_t needs_ = 0;
 };
 
 // Reads one context's table from the bit stream (docs/image-codec.md, "Token tables"); false on
-// a table the format does not allow. An absent table decodes safely (and marks the stripe bad).
+// a table the format does not allow. A context without a table gets the default one.
 void clear_int_table(IntTable& t);
 // prev: the previous present table of the kind, which a table may say it is (null: none yet).
 bool read_flag_table(RawBits& b, FlagTable& t, const FlagTable* prev);
