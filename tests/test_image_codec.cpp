@@ -272,6 +272,18 @@ TEST(ImageTokens, IntegersMapToTokensAndBackAtTheirExtremes) {
   EXPECT_EQ(n, 29);
 }
 
+// The encoder's division by a frequency as a multiply: exact for every f and the x that stress it
+// (around multiples of f, the largest x), against the hardware division.
+TEST(ImageTokens, DivisionByAReciprocalIsExact) {
+  Rand r{3};
+  for (uint32_t f = 1; f <= kTokenTotal; ++f) {
+    const uint64_t m = token_reciprocal(f);
+    const uint32_t top = 0xFFFFFFFFu, q = top / f;
+    for (uint32_t x : {0u, 1u, f - 1, f, f + 1, q * f - 1, q * f, top - 1, top, uint32_t(r.next()), uint32_t(r.next()) | 0x80000000u})
+      ASSERT_EQ(divide_by_reciprocal(x, m), x / f) << x << " / " << f;
+  }
+}
+
 namespace {
 
 // A token stripe's symbol layer by itself: the head bits, the tables of F flag contexts and I

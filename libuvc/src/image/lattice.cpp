@@ -342,8 +342,11 @@ UVC_PIXEL_INLINE dvec3 lattice_vector(const int32_t v[3], int32_t M) {
   return dvec3(u[v[0]], u[v[1]], u[v[2]]);
 }
 
-int64_t round_div(int64_t a, int64_t q) {  // nearest integer to a / q, q > 0 odd (no ties)
-  return a >= 0 ? (a + q / 2) / q : -((-a + q / 2) / q);
+// The nearest integer to a / q, q > 0 odd (no ties): floor((a + (q - 1) / 2) / q), the floor by a
+// correction of the truncating division rather than a branch on a's sign (random: mispredicted).
+UVC_PIXEL_INLINE int64_t round_div(int64_t a, int64_t q) {
+  const int64_t n = a + q / 2, t = n / q;
+  return t - int64_t(t * q > n);
 }
 
 
@@ -545,6 +548,7 @@ void encode_lattice(const Source& s, const StripeParams& p, StripeOut& out) {
     return;
   }
   auto k = std::make_unique<DualSink>();
+  k->tw.reserve(size_t(p.y1 - p.y0) * p.width * 2);  // most pixels take one or two symbols, some five
   write_choices([&](uint32_t v, int n) { k->rc.encode_direct(v, n), k->tw.head().put(v, n); }, p);
   auto m = std::make_unique<ModelSet<DualFlag, DualInt>>();
   IdAssigner ids;

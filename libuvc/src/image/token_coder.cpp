@@ -85,6 +85,15 @@ bool read_int_table(RawBits& b, IntTable& t, const IntTable* prev) {
   return true;
 }
 
+uint64_t token_reciprocal(uint32_t f) {
+  static const std::vector<uint64_t> m = [] {
+    std::vector<uint64_t> t(kTokenTotal + 1, 0);
+    for (uint64_t v = 1; v <= kTokenTotal; ++v) t[v] = ((uint64_t(1) << 44) + v - 1) / v;
+    return t;
+  }();
+  return m[f];
+}
+
 const TokenMeaning& token_meaning() {
   static const TokenMeaning m = [] {
     TokenMeaning t{};
@@ -100,17 +109,30 @@ const TokenMeaning& token_meaning() {
   return m;
 }
 
+// log2(f) for the frequencies 0..4096 (0 for 0, never used): the cost of a token of frequency f
+// is 12 - log2(f) bits.
+const double* log2_table() {
+  static const std::vector<double> t = [] {
+    std::vector<double> v(kTokenTotal + 1, 0.0);
+    for (uint32_t f = 1; f <= kTokenTotal; ++f) v[f] = std::log2(double(f));
+    return v;
+  }();
+  return t.data();
+}
+
 IntTableChoice choose_int_table(const uint32_t* counts) {
   uint64_t n = 0;
-  int top = 0, used = 0, last = 0;
+  int top = 0, last = 0, used[kTokens], nused = 0;
   for (int s = 0; s < kTokens; ++s) {
-    n += counts[s], used += counts[s] != 0;
+    n += counts[s];
     if (counts[s] > counts[top]) top = s;
-    if (counts[s]) last = s;
+    if (counts[s]) last = s, used[nused++] = s;
   }
   // One token seen: a neighbour takes the 8 the cap leaves.
-  const int spare = used == 1 ? (top + 1 < kTokens ? top + 1 : top - 1) : -1;
+  const int spare = nused == 1 ? (top + 1 < kTokens ? top + 1 : top - 1) : -1;
+  if (spare >= 0) used[nused++] = spare;
   last = std::max(last, spare);
+  const double* lg = log2_table();
   IntTableChoice best;
   double best_cost = HUGE_VAL;
   for (int keep = 0; keep <= 11; ++keep) {
@@ -119,8 +141,9 @@ IntTableChoice choose_int_table(const uint32_t* counts) {
     uint32_t sum = 0;
     double table_bits = 1 + kLastBits + last + kKeepBits + kLenBits;  // present, last, used, keep, the rest's length
     int largest = -1;  // the most frequent token besides the rest
-    for (int s = 0; s < kTokens; ++s) {
-      if (s == top || (!counts[s] && s != spare)) continue;
+    for (int u = 0; u < nused; ++u) {
+      const int s = used[u];
+      if (s == top) continue;
       // the representable value nearest to the count's share (at least 1)
       const double want = std::max(1.0, double(counts[s]) * kTokenTotal / double(n));
       uint32_t v = uint32_t(std::min(4088.0, std::floor(want)));
@@ -147,8 +170,7 @@ IntTableChoice choose_int_table(const uint32_t* counts) {
     if (sum >= kTokenTotal) continue;
     c.f[top] = kTokenTotal - sum;
     double bits = table_bits;
-    for (int s = 0; s < kTokens; ++s)
-      if (counts[s]) bits += double(counts[s]) * std::log2(double(kTokenTotal) / double(c.f[s]));
+    for (int u = 0; u < nused; ++u) bits += double(counts[used[u]]) * (kTokenScale - lg[c.f[used[u]]]);
     if (bits < best_cost) best_cost = bits, best = c, best.bits = bits;
   }
   return best;
@@ -171,12 +193,13 @@ std::vector<uint8_t> TokenWriter::finish() const {
     if (!seen) continue;
     // Coded with the previous table of its kind where that costs no more than a table of its own.
     const uint32_t* cnt = &counts_[base];
+    const double* lg = log2_table();
     auto coding_bits = [&](const uint32_t* f) {
       double bits = 0;
       for (int s = 0; s < n; ++s)
         if (cnt[s]) {
           if (!f[s]) return HUGE_VAL;
-          bits += double(cnt[s]) * std::log2(double(kTokenTotal) / double(f[s]));
+          bits += double(cnt[s]) * (kTokenScale - lg[f[s]]);
         }
       return bits;
     };
@@ -233,12 +256,12 @@ std::vector<uint8_t> TokenWriter::finish() const {
   rev.reserve(syms_.size() / 4 + 16);
   uint32_t x = kTokenLow;
   for (size_t k = syms_.size(); k-- > 0;) {
-    const uint32_t id = syms_[k] >> 8, s = syms_[k] & 0xFF;
-    const size_t i = (id < uint32_t(flags_) ? size_t(id) * 2 : int_slot(id)) + s;
+    const uint32_t i = syms_[k];
     const uint32_t f = freq[i];
     const uint64_t x_max = uint64_t((kTokenLow >> kTokenScale) << 16) * f;  // 2^20 f
     if (x >= x_max) rev.push_back(uint16_t(x)), x >>= 16;
-    x = ((x / f) << kTokenScale) + (x % f) + cum[i];
+    const uint32_t q = divide_by_reciprocal(x, token_reciprocal(f));
+    x = (q << kTokenScale) + (x - q * f) + cum[i];
   }
   std::vector<uint8_t> out;
   out.push_back(kTokenStripeMarker);

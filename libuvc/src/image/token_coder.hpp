@@ -191,18 +191,21 @@ class TokenWriter {
  public:
   // Contexts 0 .. flags-1 are flags, flags .. flags+ints-1 integers: the order of the tables.
   TokenWriter(int flags, int ints) : flags_(flags), ints_(ints), counts_(size_t(flags) * 2 + size_t(ints) * kTokens, 0) {}
+  // Each symbol is kept as its index into counts_ (its context's slots, then its value).
   void flag(uint32_t id, int bit) {
-    syms_.push_back(id << 8 | uint32_t(bit));
-    ++counts_[size_t(id) * 2 + size_t(bit)];
+    const uint32_t i = id * 2 + uint32_t(bit);
+    syms_.push_back(i);
+    ++counts_[i];
   }
   void integer(uint32_t id, int64_t r) {
     uint32_t raw;
     int n;
-    const int t = int_token(r, raw, n);
-    syms_.push_back(id << 8 | uint32_t(t));
-    ++counts_[int_slot(id) + size_t(t)];
+    const uint32_t i = uint32_t(int_slot(id)) + uint32_t(int_token(r, raw, n));
+    syms_.push_back(i);
+    ++counts_[i];
     raw_.put(raw, n);
   }
+  void reserve(size_t symbols) { syms_.reserve(symbols); }
   BitWriter& head() { return head_; }  // the stripe's own choices, before the tables
   // The stripe's bytes: marker, rANS length, rANS stream, bit stream (head, tables, mantissas).
   std::vector<uint8_t> finish() const;
@@ -214,6 +217,18 @@ class TokenWriter {
   std::vector<uint32_t> syms_;
   BitWriter head_, raw_;
 };
+
+// floor(x / f) for any 32-bit x and f in 1..4096, by a multiply: with m = ceil(2^44 / f) the error
+// x (m - 2^44 / f) / 2^44 < 2^-12 <= 1 / f never carries past the next integer (tested on every f).
+uint64_t token_reciprocal(uint32_t f);  // m, cached for f = 1..4096
+UVC_CODER_INLINE uint32_t divide_by_reciprocal(uint32_t x, uint64_t m) {
+#if defined(__SIZEOF_INT128__)
+  return uint32_t((unsigned __int128)x * m >> 44);
+#else
+  const uint64_t lo = uint64_t(uint32_t(m)) * x, hi = (m >> 32) * x;  // m < 2^45: two 32 x 32 products
+  return uint32_t((hi + (lo >> 32)) >> 12);
+#endif
+}
 
 // An integer context's table as the encoder sends it (docs/image-codec.md, "Token tables"): the
 // frequencies, the token that takes what the others leave (the most frequent), the largest
