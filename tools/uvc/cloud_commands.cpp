@@ -80,6 +80,7 @@ int run_cloud_encode(const EncodeArgs& a) {
     io::refuse_overwrite(a.output, {a.input});
     if (!a.permutation.empty()) throw Error("--permutation: a cloud file needs none (its points move with their properties); use --as-set for a set of normals");
     if (a.tile > 0) throw Error(a.input + ": --tile: fixed-rate tiles are for image inputs");
+    if (!a.format_version.empty()) throw Error(a.input + ": --format-version is for image inputs");
     if (a.lossless)
       throw Error(a.input + ": --lossless is for 8- and 16-bit image inputs: a cloud's positions are lossless by default, its normals within --max-error");
     if (!a.set_options.empty())

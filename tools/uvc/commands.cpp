@@ -119,6 +119,7 @@ int run_encode(const EncodeArgs& a) {
     std::string why;  // layout hook: image
     if (encode_as_image(a, why)) return run_encode_image(a);
     if (a.lossless) throw Failure(a.input + ": --lossless is for an image input stored as an image (" + why + ")");
+    if (!a.format_version.empty()) throw Failure(a.input + ": --format-version is for an image input stored as an image (" + why + ")");
     if (a.verbose && io::is_image_path(a.input)) std::printf("uvc: %s: set layout (%s)\n", a.input.c_str(), why.c_str());
     io::refuse_overwrite(a.output, {a.input});
     if (!a.permutation.empty()) io::refuse_overwrite(a.permutation, {a.input, a.output});

@@ -28,6 +28,7 @@ struct EncodeArgs {
   double margin = -1.0;
   double max_error_deg = 0.0;
   int tile = 0;               // image inputs: fixed-rate tiles of tile x tile pixels (format 1.2); 0: none
+  std::string format_version; // image inputs: write a file readers of this format version decode ("1.1".."1.4"); empty: the newest
   std::vector<std::string> set_options;  // the fixed-rate set codec's options given on the command line (--bits, ...):
                                          // refused where the layout picked does not take them, never silently ignored
   int permutation_width = 0;  // 0: 32 bits when the count allows, else 64

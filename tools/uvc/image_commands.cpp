@@ -504,6 +504,10 @@ int run_encode_image(const EncodeArgs& a) {
   p.threads = uint32_t(a.threads);
   if (a.tile && !parse_quantizer(a.quantizer, p.quantizer)) throw Error("unknown quantizer '" + a.quantizer + "'");
   p.tile_size = uint32_t(a.tile), p.bits = uint32_t(a.bits);
+  if (!a.format_version.empty()) {
+    p.format_minor = uint32_t(a.format_version[2] - '0');  // "1.N", checked by the option
+    if (a.tile && p.format_minor < 2) throw Error("--format-version " + a.format_version + ": fixed-rate tiles (--tile) need format 1.2 or later");
+  }
   const std::string codec = a.tile ? "fixed-rate tiles " + std::to_string(a.tile) + "x" + std::to_string(a.tile) + ", " + a.quantizer + std::to_string(a.bits)
                             : a.lossless ? "lossless" : "predictive image codec";
   const size_t nb = size_t(in.components()), vb = value_size(d.pixel_type);

@@ -61,6 +61,9 @@ int main(int argc, char** argv) {
   enc->add_flag("--quiet", e.quiet, "print nothing on success");
   enc->add_option("--tile", e.tile, "an image input: fixed-rate tiles of T x T pixels (8..256, a power of two), each with its own cap and "
                   "--bits codes of --quantizer (format 1.2); any tile decodes alone");
+  enc->add_option("--format-version", e.format_version, "an image input: write a file that readers of this format version decode "
+                  "(1.1 to 1.4; default: the newest, 1.4: below 1.4 no token stripes, below 1.3 no linear predictor)")
+      ->check(CLI::IsMember({"1.1", "1.2", "1.3", "1.4"}));
   enc->add_flag("--lossless", e.lossless, "an 8- or 16-bit image input: the image layout, restoring the source's values bit for bit");
   enc->add_flag("-v,--verbose", e.verbose, "say which layout, channels, pixel type and conventions were picked");
   add_image_options(enc, e.image, "a normal-map input");
