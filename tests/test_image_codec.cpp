@@ -330,7 +330,7 @@ bool decode_symbols(const std::vector<uint8_t>& b, int F, int I, uint32_t head, 
 // wide ones, extremes, unused contexts, one reusing its predecessor's table; then every prefix of
 // the bytes and every flipped bit of the first 64 bytes fails or decodes something else.
 TEST(ImageTokens, FlagsAndIntegersRoundTripUnderEveryTableShape) {
-  constexpr int F = 5, I = 7;
+  constexpr int F = 5, I = 8;  // integer contexts 4 (a copy of 3's shape) and 7 (never used)
   auto make = [&](bool certain, std::vector<Sym>& syms) {
     Rand r{31};
     TokenWriter tw(F, I);
@@ -345,7 +345,8 @@ TEST(ImageTokens, FlagsAndIntegersRoundTripUnderEveryTableShape) {
       if (certain) integer(0, -3);                   // one value only (no raw bits)
       integer(1, r.uniform() < 0.9 ? 0 : int64_t(r.next() % 5) - 2);
       if (i % 4 == 0) integer(2, int64_t(r.next() % 20001) - 10000);
-      if (i % 4 == 0) integer(3, int64_t(r.next() % 20001) - 10000);  // like 2: reuses its table
+      if (i % 4 == 0) integer(3, int64_t(r.next() % 5) - 2);
+      if (i % 4 == 2) integer(4, int64_t(r.next() % 5) - 2);  // as 3: coded with 3's table
       if (i % 5000 == 0) integer(5, extremes[(i / 5000) % 6]);
       if (i % 2 == 0) integer(6, int64_t(r.next() % 3) - 1);
     }
@@ -367,6 +368,39 @@ TEST(ImageTokens, FlagsAndIntegersRoundTripUnderEveryTableShape) {
     c[bit / 8] ^= uint8_t(1u << (bit % 8));
     EXPECT_FALSE(decode_symbols(c, F, I, 0xABCDE, syms)) << "bit " << bit;
   }
+}
+
+// The end state is checked: a stream whose every symbol still decodes, its initial state raised by
+// a multiple of 4096 that the first symbols' frequencies carry through, is refused.
+TEST(ImageTokens, AStreamThatDoesNotEndInTheEncodersStartStateFails) {
+  TokenWriter tw(1, 0);
+  tw.head().put(0, 20);
+  const int bits[] = {0, 1, 1, 0};
+  for (int b : bits) tw.flag(0, b);  // f0 = 2048
+  const std::vector<uint8_t> b = tw.finish();
+  const std::vector<Sym> want = {{true, 0, 0}, {true, 0, 1}, {true, 0, 1}, {true, 0, 0}};
+  ASSERT_TRUE(decode_symbols(b, 1, 0, 0, want));
+  int same_symbols = 0;
+  for (uint32_t d = 1; d <= 64; ++d) {
+    std::vector<uint8_t> c = b;
+    uint32_t x = uint32_t(c[2]) | uint32_t(c[3]) << 8 | uint32_t(c[4]) << 16 | uint32_t(c[5]) << 24;  // after marker, varint
+    if (x > 0xFFFFFFFFu - 4096 * d) break;
+    x += 4096 * d;
+    for (int k = 0; k < 4; ++k) c[2 + size_t(k)] = uint8_t(x >> (8 * k));
+    TokenStream ts;
+    ASSERT_TRUE(ts.assign(c.data() + 2, c[1]));
+    RawBits bits_in(c.data() + 2 + c[1], c.size() - 2 - c[1]);
+    bits_in.get(20);
+    FlagTable t;
+    ASSERT_TRUE(read_flag_table(bits_in, t, nullptr));
+    TokenDecoder td(ts, bits_in);
+    bool same = true;
+    for (const Sym& w : want) same = td.flag(t) == w.v && same;
+    if (!same) continue;
+    ++same_symbols;
+    EXPECT_FALSE(td.finished()) << d;
+  }
+  EXPECT_GT(same_symbols, 0);
 }
 
 TEST(ImageTokens, TablesHoldTheCapAndEveryCountShape) {
