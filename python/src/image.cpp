@@ -100,6 +100,7 @@ py::bytes encode_image(const py::array& pixels, const py::object& mask, const py
   p.tile_size = options["tile"].cast<uint32_t>();  // 0: the predictive codec
   p.bits = options["bits"].cast<uint32_t>();
   p.quantizer = options["quantizer"].cast<uint32_t>();
+  p.format_minor = options["format_minor"].cast<uint32_t>();  // 0: the newest
   const py::object meta_obj = options["metadata"];
   const Bytes meta = meta_obj.is_none() ? Bytes{nullptr, 0} : bytes_of(meta_obj);
   // The raw pixels and some room, as the command line sizes it; the exact size on a second try.

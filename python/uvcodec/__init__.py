@@ -265,7 +265,8 @@ def encode_image(normals: Any, *, mask: Any = None, max_error: Optional[float] =
                  space: str = "unknown", flip_y: bool = False, color_encoded: bool = False, channels: Optional[Sequence[str]] = None,
                  layer: str = "", part: int = 0, origin: Tuple[int, int] = (0, 0),
                  display_window: Optional[Tuple[int, int, int, int]] = None, metadata: Any = None,
-                 tile: Optional[int] = None, bits: int = 16, quantizer: str = "oct") -> bytes:
+                 tile: Optional[int] = None, bits: int = 16, quantizer: str = "oct",
+                 format_version: Optional[str] = None) -> bytes:
     """Compresses a normal map into the bytes of a .uvc image file (format 1.1, layout 1).
 
     normals: an (H, W, 3) array-like, row y column x; (H, W, 4) carries a 4th component, alpha,
@@ -285,6 +286,8 @@ def encode_image(normals: Any, *, mask: Any = None, max_error: Optional[float] =
         power of two, 8..256) its own cap and ``bits``-bit codes of ``quantizer`` ("oct" or "sf"),
         any tile decodable alone (:func:`decode_image_tile`); no ``max_error`` or ``lossless`` then
         (the file declares the max error it measured).
+    format_version: "1.1" to "1.4": a file that readers of that format version decode (below 1.4 no
+        token stripes, below 1.3 no linear predictor; tiles need 1.2); None: the newest.
 
     The description, stored and reported by ``info(data)["image"]`` under the same names:
     space ("tangent", "world" or "unknown"); flip_y (the source's y pointed down, DirectX style:
@@ -314,6 +317,8 @@ def encode_image(normals: Any, *, mask: Any = None, max_error: Optional[float] =
             raise argument_error(f"max_error must be an angle in (0, 90) degrees, got {max_error!r}")
     elif pixel_type not in (_core.PIXEL_TYPES["uint8"], _core.PIXEL_TYPES["uint16"]):
         raise argument_error(f"lossless=True is for uint8 and uint16 codes; these pixels are {pixels.dtype} (use max_error)")
+    if format_version is not None and format_version not in ("1.1", "1.2", "1.3", "1.4"):
+        raise argument_error(f"format_version must be 1.1, 1.2, 1.3 or 1.4, got {format_version!r}")
     if space not in _core.SPACES:
         raise argument_error(f"unknown space {space!r} (tangent, world or unknown)")
     if channels is not None and (isinstance(channels, str) or not all(isinstance(c, str) for c in channels)):
@@ -337,6 +342,7 @@ def encode_image(normals: Any, *, mask: Any = None, max_error: Optional[float] =
         "tile": 0 if tile is None else int(tile),
         "bits": _count(bits, "bits"),
         "quantizer": _core.QUANTIZERS.get(quantizer, 0),
+        "format_minor": 0 if format_version is None else int(format_version[2]),
     }
     return _core.encode_image(pixels, None if m is None else m.view(np.uint8), options)
 

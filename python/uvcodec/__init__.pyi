@@ -24,7 +24,9 @@ def file_order(data: Any, vectors: npt.ArrayLike, *, threads: int = ...) -> npt.
 def encode_image(normals: npt.ArrayLike, *, mask: Optional[npt.ArrayLike] = ..., max_error: Optional[float] = ..., lossless: bool = ...,
                  threads: int = ..., space: Literal["tangent", "world", "unknown"] = ..., flip_y: bool = ..., color_encoded: bool = ...,
                  channels: Optional[Sequence[str]] = ..., layer: str = ..., part: int = ..., origin: Tuple[int, int] = ...,
-                 display_window: Optional[Tuple[int, int, int, int]] = ..., metadata: Optional[Any] = ...) -> bytes: ...
+                 display_window: Optional[Tuple[int, int, int, int]] = ..., metadata: Optional[Any] = ...,
+                 tile: Optional[int] = ..., bits: int = ..., quantizer: Literal["oct", "sf"] = ...,
+                 format_version: Optional[Literal["1.1", "1.2", "1.3", "1.4"]] = ...) -> bytes: ...
 def decode_image(data: Any, *, floats: bool = ..., threads: int = ..., max_count: Optional[int] = ...) -> Tuple[npt.NDArray[Any], npt.NDArray[np.bool_]]: ...
 @overload
 def encode_cloud(positions: npt.ArrayLike, normals: npt.ArrayLike, *, attributes: Optional[Mapping[str, npt.ArrayLike]] = ...,

@@ -291,8 +291,28 @@ def test_correlated_noise_takes_the_linear_predictor(dtype):
         assert np.array_equal(uvcodec.decode_image(data)[0], v)
         sizes[name] = len(data)
         if name == "follow":
-            assert uvcodec.info(data)["format_version"] == "1.3"
+            # the linear predictor needs 1.3; the newest writer may also code it as token stripes (1.4)
+            assert uvcodec.info(data)["format_version"] in ("1.3", "1.4")
+            old = uvcodec.encode_image(v, lossless=True, format_version="1.3")
+            assert uvcodec.info(old)["format_version"] == "1.3"
+            assert np.array_equal(uvcodec.decode_image(old)[0], v)
             bounded = uvcodec.encode_image(v, max_error=0.2)
             check(v, np.ones(v.shape[:2], bool), bounded, dtype)
             assert uvcodec.info(bounded)["declared_max_error_deg"] <= 0.2
     assert sizes["follow"] < 0.8 * sizes["own"]
+
+
+def test_format_version_writes_what_older_readers_decode():
+    """format_version: the file says at most that version; 1.3 and 1.4 give the same pixels (the
+    same decisions, coded with the adaptive coder or as token stripes); a bad version is refused."""
+    v = codes(normal_map(384, 512, 31)[0], np.uint8)
+    files = {ver: uvcodec.encode_image(v, max_error=0.5, format_version=ver) for ver in ("1.1", "1.3", "1.4")}
+    for ver, data in files.items():
+        assert tuple(map(int, uvcodec.info(data)["format_version"].split("."))) <= tuple(map(int, ver.split(".")))
+        check(v, np.ones(v.shape[:2], bool), data, np.uint8)
+    assert np.array_equal(uvcodec.decode_image(files["1.3"])[0], uvcodec.decode_image(files["1.4"])[0])
+    assert uvcodec.encode_image(v, max_error=0.5) == files["1.4"]
+    assert uvcodec.info(files["1.4"])["format_version"] == "1.4"  # stripes this large: token stripes
+    with pytest.raises(uvcodec.Error) as e:
+        uvcodec.encode_image(v, max_error=0.5, format_version="1.5")
+    assert e.value.code == uvcodec.Code.ARGUMENT
