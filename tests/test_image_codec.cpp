@@ -976,17 +976,19 @@ TEST(ImageCodec, DecoderSurvivesEveryPrefixAndBitFlip) {
 }
 
 TEST(ImageCodec, RandomStripeBytesAfterAValidHeaderNeverCrash) {
-  // A valid payload of each mode (one stripe) with its last 40 bytes but one random: decode fails
-  // cleanly or gives an image of the declared size.
+  // A valid payload of each mode and coder (one stripe) with its last 40 bytes but one random:
+  // decode fails cleanly or gives an image of the declared size.
   const Scene sc = scene(24, 20, 15, 0.05);
   const std::vector<uint16_t> ints = tangent_map(24, 20, 16, 1.0);
   Rand r{99};
-  for (PixelType t : {PixelType::f16, PixelType::u8}) {
+  for (int k = 0; k < 3; ++k) {  // f16, u8 as a range-coder stream, u8 as a token stripe
+    const PixelType t = k == 0 ? PixelType::f16 : PixelType::u8;
     Source s = source_of(sc);
     if (t == PixelType::u8) s.ints = ints.data();
     Params p;
     p.type = t;
     p.max_error_deg = 0.3;
+    p.token_stripes = k == 2 ? 1 : 0;
     Encoded e;
     ASSERT_TRUE(encode(s, p, e).ok());
     Decoded d;
