@@ -102,7 +102,23 @@ int main(void) {
     CHECK(uvc_inspect(img, written, &info, &st) == UVC_OK && info.codec == UVC_CODEC_IMAGE_TILES && info.format_minor == 2 &&
           info.bits == 12 && info.window_bits == 3 && info.quantizer == UVC_QUANTIZER_SF && info.invalid_count == 1);
     CHECK(uvc_image_decode_tile(img, written, 0, 0, vxyz, vals, gmask, 6, &st) == UVC_OK && gmask[3] == 0 && gmask[0] == 1 && vals[9] != vals[9]);
-    CHECK(UVC_IMAGE_PARAMS_SIZE_1_1 < sizeof ip);
+    CHECK(UVC_IMAGE_PARAMS_SIZE_1_1 < UVC_IMAGE_PARAMS_SIZE_1_2 && UVC_IMAGE_PARAMS_SIZE_1_2 < sizeof ip);
+    /* a caller built for 1.2 or 1.3 (struct_size without format_minor) keeps its tiles */
+    ip.struct_size = UVC_IMAGE_PARAMS_SIZE_1_2;
+    ip.format_minor = 1; /* not read at this size: tiles would be refused below 1.2 */
+    CHECK(uvc_image_encode(&d, px, 12, 0, mask, &ip, NULL, 0, img, sizeof img, &written, &st) == UVC_OK);
+    CHECK(uvc_inspect(img, written, &info, &st) == UVC_OK && info.codec == UVC_CODEC_IMAGE_TILES && info.format_minor == 2);
+    /* one built for 1.1: the predictive codec, whatever the tile fields hold */
+    ip.struct_size = UVC_IMAGE_PARAMS_SIZE_1_1;
+    CHECK(uvc_image_encode(&d, px, 12, 0, mask, &ip, NULL, 0, img, sizeof img, &written, &st) == UVC_OK);
+    CHECK(uvc_inspect(img, written, &info, &st) == UVC_OK && info.codec == UVC_CODEC_IMAGE);
+    /* format_minor read at the full size: tiles below 1.2 are refused, 5 is not a version */
+    ip.struct_size = sizeof ip;
+    ip.format_minor = 1;
+    CHECK(uvc_image_encode(&d, px, 12, 0, mask, &ip, NULL, 0, img, sizeof img, &written, &st) == UVC_ERROR_ARGUMENT);
+    ip.tile_size = 0;
+    ip.format_minor = 5;
+    CHECK(uvc_image_encode(&d, px, 12, 0, mask, &ip, NULL, 0, img, sizeof img, &written, &st) == UVC_ERROR_ARGUMENT);
   }
   { /* clouds (layout 2): arrays in, bytes out, arrays back */
     uvc_cloud cloud;

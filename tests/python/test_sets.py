@@ -116,7 +116,7 @@ def test_versions():
     # images whose stripes use the linear predictor (payload version 2) what the newest version adds.
     assert uvcodec.info(uvcodec.encode(unit_vectors(10)))["format_version"] == "1.0"
     image = uvcodec.encode_image(unit_vectors(12).reshape(3, 4, 3), max_error=0.5)
-    assert uvcodec.info(image)["format_version"] == "1.1" and uvcodec.FORMAT_VERSION == "1.3"
+    assert uvcodec.info(image)["format_version"] == "1.1" and uvcodec.FORMAT_VERSION == "1.4"
 
 
 def test_empty_set():

@@ -58,7 +58,7 @@ extern "C" {
 
 /* Newest container version this library writes and reads (format/SPEC.md). */
 #define UVC_FORMAT_MAJOR 1
-#define UVC_FORMAT_MINOR 3
+#define UVC_FORMAT_MINOR 4
 
 /* ---- results ------------------------------------------------------------------------------- */
 
