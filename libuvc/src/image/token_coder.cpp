@@ -3,8 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 namespace uvc::detail::image {
 
@@ -243,7 +241,6 @@ std::vector<uint8_t> TokenWriter::finish() const {
       bits.put((t.f[s] >> drop) & ((1u << (len - 1 - drop)) - 1), len - 1 - drop);
     }
   }
-  const uint64_t table_bits = bits.bits();
   // The mantissas after the tables.
   BitWriter raw = raw_;
   const uint64_t raw_bits = raw.bits();
@@ -268,7 +265,6 @@ std::vector<uint8_t> TokenWriter::finish() const {
   put_varint(out, 4 + 2 * rev.size());
   for (int k = 0; k < 4; ++k) out.push_back(uint8_t(x >> (8 * k)));
   for (size_t k = rev.size(); k-- > 0;) out.push_back(uint8_t(rev[k])), out.push_back(uint8_t(rev[k] >> 8));
-  if (std::getenv("UVC_TOKEN_DEBUG")) std::fprintf(stderr, "token stripe: %zu symbols, tables %llu bits, raw %llu bits, rans %zu bytes\n", syms_.size(), (unsigned long long)table_bits, (unsigned long long)raw_bits, rev.size() * 2 + 4);
   const std::vector<uint8_t> tail = bits.finish();
   out.insert(out.end(), tail.begin(), tail.end());
   return out;

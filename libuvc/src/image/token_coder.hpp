@@ -25,8 +25,8 @@ constexpr int kTokens = 123;  // 0; +1, -1; classes 1..30 times top bit times si
 constexpr uint32_t kTokenScale = 12, kTokenTotal = 1u << kTokenScale;
 constexpr uint32_t kTokenMaxFreq = kTokenTotal - 8;
 constexpr uint32_t kTokenLow = 1u << 16;  // the rANS state lies in [2^16, 2^32)
-constexpr uint8_t kTokenStripeMarker = 1;
-constexpr int kTokenPadWords = 8;  // zero words after a stream's end: more than a pixel's symbols  // a token stripe's first byte (a range-coder stream's is 0)
+constexpr uint8_t kTokenStripeMarker = 1;  // a token stripe's first byte (a range-coder stream's is 0)
+constexpr int kTokenPadWords = 8;          // zero words after a stream's end: more than a pixel's symbols
 
 // r -> its token, and the mantissa bits below the top one (n of them) that go raw.
 UVC_CODER_INLINE int int_token(int64_t r, uint32_t& raw, int& n) {
