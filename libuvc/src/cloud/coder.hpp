@@ -19,15 +19,7 @@ using image::IntModel;
 using image::RangeEncoder;
 
 
-inline int magnitude_class(uint64_t a) {  // floor(log2(a)), a >= 1
-#if defined(__GNUC__) || defined(__clang__)
-  return 63 - __builtin_clzll(a);
-#else
-  int e = 0;
-  while ((a >> 1 >> e) != 0) ++e;
-  return e;
-#endif
-}
+using image::magnitude_class;
 
 // The image codec's decoder (branch-free on the decoded bit, inlined: image/range_coder.hpp).
 using Decoder = image::RangeDecoder;

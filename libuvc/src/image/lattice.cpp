@@ -67,8 +67,10 @@ void visit_contexts(M& m, V& v) {
   for (auto& b : m.z) v.integer(b, 2);
   v.integer(m.ex, 1), v.integer(m.ey, 1), v.integer(m.ez, 1);
 }
-constexpr int kTokenFlags = 32 + kBuckets * 2 * kFrac + 2;
-constexpr int kTokenInts = kBuckets * kFrac + kBuckets * 5 * kFrac + 2 * kBuckets + 3;
+// How many tables visit_contexts visits, from ModelSet's own shape (one byte a context).
+using ContextCount = ModelSet<uint8_t, uint8_t>;
+constexpr int kTokenFlags = int(sizeof(ContextCount::mask) + sizeof(ContextCount::zero) + sizeof(ContextCount::escape));
+constexpr int kTokenInts = int(sizeof(ContextCount::x) + sizeof(ContextCount::y) + 2 * sizeof(ContextCount::z) + 3);
 
 // ---- the coders the stripe loops run on ---------------------------------------------------------
 
@@ -348,7 +350,6 @@ UVC_PIXEL_INLINE int64_t round_div(int64_t a, int64_t q) {
   const int64_t n = a + q / 2, t = n / q;
   return t - int64_t(t * q > n);
 }
-
 
 constexpr uint32_t kEscapeMag = 4095;
 

@@ -171,6 +171,17 @@ class RangeDecoder {
   int over_ = 0;
 };
 
+// floor(log2(a)), a >= 1: an integer's Elias-gamma class (the clouds' coder and token stripes).
+inline int magnitude_class(uint64_t a) {
+#if defined(__GNUC__) || defined(__clang__)
+  return 63 - __builtin_clzll(a);
+#else
+  int e = 0;
+  while ((a >> 1 >> e) != 0) ++e;
+  return e;
+#endif
+}
+
 // Signed integers as: zero flag, sign, Elias-gamma class of |r| (unary, adaptive), the class's top
 // mantissa bit adaptive and the rest raw. One model per context.
 constexpr int kMaxClass = 30;  // |r| < 2^31

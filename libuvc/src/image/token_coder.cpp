@@ -15,7 +15,7 @@ constexpr int kKeepBits = 4;  // the bits kept below a frequency's top bit, 0..1
 // drops, and its value from the kept ones (the dropped bits zero).
 int dropped_bits(int len, int keep) { return std::max(0, len - 1 - keep); }
 uint32_t kept_value(int len, int keep, uint32_t kept) { return ((1u << (len - 1 - dropped_bits(len, keep))) | kept) << dropped_bits(len, keep); }
-int bit_length(uint32_t v) { return 32 - __builtin_clz(v); }
+int bit_length(uint32_t v) { return magnitude_class(v) + 1; }  // v >= 1
 }  // namespace
 
 bool read_flag_table(RawBits& b, FlagTable& t, const FlagTable* prev) {
@@ -174,11 +174,11 @@ IntTableChoice choose_int_table(const uint32_t* counts) {
   return best;
 }
 
-std::vector<uint8_t> TokenWriter::finish() const {
+std::vector<uint8_t> TokenWriter::finish() {
   const size_t contexts = size_t(flags_) + size_t(ints_);
   // Tables: frequencies and cumulative frequencies per context (empty for unused ones).
   std::vector<uint32_t> freq(counts_.size(), 0), cum(counts_.size(), 0);
-  BitWriter bits = head_;
+  BitWriter& bits = head_;  // the tables and the mantissas follow the head
   constexpr size_t kNone = ~size_t(0);
   size_t prev_flag = kNone, prev_int = kNone;  // where the previous tables of each kind are in freq
   for (size_t id = 0; id < contexts; ++id) {
@@ -242,9 +242,8 @@ std::vector<uint8_t> TokenWriter::finish() const {
     }
   }
   // The mantissas after the tables.
-  BitWriter raw = raw_;
-  const uint64_t raw_bits = raw.bits();
-  const std::vector<uint8_t> rb = raw.finish();
+  const uint64_t raw_bits = raw_.bits();
+  const std::vector<uint8_t> rb = raw_.finish();
   for (uint64_t k = 0; k < raw_bits; k += 8) bits.put(rb[size_t(k / 8)], int(std::min<uint64_t>(8, raw_bits - k)));
 
   // rANS, backwards, so that the decoder reads forwards: the final state, then the words the

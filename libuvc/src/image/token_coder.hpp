@@ -33,7 +33,7 @@ UVC_CODER_INLINE int int_token(int64_t r, uint32_t& raw, int& n) {
   const uint64_t a = uint64_t(r < 0 ? -r : r);
   raw = 0, n = 0;
   if (a <= 1) return a == 0 ? 0 : 1 + (r < 0);
-  const int e = 63 - __builtin_clzll(a);  // 1..30
+  const int e = magnitude_class(a);  // 1..30
   n = e - 1;
   raw = uint32_t(a & ((uint64_t(1) << n) - 1));
   return 3 + 4 * (e - 1) + 2 * int((a >> n) & 1) + (r < 0);
@@ -208,7 +208,8 @@ class TokenWriter {
   void reserve(size_t symbols) { syms_.reserve(symbols); }
   BitWriter& head() { return head_; }  // the stripe's own choices, before the tables
   // The stripe's bytes: marker, rANS length, rANS stream, bit stream (head, tables, mantissas).
-  std::vector<uint8_t> finish() const;
+  // Consumes the writer.
+  std::vector<uint8_t> finish();
 
  private:
   size_t int_slot(uint32_t id) const { return size_t(flags_) * 2 + size_t(id - uint32_t(flags_)) * kTokens; }
